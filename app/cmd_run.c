@@ -1,0 +1,14 @@
+#include "app.h"
+#include "core.h"
+
+#include <stdio.h>
+
+int app_cmd_run(int argc, char **argv)
+{
+    if (app_wants_help(argc, argv)) {
+        printf("usage: smalab run ...  (interfaces.md §2)\n"
+               "The app stage is not built yet.\n");
+        return CORE_EXIT_OK;
+    }
+    return app_not_built("run", "app");
+}

@@ -1,0 +1,14 @@
+#include "app.h"
+#include "core.h"
+
+#include <stdio.h>
+
+int app_cmd_sync(int argc, char **argv)
+{
+    if (app_wants_help(argc, argv)) {
+        printf("usage: smalab sync ...  (interfaces.md §2)\n"
+               "The sync stage is not built yet.\n");
+        return CORE_EXIT_OK;
+    }
+    return app_not_built("sync", "sync");
+}

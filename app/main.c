@@ -1,0 +1,47 @@
+/* smalab — from an SMA actuator lab recording to scores and figures. */
+#include "app.h"
+#include "core.h"
+
+#include <stdio.h>
+#include <string.h>
+
+typedef struct command {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} command;
+
+static const command COMMANDS[] = {
+    {"run", app_cmd_run, "the whole job: track, sync, model, sensing, score, plots, report"},
+    {"track", app_cmd_track, "markers only (markers.csv, xypts.csv, calibration.json)"},
+    {"sync", app_cmd_sync, "LED + power-log alignment only (sync.json, signals.csv)"},
+    {"simulate", app_cmd_simulate, "the actuator model alone (model.csv, sma_state.csv)"},
+    {"sensing", app_cmd_sensing, "voltage self-sensing: train / predict"},
+    {"sample", app_cmd_sample, "write a synthetic recording in the real formats"},
+};
+
+static void usage(FILE *out)
+{
+    fprintf(out, "usage: smalab COMMAND [ARGS...]   (smalab COMMAND --help for details)\n\n");
+    for (size_t i = 0; i < sizeof COMMANDS / sizeof COMMANDS[0]; i++)
+        fprintf(out, "  %-9s %s\n", COMMANDS[i].name, COMMANDS[i].summary);
+    fprintf(out, "\nExit status: 0 success, 2 bad usage or manifest, 1 any other failure.\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return CORE_EXIT_USAGE;
+    }
+    if (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
+        usage(stdout);
+        return CORE_EXIT_OK;
+    }
+    for (size_t i = 0; i < sizeof COMMANDS / sizeof COMMANDS[0]; i++)
+        if (!strcmp(argv[1], COMMANDS[i].name))
+            return COMMANDS[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "smalab: unknown command '%s'\n", argv[1]);
+    usage(stderr);
+    return CORE_EXIT_USAGE;
+}

@@ -1,0 +1,6 @@
+# Benchmarks (built, not run by ctest): `scripts/bench.sh` runs them.
+foreach(stage capture tracking sync model sensing app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
+    add_subdirectory(${stage})
+  endif()
+endforeach()

@@ -1,0 +1,160 @@
+#include "core.h"
+
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+int core_atomic_open(core_atomic_file *f, const char *path, const char *mode, core_error *err)
+{
+    memset(f, 0, sizeof *f);
+    if (strlen(path) + 32 >= sizeof f->path)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: path too long", path);
+    snprintf(f->path, sizeof f->path, "%s", path);
+    snprintf(f->tmp_path, sizeof f->tmp_path, "%s.tmp.%ld", path, (long)getpid());
+    f->fp = fopen(f->tmp_path, mode);
+    if (!f->fp)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open for writing: %s", path,
+                              strerror(errno));
+    return 0;
+}
+
+int core_atomic_commit(core_atomic_file *f, core_error *err)
+{
+    if (!f->fp)
+        return 0;
+    int bad = ferror(f->fp);
+    bad |= fclose(f->fp) != 0;
+    f->fp = NULL;
+    if (bad) {
+        remove(f->tmp_path);
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: write failed", f->path);
+    }
+    if (rename(f->tmp_path, f->path) != 0) {
+        int e = errno;
+        remove(f->tmp_path);
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot rename into place: %s",
+                              f->path, strerror(e));
+    }
+    return 0;
+}
+
+void core_atomic_abort(core_atomic_file *f)
+{
+    if (!f->fp)
+        return;
+    fclose(f->fp);
+    f->fp = NULL;
+    remove(f->tmp_path);
+}
+
+int core_mkdir_p(const char *path, core_error *err)
+{
+    char buf[4096];
+    if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: path too long", path);
+    for (char *p = buf + 1;; p++) {
+        char c = *p;
+        if (c != '/' && c != '\0')
+            continue;
+        *p = '\0';
+        if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+            return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot create folder: %s", buf,
+                                  strerror(errno));
+        *p = c;
+        if (c == '\0')
+            break;
+    }
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode))
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: not a folder", path);
+    return 0;
+}
+
+int core_write_text_atomic(const char *path, const char *text, core_error *err)
+{
+    core_atomic_file f;
+    if (core_atomic_open(&f, path, "w", err))
+        return -1;
+    fputs(text, f.fp);
+    return core_atomic_commit(&f, err);
+}
+
+char *core_format_number(char *buf, double v)
+{
+    if (isnan(v))
+        snprintf(buf, 32, "NaN");
+    else
+        snprintf(buf, 32, "%.10g", v);
+    return buf;
+}
+
+int core_json_write(const char *path, const cJSON *root, core_error *err)
+{
+    char *text = cJSON_Print(root);
+    if (!text)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot serialise JSON", path);
+    core_atomic_file f;
+    int rc = core_atomic_open(&f, path, "w", err);
+    if (rc == 0) {
+        fputs(text, f.fp);
+        fputc('\n', f.fp);
+        rc = core_atomic_commit(&f, err);
+    }
+    cJSON_free(text);
+    return rc;
+}
+
+cJSON *core_json_read(const char *path, core_error *err)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (n + 1 >= cap) {
+            char *p = realloc(buf, cap * 2);
+            if (!p) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = p;
+            cap *= 2;
+        }
+        size_t got = fread(buf + n, 1, cap - n - 1, fp);
+        if (got == 0)
+            break;
+        n += got;
+    }
+    fclose(fp);
+    if (!buf) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+        return NULL;
+    }
+    buf[n] = '\0';
+    cJSON *root = cJSON_ParseWithLength(buf, n);
+    if (!root) {
+        const char *at = cJSON_GetErrorPtr();
+        size_t line = 1;
+        for (const char *p = buf; at && p < at && *p; p++)
+            line += *p == '\n';
+        core_error_set(err, CORE_EXIT_FAILURE, "%s:%zu: invalid JSON", path, line);
+    }
+    free(buf);
+    return root;
+}
+
+void core_json_add_number(cJSON *obj, const char *key, double v)
+{
+    if (isfinite(v))
+        cJSON_AddNumberToObject(obj, key, v);
+    else
+        cJSON_AddNullToObject(obj, key);
+}

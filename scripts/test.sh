@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# README command (2): install what is needed, build, and run the whole test
+# suite: once in a release build, once under AddressSanitizer +
+# UndefinedBehaviorSanitizer, then each libFuzzer target for a bounded time.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+FUZZ_SECONDS=${FUZZ_SECONDS:-30}
+JOBS=${JOBS:-2}
+
+bash scripts/setup.sh
+
+echo "== release build + tests"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$JOBS"
+ctest --test-dir build -j"$JOBS" --output-on-failure
+
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer build + tests"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSMALAB_SANITIZE=ON >/dev/null
+cmake --build build-asan -j"$JOBS"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  SMALAB_SANITIZED=1 ctest --test-dir build-asan -j"$JOBS" --output-on-failure
+
+echo "== libFuzzer targets (${FUZZ_SECONDS} s each)"
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSMALAB_FUZZ=ON >/dev/null
+cmake --build build-fuzz -j"$JOBS"
+shopt -s nullglob
+for fuzzer in build-fuzz/tests/fuzz/fuzz_*; do
+  [ -x "$fuzzer" ] || continue
+  name=$(basename "$fuzzer")
+  corpus=build-fuzz/corpus/$name
+  mkdir -p "$corpus"
+  seeds=tests/fuzz/seeds/${name#fuzz_}
+  [ -d "$seeds" ] || seeds=
+  echo "-- $name"
+  "$fuzzer" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb=2048 -print_final_stats=1 \
+    "$corpus" $seeds 2>&1 | tail -n 3
+done
+echo "all test stages passed"

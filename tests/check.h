@@ -1,0 +1,48 @@
+/* check.h — the few assertions smalab's tests share.
+ *
+ * Each check prints one line ("ok"/"FAIL", the name, got vs want) and
+ * counts failures; a test's main returns check_exit_status(). Every number
+ * a test asserts must come from an independent reference (closed form,
+ * published table, finite difference, rendered truth).
+ */
+#ifndef SMALAB_TESTS_CHECK_H
+#define SMALAB_TESTS_CHECK_H
+
+#include <math.h>
+#include <stdio.h>
+
+static int check_failures;
+
+/* |got - want| <= tol (NaN fails). */
+static inline int check_near(const char *name, double got, double want, double tol)
+{
+    int ok = fabs(got - want) <= tol;
+    printf("%s %s: got %.10g, want %.10g +- %.3g\n", ok ? "ok  " : "FAIL", name, got, want, tol);
+    check_failures += !ok;
+    return ok;
+}
+
+/* got <= limit (NaN fails). */
+static inline int check_below(const char *name, double got, double limit)
+{
+    int ok = got <= limit;
+    printf("%s %s: got %.10g, limit %.10g\n", ok ? "ok  " : "FAIL", name, got, limit);
+    check_failures += !ok;
+    return ok;
+}
+
+/* A boolean condition with a description. */
+static inline int check_true(const char *name, int cond)
+{
+    printf("%s %s\n", cond ? "ok  " : "FAIL", name);
+    check_failures += !cond;
+    return cond;
+}
+
+static inline int check_exit_status(void)
+{
+    printf("%d check(s) failed\n", check_failures);
+    return check_failures ? 1 : 0;
+}
+
+#endif

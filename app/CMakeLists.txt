@@ -1,5 +1,6 @@
-add_executable(smalab main.c common.c cmd_run.c cmd_track.c cmd_sync.c cmd_simulate.c
-               cmd_sensing.c cmd_sample.c)
+# app/ files are owned by several people: sources are globbed.
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+add_executable(smalab ${APP_SOURCES})
 target_link_libraries(smalab PRIVATE smalab_core smalab_capture smalab_tracking smalab_sync
                       smalab_model smalab_sensing smalab_score smalab_plot smalab_samples
                       Threads::Threads)

@@ -14,6 +14,10 @@ int app_cmd_simulate(int argc, char **argv);
 int app_cmd_sensing(int argc, char **argv);
 int app_cmd_sample(int argc, char **argv);
 
+/* `smalab simulate` for beam actuators (unimorph, series), argv as for
+ * app_cmd_simulate; called by app_cmd_simulate (app/cmd_simulate_beam.c). */
+int app_simulate_beam(int argc, char **argv);
+
 /* Prints "smalab NAME: the STAGE stage is not built yet" and returns 1:
  * what a subcommand says until its stage exists. */
 int app_not_built(const char *name, const char *stage);

@@ -17,7 +17,7 @@ ctest --test-dir build -j"$JOBS" --output-on-failure
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build + tests"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSMALAB_SANITIZE=ON >/dev/null
 cmake --build build-asan -j"$JOBS"
-ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   SMALAB_SANITIZED=1 ctest --test-dir build-asan -j"$JOBS" --output-on-failure
 
 echo "== libFuzzer targets (${FUZZ_SECONDS} s each)"

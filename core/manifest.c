@@ -1,16 +1,848 @@
+/* manifest.c — recording.yaml and actuator.yaml (interfaces.md §1) through
+ * libyaml's document API.
+ *
+ * Every value is checked where it is read, so an error names the line of the
+ * offending node: "FILE:LINE: what was found, what was expected" (status 2).
+ * Units are converted to SI here (mm → m, GPa/MPa → Pa, μΩ·cm → Ω·m), once.
+ */
 #include "core.h"
 
-/* Placeholder until the YAML loader lands (issue 2): refuses clearly. */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <yaml.h>
+
+/* ------------------------------------------------------------------------ */
+/* Document access                                                          */
+/* ------------------------------------------------------------------------ */
+
+typedef struct doc {
+    yaml_document_t yaml;
+    const char *file; /* the name errors are reported under */
+    core_error *err;
+} doc;
+
+static yaml_node_t *node_at(doc *d, int id) { return yaml_document_get_node(&d->yaml, id); }
+
+static size_t line_of(const yaml_node_t *n) { return n->start_mark.line + 1; }
+
+static int fail(doc *d, const yaml_node_t *n, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+static int fail(doc *d, const yaml_node_t *n, const char *fmt, ...)
+{
+    char what[768];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    return core_error_set(d->err, CORE_EXIT_USAGE, "%s:%zu: %s", d->file, line_of(n), what);
+}
+
+static const char *scalar_text(const yaml_node_t *n)
+{
+    return n->type == YAML_SCALAR_NODE ? (const char *)n->data.scalar.value : NULL;
+}
+
+static const char *node_kind(const yaml_node_t *n)
+{
+    if (n->type == YAML_MAPPING_NODE)
+        return "a mapping";
+    if (n->type == YAML_SEQUENCE_NODE)
+        return "a list";
+    return "a value";
+}
+
+/* Opens and parses `path` into `d`; a syntax error names its line. */
+static int doc_open(doc *d, const char *path, core_error *err)
+{
+    d->file = path;
+    d->err = err;
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: cannot open: %s", path, strerror(errno));
+    yaml_parser_t parser;
+    yaml_parser_initialize(&parser);
+    yaml_parser_set_input_file(&parser, fp);
+    int ok = yaml_parser_load(&parser, &d->yaml);
+    if (!ok)
+        core_error_set(err, CORE_EXIT_USAGE, "%s:%zu: YAML syntax error: %s", path,
+                       parser.problem_mark.line + 1, parser.problem ? parser.problem : "unknown");
+    yaml_parser_delete(&parser);
+    fclose(fp);
+    if (!ok)
+        return -1;
+    yaml_node_t *root = yaml_document_get_root_node(&d->yaml);
+    if (!root || root->type != YAML_MAPPING_NODE) {
+        size_t line = root ? line_of(root) : 1;
+        yaml_document_delete(&d->yaml);
+        return core_error_set(err, CORE_EXIT_USAGE, "%s:%zu: expected a mapping of keys", path,
+                              line);
+    }
+    return 0;
+}
+
+/* Calls `on_pair` for each key of mapping `map`; keys must be plain text and
+ * appear once. */
+typedef int (*pair_fn)(doc *d, void *user, const char *key, yaml_node_t *key_node,
+                       yaml_node_t *value);
+
+static int each_pair(doc *d, yaml_node_t *map, const char *what, pair_fn on_pair, void *user)
+{
+    if (map->type != YAML_MAPPING_NODE)
+        return fail(d, map, "%s: expected a mapping of keys, found %s", what, node_kind(map));
+    for (yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top; p++) {
+        yaml_node_t *k = node_at(d, p->key), *v = node_at(d, p->value);
+        const char *key = scalar_text(k);
+        if (!key)
+            return fail(d, k, "%s: expected a plain key, found %s", what, node_kind(k));
+        for (yaml_node_pair_t *q = map->data.mapping.pairs.start; q < p; q++) {
+            const char *earlier = scalar_text(node_at(d, q->key));
+            if (earlier && !strcmp(earlier, key))
+                return fail(d, k, "%s: key '%s' given twice", what, key);
+        }
+        if (on_pair(d, user, key, k, v))
+            return -1;
+    }
+    return 0;
+}
+
+/* The value of `key` in mapping `map`, or NULL. */
+static yaml_node_t *find_key(doc *d, yaml_node_t *map, const char *key)
+{
+    for (yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top; p++) {
+        const char *k = scalar_text(node_at(d, p->key));
+        if (k && !strcmp(k, key))
+            return node_at(d, p->value);
+    }
+    return NULL;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Typed values                                                             */
+/* ------------------------------------------------------------------------ */
+
+typedef enum range { ANY, POSITIVE, NONNEG, FRACTION } range;
+
+static const char *range_text(range r)
+{
+    switch (r) {
+    case POSITIVE: return "a positive number";
+    case NONNEG: return "a number >= 0";
+    case FRACTION: return "a number in [0, 1)";
+    default: return "a number";
+    }
+}
+
+static int get_number(doc *d, yaml_node_t *n, const char *key, range r, double *out)
+{
+    const char *text = scalar_text(n);
+    double v = 0;
+    *out = 0;
+    if (!text || core_parse_double(text, &v))
+        return fail(d, n, "%s: expected %s, found %s%s%s", key, range_text(r),
+                    text ? "'" : node_kind(n), text ? text : "", text ? "'" : "");
+    int bad = (r == POSITIVE && !(v > 0)) || (r == NONNEG && !(v >= 0)) ||
+              (r == FRACTION && !(v >= 0 && v < 1));
+    if (bad)
+        return fail(d, n, "%s: expected %s, found %s", key, range_text(r), text);
+    *out = v;
+    return 0;
+}
+
+static int get_int(doc *d, yaml_node_t *n, const char *key, long lo, long hi, long *out)
+{
+    const char *text = scalar_text(n);
+    char *end = NULL;
+    long v = text ? strtol(text, &end, 10) : 0;
+    *out = 0;
+    if (!text || end == text || *end != '\0' || v < lo || v > hi)
+        return fail(d, n, "%s: expected a whole number from %ld to %ld, found %s%s%s", key, lo, hi,
+                    text ? "'" : node_kind(n), text ? text : "", text ? "'" : "");
+    *out = v;
+    return 0;
+}
+
+static int get_bool(doc *d, yaml_node_t *n, const char *key, int *out)
+{
+    static const char *const yes[] = {"true", "True", "TRUE", "yes", "on"};
+    static const char *const no[] = {"false", "False", "FALSE", "no", "off"};
+    const char *text = scalar_text(n);
+    for (size_t i = 0; text && i < 5; i++) {
+        if (!strcmp(text, yes[i]))
+            return *out = 1, 0;
+        if (!strcmp(text, no[i]))
+            return *out = 0, 0;
+    }
+    return fail(d, n, "%s: expected true or false, found %s%s%s", key, text ? "'" : node_kind(n),
+                text ? text : "", text ? "'" : "");
+}
+
+static int get_text(doc *d, yaml_node_t *n, const char *key, char *out, size_t cap)
+{
+    const char *text = scalar_text(n);
+    if (!text || !*text)
+        return fail(d, n, "%s: expected text, found %s", key, text ? "nothing" : node_kind(n));
+    if (strlen(text) >= cap)
+        return fail(d, n, "%s: text longer than %zu characters", key, cap - 1);
+    snprintf(out, cap, "%s", text);
+    return 0;
+}
+
+/* Resolves a manifest path against `dir` (absolute paths are kept). */
+static int get_path(doc *d, yaml_node_t *n, const char *key, const char *dir, char *out,
+                    size_t cap)
+{
+    char text[4096];
+    if (get_text(d, n, key, text, sizeof text))
+        return -1;
+    int len = text[0] == '/' || !dir[0] ? snprintf(out, cap, "%s", text)
+                                        : snprintf(out, cap, "%s/%s", dir, text);
+    if (len < 0 || (size_t)len >= cap)
+        return fail(d, n, "%s: path too long", key);
+    return 0;
+}
+
+/* A list of numbers, each in range `r`, strictly increasing when asked. */
+static int get_number_list(doc *d, yaml_node_t *n, const char *key, range r, int increasing,
+                           double **out, size_t *count)
+{
+    if (n->type != YAML_SEQUENCE_NODE)
+        return fail(d, n, "%s: expected a list of numbers, found %s", key, node_kind(n));
+    size_t len = (size_t)(n->data.sequence.items.top - n->data.sequence.items.start);
+    double *v = malloc((len ? len : 1) * sizeof *v);
+    if (!v)
+        return core_error_set(d->err, CORE_EXIT_FAILURE, "%s: out of memory", d->file);
+    for (size_t i = 0; i < len; i++) {
+        yaml_node_t *item = node_at(d, n->data.sequence.items.start[i]);
+        if (get_number(d, item, key, r, &v[i]))
+            return free(v), -1;
+        if (increasing && i > 0 && !(v[i] > v[i - 1])) {
+            fail(d, item, "%s: expected increasing values, found %g after %g", key, v[i], v[i - 1]);
+            free(v);
+            return -1;
+        }
+    }
+    free(*out);
+    *out = v;
+    *count = len;
+    return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Actuator                                                                 */
+/* ------------------------------------------------------------------------ */
+
+/* A number field of a struct: YAML key, offset of the double, scale to SI. */
+typedef struct number_key {
+    const char *key;
+    size_t offset;
+    double to_si;
+    range r;
+} number_key;
+
+#define SMA(field) offsetof(core_sma_params, field)
+static const number_key SMA_KEYS[] = {
+    {"diameter_mm", SMA(diameter_m), 1e-3, POSITIVE},
+    {"prestrain", SMA(prestrain), 1, FRACTION},
+    {"E_A_GPa", SMA(E_A_Pa), 1e9, POSITIVE},
+    {"E_M_GPa", SMA(E_M_Pa), 1e9, POSITIVE},
+    {"E_sma_GPa", SMA(E_sma_ch2_Pa), 1e9, POSITIVE},
+    {"eps_tr", SMA(eps_tr), 1, FRACTION},
+    {"C_A_MPa_per_C", SMA(C_A_Pa_per_C), 1e6, POSITIVE},
+    {"C_M_MPa_per_C", SMA(C_M_Pa_per_C), 1e6, POSITIVE},
+    {"C_As_MPa_per_C", SMA(C_As_Pa_per_C), 1e6, POSITIVE},
+    {"A_s_C", SMA(A_s_C), 1, ANY},
+    {"A_f_C", SMA(A_f_C), 1, ANY},
+    {"A_pk_C", SMA(A_pk_C), 1, ANY},
+    {"M_pk_C", SMA(M_pk_C), 1, ANY},
+    {"nu_A", SMA(nu_A), 1, POSITIVE},
+    {"nu_M", SMA(nu_M), 1, POSITIVE},
+    {"k_A0_per_C", SMA(k_A0_per_C), 1, POSITIVE},
+    {"k_M_per_C", SMA(k_M_per_C), 1, POSITIVE},
+    {"density_kg_m3", SMA(rho_kg_m3), 1, POSITIVE},
+    {"c_p_J_kgK", SMA(c_p_J_kgK), 1, POSITIVE},
+    {"latent_J_kg", SMA(latent_J_kg), 1, NONNEG},
+    {"poisson", SMA(nu_P), 1, FRACTION},
+    {"rho_eA0_uOhm_cm", SMA(rho_eA0_Ohm_m), 1e-8, POSITIVE},
+    {"rho_eM0_uOhm_cm", SMA(rho_eM0_Ohm_m), 1e-8, POSITIVE},
+    {"alpha_eA_uOhm_cm_per_C", SMA(alpha_eA_Ohm_m_per_C), 1e-8, ANY},
+    {"alpha_eM_uOhm_cm_per_C", SMA(alpha_eM_Ohm_m_per_C), 1e-8, ANY},
+};
+#undef SMA
+
+#define ACT(field) offsetof(core_actuator, field)
+static const number_key BEAM_KEYS[] = {
+    {"length_mm", ACT(length_m), 1e-3, POSITIVE},
+    {"width_mm", ACT(width_m), 1e-3, POSITIVE},
+    {"thickness_mm", ACT(thickness_m), 1e-3, POSITIVE},
+    {"modulus_GPa", ACT(modulus_Pa), 1e9, POSITIVE},
+    {"shear_modulus_GPa", ACT(shear_modulus_Pa), 1e9, POSITIVE},
+    {"density_kg_m3", ACT(density_kg_m3), 1, POSITIVE},
+    {"damping_bend", ACT(damping_bend_Nm2s), 1, NONNEG},
+};
+static const number_key TOP_KEYS[] = {
+    {"offset_mm", ACT(offset_m), 1e-3, POSITIVE},
+    {"payload_kg", ACT(payload_kg), 1, NONNEG},
+    {"wire_length_mm", ACT(wire_length_m), 1e-3, POSITIVE},
+    {"bias_mass_kg", ACT(bias_mass_kg), 1, NONNEG},
+    {"damping_Ns_m", ACT(damping_Ns_m), 1, NONNEG},
+};
+#undef ACT
+
+/* Sets the double at `base + key->offset` when `key` is one of `keys`.
+ * Returns 1 when handled, 0 when the key is not in the table, -1 on error. */
+static int set_number_key(doc *d, const number_key *keys, size_t n_keys, void *base,
+                          const char *key, yaml_node_t *v, const char *prefix)
+{
+    for (size_t i = 0; i < n_keys; i++) {
+        if (strcmp(key, keys[i].key))
+            continue;
+        char full[128];
+        snprintf(full, sizeof full, "%s%s", prefix, key);
+        double x;
+        if (get_number(d, v, full, keys[i].r, &x))
+            return -1;
+        *(double *)((char *)base + keys[i].offset) = x * keys[i].to_si;
+        return 1;
+    }
+    return 0;
+}
+
+static void list_keys(char *buf, size_t cap, const number_key *keys, size_t n, const char *extra)
+{
+    size_t used = (size_t)snprintf(buf, cap, "%s", extra);
+    for (size_t i = 0; i < n && used < cap; i++)
+        used += (size_t)snprintf(buf + used, cap - used, "%s%s", used ? ", " : "", keys[i].key);
+}
+
+#define COUNT(a) (sizeof(a) / sizeof((a)[0]))
+
+typedef struct actuator_parse {
+    core_actuator *a;
+    int has_markers, has_beam_length, has_C_As;
+} actuator_parse;
+
+static int sma_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    actuator_parse *p = user;
+    if (!strcmp(key, "wires")) {
+        long w;
+        if (get_int(d, v, "sma.wires", 1, 1000, &w))
+            return -1;
+        p->a->sma.wires = (int)w;
+        return 0;
+    }
+    int r = set_number_key(d, SMA_KEYS, COUNT(SMA_KEYS), &p->a->sma, key, v, "sma.");
+    if (r < 0)
+        return -1;
+    if (r == 0) {
+        char known[1024];
+        list_keys(known, sizeof known, SMA_KEYS, COUNT(SMA_KEYS), "wires");
+        return fail(d, k, "unknown key 'sma.%s' (expected one of: %s)", key, known);
+    }
+    p->has_C_As |= !strcmp(key, "C_As_MPa_per_C");
+    return 0;
+}
+
+/* profile_mm: [[s, width, thickness], ...] with s increasing. */
+static int get_profile(doc *d, core_actuator *a, yaml_node_t *n)
+{
+    if (n->type != YAML_SEQUENCE_NODE)
+        return fail(d, n, "beam.profile_mm: expected a list of [s, width, thickness] rows, found %s",
+                    node_kind(n));
+    size_t len = (size_t)(n->data.sequence.items.top - n->data.sequence.items.start);
+    core_profile_point *pts = calloc(len ? len : 1, sizeof *pts);
+    if (!pts)
+        return core_error_set(d->err, CORE_EXIT_FAILURE, "%s: out of memory", d->file);
+    for (size_t i = 0; i < len; i++) {
+        yaml_node_t *row = node_at(d, n->data.sequence.items.start[i]);
+        double *v = NULL;
+        size_t count = 0;
+        if (get_number_list(d, row, "beam.profile_mm row", NONNEG, 0, &v, &count))
+            return free(pts), -1;
+        int bad = count != 3 || !(v[1] > 0) || !(v[2] > 0) || (i > 0 && !(v[0] * 1e-3 > pts[i - 1].s_m));
+        if (!bad)
+            pts[i] = (core_profile_point){v[0] * 1e-3, v[1] * 1e-3, v[2] * 1e-3};
+        free(v);
+        if (bad)
+            return free(pts), fail(d, row, "beam.profile_mm: expected [s, width, thickness] in mm "
+                                           "with width, thickness > 0 and s increasing");
+    }
+    if (len < 2)
+        return free(pts), fail(d, n, "beam.profile_mm: expected at least 2 rows");
+    free(a->profile);
+    a->profile = pts;
+    a->n_profile = len;
+    return 0;
+}
+
+static int beam_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    actuator_parse *p = user;
+    if (!strcmp(key, "profile_mm"))
+        return get_profile(d, p->a, v);
+    int r = set_number_key(d, BEAM_KEYS, COUNT(BEAM_KEYS), p->a, key, v, "beam.");
+    if (r == 0) {
+        char known[512];
+        list_keys(known, sizeof known, BEAM_KEYS, COUNT(BEAM_KEYS), "profile_mm");
+        return fail(d, k, "unknown key 'beam.%s' (expected one of: %s)", key, known);
+    }
+    p->has_beam_length |= !strcmp(key, "length_mm");
+    return r < 0 ? -1 : 0;
+}
+
+typedef struct segment_parse {
+    core_segment *s;
+    int has_length;
+} segment_parse;
+
+static int segment_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    segment_parse *p = user;
+    double x;
+    if (!strcmp(key, "length_mm")) {
+        if (get_number(d, v, "segments.length_mm", POSITIVE, &x))
+            return -1;
+        p->s->length_m = x * 1e-3;
+        p->has_length = 1;
+        return 0;
+    }
+    if (!strcmp(key, "offset_mm")) {
+        if (get_number(d, v, "segments.offset_mm", POSITIVE, &x))
+            return -1;
+        p->s->offset_m = x * 1e-3;
+        return 0;
+    }
+    if (!strcmp(key, "side")) {
+        if (get_number(d, v, "segments.side", ANY, &x))
+            return -1;
+        if (x != 1 && x != -1)
+            return fail(d, v, "segments.side: expected +1 or -1, found %g", x);
+        p->s->side = (int)x;
+        return 0;
+    }
+    return fail(d, k, "unknown key 'segments.%s' (expected one of: length_mm, offset_mm, side)", key);
+}
+
+static int get_segments(doc *d, core_actuator *a, yaml_node_t *n)
+{
+    if (n->type != YAML_SEQUENCE_NODE)
+        return fail(d, n, "segments: expected a list of {length_mm, offset_mm, side}, found %s",
+                    node_kind(n));
+    size_t len = (size_t)(n->data.sequence.items.top - n->data.sequence.items.start);
+    if (len == 0)
+        return fail(d, n, "segments: expected at least one segment");
+    core_segment *segs = calloc(len, sizeof *segs);
+    if (!segs)
+        return core_error_set(d->err, CORE_EXIT_FAILURE, "%s: out of memory", d->file);
+    for (size_t i = 0; i < len; i++) {
+        yaml_node_t *item = node_at(d, n->data.sequence.items.start[i]);
+        segs[i] = (core_segment){0, NAN, +1};
+        segment_parse sp = {&segs[i], 0};
+        if (each_pair(d, item, "segments entry", segment_pair, &sp))
+            return free(segs), -1;
+        if (!sp.has_length)
+            return free(segs), fail(d, item, "segments: missing required key 'length_mm'");
+    }
+    free(a->segments);
+    a->segments = segs;
+    a->n_segments = len;
+    return 0;
+}
+
+static int actuator_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    actuator_parse *p = user;
+    core_actuator *a = p->a;
+    if (!strcmp(key, "type"))
+        return 0; /* read first, by actuator_parse_map */
+    if (!strcmp(key, "sma"))
+        return each_pair(d, v, "sma", sma_pair, p);
+    if (!strcmp(key, "beam"))
+        return each_pair(d, v, "beam", beam_pair, p);
+    if (!strcmp(key, "segments"))
+        return get_segments(d, a, v);
+    if (!strcmp(key, "gravity"))
+        return get_bool(d, v, "gravity", &a->gravity);
+    if (!strcmp(key, "markers_mm")) {
+        p->has_markers = 1;
+        if (get_number_list(d, v, "markers_mm", NONNEG, 1, &a->markers_mm, &a->n_markers))
+            return -1;
+        return a->n_markers ? 0 : fail(d, v, "markers_mm: expected at least one marker");
+    }
+    if (!strcmp(key, "taps_mm"))
+        return get_number_list(d, v, "taps_mm", NONNEG, 1, &a->taps_mm, &a->n_taps);
+    int r = set_number_key(d, TOP_KEYS, COUNT(TOP_KEYS), a, key, v, "");
+    if (r == 0) {
+        char known[512];
+        list_keys(known, sizeof known, TOP_KEYS, COUNT(TOP_KEYS),
+                  "type, sma, beam, segments, gravity, markers_mm, taps_mm");
+        return fail(d, k, "unknown key '%s' (expected one of: %s)", key, known);
+    }
+    return r < 0 ? -1 : 0;
+}
+
+/* Markers every 10 mm from the clamp to the tip (the seed's layout), for a
+ * beam whose markers are not listed. */
+static int default_beam_markers(doc *d, core_actuator *a)
+{
+    size_t n = (size_t)floor(a->length_m * 1e3 / 10.0 + 1e-9) + 1;
+    double *m = malloc(n * sizeof *m);
+    if (!m)
+        return core_error_set(d->err, CORE_EXIT_FAILURE, "%s: out of memory", d->file);
+    for (size_t j = 0; j < n; j++)
+        m[j] = 10.0 * (double)j;
+    free(a->markers_mm);
+    a->markers_mm = m;
+    a->n_markers = n;
+    return 0;
+}
+
+/* Consistency that needs the whole mapping: lengths, markers, defaults that
+ * follow other keys. */
+static int actuator_finish(doc *d, actuator_parse *p, yaml_node_t *map)
+{
+    core_actuator *a = p->a;
+    if (!p->has_C_As)
+        a->sma.C_As_Pa_per_C = a->sma.C_A_Pa_per_C; /* spec §3.2: default C_As = C_A */
+    if (a->type == CORE_ACTUATOR_SERIES) {
+        if (!a->n_segments)
+            return fail(d, map, "missing required key 'segments' (a series actuator lists its "
+                                "segments)");
+        double total = 0;
+        for (size_t i = 0; i < a->n_segments; i++) {
+            if (isnan(a->segments[i].offset_m))
+                a->segments[i].offset_m = a->offset_m;
+            total += a->segments[i].length_m;
+        }
+        if (p->has_beam_length && fabs(total - a->length_m) > 1e-9)
+            return fail(d, find_key(d, map, "segments"),
+                        "segments: lengths add up to %g mm but beam.length_mm is %g", total * 1e3,
+                        a->length_m * 1e3);
+        a->length_m = total;
+    }
+    if (a->type == CORE_ACTUATOR_LINEAR) {
+        if (!p->has_markers && a->n_markers == 2)
+            a->markers_mm[1] = a->wire_length_m * 1e3;
+        return 0;
+    }
+    if (!p->has_markers && default_beam_markers(d, a))
+        return -1;
+    double len_mm = a->length_m * 1e3;
+    if (a->markers_mm[a->n_markers - 1] > len_mm + 1e-9)
+        return fail(d, find_key(d, map, "markers_mm"),
+                    "markers_mm: marker at %g mm lies beyond the beam's %g mm length",
+                    a->markers_mm[a->n_markers - 1], len_mm);
+    if (a->n_profile && a->profile[a->n_profile - 1].s_m > a->length_m + 1e-12)
+        return fail(d, find_key(d, find_key(d, map, "beam"), "profile_mm"),
+                    "beam.profile_mm: s reaches %g mm, beyond the beam's %g mm length",
+                    a->profile[a->n_profile - 1].s_m * 1e3, len_mm);
+    return 0;
+}
+
+/* Parses an actuator mapping (a whole actuator.yaml, or inline). */
+static int actuator_parse_map(doc *d, yaml_node_t *map, core_actuator *a)
+{
+    if (map->type != YAML_MAPPING_NODE)
+        return fail(d, map, "actuator: expected a mapping of keys, found %s", node_kind(map));
+    yaml_node_t *type = find_key(d, map, "type");
+    if (!type)
+        return fail(d, map, "missing required key 'type' (linear, unimorph or series)");
+    const char *t = scalar_text(type);
+    core_actuator_type kind;
+    if (t && !strcmp(t, "linear"))
+        kind = CORE_ACTUATOR_LINEAR;
+    else if (t && !strcmp(t, "unimorph"))
+        kind = CORE_ACTUATOR_UNIMORPH;
+    else if (t && !strcmp(t, "series"))
+        kind = CORE_ACTUATOR_SERIES;
+    else
+        return fail(d, type, "type: expected linear, unimorph or series, found %s%s%s",
+                    t ? "'" : node_kind(type), t ? t : "", t ? "'" : "");
+    core_actuator_defaults(a, kind);
+    actuator_parse p = {a, 0, 0, 0};
+    if (each_pair(d, map, "actuator", actuator_pair, &p) || actuator_finish(d, &p, map)) {
+        core_actuator_free(a);
+        return -1;
+    }
+    return 0;
+}
+
 int core_actuator_load(core_actuator *a, const char *path, core_error *err)
 {
-    (void)a;
-    return core_error_set(err, CORE_EXIT_FAILURE, "%s: actuator loading is not built yet", path);
+    memset(a, 0, sizeof *a);
+    doc d;
+    if (doc_open(&d, path, err))
+        return -1;
+    int rc = actuator_parse_map(&d, yaml_document_get_root_node(&d.yaml), a);
+    yaml_document_delete(&d.yaml);
+    if (rc == 0)
+        snprintf(a->source_path, sizeof a->source_path, "%s", path);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Recording                                                                */
+/* ------------------------------------------------------------------------ */
+
+typedef struct recording_parse {
+    core_recording *r;
+    yaml_node_t *video, *actuator, *capture_fps;
+} recording_parse;
+
+/* An output number 1-4 or a column name. */
+static int get_channel(doc *d, yaml_node_t *n, const char *key, core_channel_ref *ref)
+{
+    const char *text = scalar_text(n);
+    char *end = NULL;
+    long v = text ? strtol(text, &end, 10) : 0;
+    memset(ref, 0, sizeof *ref);
+    if (text && end != text && *end == '\0') {
+        if (v < 1 || v > 4)
+            return fail(d, n, "%s: expected a logger output 1-4 or a column name, found %ld", key, v);
+        ref->output = (int)v;
+        return 0;
+    }
+    return get_text(d, n, key, ref->name, sizeof ref->name);
+}
+
+static int voltage_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    core_recording *r = user;
+    if (r->n_voltages >= COUNT(r->voltages))
+        return fail(d, k, "channels.voltages: more than %zu voltages", COUNT(r->voltages));
+    core_named_channel *c = &r->voltages[r->n_voltages];
+    if (strlen(key) >= sizeof c->label)
+        return fail(d, k, "channels.voltages: name '%s' longer than %zu characters", key,
+                    sizeof c->label - 1);
+    snprintf(c->label, sizeof c->label, "%s", key);
+    if (get_channel(d, v, "channels.voltages", &c->ref))
+        return -1;
+    r->n_voltages++;
+    return 0;
+}
+
+static int channels_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    core_recording *r = user;
+    if (!strcmp(key, "current"))
+        return get_channel(d, v, "channels.current", &r->current);
+    if (!strcmp(key, "voltages"))
+        return each_pair(d, v, "channels.voltages", voltage_pair, r);
+    return fail(d, k, "unknown key 'channels.%s' (expected one of: current, voltages)", key);
+}
+
+static int led_box_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    static const char *const names[] = {"x", "y", "w", "h"};
+    int *box = user;
+    for (int i = 0; i < 4; i++) {
+        if (strcmp(key, names[i]))
+            continue;
+        long x;
+        char full[32];
+        snprintf(full, sizeof full, "sync.led.%s", key);
+        if (get_int(d, v, full, i < 2 ? 0 : 1, 1000000, &x))
+            return -1;
+        box[i] = (int)x;
+        box[4] |= 1 << i;
+        return 0;
+    }
+    return fail(d, k, "unknown key 'sync.led.%s' (expected one of: x, y, w, h)", key);
+}
+
+static int sync_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    core_recording *r = user;
+    const char *text = scalar_text(v);
+    if (!strcmp(key, "led")) {
+        if (text && !strcmp(text, "auto")) {
+            r->led_mode = CORE_LED_AUTO;
+            return 0;
+        }
+        if (v->type != YAML_MAPPING_NODE)
+            return fail(d, v, "sync.led: expected auto or a pixel box {x, y, w, h}");
+        int box[5] = {0, 0, 0, 0, 0}; /* box[4]: bit mask of the keys seen */
+        if (each_pair(d, v, "sync.led", led_box_pair, box))
+            return -1;
+        if (box[4] != 15)
+            return fail(d, v, "sync.led: a pixel box needs all of x, y, w, h");
+        memcpy(r->led_box, box, sizeof r->led_box);
+        r->led_mode = CORE_LED_BOX;
+        return 0;
+    }
+    if (!strcmp(key, "log_zero")) {
+        if (text && !strcmp(text, "waveform")) {
+            r->log_zero_mode = CORE_LOG_ZERO_WAVEFORM;
+            return 0;
+        }
+        if (text && !strcmp(text, "trigger")) {
+            r->log_zero_mode = CORE_LOG_ZERO_TRIGGER;
+            return 0;
+        }
+        if (!text || core_parse_double(text, &r->log_zero_s))
+            return fail(d, v, "sync.log_zero: expected waveform, trigger or a number of seconds, "
+                              "found %s%s%s", text ? "'" : node_kind(v), text ? text : "",
+                        text ? "'" : "");
+        r->log_zero_mode = CORE_LOG_ZERO_SECONDS;
+        return 0;
+    }
+    return fail(d, k, "unknown key 'sync.%s' (expected one of: led, log_zero)", key);
+}
+
+static int apriltag_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    core_recording *r = user;
+    if (!strcmp(key, "family"))
+        return get_text(d, v, "calibration.apriltag.family", r->tag_family, sizeof r->tag_family);
+    if (!strcmp(key, "id")) {
+        long id;
+        if (get_int(d, v, "calibration.apriltag.id", 0, 100000, &id))
+            return -1;
+        r->tag_id = (int)id;
+        return 0;
+    }
+    if (!strcmp(key, "size_mm"))
+        return get_number(d, v, "calibration.apriltag.size_mm", POSITIVE, &r->tag_size_mm);
+    return fail(d, k, "unknown key 'calibration.apriltag.%s' (expected one of: family, id, size_mm)",
+                key);
+}
+
+static int calibration_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    core_recording *r = user;
+    if (!strcmp(key, "mm_per_px"))
+        return get_number(d, v, "calibration.mm_per_px", POSITIVE, &r->mm_per_px);
+    if (!strcmp(key, "apriltag")) {
+        snprintf(r->tag_family, sizeof r->tag_family, "tag36h11");
+        r->tag_size_mm = 0;
+        if (each_pair(d, v, "calibration.apriltag", apriltag_pair, r))
+            return -1;
+        if (!(r->tag_size_mm > 0))
+            return fail(d, v, "calibration.apriltag: missing required key 'size_mm' (the tag's "
+                              "black square edge, mm)");
+        return 0;
+    }
+    return fail(d, k, "unknown key 'calibration.%s' (expected one of: apriltag, mm_per_px)", key);
+}
+
+static int recording_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
+{
+    recording_parse *p = user;
+    core_recording *r = p->r;
+    if (!strcmp(key, "name"))
+        return get_text(d, v, "name", r->name, sizeof r->name);
+    if (!strcmp(key, "video"))
+        return p->video = v, get_path(d, v, "video", r->dir, r->video_path, sizeof r->video_path);
+    if (!strcmp(key, "capture_fps"))
+        return p->capture_fps = v, get_number(d, v, "capture_fps", POSITIVE, &r->capture_fps);
+    if (!strcmp(key, "power_log"))
+        return get_path(d, v, "power_log", r->dir, r->power_log_path, sizeof r->power_log_path);
+    if (!strcmp(key, "sensing_model"))
+        return get_path(d, v, "sensing_model", r->dir, r->sensing_model_path,
+                        sizeof r->sensing_model_path);
+    if (!strcmp(key, "ambient_C"))
+        return get_number(d, v, "ambient_C", ANY, &r->ambient_C);
+    if (!strcmp(key, "channels"))
+        return each_pair(d, v, "channels", channels_pair, r);
+    if (!strcmp(key, "sync"))
+        return each_pair(d, v, "sync", sync_pair, r);
+    if (!strcmp(key, "calibration"))
+        return each_pair(d, v, "calibration", calibration_pair, r);
+    if (!strcmp(key, "actuator"))
+        return p->actuator = v, 0; /* loaded once the whole manifest is read */
+    return fail(d, k, "unknown key '%s' (expected one of: name, video, capture_fps, power_log, "
+                      "channels, sync, calibration, ambient_C, actuator, sensing_model)", key);
+}
+
+/* The actuator: a file name (relative to the manifest) or an inline mapping. */
+static int recording_actuator(doc *d, recording_parse *p)
+{
+    core_recording *r = p->r;
+    if (p->actuator->type == YAML_MAPPING_NODE) {
+        if (actuator_parse_map(d, p->actuator, &r->actuator))
+            return -1;
+        snprintf(r->actuator.source_path, sizeof r->actuator.source_path, "%s", r->manifest_path);
+        return 0;
+    }
+    char path[4096];
+    if (p->actuator->type != YAML_SCALAR_NODE)
+        return fail(d, p->actuator, "actuator: expected a file name or an inline mapping");
+    if (get_path(d, p->actuator, "actuator", r->dir, path, sizeof path))
+        return -1;
+    struct stat st;
+    if (stat(path, &st) != 0)
+        return fail(d, p->actuator, "actuator: file '%s' not found", path);
+    return core_actuator_load(&r->actuator, path, d->err);
+}
+
+/* Splits `path` into the manifest file and its folder. */
+static int recording_locate(core_recording *r, const char *path, core_error *err)
+{
+    struct stat st;
+    int is_dir = stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+    size_t len = strlen(path);
+    while (len > 1 && path[len - 1] == '/')
+        len--;
+    int n = is_dir ? snprintf(r->manifest_path, sizeof r->manifest_path, "%.*s/recording.yaml",
+                              (int)len, path)
+                   : snprintf(r->manifest_path, sizeof r->manifest_path, "%s", path);
+    if (n < 0 || (size_t)n >= sizeof r->manifest_path)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: path too long", path);
+    if (!is_dir && stat(path, &st) != 0)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: no such recording folder or manifest",
+                              path);
+    snprintf(r->dir, sizeof r->dir, "%s", r->manifest_path);
+    char *slash = strrchr(r->dir, '/');
+    if (!slash)
+        snprintf(r->dir, sizeof r->dir, ".");
+    else if (slash == r->dir)
+        r->dir[1] = '\0';
+    else
+        *slash = '\0';
+    return 0;
+}
+
+/* The folder's own name, the default recording name. */
+static void default_name(core_recording *r)
+{
+    const char *base = strrchr(r->dir, '/');
+    base = base && base[1] ? base + 1 : r->dir;
+    snprintf(r->name, sizeof r->name, "%.*s", (int)sizeof r->name - 1, base);
 }
 
 int core_recording_load(core_recording *r, const char *path, core_error *err)
 {
-    (void)r;
-    return core_error_set(err, CORE_EXIT_FAILURE, "%s: manifest loading is not built yet", path);
+    memset(r, 0, sizeof *r);
+    r->ambient_C = 21.0;
+    r->led_mode = CORE_LED_AUTO;
+    r->log_zero_mode = CORE_LOG_ZERO_WAVEFORM;
+    if (recording_locate(r, path, err))
+        return -1;
+    default_name(r);
+    doc d;
+    if (doc_open(&d, r->manifest_path, err))
+        return -1;
+    yaml_node_t *root = yaml_document_get_root_node(&d.yaml);
+    recording_parse p = {r, NULL, NULL, NULL};
+    int rc = each_pair(&d, root, "recording", recording_pair, &p);
+    if (rc == 0 && !p.video)
+        rc = fail(&d, root, "missing required key 'video' (the video file or an image-sequence "
+                            "pattern such as frames/%%05d.tif)");
+    if (rc == 0 && strchr(r->video_path, '%') && !p.capture_fps)
+        rc = fail(&d, p.video, "video: an image sequence has no sidecar; capture_fps is required");
+    if (rc == 0 && !p.actuator)
+        rc = fail(&d, root, "missing required key 'actuator' (a file such as actuator.yaml, or an "
+                            "inline mapping)");
+    if (rc == 0)
+        rc = recording_actuator(&d, &p);
+    yaml_document_delete(&d.yaml);
+    return rc;
 }
 
 void core_recording_free(core_recording *r)

@@ -7,6 +7,10 @@
 #ifndef SMALAB_APP_H
 #define SMALAB_APP_H
 
+#include "core.h"
+
+#include <stddef.h>
+
 int app_cmd_run(int argc, char **argv);
 int app_cmd_track(int argc, char **argv);
 int app_cmd_sync(int argc, char **argv);
@@ -26,10 +30,6 @@ int app_not_built(const char *name, const char *stage);
 int app_wants_help(int argc, char **argv);
 
 /* ---- Shared plumbing for the subcommands (app/common.c) ---------------- */
-
-#include "core.h"
-
-#include <stddef.h>
 
 /* The options most subcommands share. `positional` points into argv. */
 enum { APP_MAX_INPUTS = 256 };
@@ -68,5 +68,56 @@ int app_output_dir(const char *cmd, const char *rec_dir, const char *out_opt, ch
 /* Joins `dir` and `name` into `out`; -1 (and sets err, status 1) when it
  * does not fit. */
 int app_path(char *out, size_t cap, const char *dir, const char *name, core_error *err);
+
+/* ---- The `run` pipeline (app/pipeline*.c, app/report.c) ---------------- */
+
+/* The stages of `smalab run`, in the order they run. */
+typedef enum app_stage {
+    APP_STAGE_TRACK = 0, /* one decoding pass: markers + LED brightness */
+    APP_STAGE_SYNC,      /* LED onset + power log -> sync.json, signals.csv */
+    APP_STAGE_MODEL,     /* the actuator model driven by the synced current */
+    APP_STAGE_SENSING,   /* voltage self-sensing (when sensing_model is set) */
+    APP_STAGE_SCORE,     /* errors.csv, scores.json */
+    APP_STAGE_PLOT,      /* plots/ *.png */
+    APP_STAGE_REPORT,    /* report.md */
+    APP_STAGE_COUNT
+} app_stage;
+
+typedef enum app_stage_state {
+    APP_STATE_PENDING = 0, /* not reached (an earlier stage failed) */
+    APP_STATE_DONE,        /* ran and wrote its outputs */
+    APP_STATE_SKIPPED,     /* not asked for by this recording (e.g. no sensing_model) */
+    APP_STATE_UNAVAILABLE, /* needed but its stage is not built: the run fails */
+    APP_STATE_FAILED       /* ran and failed: the run fails */
+} app_stage_state;
+
+typedef struct app_stage_record {
+    app_stage_state state;
+    double seconds;  /* wall time spent in the stage, s */
+    char note[1024]; /* why it was skipped or failed, or a one-line result */
+} app_stage_record;
+
+/* What one recording's run did; the report is written from it and from the
+ * files in the output folder. */
+typedef struct app_run_summary {
+    char recording[4096]; /* the folder or manifest given on the command line */
+    char out_dir[4096];
+    app_stage_record stages[APP_STAGE_COUNT];
+} app_run_summary;
+
+/* "track", "sync", ... */
+const char *app_stage_name(app_stage s);
+/* "done", "skipped", ... */
+const char *app_stage_state_name(app_stage_state s);
+
+/* Runs every stage on the loaded recording `rec`, writing into `out_dir`
+ * (which exists). Fills `sum` and returns the exit status: 0 when every
+ * needed stage ran, 1 when one failed or is not built. */
+int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_summary *sum);
+
+/* Writes OUT/report.md: the inputs, the stages and what they said, the sync
+ * result (from sync.json), the scores (from scores.json) and the figures in
+ * OUT/plots (embedded as ![](plots/x.png)). */
+int app_report_write(const core_recording *rec, const app_run_summary *sum, core_error *err);
 
 #endif

@@ -1,14 +1,127 @@
+/* cmd_run.c — `smalab run DIR... [-o OUT] [-j N]`: the whole job, for one
+ * or many recordings.
+ *
+ * Each recording runs in its own child process (fork/waitpid), at most N at
+ * a time: a recording that fails (or crashes) is reported and the others
+ * finish. Exit status: one recording, its own status (2 bad manifest, 1 any
+ * other failure); several, 1 when any failed.
+ */
 #include "app.h"
 #include "core.h"
 
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+static const char USAGE[] =
+    "usage: smalab run DIR... [-o OUT] [-j N]\n"
+    "\n"
+    "Runs the whole job on each recording folder DIR (or manifest file):\n"
+    "track + sync (one decoding pass over the video) -> model driven by the synced\n"
+    "current -> sensing (when recording.yaml names a sensing_model) -> score ->\n"
+    "plots -> report.md. Outputs: docs/outputs.md.\n"
+    "\n"
+    "  -o OUT   output folder (default DIR/out); with several recordings each\n"
+    "           writes into OUT/<name of its folder>\n"
+    "  -j N     recordings processed in parallel (default 1)\n"
+    "\n"
+    "Exit status: 0 all done; 2 bad usage or manifest (one recording);\n"
+    "1 any other failure, or any failed recording among several.\n";
+
+/* Where recording `dir` writes: OUT, OUT/<folder name>, or DIR/out. */
+static int output_for(const char *dir, const char *out_opt, int several, char *out, size_t cap)
+{
+    if (!out_opt || !several)
+        return app_output_dir("run", dir, out_opt, out, cap);
+    char base[1024];
+    size_t len = strlen(dir);
+    while (len > 1 && dir[len - 1] == '/')
+        len--;
+    size_t start = len;
+    while (start > 0 && dir[start - 1] != '/')
+        start--;
+    snprintf(base, sizeof base, "%s/%.*s", out_opt, (int)(len - start), dir + start);
+    return app_output_dir("run", dir, base, out, cap);
+}
+
+/* One recording, start to end; returns its exit status. */
+static int run_one(const char *dir, const char *out_opt, int several)
+{
+    core_recording rec;
+    int status = app_load_recording("run", dir, &rec);
+    if (status)
+        return status;
+    static app_run_summary sum; /* large: not on the stack */
+    memset(&sum, 0, sizeof sum);
+    snprintf(sum.recording, sizeof sum.recording, "%s", dir);
+    char out[4096];
+    status = output_for(rec.dir, out_opt, several, out, sizeof out);
+    if (status == 0)
+        status = app_pipeline_run(&rec, out, &sum);
+    core_recording_free(&rec);
+    return status;
+}
+
+/* Status of a finished child, as an exit status (a crash is a failure). */
+static int child_status(int wstatus)
+{
+    if (WIFEXITED(wstatus))
+        return WEXITSTATUS(wstatus);
+    return CORE_EXIT_FAILURE;
+}
 
 int app_cmd_run(int argc, char **argv)
 {
     if (app_wants_help(argc, argv)) {
-        printf("usage: smalab run ...  (interfaces.md §2)\n"
-               "The app stage is not built yet.\n");
+        fputs(USAGE, stdout);
         return CORE_EXIT_OK;
     }
-    return app_not_built("run", "app");
+    app_args args;
+    if (app_parse_args("run", argc, argv, NULL, 0, &args))
+        return CORE_EXIT_USAGE;
+    if (args.n_positional == 0)
+        return app_usage_error("run", "expected at least one recording folder");
+    int n = args.n_positional, several = n > 1;
+    if (!several)
+        return run_one(args.positional[0], args.out, 0);
+
+    pid_t pids[APP_MAX_INPUTS];
+    int status[APP_MAX_INPUTS];
+    int next = 0, running = 0, failed = 0;
+    while (next < n || running > 0) {
+        if (next < n && running < args.jobs) {
+            fflush(NULL);
+            pid_t pid = fork();
+            if (pid == 0)
+                exit(run_one(args.positional[next], args.out, 1));
+            if (pid < 0) {
+                perror("smalab run: fork");
+                status[next] = CORE_EXIT_FAILURE;
+                pids[next++] = -1;
+                continue;
+            }
+            pids[next++] = pid;
+            running++;
+            continue;
+        }
+        int ws;
+        pid_t done = waitpid(-1, &ws, 0);
+        if (done < 0)
+            break;
+        for (int i = 0; i < next; i++)
+            if (pids[i] == done) {
+                status[i] = child_status(ws);
+                pids[i] = 0;
+                running--;
+            }
+    }
+    for (int i = 0; i < n; i++) {
+        fprintf(stderr, "smalab run: %s: %s\n", args.positional[i],
+                status[i] == 0 ? "done" : status[i] == CORE_EXIT_USAGE ? "bad manifest" : "failed");
+        failed += status[i] != 0;
+    }
+    fprintf(stderr, "smalab run: %d of %d recordings done\n", n - failed, n);
+    return failed ? CORE_EXIT_FAILURE : CORE_EXIT_OK;
 }

@@ -1,0 +1,203 @@
+/* report.c — OUT/report.md, one page per recording.
+ *
+ * Written from the run summary and from the files the stages left in the
+ * output folder (sync.json, scores.json, plots/), so the report shows what
+ * is on disk, not what the pipeline hoped to write.
+ */
+#include "app.h"
+#include "core.h"
+
+#include <cjson/cJSON.h>
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char *type_name(core_actuator_type t)
+{
+    return t == CORE_ACTUATOR_LINEAR ? "linear" : t == CORE_ACTUATOR_SERIES ? "series" : "unimorph";
+}
+
+/* A table cell: '|' and newlines would break the row. */
+static void cell(FILE *fp, const char *text)
+{
+    for (const char *c = text; *c; c++) {
+        if (*c == '|')
+            fputs("\\|", fp);
+        else
+            fputc(*c == '\n' ? ' ' : *c, fp);
+    }
+}
+
+static int file_exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+static void write_inputs(FILE *fp, const core_recording *rec)
+{
+    const core_actuator *a = &rec->actuator;
+    fprintf(fp, "## Inputs\n\n| | |\n|---|---|\n");
+    fprintf(fp, "| manifest | `%s` |\n", rec->manifest_path);
+    fprintf(fp, "| video | `%s`%s |\n", rec->video_path,
+            rec->capture_fps > 0 ? " (capture_fps from the manifest)" : "");
+    fprintf(fp, "| power log | %s%s%s |\n", rec->power_log_path[0] ? "`" : "",
+            rec->power_log_path[0] ? rec->power_log_path : "none", rec->power_log_path[0] ? "`" : "");
+    fprintf(fp, "| actuator | %s, from `%s` |\n", type_name(a->type), a->source_path);
+    if (a->type == CORE_ACTUATOR_LINEAR)
+        fprintf(fp, "| wire | l0 = %g mm, d = %g mm, bias mass %g kg |\n", a->wire_length_m * 1e3,
+                a->sma.diameter_m * 1e3, a->bias_mass_kg);
+    else
+        fprintf(fp, "| beam | %g × %g × %g mm, SMA offset %g mm, %zu markers |\n",
+                a->length_m * 1e3, a->width_m * 1e3, a->thickness_m * 1e3, a->offset_m * 1e3,
+                a->n_markers);
+    if (rec->tag_family[0])
+        fprintf(fp, "| calibration | AprilTag %s id %d, %g mm%s |\n", rec->tag_family, rec->tag_id,
+                rec->tag_size_mm, rec->mm_per_px > 0 ? " (mm_per_px as fallback)" : "");
+    else if (rec->mm_per_px > 0)
+        fprintf(fp, "| calibration | %g mm/px |\n", rec->mm_per_px);
+    fprintf(fp, "| ambient | %g °C |\n", rec->ambient_C);
+    if (rec->sensing_model_path[0])
+        fprintf(fp, "| sensing model | `%s` |\n", rec->sensing_model_path);
+    fprintf(fp, "\n");
+}
+
+static void write_stages(FILE *fp, const app_run_summary *sum)
+{
+    fprintf(fp, "## Stages\n\n| stage | result | time (s) | note |\n|---|---|---:|---|\n");
+    for (int s = 0; s < APP_STAGE_COUNT; s++) {
+        const app_stage_record *r = &sum->stages[s];
+        fprintf(fp, "| %s | %s | %.2f | ", app_stage_name((app_stage)s),
+                app_stage_state_name(r->state), r->seconds);
+        cell(fp, r->note);
+        fprintf(fp, " |\n");
+    }
+    fprintf(fp, "\n");
+}
+
+/* Prints the number `key` of `obj` as a table row ("—" when absent/null). */
+static void number_row(FILE *fp, const cJSON *obj, const char *key, const char *label,
+                       const char *unit)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, key);
+    if (cJSON_IsNumber(v))
+        fprintf(fp, "| %s | %.6g%s%s |\n", label, v->valuedouble, unit[0] ? " " : "", unit);
+    else
+        fprintf(fp, "| %s | — |\n", label);
+}
+
+static void write_sync(FILE *fp, const char *out_dir)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/sync.json", out_dir);
+    if (!file_exists(path))
+        return;
+    core_error err;
+    core_error_clear(&err);
+    cJSON *j = core_json_read(path, &err);
+    fprintf(fp, "## Sync\n\n");
+    if (!j) {
+        fprintf(fp, "sync.json could not be read: %s\n\n", err.message);
+        return;
+    }
+    fprintf(fp, "| | |\n|---|---|\n");
+    number_row(fp, j, "led_on_frame", "LED switch-on (frame)", "");
+    number_row(fp, j, "capture_fps", "capture rate", "fps");
+    number_row(fp, j, "log_zero_s", "log zero (log time)", "s");
+    number_row(fp, j, "offset_s", "offset t_log − t_video", "s");
+    number_row(fp, j, "confidence", "confidence", "");
+    fprintf(fp, "\n");
+    cJSON_Delete(j);
+}
+
+static void write_scores(FILE *fp, const char *out_dir)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/scores.json", out_dir);
+    if (!file_exists(path))
+        return;
+    core_error err;
+    core_error_clear(&err);
+    cJSON *j = core_json_read(path, &err);
+    fprintf(fp, "## Scores\n\n");
+    if (!j) {
+        fprintf(fp, "scores.json could not be read: %s\n\n", err.message);
+        return;
+    }
+    fprintf(fp, "| score | value |\n|---|---|\n");
+    number_row(fp, j, "frames_scored", "frames scored", "");
+    if (cJSON_GetObjectItemCaseSensitive(j, "strain_rmse")) {
+        number_row(fp, j, "strain_rmse", "strain RMSE (3.47)", "");
+        number_row(fp, j, "strain_rmse_mm", "strain RMSE × wire length", "mm");
+    }
+    if (cJSON_GetObjectItemCaseSensitive(j, "config_rmse_mm_mean")) {
+        number_row(fp, j, "config_rmse_mm_mean", "mean configuration RMSE", "mm");
+        number_row(fp, j, "end_effector_rmse_mm", "end-effector RMSE", "mm");
+    }
+    const cJSON *markers = cJSON_GetObjectItemCaseSensitive(j, "marker_rmse_mm");
+    if (cJSON_IsArray(markers) && cJSON_GetArraySize(markers) > 0) {
+        fprintf(fp, "\n| marker | RMSE (mm) |\n|---:|---:|\n");
+        int k = 0;
+        const cJSON *m;
+        cJSON_ArrayForEach(m, markers)
+        {
+            if (cJSON_IsNumber(m))
+                fprintf(fp, "| %d | %.4g |\n", k, m->valuedouble);
+            else
+                fprintf(fp, "| %d | — |\n", k);
+            k++;
+        }
+    }
+    fprintf(fp, "\n");
+    cJSON_Delete(j);
+}
+
+static int compare_names(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* Every plots/ *.png, sorted by name so the report is deterministic. */
+static void write_figures(FILE *fp, const char *out_dir)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/plots", out_dir);
+    DIR *d = opendir(path);
+    if (!d)
+        return;
+    char *names[256];
+    size_t n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) && n < 256) {
+        size_t len = strlen(e->d_name);
+        if (len > 4 && !strcmp(e->d_name + len - 4, ".png") && (names[n] = strdup(e->d_name)))
+            n++;
+    }
+    closedir(d);
+    qsort(names, n, sizeof names[0], compare_names);
+    if (n)
+        fprintf(fp, "## Figures\n\n");
+    for (size_t i = 0; i < n; i++) {
+        fprintf(fp, "![%.*s](plots/%s)\n\n", (int)(strlen(names[i]) - 4), names[i], names[i]);
+        free(names[i]);
+    }
+}
+
+int app_report_write(const core_recording *rec, const app_run_summary *sum, core_error *err)
+{
+    char path[4200];
+    if (app_path(path, sizeof path, sum->out_dir, "report.md", err))
+        return -1;
+    core_atomic_file f;
+    if (core_atomic_open(&f, path, "w", err))
+        return -1;
+    fprintf(f.fp, "# %s\n\n", rec->name);
+    write_inputs(f.fp, rec);
+    write_stages(f.fp, sum);
+    write_sync(f.fp, sum->out_dir);
+    write_scores(f.fp, sum->out_dir);
+    write_figures(f.fp, sum->out_dir);
+    return core_atomic_commit(&f, err);
+}

@@ -20,12 +20,403 @@ extern "C" {
 /* spec §2.1-2.9, §3). Owned by the SMA/linear work (issue 5).              */
 /* ======================================================================== */
 
+/* --- Parameters -------------------------------------------------------- */
+
+/* Everything the SMA laws need: the material (Tables 3.1, 3.2; SI, °C) and
+ * the surroundings. Build it with model_sma_params_init. */
+typedef struct model_sma_params {
+    core_sma_params mat;  /* material constants (copied, core/core.h) */
+    double ambient_C;     /* T_E, environment temperature, °C */
+    double gravity_m_s2;  /* g, for buoyancy in the convection laws (9.81) */
+} model_sma_params;
+
+/* Copies `mat`, sets ambient_C and g = 9.81 m/s². */
+void model_sma_params_init(model_sma_params *p, const core_sma_params *mat, double ambient_C);
+
+/* --- Hybrid state ------------------------------------------------------ */
+
+/* Discrete mode of the hybrid automaton (spec §2.5). */
+typedef enum model_sma_mode {
+    MODEL_SMA_MA = 0, /* martensite -> austenite (heating), curve (3.5) */
+    MODEL_SMA_AM = 1  /* austenite -> martensite (cooling), curve (3.6) */
+} model_sma_mode;
+
+/* "MA" or "AM". */
+const char *model_sma_mode_name(model_sma_mode mode);
+
+/* The SMA wire's state. T and sigma are continuous states; mode and xi0 are
+ * discrete (they change only in model_sma_jump); xi is NOT a state: it is
+ * the mode's curve evaluated at (T, sigma, xi0), kept here for convenience
+ * (model_sma_state_update refreshes it). */
+typedef struct model_sma_state {
+    double T_C;          /* wire temperature, °C */
+    double sigma_Pa;     /* axial stress, Pa (tension > 0) */
+    model_sma_mode mode;
+    double xi0;          /* history variable of the current curve; may leave [0,1] (§2.5 iii) */
+    double xi;           /* martensite fraction in [0, 1] */
+} model_sma_state;
+
+/* --- Pure laws (one function per equation) ------------------------------ */
+
+/* (3.2) Reuss modulus E(xi), Pa. */
+double model_sma_modulus(const model_sma_params *p, double xi);
+/* (3.10) E_xi = dE/dxi = -E^2 (1/E_M - 1/E_A), Pa. */
+double model_sma_modulus_dxi(const model_sma_params *p, double xi);
+/* (3.1) sigma = E(xi) (eps - eps_tr xi), Pa. */
+double model_sma_stress(const model_sma_params *p, double strain, double xi);
+
+/* (3.8) stress-dependent growth rate k_A(sigma), 1/°C, and its sigma
+ * derivative (1/(°C Pa)). Returns 0, or -1 when the A_s..A_f band
+ * (A_f - A_s) + sigma (1/C_A - 1/C_As) is not positive at this stress. */
+int model_sma_growth_rate_A(const model_sma_params *p, double sigma_Pa, double *k_A,
+                            double *dk_A_dsigma);
+
+/* The phase fraction of one curve and its partials (3.9a-d). */
+typedef struct model_sma_fraction {
+    double xi;       /* martensite fraction, clamped to [0, 1] */
+    double xi_T;     /* dxi/dT, 1/°C (0 where xi was clamped) */
+    double xi_sigma; /* dxi/dsigma, 1/Pa (0 where xi was clamped) */
+} model_sma_fraction;
+
+/* (3.5) with (3.9a,b): the M->A curve at (T, sigma) for history xi0.
+ * Evaluated through log1p/softplus so that no exponent overflows.
+ * Returns 0, or -1 when (3.8) fails (see model_sma_growth_rate_A). */
+int model_sma_fraction_MA(const model_sma_params *p, double xi0, double T_C, double sigma_Pa,
+                          model_sma_fraction *out);
+/* (3.6) with (3.9c,d): the A->M curve. Always succeeds; returns 0. */
+int model_sma_fraction_AM(const model_sma_params *p, double xi0, double T_C, double sigma_Pa,
+                          model_sma_fraction *out);
+/* The curve of `mode`. */
+int model_sma_fraction_of(const model_sma_params *p, model_sma_mode mode, double xi0,
+                          double T_C, double sigma_Pa, model_sma_fraction *out);
+
+/* Refreshes s->xi from (mode, xi0, T, sigma). Returns 0 or -1 as above. */
+int model_sma_state_update(const model_sma_params *p, model_sma_state *s);
+
+/* Jump map (spec §2.5, corrected (3.11)/(3.12), by the mode ENTERED): sets
+ * s->mode = to and a new xi0 such that xi is unchanged at the current
+ * (T, sigma). xi itself is left exactly as it was. Returns 0, or -1 when the
+ * new curve cannot pass through xi (its denominator |F-1| or |G-1| <= 1e-300). */
+int model_sma_jump(const model_sma_params *p, model_sma_state *s, model_sma_mode to);
+
+/* The well-posed switching rule of spec §2.5 with dead band `dead_band`
+ * (°C/s, e.g. 1e-3). guard_A = dT/dt - (dsigma/dt)/C_A and
+ * guard_M = dT/dt - (dsigma/dt)/C_M (see model_sma_rates). Returns the mode
+ * the automaton should be in (`mode` itself when no jump is due). */
+model_sma_mode model_sma_switch(const model_sma_params *p, model_sma_mode mode, double guard_A,
+                                double guard_M, double dead_band);
+
+/* (3.14)-(3.16) electrical resistivity, Ohm m (T in °C). */
+double model_sma_resistivity(const model_sma_params *p, double xi, double T_C);
+
+/* --- Air and free convection (spec §2.7, §3.1) ------------------------- */
+
+/* Air at 1 atm, interpolated linearly in temperature in the Çengel & Ghajar
+ * Table A-15 rows of spec §3.1 (clamped to 5..140 °C); beta = 1/T (K). */
+typedef struct model_air {
+    double k_W_mK;      /* thermal conductivity */
+    double alpha_m2_s;  /* thermal diffusivity */
+    double nu_m2_s;     /* kinematic viscosity */
+    double Pr;          /* Prandtl number (tabulated) */
+    double beta_per_K;  /* expansion coefficient 1/T_f */
+} model_air;
+
+void model_air_properties(double T_C, model_air *out);
+
+/* (3.17)-(3.20) LeFevre-Ede vertical wire, length l, diameter d: h_c in
+ * W/(m² K), air at the film temperature (T + T_E)/2. */
+double model_convection_vertical(const model_sma_params *p, double T_C, double length_m,
+                                 double diameter_m);
+/* (3.17), (3.21)-(3.24) inclined wire, phi from the horizontal in [0, 85°]. */
+double model_convection_inclined(const model_sma_params *p, double T_C, double phi_rad,
+                                 double diameter_m);
+/* The law chosen by inclination (spec §2.7): phi in [0, pi] is first folded
+ * to 180° - phi above 95°; then vertical above 85°, inclined otherwise. */
+double model_convection(const model_sma_params *p, double T_C, double phi_rad, double length_m,
+                        double diameter_m);
+
+/* --- Rates of the SMA states for any wire kinematics -------------------- */
+
+/* What the wire's host (linear mass, beam) imposes at this instant. */
+typedef struct model_sma_wire {
+    double l0_m;            /* unstrained (austenite) length l0 */
+    double strain;          /* eps = (l - l0)/l0 */
+    double strain_rate;     /* d eps/dt, 1/s (v = l0 d eps/dt, (3.4)) */
+    double current_A;       /* I */
+    double h_c_W_m2K;       /* convection coefficient for this wire */
+} model_sma_wire;
+
+/* Rates (3.26a,b), the guards and the heat-balance terms (3.13), all in W
+ * for the whole wire. */
+typedef struct model_sma_rates {
+    double dT_dt;        /* °C/s (3.26b) */
+    double dsigma_dt;    /* Pa/s (3.26a) */
+    double dxi_dt;       /* 1/s  (3.7) */
+    double guard_A;      /* dT/dt - (dsigma/dt)/C_A of the phase-frozen flow */
+    double guard_M;      /* dT/dt - (dsigma/dt)/C_M of the phase-frozen flow */
+    double P_joule_W;    /* rho_e l I²/A_cs */
+    double P_conv_W;     /* h_c pi d l (T - T_E), heat lost */
+    double P_latent_W;   /* A_cs l rho DeltaH dxi/dt, heat released */
+    double P_work_W;     /* d(sigma A_cs Delta l)/dt, power term (3.25) with Delta l */
+    double P_stored_W;   /* A_cs l rho c_p dT/dt */
+    double area_m2;      /* A_cs = pi d²/4, d = d0 (1 - nu_P eps) */
+    double length_m;     /* l = l0 (1 + eps) */
+} model_sma_rates;
+
+/* Evaluates (3.26a,b) with (3.27), (3.28) and the Delta-l power term
+ * (spec §2.6, §2.9) at the state `s` (its xi is recomputed, not trusted).
+ * The guards use the flow with the phase frozen (dxi/dt = 0): they do not
+ * depend on the mode and vanish exactly where the coupled guards of the
+ * current mode vanish (dxi/dt is proportional to them), so root-finding on
+ * them cannot chatter. Returns 0, or -1 with `err` naming the state when a
+ * law fails or a rate is not finite. */
+int model_sma_rates_eval(const model_sma_params *p, const model_sma_state *s,
+                         const model_sma_wire *w, model_sma_rates *out, core_error *err);
+
+/* --- Drive current (interfaces.md §2) ------------------------------------ */
+
+typedef enum model_drive_kind {
+    MODEL_DRIVE_STEP = 0,
+    MODEL_DRIVE_SINE = 1,
+    MODEL_DRIVE_TRAPEZOID = 2,
+    MODEL_DRIVE_SERIES = 3 /* piecewise linear between samples, ends held */
+} model_drive_kind;
+
+/* A current I(t), A, on the model clock (s; the waveform start is `start_s`
+ * for the synthetic kinds; the sync zero for a series). */
+typedef struct model_drive {
+    model_drive_kind kind;
+    double floor_A, peak_A, start_s;
+    double width_s;               /* step */
+    double period_s, cycles;      /* sine: floor + (peak-floor)(1 - cos 2 pi t/period)/2 */
+    double rise_s, hold_s, fall_s;/* trapezoid */
+    const core_series *series;    /* MODEL_DRIVE_SERIES: borrowed, value in A */
+} model_drive;
+
+/* Parses "step:floor=0.038,peak=0.198,start=2,width=10",
+ * "sine:floor=..,peak=..,start=..,period=40,cycles=0.8" or
+ * "trapezoid:floor=..,peak=..,start=..,rise=8,hold=10,fall=8". Every key is
+ * required; an unknown kind, key or bad number is an error (status 2)
+ * naming the token. */
+int model_drive_parse(model_drive *d, const char *spec, core_error *err);
+/* A drive that follows `s` (borrowed: keep it alive while `d` is used). */
+void model_drive_from_series(model_drive *d, const core_series *s);
+/* I(t), A. */
+double model_drive_current(const model_drive *d, double t_s);
+/* Times where I(t) jumps or has a kink (synthetic kinds only; 0 for a
+ * series), ascending; writes at most `max` and returns how many exist. */
+size_t model_drive_breakpoints(const model_drive *d, double *t_s, size_t max);
+/* When the waveform is back at its floor for good (series: last sample). */
+double model_drive_end_s(const model_drive *d);
+
+/* --- Recorded SMA trajectory and its CSV --------------------------------- */
+
+/* SMA states at sample times; arrays owned by the trace. */
+typedef struct model_sma_trace {
+    size_t n;
+    double *time_s, *temperature_C, *stress_Pa, *xi;
+    model_sma_mode *mode;
+} model_sma_trace;
+
+model_sma_trace *model_sma_trace_create(size_t n);
+void model_sma_trace_destroy(model_sma_trace *t);
+/* sma_state.csv: time_s,temperature_C,stress_MPa,martensite_fraction,mode
+ * (mode as "MA"/"AM"), written atomically. */
+int model_sma_trace_write_csv(const model_sma_trace *t, const char *path, core_error *err);
+
+/* --- Linear actuator (3.26a-d) -------------------------------------------- */
+
+/* One straight vertical wire lifting a dead-weight bias mass. */
+typedef struct model_linear_params {
+    model_sma_params sma;
+    double l0_m;          /* unstrained wire length */
+    double mass_kg;       /* m_d */
+    double damping_Ns_m;  /* B */
+} model_linear_params;
+
+/* From a CORE_ACTUATOR_LINEAR actuator and the ambient temperature. */
+void model_linear_params_init(model_linear_params *p, const core_actuator *a, double ambient_C);
+
+/* Continuous state (T, sigma, x, v) plus the discrete (mode, xi0). x is the
+ * elongation from l0 (m, positive down), v = dx/dt. */
+typedef struct model_linear_state {
+    model_sma_state sma;
+    double x_m, v_m_s;
+} model_linear_state;
+
+/* Initial conditions of spec §3.3 at temperature T0_C: mode MA, xi0 = 1,
+ * sigma = m_d g/A_cs(eps0) and eps0 = eps_tr xi + sigma/E(xi) by fixed-point
+ * iteration, v = 0. */
+int model_linear_initial(const model_linear_params *p, double T0_C, model_linear_state *out,
+                         core_error *err);
+
+/* Right-hand side of (3.26a-d) at current I: fills r (SMA rates) and the
+ * mechanical rates dx/dt (3.26c) and dv/dt (3.26d). h_c from the vertical law. */
+int model_linear_rates(const model_linear_params *p, const model_linear_state *s,
+                       double current_A, model_sma_rates *r, double *dx_dt, double *dv_dt,
+                       core_error *err);
+
+typedef struct model_linear_options {
+    double rtol;          /* CVODE relative tolerance (default 1e-6) */
+    double dead_band;     /* switching dead band, °C/s (default 1e-3) */
+    double t0_s;          /* start of the integration (<= first output time) */
+    double T0_C;          /* initial temperature (default: ambient) */
+    long max_steps;       /* CVODE steps allowed in total (default 10^7) */
+} model_linear_options;
+
+/* Fills the defaults (t0 = NaN: start at the first output time; T0 = NaN:
+ * ambient). */
+void model_linear_options_default(model_linear_options *o);
+
+/* Result of a simulation, sampled at the requested times. */
+typedef struct model_linear_result {
+    size_t n;
+    double *strain;            /* eps = x/l0 at each time */
+    model_sma_trace *sma;      /* T, sigma, xi, mode at each time (times here too) */
+    long cvode_steps;          /* internal CVODE steps */
+    long mode_switches;        /* jumps applied */
+    double max_stress_residual_Pa; /* max |sigma - E(xi)(eps - eps_tr xi)| at the samples */
+} model_linear_result;
+
+void model_linear_result_destroy(model_linear_result *r);
+
+/* Integrates the linear actuator with CVODE (BDF, dense) from its §3.3
+ * initial state at options->t0_s to the last of the `n` ascending `times_s`
+ * and samples it there. Mode switches are located by root-finding on the
+ * mode-independent guards; after each jump CVODE is reinitialised and the
+ * rule re-checked by hand. On failure returns -1 with `err` naming the time
+ * and the state; *out is then NULL. The caller destroys *out. */
+int model_linear_simulate(const model_linear_params *p, const model_drive *drive,
+                          const double *times_s, size_t n, const model_linear_options *options,
+                          model_linear_result **out, core_error *err);
+
+/* model.csv for a linear actuator: frame,time_s,strain (frame = sample index). */
+int model_linear_write_csv(const model_linear_result *r, const char *path, core_error *err);
+
 /* (end of part 1) */
 
 /* ======================================================================== */
 /* Part 2 — static Cosserat unimorph (ch. 2, spec §1) and dynamic Cosserat  */
 /* unimorph (ch. 3, spec §2.10-2.14). Owned by the beam work (issues 6, 7). */
 /* ======================================================================== */
+
+/* ------------------------------------------------------------------------ */
+/* Static beam (seed ch. 2, spec §1). Beam frame: clamp at the origin, x    */
+/* along the clamp tangent, y toward the SMA side; angles from x, + toward  */
+/* y. SI units.                                                             */
+/* ------------------------------------------------------------------------ */
+
+/* Bending stiffness E J of a rectangular section, J = w t^3/12, N m^2
+ * (Table 2.1: 2.2199e-4 N m^2). */
+double model_beam_EJ(double modulus_Pa, double width_m, double thickness_m);
+
+/* Pure-moment configuration (2.15)-(2.16): the arc of uniform curvature
+ * `kappa_per_m` (= M/EJ) at arc length `s_m`. Any output may be NULL. */
+void model_beam_arc(double kappa_per_m, double s_m, double *x_m, double *y_m, double *theta_rad);
+
+/* SMA force (2.25) in closed form, with the wire count counted once
+ * (spec §1.9): the TOTAL force of `runs` runs of diameter `diameter_m`,
+ * modulus `E_sma_Pa`, prestrain `prestrain`, at offset `offset_m` on a beam
+ * of stiffness `EJ_Nm2`:  F = q E A_w eps_pre / (1 + 2 q E A_w d^2/EJ).
+ * The tip moment is offset_m * F (never q * offset_m * F). */
+double model_beam_sma_force(double E_sma_Pa, double diameter_m, int runs, double offset_m,
+                            double prestrain, double EJ_Nm2);
+/* (2.22): wire length along a beam of length `length_m` bent to uniform
+ * curvature `kappa_per_m`, at offset `offset_m`: L (1 - d kappa). */
+double model_beam_wire_length(double length_m, double kappa_per_m, double offset_m);
+/* (2.19): wire strain  (L_sma - L)/L + eps_pre. */
+double model_beam_wire_strain(double wire_length_m, double length_m, double prestrain);
+/* (2.23): the empirical unrecovered strain  F_total d^2 / EJ. */
+double model_beam_transf_strain(double force_total_N, double offset_m, double EJ_Nm2);
+
+/* The ch. 2 unimorph in closed form (2.17)-(2.25) for an actuator
+ * description (E_sma_ch2_Pa, diameter, wires, prestrain, offset, beam). */
+typedef struct model_static_unimorph {
+    double EJ_Nm2;         /* E J of the beam */
+    double force_total_N;  /* F_sma of all runs (2.25) */
+    double force_run_N;    /* per run, F_w = F_total / q */
+    double stress_Pa;      /* F_w / A_w */
+    double moment_sma_Nm;  /* d F_total */
+    double moment_fab_Nm;  /* the fabrication moment added (2.26) */
+    double kappa_per_m;    /* (M_sma + M_fab)/EJ */
+    double tip_x_m, tip_y_m, tip_theta_rad; /* (2.24) at s = L */
+    double wire_strain;    /* (2.19) with (2.22), from the SMA moment alone */
+    double transf_strain;  /* (2.23) */
+} model_static_unimorph;
+
+/* Fills `out` for actuator `a` with the fabrication moment `moment_fab_Nm`
+ * (0 for none). */
+void model_static_unimorph_solve(const core_actuator *a, double moment_fab_Nm,
+                                 model_static_unimorph *out);
+
+/* Loads of the full continuous-force boundary-value problem (2.5)-(2.7),
+ * generalised: any tip load and the SMA wire as a continuous force. */
+typedef struct model_bvp_load {
+    double tip_force_N[2];       /* dead load at the tip, global x, y components */
+    double tip_moment_Nm;        /* applied tip moment (+: toward +y) */
+    double wire_tension_N;       /* total tension T of the SMA runs; 0 for none. The
+                                    wire runs parallel at offset d, loads the beam by
+                                    T theta_s along b (holders) and -T a at the tip
+                                    anchor at offset d (physical sign, spec §1.3) */
+    double wire_offset_m;        /* d, on the +b side */
+    double line_load_N_per_m[2]; /* distributed dead load (self-weight), global x, y */
+    double rest_curvature_per_m; /* u0 = M_fab/EJ: a fabrication bend */
+} model_bvp_load;
+
+/* What the shooting found. */
+typedef struct model_bvp_solution {
+    double clamp_force_N[2];  /* n1(0), n2(0): the shooting unknowns */
+    double clamp_moment_Nm;   /* m(0) */
+    double tip_x_m, tip_y_m, tip_theta_rad;
+    long newton_iterations;   /* summed over continuation steps */
+    int continuation_steps;   /* 1 when solved directly */
+} model_bvp_solution;
+
+/* Solves the planar inextensible elastica x_s = cos th, y_s = sin th,
+ * th_s = m/EJ + u0, n_s = -T th_s b - f, m_s = n1 sin th - n2 cos th with
+ * the clamp x = y = th = 0 and the free-tip conditions by shooting on
+ * (n1, n2, m)(0): KINSOL (line search, dense) over a fixed-step RK4 in s of
+ * `steps` steps (0: 2000), with load continuation when the direct solve
+ * fails. The configuration at the `n_points` arc lengths `s_m` (ascending,
+ * in [0, L]) goes to x_m, y_m, theta_rad (caller-owned arrays of n_points;
+ * theta_rad may be NULL). The reference for every other beam solver. */
+int model_beam_bvp_solve(double length_m, double EJ_Nm2, const model_bvp_load *load,
+                         size_t steps, size_t n_points, const double *s_m, double *x_m,
+                         double *y_m, double *theta_rad, model_bvp_solution *sol,
+                         core_error *err);
+
+/* Fits the fabrication moment M_fab (2.26) to rest-frame markers by least
+ * squares: minimises sum_j |r_arc(s_j; M_fab/EJ) - r_j|^2 (Euclidean marker
+ * distance, spec §1.6 proposal), markers at arc lengths s_j = markers_mm.
+ * Markers with a NaN coordinate are skipped; at least one marker with
+ * s > 0 is needed. Inputs in mm (beam frame); result in N m. */
+int model_static_fit_fab(const core_actuator *a, const double *x_mm, const double *y_mm,
+                         double *moment_fab_Nm, core_error *err);
+
+/* The Table 2.2 comparison for one unimorph recording. */
+typedef struct model_static_score {
+    double moment_fab_Nm;       /* fitted to the first frame */
+    double moment_sma_Nm;       /* d F_total (2.25) */
+    /* per-marker errors, mm: rms = sqrt(mean |d|^2) (what Table 2.2 most
+     * likely prints as "MSE" in mm), mean = mean |d|, mse = mean |d|^2 in mm^2 */
+    double initial_rms_mm, initial_mean_mm, initial_mse_mm2, initial_percent;
+    double deformed_rms_mm, deformed_mean_mm, deformed_mse_mm2, deformed_percent;
+    size_t initial_markers, deformed_markers; /* markers compared (non-NaN) */
+} model_static_score;
+
+/* Predicted configurations at the markers' arc lengths (a->markers_mm):
+ * initial = the arc of M_fab, deformed = the arc of M_sma + M_fab (2.24).
+ * Outputs in mm, caller-owned arrays of a->n_markers; any may be NULL. */
+void model_static_predict(const core_actuator *a, double moment_fab_Nm, double *initial_x_mm,
+                          double *initial_y_mm, double *deformed_x_mm, double *deformed_y_mm);
+
+/* The whole Table 2.2 row: fits M_fab to the first frame's markers
+ * (first_*), predicts both configurations and scores them against the
+ * first frame and the frame of maximum deformation (max_*). All arrays hold
+ * a->n_markers values in mm (beam frame), NaN for a missing marker. */
+int model_static_compare(const core_actuator *a, const double *first_x_mm,
+                         const double *first_y_mm, const double *max_x_mm,
+                         const double *max_y_mm, model_static_score *score, core_error *err);
 
 /* (end of part 2) */
 

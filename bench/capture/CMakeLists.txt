@@ -1,0 +1,2 @@
+add_executable(bench_decode bench_decode.c)
+target_link_libraries(bench_decode PRIVATE smalab_capture)

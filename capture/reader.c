@@ -1,0 +1,173 @@
+/* reader.c — capture_open/capture_read: a decoding thread filling a ring
+ * of frames ahead of the caller, so that decoding (one core) overlaps the
+ * caller's processing (the other). */
+#include "capture.h"
+#include "cv_shim.h"
+
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#define RING 3
+
+enum slot_state { SLOT_FREE, SLOT_FILLED, SLOT_HELD };
+
+struct capture_reader {
+    char path[4096];
+    cv_shim_video *video;
+    int width, height;
+    size_t stride;
+    long container_frames;
+    char fourcc[5];
+    uint8_t *pixels; /* RING frames */
+    enum slot_state state[RING];
+    long frame_index[RING];
+    int next_fill, next_take, held; /* ring positions; held = -1 when none */
+    long decoded, returned;
+    int finished;  /* decoder reached the end (or failed) */
+    int failed;    /* decoder error; message in `error` */
+    int stopping;  /* close requested */
+    char error[512];
+    pthread_t thread;
+    int thread_started;
+    pthread_mutex_t lock;
+    pthread_cond_t changed;
+};
+
+static void *decode_loop(void *arg)
+{
+    capture_reader *r = arg;
+    pthread_mutex_lock(&r->lock);
+    for (;;) {
+        while (!r->stopping && r->state[r->next_fill] != SLOT_FREE)
+            pthread_cond_wait(&r->changed, &r->lock);
+        if (r->stopping)
+            break;
+        int slot = r->next_fill;
+        pthread_mutex_unlock(&r->lock);
+        char msg[512] = "";
+        int rc = cv_shim_video_read_gray(r->video, r->pixels + (size_t)slot * r->stride * r->height,
+                                         r->stride, msg, sizeof msg);
+        pthread_mutex_lock(&r->lock);
+        if (rc == 1) {
+            r->frame_index[slot] = r->decoded++;
+            r->state[slot] = SLOT_FILLED;
+            r->next_fill = (slot + 1) % RING;
+        } else {
+            r->finished = 1;
+            if (rc < 0) {
+                r->failed = 1;
+                snprintf(r->error, sizeof r->error, "%s", msg);
+            }
+        }
+        pthread_cond_broadcast(&r->changed);
+        if (r->finished)
+            break;
+    }
+    pthread_mutex_unlock(&r->lock);
+    return NULL;
+}
+
+capture_reader *capture_open(const char *path, core_error *err)
+{
+    struct stat st;
+    /* A pattern ("%05d") names no single file; only plain paths are checked. */
+    if (!strchr(path, '%') && stat(path, &st) != 0) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: video not found", path);
+        return NULL;
+    }
+    capture_reader *r = calloc(1, sizeof *r);
+    if (!r) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+        return NULL;
+    }
+    snprintf(r->path, sizeof r->path, "%s", path);
+    char msg[512] = "";
+    r->video = cv_shim_video_open(path, &r->width, &r->height, &r->container_frames, r->fourcc,
+                                  msg, sizeof msg);
+    if (!r->video) {
+        core_error_set(err, CORE_EXIT_FAILURE,
+                       "%s: unreadable video (%s); expected a video FFmpeg decodes or an "
+                       "image-sequence pattern such as frames/%%05d.png",
+                       path, msg);
+        free(r);
+        return NULL;
+    }
+    r->stride = ((size_t)r->width + 63) & ~(size_t)63;
+    r->pixels = malloc(r->stride * (size_t)r->height * RING);
+    r->held = -1;
+    if (!r->pixels || pthread_mutex_init(&r->lock, NULL) != 0) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+        cv_shim_video_close(r->video);
+        free(r->pixels);
+        free(r);
+        return NULL;
+    }
+    pthread_cond_init(&r->changed, NULL);
+    if (pthread_create(&r->thread, NULL, decode_loop, r) != 0) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot start the decoding thread", path);
+        capture_close(r);
+        return NULL;
+    }
+    r->thread_started = 1;
+    return r;
+}
+
+int capture_read(capture_reader *r, capture_frame *f, core_error *err)
+{
+    pthread_mutex_lock(&r->lock);
+    if (r->held >= 0) { /* the caller is done with the previous frame */
+        r->state[r->held] = SLOT_FREE;
+        r->held = -1;
+        pthread_cond_broadcast(&r->changed);
+    }
+    while (r->state[r->next_take] != SLOT_FILLED && !r->finished)
+        pthread_cond_wait(&r->changed, &r->lock);
+    int rc;
+    if (r->state[r->next_take] == SLOT_FILLED) {
+        int slot = r->next_take;
+        r->state[slot] = SLOT_HELD;
+        r->held = slot;
+        r->next_take = (slot + 1) % RING;
+        f->gray = r->pixels + (size_t)slot * r->stride * r->height;
+        f->width = r->width;
+        f->height = r->height;
+        f->stride = r->stride;
+        f->index = r->frame_index[slot];
+        r->returned++;
+        rc = 1;
+    } else if (r->failed) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: frame %ld: cannot decode: %s", r->path,
+                       r->decoded, r->error);
+        rc = -1;
+    } else {
+        rc = 0;
+    }
+    pthread_mutex_unlock(&r->lock);
+    return rc;
+}
+
+int capture_width(const capture_reader *r) { return r->width; }
+int capture_height(const capture_reader *r) { return r->height; }
+long capture_frames_read(const capture_reader *r) { return r->returned; }
+long capture_container_frame_count(const capture_reader *r) { return r->container_frames; }
+const char *capture_codec_fourcc(const capture_reader *r) { return r->fourcc; }
+
+void capture_close(capture_reader *r)
+{
+    if (!r)
+        return;
+    if (r->thread_started) {
+        pthread_mutex_lock(&r->lock);
+        r->stopping = 1;
+        pthread_cond_broadcast(&r->changed);
+        pthread_mutex_unlock(&r->lock);
+        pthread_join(r->thread, NULL);
+    }
+    cv_shim_video_close(r->video);
+    pthread_cond_destroy(&r->changed);
+    pthread_mutex_destroy(&r->lock);
+    free(r->pixels);
+    free(r);
+}

@@ -1,0 +1,165 @@
+/* writer.c — H.264 output through OpenCV's FFmpeg writer, atomically, and
+ * the synthetic test video used by the benchmarks. */
+#include "capture.h"
+#include "cv_shim.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* Quality: OpenCV 4.6's FFmpeg writer hard-codes x264 CRF 23 for H.264
+ * (cap_ffmpeg_impl.hpp sets "crf" on the codec and opens it without the
+ * OPENCV_FFMPEG_WRITER_OPTIONS dictionary; VIDEOWRITER_PROP_QUALITY is not
+ * implemented by that backend). CRF 23 keeps bright-marker edges but
+ * flattens sensor noise of a few DN. */
+
+struct capture_writer {
+    cv_shim_writer *shim;
+    char path[4096];
+    char tmp_path[4200];
+    int width, height, channels;
+    long frames;
+};
+
+/* "<dir>/.<name>.tmp.<pid>.<ext>": same folder (rename stays atomic), same
+ * extension (FFmpeg picks the container from it). */
+static void temporary_name(const char *path, char *out, size_t size)
+{
+    const char *slash = strrchr(path, '/');
+    const char *base = slash ? slash + 1 : path;
+    const char *dot = strrchr(base, '.');
+    const char *ext = dot ? dot : "";
+    int dir_len = (int)(base - path);
+    int stem_len = (int)(dot ? dot - base : (long)strlen(base));
+    snprintf(out, size, "%.*s.%.*s.tmp.%ld%s", dir_len, path, stem_len, base, (long)getpid(), ext);
+}
+
+capture_writer *capture_writer_open(const char *path, int width, int height, int channels,
+                                    double container_fps, core_error *err)
+{
+    if (width <= 0 || height <= 0 || (channels != 1 && channels != 3) || !(container_fps > 0)) {
+        core_error_set(err, CORE_EXIT_FAILURE,
+                       "%s: bad video size %dx%d, channels %d or rate %g (expected positive "
+                       "size, 1 or 3 channels, rate > 0)",
+                       path, width, height, channels, container_fps);
+        return NULL;
+    }
+    capture_writer *w = calloc(1, sizeof *w);
+    if (!w) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+        return NULL;
+    }
+    snprintf(w->path, sizeof w->path, "%s", path);
+    temporary_name(path, w->tmp_path, sizeof w->tmp_path);
+    w->width = width;
+    w->height = height;
+    w->channels = channels;
+    char msg[512] = "";
+    w->shim = cv_shim_writer_open(w->tmp_path, "avc1", container_fps, width, height, channels,
+                                  msg, sizeof msg);
+    if (!w->shim) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot write H.264 video: %s", path, msg);
+        remove(w->tmp_path);
+        free(w);
+        return NULL;
+    }
+    return w;
+}
+
+int capture_writer_write(capture_writer *w, const uint8_t *pixels, size_t stride,
+                         core_error *err)
+{
+    char msg[512] = "";
+    if (cv_shim_writer_write(w->shim, pixels, stride, msg, sizeof msg) != 0)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: frame %ld: cannot encode: %s",
+                              w->path, w->frames, msg);
+    w->frames++;
+    return 0;
+}
+
+int capture_writer_close(capture_writer *w, core_error *err)
+{
+    cv_shim_writer_close(w->shim);
+    int rc = 0;
+    if (rename(w->tmp_path, w->path) != 0) {
+        rc = core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot rename into place: %s",
+                            w->path, strerror(errno));
+        remove(w->tmp_path);
+    }
+    free(w);
+    return rc;
+}
+
+void capture_writer_abort(capture_writer *w)
+{
+    if (!w)
+        return;
+    cv_shim_writer_close(w->shim);
+    remove(w->tmp_path);
+    free(w);
+}
+
+void capture_test_spot_position(int width, int height, int n_spots, int j, long k,
+                                double *x_px, double *y_px)
+{
+    double cx = width * (j + 1.0) / (n_spots + 1.0);
+    double radius = 0.25 * height;
+    double phase = 2.0 * M_PI * (0.003 * (double)k + (double)j / (n_spots > 0 ? n_spots : 1));
+    *x_px = cx + 0.3 * radius * cos(phase);
+    *y_px = 0.5 * height + radius * sin(phase);
+}
+
+/* A spot of radius 5 px with a smooth (anti-aliased) edge over a dim,
+ * left-to-right lit background. */
+static void draw_spot(uint8_t *img, int width, int height, double x0, double y0)
+{
+    const double r = 5.0;
+    int xa = (int)floor(x0 - r - 2), xb = (int)ceil(x0 + r + 2);
+    int ya = (int)floor(y0 - r - 2), yb = (int)ceil(y0 + r + 2);
+    for (int y = ya < 0 ? 0 : ya; y <= yb && y < height; y++)
+        for (int x = xa < 0 ? 0 : xa; x <= xb && x < width; x++) {
+            double d = hypot(x - x0, y - y0);
+            double cover = d < r - 0.5 ? 1.0 : d > r + 0.5 ? 0.0 : r + 0.5 - d;
+            double v = img[(size_t)y * width + x] + cover * 200.0;
+            img[(size_t)y * width + x] = (uint8_t)(v > 255 ? 255 : v);
+        }
+}
+
+int capture_write_test_video(const char *path, int width, int height, long n_frames,
+                             int n_spots, core_error *err)
+{
+    uint8_t *background = malloc((size_t)width * height);
+    uint8_t *img = malloc((size_t)width * height);
+    capture_writer *w = NULL;
+    int rc = -1;
+    if (!background || !img) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+        goto done;
+    }
+    for (int y = 0; y < height; y++)
+        for (int x = 0; x < width; x++)
+            background[(size_t)y * width + x] =
+                (uint8_t)(12.0 + 18.0 * x / width + 6.0 * sin(0.01 * y) + ((x * 7 + y * 13) % 5));
+    w = capture_writer_open(path, width, height, 1, 30.0, err);
+    if (!w)
+        goto done;
+    for (long k = 0; k < n_frames; k++) {
+        memcpy(img, background, (size_t)width * height);
+        for (int j = 0; j < n_spots; j++) {
+            double x, y;
+            capture_test_spot_position(width, height, n_spots, j, k, &x, &y);
+            draw_spot(img, width, height, x, y);
+        }
+        if (capture_writer_write(w, img, (size_t)width, err))
+            goto done;
+    }
+    rc = capture_writer_close(w, err);
+    w = NULL;
+done:
+    capture_writer_abort(w);
+    free(background);
+    free(img);
+    return rc;
+}

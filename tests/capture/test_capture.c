@@ -1,0 +1,343 @@
+/* Tests of capture/: the sidecar (both firmware schemas, round trip), the
+ * frame clock, and H.264 writing read back through the decoder. */
+#include "capture.h"
+#include "check.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static char dir[4096];
+
+/* Older firmware: one `Frame Rate:`. */
+static const char OLD_SCHEMA[] =
+    "Camera:\tSC1\t\n"
+    "Serial number:\t1234\t\n"
+    "\n"
+    "Horizontal:\t1280\tpixels\n"
+    "Vertical:\t1024\tpixels\n"
+    "Frame Rate:\t500\tfps\n"
+    "Shutter:\t1/1000\t\n"
+    "Frame count:\t2500\tframes\n"
+    "Pre-trigger frames:\t100\tframes\n"
+    "Trigger delay:\t0\tus\n"
+    "\n"
+    "Date:\t2020-09-01 16:19:49\t\n";
+
+/* Newer firmware, CRLF, three rate segments with durations. */
+static const char NEW_SCHEMA[] =
+    "Camera:\tSC2+\t\r\n"
+    "\r\n"
+    "Horizontal:\t640\tpixels\r\n"
+    "Vertical:\t512\tpixels\r\n"
+    "Pre-trigger Frame Rate:\t100\tfps\r\n"
+    "Pre-trigger Duration:\t2\ts\r\n"
+    "Post-trigger 1 Frame Rate:\t1000\tfps\r\n"
+    "Post-trigger 1 Duration:\t0.5\ts\r\n"
+    "Post-trigger 2 Frame Rate:\t200\tfps\r\n"
+    "Post-trigger 2 Duration:\t3\ts\r\n"
+    "Shutter:\t1/2000\t\r\n"
+    "Frame count:\t1300\tframes\r\n"
+    "Sensor gain:\t2.0\tx\r\n";
+
+static void test_old_schema(void)
+{
+    capture_sidecar sc;
+    core_error err;
+    core_error_clear(&err);
+    check_true("old schema parses",
+               capture_sidecar_parse(OLD_SCHEMA, strlen(OLD_SCHEMA), "old.txt", &sc, &err) == 0);
+    check_near("old: entries kept (unknown labels too)", (double)sc.n, 10, 0);
+    const capture_sidecar_entry *e = capture_sidecar_find(&sc, "camera:");
+    check_true("old: unknown label kept", e && strcmp(e->value, "SC1") == 0);
+    e = capture_sidecar_find(&sc, "Date");
+    check_true("old: value with colons kept whole", e && strcmp(e->value, "2020-09-01 16:19:49") == 0);
+    check_near("old: Date line number", e ? (double)e->line : 0, 12, 0);
+    check_near("old: groups", e ? e->group : -1, 2, 0);
+    e = capture_sidecar_find(&sc, "Frame Rate");
+    check_true("old: unit", e && strcmp(e->unit, "fps") == 0);
+    capture_clock clk;
+    check_true("old: clock", capture_clock_from_sidecar(&sc, &clk, &err) == 0);
+    check_near("old: one segment", (double)clk.n_segments, 1, 0);
+    check_near("old: shutter 1/1000 s", clk.shutter_s, 1e-3, 1e-15);
+    check_near("old: frame count", (double)clk.frame_count, 2500, 0);
+    check_near("old: width", clk.width, 1280, 0);
+    check_near("old: height", clk.height, 1024, 0);
+    check_near("old: t(1234) = 1234/500", capture_clock_time(&clk, 1234), 1234.0 / 500, 1e-12);
+    check_near("old: frame(t) inverse", capture_clock_frame(&clk, 2.468), 1234, 1e-9);
+    char warning[8192];
+    check_true("count agrees: no warning",
+               capture_clock_check_count(&clk, 2500, "v.mov", warning, sizeof warning) == 0);
+    check_true("count differs: warning",
+               capture_clock_check_count(&clk, 2499, "v.mov", warning, sizeof warning) == 1);
+    check_true("warning names both numbers",
+               strstr(warning, "2500") && strstr(warning, "2499") && strstr(warning, "v.mov"));
+    capture_sidecar_free(&sc);
+}
+
+static void test_new_schema(void)
+{
+    capture_sidecar sc;
+    core_error err;
+    core_error_clear(&err);
+    check_true("new schema parses (CRLF)",
+               capture_sidecar_parse(NEW_SCHEMA, strlen(NEW_SCHEMA), "new.txt", &sc, &err) == 0);
+    const capture_sidecar_entry *e = capture_sidecar_find(&sc, "Sensor gain");
+    check_true("new: unknown label kept, no CR in unit", e && strcmp(e->unit, "x") == 0);
+    capture_clock clk;
+    check_true("new: clock", capture_clock_from_sidecar(&sc, &clk, &err) == 0);
+    check_near("new: three segments", (double)clk.n_segments, 3, 0);
+    check_near("new: segment 1 starts at frame 200", (double)clk.segments[1].first_frame, 200, 0);
+    check_near("new: segment 2 starts at frame 700", (double)clk.segments[2].first_frame, 700, 0);
+    check_near("new: shutter", clk.shutter_s, 0.0005, 1e-15);
+    /* Independent reference: segment-wise k / fps with the earlier segments' durations. */
+    check_near("new: t(150) pre-trigger", capture_clock_time(&clk, 150), 1.5, 1e-12);
+    check_near("new: t(200) = 2 s", capture_clock_time(&clk, 200), 2.0, 1e-12);
+    check_near("new: t(450) = 2 + 250/1000", capture_clock_time(&clk, 450), 2.25, 1e-12);
+    check_near("new: t(900) = 2.5 + 200/200", capture_clock_time(&clk, 900), 3.5, 1e-12);
+    check_near("new: fps at 450", capture_clock_fps(&clk, 450), 1000, 0);
+    check_near("new: fps at 1299", capture_clock_fps(&clk, 1299), 200, 0);
+    check_near("new: frame(2.25)", capture_clock_frame(&clk, 2.25), 450, 1e-9);
+    check_near("new: frame(3.5)", capture_clock_frame(&clk, 3.5), 900, 1e-9);
+    capture_sidecar_free(&sc);
+
+    /* A zero-duration segment is dropped. */
+    const char zero[] = "Pre-trigger Frame Rate:\t100\tfps\nPre-trigger Duration:\t0\ts\n"
+                        "Post-trigger 1 Frame Rate:\t250\tfps\n";
+    check_true("zero-duration parse",
+               capture_sidecar_parse(zero, strlen(zero), "z.txt", &sc, &err) == 0);
+    check_true("zero-duration clock", capture_clock_from_sidecar(&sc, &clk, &err) == 0);
+    check_near("zero-duration: one segment", (double)clk.n_segments, 1, 0);
+    check_near("zero-duration: t(25) at 250 fps", capture_clock_time(&clk, 25), 0.1, 1e-12);
+    capture_sidecar_free(&sc);
+
+    const char none[] = "Camera:\tSC1\nShutter:\t1/500\n";
+    capture_sidecar_parse(none, strlen(none), "none.txt", &sc, &err);
+    check_true("no rate: error", capture_clock_from_sidecar(&sc, &clk, &err) != 0);
+    check_true("no rate: message names file", strstr(err.message, "none.txt") != NULL);
+    capture_sidecar_free(&sc);
+
+    core_error_clear(&err);
+    const char bad[] = "Frame Rate:\tfast\tfps\n";
+    capture_sidecar_parse(bad, strlen(bad), "bad.txt", &sc, &err);
+    check_true("bad rate: error", capture_clock_from_sidecar(&sc, &clk, &err) != 0);
+    check_true("bad rate: names file:line", strstr(err.message, "bad.txt:1") != NULL);
+    capture_sidecar_free(&sc);
+}
+
+static void test_round_trip(void)
+{
+    capture_sidecar sc;
+    core_error err;
+    core_error_clear(&err);
+    capture_sidecar_init(&sc);
+    capture_sidecar_add(&sc, 0, "Camera", "SC1", "", &err);
+    capture_sidecar_add(&sc, 1, "Frame Rate", "250", "fps", &err);
+    capture_sidecar_add(&sc, 1, "Shutter", "1/500", "", &err);
+    capture_sidecar_add(&sc, 1, "Frame count", "77", "frames", &err);
+    capture_sidecar_add(&sc, 2, "Notes", "left: clamp", "", &err);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/rt.txt", dir);
+    check_true("sidecar write", capture_sidecar_write(&sc, path, &err) == 0);
+    capture_sidecar back;
+    check_true("sidecar read back", capture_sidecar_read(path, &back, &err) == 0);
+    check_near("round trip: count", (double)back.n, (double)sc.n, 0);
+    int same = back.n == sc.n;
+    for (size_t i = 0; same && i < sc.n; i++)
+        same = strcmp(sc.entries[i].label, back.entries[i].label) == 0 &&
+               strcmp(sc.entries[i].value, back.entries[i].value) == 0 &&
+               strcmp(sc.entries[i].unit, back.entries[i].unit) == 0 &&
+               sc.entries[i].group == back.entries[i].group;
+    check_true("round trip: labels, values, units, groups", same);
+    FILE *fp = fopen(path, "rb");
+    char text[512] = "";
+    size_t n = fread(text, 1, sizeof text - 1, fp);
+    fclose(fp);
+    text[n] = '\0';
+    check_true("written layout is Label:\\tvalue\\tunit with blank lines between groups",
+               strcmp(text, "Camera:\tSC1\n\nFrame Rate:\t250\tfps\nShutter:\t1/500\n"
+                            "Frame count:\t77\tframes\n\nNotes:\tleft: clamp\n") == 0);
+    capture_sidecar_free(&sc);
+    capture_sidecar_free(&back);
+}
+
+/* Pixel value of the test pattern at frame k. */
+static uint8_t pattern(int x, int y, long k)
+{
+    return (uint8_t)(40 + ((x / 8 + y / 8 + k) % 4) * 40);
+}
+
+static void test_video_round_trip(void)
+{
+    core_error err;
+    core_error_clear(&err);
+    const int w = 160, h = 128;
+    const long n = 45;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/clip.mov", dir);
+    capture_writer *wr = capture_writer_open(path, w, h, 1, 30.0, &err);
+    check_true("writer opens (H.264 encoder present)", wr != NULL);
+    if (!wr) {
+        printf("%s\n", err.message);
+        return;
+    }
+    uint8_t *img = malloc((size_t)w * h);
+    for (long k = 0; k < n; k++) {
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++)
+                img[y * w + x] = pattern(x, y, k);
+        capture_writer_write(wr, img, (size_t)w, &err);
+        if (k == 10) {
+            struct stat st;
+            check_true("not visible under the final name while writing", stat(path, &st) != 0);
+        }
+    }
+    check_true("writer close", capture_writer_close(wr, &err) == 0);
+
+    capture_reader *r = capture_open(path, &err);
+    check_true("reader opens", r != NULL);
+    if (!r) {
+        free(img);
+        return;
+    }
+    const char *cc = capture_codec_fourcc(r);
+    printf("decoder reports codec FourCC '%s'\n", cc);
+    check_true("codec is H.264 (avc1/h264)",
+               strcmp(cc, "avc1") == 0 || strcmp(cc, "h264") == 0 || strcmp(cc, "H264") == 0);
+    check_near("width", capture_width(r), w, 0);
+    check_near("height", capture_height(r), h, 0);
+    capture_frame f;
+    double max_mean_abs = 0;
+    long count = 0, index_ok = 1;
+    int rc;
+    while ((rc = capture_read(r, &f, &err)) == 1) {
+        double sum = 0;
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++)
+                sum += fabs((double)f.gray[y * f.stride + x] - pattern(x, y, f.index));
+        if (sum / (w * h) > max_mean_abs)
+            max_mean_abs = sum / (w * h);
+        index_ok &= f.index == count;
+        count++;
+    }
+    check_true("read ends with 0", rc == 0);
+    check_near("decoded frame count", (double)count, (double)n, 0);
+    check_near("capture_frames_read", (double)capture_frames_read(r), (double)n, 0);
+    check_true("frame indices in order", index_ok);
+    check_below("mean |decoded - written| (DN) per frame", max_mean_abs, 1.5);
+    capture_close(r);
+
+    /* RGB input: decoded gray is the luminance of the colour. */
+    snprintf(path, sizeof path, "%s/rgb.mov", dir);
+    wr = capture_writer_open(path, w, h, 3, 30.0, &err);
+    uint8_t *rgb = malloc((size_t)w * h * 3);
+    for (int i = 0; i < w * h; i++) {
+        rgb[3 * i] = 200, rgb[3 * i + 1] = 100, rgb[3 * i + 2] = 50; /* R, G, B */
+    }
+    for (int k = 0; k < 5; k++)
+        capture_writer_write(wr, rgb, (size_t)w * 3, &err);
+    capture_writer_close(wr, &err);
+    r = capture_open(path, &err);
+    check_true("rgb read", r && capture_read(r, &f, &err) == 1);
+    /* Rec.601 luma: 0.299 R + 0.587 G + 0.114 B = 124.3 */
+    if (r)
+        check_near("rgb -> gray luminance", f.gray[(h / 2) * f.stride + w / 2], 124.3, 3.0);
+    capture_close(r);
+    free(rgb);
+    free(img);
+}
+
+static void test_image_sequence(void)
+{
+    core_error err;
+    core_error_clear(&err);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/frames", dir);
+    mkdir(path, 0777);
+    const int w = 32, h = 24;
+    for (int k = 0; k < 4; k++) {
+        snprintf(path, sizeof path, "%s/frames/%05d.pgm", dir, k);
+        FILE *fp = fopen(path, "wb");
+        fprintf(fp, "P5\n%d %d\n255\n", w, h);
+        for (int i = 0; i < w * h; i++)
+            fputc(10 * k + i % 7, fp);
+        fclose(fp);
+    }
+    snprintf(path, sizeof path, "%s/frames/%%05d.pgm", dir);
+    capture_reader *r = capture_open(path, &err);
+    check_true("image sequence opens", r != NULL);
+    if (!r) {
+        printf("%s\n", err.message);
+        return;
+    }
+    capture_frame f;
+    long count = 0;
+    int exact = 1;
+    while (capture_read(r, &f, &err) == 1) {
+        for (int i = 0; i < w * h; i++)
+            exact &= f.gray[(i / w) * f.stride + i % w] == 10 * f.index + i % 7;
+        count++;
+    }
+    check_near("image sequence frame count", (double)count, 4, 0);
+    check_true("image sequence pixels exact (lossless)", exact);
+    capture_close(r);
+}
+
+static void test_errors(void)
+{
+    core_error err;
+    core_error_clear(&err);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/missing.mov", dir);
+    check_true("missing video: NULL", capture_open(path, &err) == NULL);
+    check_true("missing video: message names file", strstr(err.message, "missing.mov") != NULL);
+    core_error_clear(&err);
+    snprintf(path, sizeof path, "%s/garbage.mov", dir);
+    FILE *fp = fopen(path, "wb");
+    for (int i = 0; i < 5000; i++)
+        fputc((i * 7919) & 0xff, fp);
+    fclose(fp);
+    check_true("garbage video: NULL", capture_open(path, &err) == NULL);
+    check_true("garbage video: message names file", strstr(err.message, "garbage.mov") != NULL);
+    printf("  (message: %s)\n", err.message);
+
+    capture_clock clk;
+    core_error_clear(&err);
+    check_true("no sidecar, no fps: error",
+               capture_clock_for_video(path, 0, &clk, &err) != 0 && err.status == CORE_EXIT_USAGE);
+    check_true("no sidecar: names capture_fps", strstr(err.message, "capture_fps") != NULL);
+    core_error_clear(&err);
+    check_true("no sidecar, manifest fps",
+               capture_clock_for_video(path, 120, &clk, &err) == 0 &&
+                   capture_clock_time(&clk, 60) == 0.5);
+    snprintf(path, sizeof path, "%s/garbage.txt", dir);
+    fp = fopen(path, "w");
+    fputs("Frame Rate:\t400\tfps\n", fp);
+    fclose(fp);
+    snprintf(path, sizeof path, "%s/garbage.mov", dir);
+    check_true("sidecar found next to the video, beats capture_fps",
+               capture_clock_for_video(path, 120, &clk, &err) == 0 &&
+                   capture_clock_fps(&clk, 0) == 400);
+    char side[4200];
+    capture_sidecar_path("a/b.c/slomo_1.mov", side, sizeof side);
+    check_true("sidecar path", strcmp(side, "a/b.c/slomo_1.txt") == 0);
+}
+
+int main(void)
+{
+    snprintf(dir, sizeof dir, "/tmp/smalab_test_capture.%ld", (long)getpid());
+    mkdir(dir, 0777);
+    test_old_schema();
+    test_new_schema();
+    test_round_trip();
+    test_video_round_trip();
+    test_image_sequence();
+    test_errors();
+    char cmd[4200 + 16];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0)
+        printf("could not remove %s\n", dir);
+    return check_exit_status();
+}

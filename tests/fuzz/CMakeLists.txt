@@ -1,0 +1,8 @@
+# libFuzzer targets (built only with -DSMALAB_FUZZ=ON and clang). One block
+# per parser; each owner keeps to their block.
+
+# --- capture: the Edgertronic sidecar parser (owner: capture) ---
+add_executable(fuzz_sidecar fuzz_sidecar.c)
+target_link_libraries(fuzz_sidecar PRIVATE smalab_capture)
+target_link_options(fuzz_sidecar PRIVATE -fsanitize=fuzzer)
+# --- end capture ---

@@ -4,6 +4,8 @@
 #ifndef SMALAB_MODEL_BEAM_INTERNAL_H
 #define SMALAB_MODEL_BEAM_INTERNAL_H
 
+#include "model.h"
+
 #include <stddef.h>
 
 /* A residual r(z) of n unknowns; returns 0 on success, > 0 for a
@@ -38,5 +40,54 @@ int beam_newton_solve(beam_newton *nw, double *z, double ftol);
 /* Forces a fresh Jacobian at the next solve. */
 void beam_newton_reset_jacobian(beam_newton *nw);
 void beam_newton_destroy(beam_newton *nw);
+
+
+/* ---- the planar dynamic Cosserat rod (cosserat_rod.c) -------------------- */
+
+/* Fields carried by BDF-alpha histories at every node. */
+enum { ROD_U, ROD_W, ROD_Q1, ROD_Q2, ROD_HIST };
+/* States integrated in s at every node: (3.44a-h) plus theta_s = u3. */
+enum { ROD_X, ROD_Y, ROD_TH, ROD_N1, ROD_N2, ROD_M, ROD_OM, ROD_V1, ROD_V2, ROD_STATES };
+
+/* What one shooting pass leaves at the tip. */
+typedef struct cosserat_tip {
+    double n1, n2, m;     /* internal force and moment at s = L */
+    double theta, omega;  /* tip angle and angular velocity */
+    double accel[2];      /* tip acceleration, global frame (payload BC) */
+} cosserat_tip;
+
+struct model_cosserat {
+    model_cosserat_params p;
+    size_t n;           /* nodes */
+    double ds, dt;
+    double c0, c1, c2, d1;   /* (3.43a-d) for the current dt */
+    double *Y;          /* n x ROD_STATES: the last shooting pass */
+    double *u;          /* n: curvature u3 of the last pass */
+    double *h1, *h2, *hr;    /* n x ROD_HIST: y(i-1), y(i-2), y_t(i-1) */
+    double *yh;         /* n x ROD_HIST: c1 h1 + c2 h2 + d1 hr (3.42) */
+    int quasi_static;   /* 1: time derivatives off (static solve) */
+    double tip_force[2], tip_moment; /* external tip loads of the current solve */
+    beam_newton nw;     /* rod-only solves (3 unknowns) */
+    long evaluations;
+};
+
+/* One shooting pass from the clamp with n1(0), n2(0), m(0) = z (SI);
+ * fills r->Y, r->u and the tip summary. */
+void cosserat_shoot(struct model_cosserat *r, const double *z, cosserat_tip *tip);
+/* Residuals of the free-tip conditions for external tip loads (f, M) plus
+ * the payload's inertia and weight, scaled by L^2/EJ and L/EJ. */
+void cosserat_tip_residual(const struct model_cosserat *r, const cosserat_tip *tip,
+                           const double *force, double moment, double *res);
+/* Scales between the shooting unknowns (SI) and KINSOL's (dimensionless). */
+void cosserat_unscale(const struct model_cosserat *r, const double *zs, double *z);
+void cosserat_scale(const struct model_cosserat *r, const double *z, double *zs);
+/* Accepts the last shooting pass as time level i: updates the histories. */
+void cosserat_commit(struct model_cosserat *r);
+/* Turns the last (static) pass into a state at rest: y(-1) = y(-2) = y(0),
+ * y_t(-1) = 0 (spec §2.14). */
+void cosserat_commit_rest(struct model_cosserat *r);
+/* Changes the time step, rebuilding y(i-2) = y(i-1) - dt y_t(i-1) so that
+ * the BDF-alpha formula stays consistent across the change. */
+void cosserat_set_dt(struct model_cosserat *r, double dt_s);
 
 #endif

@@ -276,6 +276,7 @@ typedef struct model_linear_result {
     long cvode_steps;          /* internal CVODE steps */
     long mode_switches;        /* jumps applied */
     double max_stress_residual_Pa; /* max |sigma - E(xi)(eps - eps_tr xi)| at the samples */
+    double max_jump_xi_change;     /* max |xi after - xi before| over all jumps (should be ~1e-16) */
 } model_linear_result;
 
 void model_linear_result_destroy(model_linear_result *r);
@@ -417,6 +418,121 @@ void model_static_predict(const core_actuator *a, double moment_fab_Nm, double *
 int model_static_compare(const core_actuator *a, const double *first_x_mm,
                          const double *first_y_mm, const double *max_x_mm,
                          const double *max_y_mm, model_static_score *score, core_error *err);
+
+/* ------------------------------------------------------------------------ */
+/* Dynamic planar Cosserat rod (seed ch. 3, spec §2.10-2.12, §2.14)         */
+/* ------------------------------------------------------------------------ */
+
+/* The rod's constants (inextensible, unshearable: nu = (1, 0)). */
+typedef struct model_cosserat_params {
+    double length_m;             /* l_b */
+    size_t nodes;                /* N_nodes, >= 3 (seed: 101, ds = 1 mm) */
+    double EJ_Nm2;               /* K_k = E_b J_b (3.41b) */
+    double rhoA_kg_m;            /* rho_b A_b */
+    double rhoJ_kg_m;            /* rho_b J_b (rotary inertia per length) */
+    double damping_Nm2s;         /* B_k, Kelvin-Voigt bending damping (3.40) */
+    double rest_curvature_per_m; /* u3^0 (uniform), e.g. M_fab/EJ */
+    double gravity_m_s2[2];      /* gvec, global; (+g, 0) for a beam hanging from
+                                    its clamp; (0, 0) = off (the seed) */
+    double payload_kg;           /* point mass at the tip (0: none) */
+    double alpha_B;              /* BDF-alpha parameter (seed -0.2; -0.5 is the
+                                    trapezoidal rule, 0 is BDF2) */
+} model_cosserat_params;
+
+/* From a unimorph actuator: l_b, E_b w t^3/12, rho_b w t, rho_b w t^3/12,
+ * B_k, payload, gravity (+g along the clamp axis when a->gravity), nodes
+ * 101, alpha_B -0.2, no rest curvature. */
+void model_cosserat_params_from_actuator(model_cosserat_params *p, const core_actuator *a);
+
+/* A rod with its state and BDF-alpha histories (opaque). */
+typedef struct model_cosserat model_cosserat;
+
+/* Creates a straight rod at rest, time step `dt_s`. NULL with `err` set on
+ * bad parameters or allocation failure. */
+model_cosserat *model_cosserat_create(const model_cosserat_params *p, double dt_s,
+                                      core_error *err);
+void model_cosserat_destroy(model_cosserat *r);
+
+/* Static equilibrium (q = omega = 0) under the external tip force (global,
+ * N) and tip moment (N m); the rod is then at rest there: y(-1) = y(-2) =
+ * y(0), y_t(-1) = 0 (spec §2.14). */
+int model_cosserat_solve_static(model_cosserat *r, const double tip_force_N[2],
+                                double tip_moment_Nm, core_error *err);
+/* One BDF-alpha time step (3.42)-(3.44) of dt under the given tip loads:
+ * shooting on (n1, n2, m)(0) with KINSOL (line search, dense, Jacobian
+ * reused between steps), warm-started from the previous step. */
+int model_cosserat_step(model_cosserat *r, const double tip_force_N[2], double tip_moment_Nm,
+                        core_error *err);
+
+/* Position (m) and angle (rad) at arc length s in [0, L], interpolated
+ * between nodes (second order); any output may be NULL. */
+void model_cosserat_point(const model_cosserat *r, double s_m, double *x_m, double *y_m,
+                          double *theta_rad);
+/* Tip angle theta(L) and angular velocity omega3(L). */
+void model_cosserat_tip(const model_cosserat *r, double *theta_rad, double *omega_rad_s);
+/* Shooting passes (residual evaluations) since creation. */
+long model_cosserat_evaluations(const model_cosserat *r);
+
+/* ------------------------------------------------------------------------ */
+/* Dynamic unimorph: the rod coupled to the hybrid SMA model (spec §2.13-14) */
+/* ------------------------------------------------------------------------ */
+
+typedef struct model_unimorph_options {
+    size_t nodes;       /* N_nodes (default 101) */
+    double dt_s;        /* time step (default 0.05 s) */
+    double alpha_B;     /* BDF-alpha (default -0.2) */
+    double ambient_C;   /* T_E (default 21) */
+    double T0_C;        /* initial wire temperature (NaN: ambient) */
+    double sigma0_Pa;   /* initial stress (NaN: spec §3.3, max(0, E_M (eps_pre - eps_tr)),
+                           or M_fab/(n_w A_cs h) when moment_fab_Nm > 0) */
+    double moment_fab_Nm; /* fabrication bend as rest curvature u3^0 = M_fab/EJ (0: none) */
+    double t0_s;        /* start time (NaN: min(first output time, 0)) */
+    double dead_band;   /* switching dead band, °C/s (default 1e-3) */
+    int max_halvings;   /* step retries with dt/2, dt/4, ... (default 4) */
+} model_unimorph_options;
+
+void model_unimorph_options_default(model_unimorph_options *o);
+
+/* Samples of a simulation at the requested times. */
+typedef struct model_unimorph_result {
+    size_t n_times, n_markers;
+    double *time_s;           /* n_times, as requested */
+    double *marker_s_m;       /* n_markers arc lengths */
+    double *x_mm, *y_mm;      /* n_times x n_markers, beam frame (index t*n_markers + j) */
+    double *tip_x_mm, *tip_y_mm, *tip_angle_rad; /* n_times */
+    model_sma_trace *sma;     /* T, sigma, xi, mode at each time */
+    long steps;               /* accepted time steps (substeps included) */
+    long evaluations;         /* shooting passes (residual evaluations) */
+    long newton_iterations;   /* summed over steps */
+    long mode_switches;       /* hybrid jumps applied */
+    long retries;             /* steps retried with a smaller dt */
+    double max_slack_s;       /* not used yet: 0 */
+} model_unimorph_result;
+
+void model_unimorph_result_destroy(model_unimorph_result *r);
+
+/* Simulates the dynamic unimorph of actuator `a` (type unimorph) driven by
+ * `drive` from options->t0_s to the last of the `n` ascending `times_s`.
+ * One time step solves beam and SMA together (monolithic): KINSOL on
+ * z = (n1(0), n2(0), m(0), sigma, T) with the free-tip BCs (3.46), the
+ * algebraic constitutive law (3.1) for sigma (no stress drift, spec §2.14)
+ * with the wire strain from the tip angle (§2.13), and the heat balance
+ * (3.13) (Delta-l power term) discretised by BDF-alpha; h_c is the
+ * length-average of the local law over the previous step's shape (lagged
+ * one step). After each step the switching rule is checked; on a jump the
+ * step is re-solved from the jumped state. Non-converging steps are retried
+ * with dt/2^k; a failure is reported with its time. The result holds the
+ * configuration at every marker's arc length (a->markers_mm) at every
+ * requested time (linear interpolation between steps). The caller destroys
+ * *out. */
+int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
+                            const double *times_s, size_t n,
+                            const model_unimorph_options *options,
+                            model_unimorph_result **out, core_error *err);
+
+/* model.csv for a beam: frame,time_s,marker,x_mm,y_mm (frame = sample
+ * index), one row per time per marker, written atomically. */
+int model_unimorph_write_csv(const model_unimorph_result *r, const char *path, core_error *err);
 
 /* (end of part 2) */
 

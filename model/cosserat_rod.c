@@ -1,0 +1,338 @@
+/* cosserat_rod.c — the planar dynamic Cosserat rod: Kelvin-Voigt law
+ * (3.39)-(3.41), BDF-alpha in time (3.42)-(3.43), the spatial system
+ * (3.44a-i) + theta_s = u3 (3.44j*) integrated node to node (Heun, second
+ * order in ds, nodal histories only), shooting on (n1, n2, m)(0). */
+#include "beam_internal.h"
+#include "model.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void model_cosserat_params_from_actuator(model_cosserat_params *p, const core_actuator *a)
+{
+    memset(p, 0, sizeof *p);
+    double A = a->width_m * a->thickness_m;
+    double J = a->width_m * a->thickness_m * a->thickness_m * a->thickness_m / 12.0;
+    p->length_m = a->length_m;
+    p->nodes = 101;
+    p->EJ_Nm2 = a->modulus_Pa * J;
+    p->rhoA_kg_m = a->density_kg_m3 * A;
+    p->rhoJ_kg_m = a->density_kg_m3 * J;
+    p->damping_Nm2s = a->damping_bend_Nm2s;
+    p->payload_kg = a->payload_kg;
+    p->gravity_m_s2[0] = a->gravity ? 9.81 : 0.0; /* hanging from the clamp: gvec = +g i */
+    p->alpha_B = -0.2;
+}
+
+/* (3.43a-d) */
+static void bdf_coefficients(model_cosserat *r, double dt)
+{
+    double a = r->p.alpha_B;
+    r->dt = dt;
+    r->c0 = (1.5 + a) / (dt * (1.0 + a));
+    r->c1 = -2.0 / dt;
+    r->c2 = (0.5 + a) / (dt * (1.0 + a));
+    r->d1 = a / (1.0 + a);
+}
+
+static void combine_history(model_cosserat *r)
+{
+    for (size_t i = 0; i < r->n * ROD_HIST; i++)
+        r->yh[i] = r->c1 * r->h1[i] + r->c2 * r->h2[i] + r->d1 * r->hr[i];
+}
+
+static int rod_residual(const double *zs, double *res, void *user)
+{
+    model_cosserat *r = user;
+    double z[3];
+    cosserat_unscale(r, zs, z);
+    cosserat_tip tip;
+    cosserat_shoot(r, z, &tip);
+    cosserat_tip_residual(r, &tip, r->tip_force, r->tip_moment, res);
+    return isfinite(res[0]) && isfinite(res[1]) && isfinite(res[2]) ? 0 : 1;
+}
+
+model_cosserat *model_cosserat_create(const model_cosserat_params *p, double dt_s,
+                                      core_error *err)
+{
+    if (p->nodes < 3 || !(p->length_m > 0) || !(p->EJ_Nm2 > 0) || !(p->rhoA_kg_m >= 0) ||
+        !(p->damping_Nm2s >= 0) || !(dt_s > 0) || !(p->alpha_B > -1.0 && p->alpha_B <= 0.0)) {
+        core_error_set(err, CORE_EXIT_USAGE,
+                       "Cosserat rod: need nodes >= 3, positive length, EJ and dt, "
+                       "rho A and B_k >= 0, -1 < alpha_B <= 0 (got %zu nodes, L %g m, "
+                       "EJ %g, dt %g s, alpha %g)", p->nodes, p->length_m, p->EJ_Nm2, dt_s,
+                       p->alpha_B);
+        return NULL;
+    }
+    model_cosserat *r = calloc(1, sizeof *r);
+    size_t n = p->nodes;
+    if (r) {
+        r->p = *p;
+        r->n = n;
+        r->ds = p->length_m / (double)(n - 1);
+        r->Y = calloc(n * ROD_STATES, sizeof *r->Y);
+        r->u = calloc(n, sizeof *r->u);
+        r->h1 = calloc(n * ROD_HIST, sizeof *r->h1);
+        r->h2 = calloc(n * ROD_HIST, sizeof *r->h2);
+        r->hr = calloc(n * ROD_HIST, sizeof *r->hr);
+        r->yh = calloc(n * ROD_HIST, sizeof *r->yh);
+    }
+    if (!r || !r->Y || !r->u || !r->h1 || !r->h2 || !r->hr || !r->yh ||
+        beam_newton_create(&r->nw, 3, rod_residual, r, 1)) {
+        model_cosserat_destroy(r);
+        core_error_set(err, CORE_EXIT_FAILURE, "Cosserat rod: out of memory");
+        return NULL;
+    }
+    bdf_coefficients(r, dt_s);
+    for (size_t i = 0; i < n; i++) {
+        r->Y[i * ROD_STATES + ROD_X] = r->ds * (double)i;
+        r->u[i] = p->rest_curvature_per_m;
+        r->h1[i * ROD_HIST + ROD_U] = r->h2[i * ROD_HIST + ROD_U] = p->rest_curvature_per_m;
+    }
+    combine_history(r);
+    return r;
+}
+
+void model_cosserat_destroy(model_cosserat *r)
+{
+    if (!r)
+        return;
+    if (r->nw.kmem)
+        beam_newton_destroy(&r->nw);
+    free(r->Y);
+    free(r->u);
+    free(r->h1);
+    free(r->h2);
+    free(r->hr);
+    free(r->yh);
+    free(r);
+}
+
+/* Right side of (3.44a-j*) at one node: Y the states, H the history
+ * combination y_h of (3.42) at that node. Returns u3 (3.44i). */
+static inline double rod_rhs(const model_cosserat *r, const double *Y, const double *H,
+                             double *dY, double *accel)
+{
+    const model_cosserat_params *p = &r->p;
+    double c0 = r->quasi_static ? 0.0 : r->c0;
+    double K = p->EJ_Nm2, B = p->damping_Nm2s;
+    double u = (Y[ROD_M] + K * p->rest_curvature_per_m - B * H[ROD_U]) / (K + c0 * B); /* (3.44i) */
+    double u_t = c0 * u + H[ROD_U];
+    double w = Y[ROD_OM], q1 = Y[ROD_V1], q2 = Y[ROD_V2];
+    double w_t = c0 * w + H[ROD_W];
+    double q1_t = c0 * q1 + H[ROD_Q1], q2_t = c0 * q2 + H[ROD_Q2]; /* (3.42) */
+    double c = cos(Y[ROD_TH]), s = sin(Y[ROD_TH]);
+    double a1 = q1_t - w * q2, a2 = q2_t + w * q1; /* q_t + omega x q, local frame */
+    double ax = a1 * c - a2 * s, ay = a1 * s + a2 * c;
+    dY[ROD_X] = c;      /* (3.44a), nu = (1, 0) */
+    dY[ROD_Y] = s;      /* (3.44b) */
+    dY[ROD_TH] = u;     /* (3.44j*) */
+    dY[ROD_N1] = p->rhoA_kg_m * (ax - p->gravity_m_s2[0]); /* (3.44c) + weight (spec §3.4) */
+    dY[ROD_N2] = p->rhoA_kg_m * (ay - p->gravity_m_s2[1]); /* (3.44d) */
+    dY[ROD_M] = p->rhoJ_kg_m * w_t - Y[ROD_N2] * c + Y[ROD_N1] * s; /* (3.44e) */
+    dY[ROD_OM] = u_t;              /* (3.44f) */
+    dY[ROD_V1] = u * q2;           /* (3.44g), nu_t = 0, nu2 = 0 */
+    dY[ROD_V2] = -u * q1 + w;      /* (3.44h), nu1 = 1 */
+    if (accel) {
+        accel[0] = ax;
+        accel[1] = ay;
+    }
+    return u;
+}
+
+void cosserat_shoot(model_cosserat *r, const double *z, cosserat_tip *tip)
+{
+    size_t n = r->n;
+    double ds = r->ds;
+    double Y[ROD_STATES] = {0}, F[ROD_STATES], Yp[ROD_STATES], Fp[ROD_STATES], acc[2];
+    Y[ROD_N1] = z[0];
+    Y[ROD_N2] = z[1];
+    Y[ROD_M] = z[2]; /* clamp: x = y = th = 0, q = omega = 0 */
+    for (size_t k = 0; k + 1 < n; k++) {
+        r->u[k] = rod_rhs(r, Y, r->yh + k * ROD_HIST, F, NULL);
+        memcpy(r->Y + k * ROD_STATES, Y, sizeof Y);
+        for (int i = 0; i < ROD_STATES; i++)
+            Yp[i] = Y[i] + ds * F[i];
+        rod_rhs(r, Yp, r->yh + (k + 1) * ROD_HIST, Fp, NULL);
+        for (int i = 0; i < ROD_STATES; i++)
+            Y[i] += 0.5 * ds * (F[i] + Fp[i]);
+    }
+    r->u[n - 1] = rod_rhs(r, Y, r->yh + (n - 1) * ROD_HIST, F, acc);
+    memcpy(r->Y + (n - 1) * ROD_STATES, Y, sizeof Y);
+    r->evaluations++;
+    tip->n1 = Y[ROD_N1];
+    tip->n2 = Y[ROD_N2];
+    tip->m = Y[ROD_M];
+    tip->theta = Y[ROD_TH];
+    tip->omega = Y[ROD_OM];
+    tip->accel[0] = r->quasi_static ? 0.0 : acc[0];
+    tip->accel[1] = r->quasi_static ? 0.0 : acc[1];
+}
+
+void cosserat_tip_residual(const model_cosserat *r, const cosserat_tip *tip,
+                           const double *force, double moment, double *res)
+{
+    const model_cosserat_params *p = &r->p;
+    double L = p->length_m, EJ = p->EJ_Nm2;
+    /* Free tip with a point payload (spec §4.3): n(L) = F + m_p (g - a(L)). */
+    double f1 = force[0] + p->payload_kg * (p->gravity_m_s2[0] - tip->accel[0]);
+    double f2 = force[1] + p->payload_kg * (p->gravity_m_s2[1] - tip->accel[1]);
+    res[0] = (tip->n1 - f1) * L * L / EJ;
+    res[1] = (tip->n2 - f2) * L * L / EJ;
+    res[2] = (tip->m - moment) * L / EJ; /* (3.46) with the SMA moment in `moment` */
+}
+
+void cosserat_unscale(const model_cosserat *r, const double *zs, double *z)
+{
+    double L = r->p.length_m, EJ = r->p.EJ_Nm2;
+    z[0] = zs[0] * EJ / (L * L);
+    z[1] = zs[1] * EJ / (L * L);
+    z[2] = zs[2] * EJ / L;
+}
+
+void cosserat_scale(const model_cosserat *r, const double *z, double *zs)
+{
+    double L = r->p.length_m, EJ = r->p.EJ_Nm2;
+    zs[0] = z[0] * L * L / EJ;
+    zs[1] = z[1] * L * L / EJ;
+    zs[2] = z[2] * L / EJ;
+}
+
+void cosserat_commit(model_cosserat *r)
+{
+    for (size_t k = 0; k < r->n; k++) {
+        const double *Y = r->Y + k * ROD_STATES;
+        double y[ROD_HIST] = {r->u[k], Y[ROD_OM], Y[ROD_V1], Y[ROD_V2]};
+        for (int f = 0; f < ROD_HIST; f++) {
+            size_t i = k * ROD_HIST + f;
+            double y_t = r->c0 * y[f] + r->yh[i]; /* (3.42) */
+            r->h2[i] = r->h1[i];
+            r->h1[i] = y[f];
+            r->hr[i] = y_t;
+        }
+    }
+    combine_history(r);
+}
+
+void cosserat_commit_rest(model_cosserat *r)
+{
+    for (size_t k = 0; k < r->n; k++) {
+        const double *Y = r->Y + k * ROD_STATES;
+        double y[ROD_HIST] = {r->u[k], Y[ROD_OM], Y[ROD_V1], Y[ROD_V2]};
+        for (int f = 0; f < ROD_HIST; f++) {
+            size_t i = k * ROD_HIST + f;
+            r->h1[i] = r->h2[i] = y[f];
+            r->hr[i] = 0.0;
+        }
+    }
+    combine_history(r);
+}
+
+void cosserat_set_dt(model_cosserat *r, double dt_s)
+{
+    if (dt_s == r->dt)
+        return;
+    for (size_t i = 0; i < r->n * ROD_HIST; i++)
+        r->h2[i] = r->h1[i] - dt_s * r->hr[i];
+    bdf_coefficients(r, dt_s);
+    combine_history(r);
+}
+
+/* Current clamp reactions of the last pass, the warm start of the next. */
+static void clamp_guess(const model_cosserat *r, double *zs)
+{
+    double z[3] = {r->Y[ROD_N1], r->Y[ROD_N2], r->Y[ROD_M]};
+    cosserat_scale(r, z, zs);
+}
+
+static int rod_solve(model_cosserat *r, const double *force, double moment, core_error *err,
+                     const char *what)
+{
+    r->tip_force[0] = force ? force[0] : 0.0;
+    r->tip_force[1] = force ? force[1] : 0.0;
+    r->tip_moment = moment;
+    double zs[3];
+    clamp_guess(r, zs);
+    if (beam_newton_solve(&r->nw, zs, 1e-10)) {
+        beam_newton_reset_jacobian(&r->nw);
+        clamp_guess(r, zs);
+        if (beam_newton_solve(&r->nw, zs, 1e-10))
+            return core_error_set(err, CORE_EXIT_FAILURE,
+                                  "Cosserat rod: %s did not converge (tip force %g, %g N, "
+                                  "moment %g N m)", what, r->tip_force[0], r->tip_force[1],
+                                  moment);
+    }
+    rod_residual(zs, (double[3]){0}, r); /* leave the solution in r->Y */
+    return 0;
+}
+
+int model_cosserat_solve_static(model_cosserat *r, const double tip_force_N[2],
+                                double tip_moment_Nm, core_error *err)
+{
+    r->quasi_static = 1;
+    beam_newton_reset_jacobian(&r->nw);
+    int rc = rod_solve(r, tip_force_N, tip_moment_Nm, err, "static solve");
+    r->quasi_static = 0;
+    beam_newton_reset_jacobian(&r->nw);
+    if (!rc)
+        cosserat_commit_rest(r);
+    return rc;
+}
+
+int model_cosserat_step(model_cosserat *r, const double tip_force_N[2], double tip_moment_Nm,
+                        core_error *err)
+{
+    if (rod_solve(r, tip_force_N, tip_moment_Nm, err, "time step"))
+        return -1;
+    cosserat_commit(r);
+    return 0;
+}
+
+void model_cosserat_point(const model_cosserat *r, double s_m, double *x_m, double *y_m,
+                          double *theta_rad)
+{
+    double f = s_m / r->ds;
+    if (f < 0)
+        f = 0;
+    if (f >= (double)(r->n - 1) - 1e-9) { /* the tip node itself */
+        const double *T = r->Y + (r->n - 1) * ROD_STATES;
+        if (x_m)
+            *x_m = T[ROD_X];
+        if (y_m)
+            *y_m = T[ROD_Y];
+        if (theta_rad)
+            *theta_rad = T[ROD_TH];
+        return;
+    }
+    size_t k = (size_t)f;
+    if (k >= r->n - 1)
+        k = r->n - 2;
+    double h = s_m - r->ds * (double)k;
+    const double *Y = r->Y + k * ROD_STATES;
+    /* theta is quadratic over the interval (u3 linear); x, y by the
+     * midpoint rule in the angle. */
+    double u0 = r->u[k], u1 = r->u[k + 1];
+    double th_mid = Y[ROD_TH] + 0.5 * h * (u0 + 0.25 * h * (u1 - u0) / r->ds);
+    double th = Y[ROD_TH] + h * (u0 + 0.5 * h * (u1 - u0) / r->ds);
+    if (x_m)
+        *x_m = Y[ROD_X] + h * cos(th_mid);
+    if (y_m)
+        *y_m = Y[ROD_Y] + h * sin(th_mid);
+    if (theta_rad)
+        *theta_rad = th;
+}
+
+void model_cosserat_tip(const model_cosserat *r, double *theta_rad, double *omega_rad_s)
+{
+    const double *Y = r->Y + (r->n - 1) * ROD_STATES;
+    if (theta_rad)
+        *theta_rad = Y[ROD_TH];
+    if (omega_rad_s)
+        *omega_rad_s = Y[ROD_OM];
+}
+
+long model_cosserat_evaluations(const model_cosserat *r)
+{
+    return r->evaluations;
+}

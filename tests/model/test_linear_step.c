@@ -1,0 +1,67 @@
+/* test_linear_step.c — the seed's step on the seed's linear actuator
+ * (272 mm, 57 g, 21 °C; 38 -> 198 mA for 10 s) against the reference values
+ * of model-equations.md §2.17 and the seed (about 12 mm in about 1 s). */
+#include "check.h"
+#include "model.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+int main(void)
+{
+    core_actuator a;
+    core_actuator_defaults(&a, CORE_ACTUATOR_LINEAR);
+    model_linear_params p;
+    model_linear_params_init(&p, &a, 21.0);
+    core_error err;
+    core_error_clear(&err);
+
+    model_linear_state s0;
+    check_true("initial state", model_linear_initial(&p, 21.0, &s0, &err) == 0);
+    check_near("sigma0 (MPa, spec 3.3: 73.4)", s0.sma.sigma_Pa * 1e-6, 73.4, 0.1);
+    check_near("x0 (mm, spec 2.17: 12.42)", s0.x_m * 1e3, 12.42, 0.02);
+
+    model_drive d;
+    check_true("parse", model_drive_parse(&d, "step:floor=0.038,peak=0.198,start=0,width=10", &err) == 0);
+    const double dt = 1e-3, T_end = 25.0;
+    size_t n = (size_t)(T_end / dt + 0.5);
+    double *t = malloc(n * sizeof *t);
+    for (size_t i = 0; i < n; i++)
+        t[i] = (double)(i + 1) * dt;
+    model_linear_options o;
+    model_linear_options_default(&o);
+    o.t0_s = 0.0;
+    model_linear_result *r = NULL;
+    int rc = model_linear_simulate(&p, &d, t, n, &o, &r, &err);
+    if (!check_true("simulate", rc == 0)) {
+        printf("%s\n", err.message);
+        return check_exit_status();
+    }
+    double eps0 = s0.x_m / p.l0_m, t_Af = NAN, xi_min = 1, xi_max = 0;
+    size_t i_on_end = (size_t)(10.0 / dt + 0.5) - 1;
+    for (size_t i = 0; i < n; i++) {
+        double T = r->sma->temperature_C[i];
+        if (isnan(t_Af) && T >= 78.0) {
+            double Tp = i ? r->sma->temperature_C[i - 1] : 21.0, tp = i ? t[i - 1] : 0.0;
+            t_Af = tp + (78.0 - Tp) / (T - Tp) * (t[i] - tp);
+        }
+        xi_min = fmin(xi_min, r->sma->xi[i]);
+        xi_max = fmax(xi_max, r->sma->xi[i]);
+    }
+    double stroke_mm = (eps0 - r->strain[i_on_end]) * p.l0_m * 1e3;
+    printf("stroke %.4f mm, A_f passed after %.4f s, T(10 s) %.3f C, switches %ld, steps %ld, "
+           "max |sigma - (3.1)| %.3g Pa\n", stroke_mm, t_Af, r->sma->temperature_C[i_on_end],
+           r->mode_switches, r->cvode_steps, r->max_stress_residual_Pa);
+    check_near("stroke (mm, seed 12 +- 1)", stroke_mm, 12.0, 1.0);
+    check_near("time to A_f (s, 0.9 +- 0.3)", t_Af, 0.9, 0.3);
+    check_near("steady T at 10 s (C, spec 2.17: 98.6)", r->sma->temperature_C[i_on_end], 98.6, 1.5);
+    check_near("strain back after cooling (mm)", (r->strain[n - 1] - eps0) * p.l0_m * 1e3, 0.0, 0.05);
+    check_true("xi within [0, 1]", xi_min >= 0.0 && xi_max <= 1.0);
+    check_true("xi fully transformed (< 0.01) while on", r->sma->xi[i_on_end] < 0.01);
+    check_true("mode switches happened", r->mode_switches >= 2);
+    check_below("xi continuous across every jump", r->max_jump_xi_change, 1e-12);
+    check_below("stress drift vs (3.1) (MPa)", r->max_stress_residual_Pa * 1e-6, 0.5);
+    model_linear_result_destroy(r);
+    free(t);
+    return check_exit_status();
+}

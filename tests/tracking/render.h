@@ -1,0 +1,145 @@
+/* render.h — synthetic frames with known truth for the tracking tests:
+ * noisy unevenly lit background, blurred disc markers at sub-pixel
+ * centres, an AprilTag, an LED and a clamp glint. */
+#ifndef SMALAB_TESTS_TRACKING_RENDER_H
+#define SMALAB_TESTS_TRACKING_RENDER_H
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct render_rng {
+    uint64_t s;
+} render_rng;
+
+static inline double render_uniform(render_rng *r)
+{
+    r->s ^= r->s << 13;
+    r->s ^= r->s >> 7;
+    r->s ^= r->s << 17;
+    return ((r->s >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+}
+
+static inline double render_normal(render_rng *r)
+{
+    double u = render_uniform(r), v = render_uniform(r);
+    return sqrt(-2 * log(u)) * cos(2 * M_PI * v);
+}
+
+/* A float canvas, quantised to 8 bits with noise at the end. */
+typedef struct render_canvas {
+    int w, h;
+    float *v;
+} render_canvas;
+
+static inline void render_background(render_canvas *c, double level)
+{
+    for (int y = 0; y < c->h; y++)
+        for (int x = 0; x < c->w; x++)
+            c->v[(size_t)y * c->w + x] =
+                (float)(level * (0.8 + 0.4 * x / c->w) * (0.9 + 0.2 * y / c->h));
+}
+
+/* Disc of radius r blurred by a Gaussian PSF of sigma psf, peak `amp`,
+ * integrated over each pixel (4x4 subsamples): radially symmetric, so its
+ * centroid is (cx, cy) exactly. */
+static inline void render_disc(render_canvas *c, double cx, double cy, double r, double psf,
+                               double amp)
+{
+    int reach = (int)ceil(r + 4 * psf + 1);
+    for (int y = (int)floor(cy) - reach; y <= (int)ceil(cy) + reach; y++) {
+        if (y < 0 || y >= c->h)
+            continue;
+        for (int x = (int)floor(cx) - reach; x <= (int)ceil(cx) + reach; x++) {
+            if (x < 0 || x >= c->w)
+                continue;
+            double acc = 0;
+            for (int sy = 0; sy < 4; sy++)
+                for (int sx = 0; sx < 4; sx++) {
+                    double px = x - 0.375 + 0.25 * sx, py = y - 0.375 + 0.25 * sy;
+                    double d = sqrt((px - cx) * (px - cx) + (py - cy) * (py - cy));
+                    acc += 0.5 * erfc((d - r) / (sqrt(2.0) * psf));
+                }
+            c->v[(size_t)y * c->w + x] += (float)(amp * acc / 16);
+        }
+    }
+}
+
+/* A filled square (the LED), brightness `amp` above the background. */
+static inline void render_square(render_canvas *c, int x0, int y0, int size, double amp)
+{
+    for (int y = y0; y < y0 + size; y++)
+        for (int x = x0; x < x0 + size; x++)
+            if (x >= 0 && y >= 0 && x < c->w && y < c->h)
+                c->v[(size_t)y * c->w + x] += (float)amp;
+}
+
+/* The tag36h11 tag `id` with its black square's top-left corner at
+ * (x0, y0) px, `cell` px per cell, axis-aligned; the white border cell
+ * around it is drawn too. Paper white = `white`, black = `black`. */
+static inline void render_tag(render_canvas *c, int id, double x0, double y0, double cell,
+                              double white, double black)
+{
+    apriltag_family_t *tf = tag36h11_create();
+    image_u8_t *im = apriltag_to_image(tf, id);
+    int border = (im->width - tf->width_at_border) / 2; /* white cells outside */
+    double ox = x0 - border * cell, oy = y0 - border * cell;
+    int n = im->width;
+    for (int y = (int)floor(oy); y <= (int)ceil(oy + n * cell); y++)
+        for (int x = (int)floor(ox); x <= (int)ceil(ox + n * cell); x++) {
+            if (x < 0 || y < 0 || x >= c->w || y >= c->h)
+                continue;
+            double acc = 0;
+            int hits = 0;
+            for (int sy = 0; sy < 4; sy++)
+                for (int sx = 0; sx < 4; sx++) {
+                    double u = (x - 0.375 + 0.25 * sx - ox) / cell;
+                    double v = (y - 0.375 + 0.25 * sy - oy) / cell;
+                    if (u < 0 || v < 0 || u >= n || v >= n)
+                        continue;
+                    hits++;
+                    acc += im->buf[(int)v * im->stride + (int)u] ? white : black;
+                }
+            if (hits)
+                c->v[(size_t)y * c->w + x] =
+                    (float)((acc + (16 - hits) * c->v[(size_t)y * c->w + x]) / 16);
+        }
+    image_u8_destroy(im);
+    tag36h11_destroy(tf);
+}
+
+static inline void render_quantise(const render_canvas *c, uint8_t *out, double noise_sigma,
+                                   render_rng *rng)
+{
+    for (size_t i = 0; i < (size_t)c->w * c->h; i++) {
+        double v = c->v[i] + noise_sigma * render_normal(rng);
+        out[i] = (uint8_t)(v < 0 ? 0 : v > 255 ? 255 : lround(v));
+    }
+}
+
+/* A constant-curvature beam: clamp at (cx, cy) px, tangent angle phi (image
+ * angle), curvature kappa (1/mm, positive bends toward the tangent turned
+ * +90° in the image), scale mm_per_px. Position of arc s (mm) in px and in
+ * the true beam frame (mm). */
+static inline void beam_point(double cx, double cy, double phi, double kappa, double mm_per_px,
+                              double s, double *x_px, double *y_px, double *bx, double *by)
+{
+    double X, Y;
+    if (fabs(kappa) < 1e-12) {
+        X = s;
+        Y = 0;
+    } else {
+        X = sin(kappa * s) / kappa;
+        Y = (1 - cos(kappa * s)) / kappa;
+    }
+    double tx = cos(phi), ty = sin(phi), nx = -ty, ny = tx;
+    *x_px = cx + (X * tx + Y * nx) / mm_per_px;
+    *y_px = cy + (X * ty + Y * ny) / mm_per_px;
+    *bx = X;
+    *by = Y;
+}
+
+#endif

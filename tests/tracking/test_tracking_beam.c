@@ -1,0 +1,264 @@
+/* Tracking a rendered bending beam against its truth: sub-pixel centroid
+ * error, detection rate, identity, occlusion, AprilTag scale, beam frame;
+ * a curl past 150°; and the clear errors. */
+#include "check.h"
+#include "render.h"
+#include "tracking.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+
+#define W 640
+#define H 512
+#define N_MARKERS 11
+
+typedef struct scene {
+    double mm_per_px;
+    double clamp_x, clamp_y, phi; /* px, image angle */
+    double kappa_rest;            /* fabrication bend, 1/mm */
+    double kappa_max;             /* largest curvature of the motion */
+    int n_frames, rest_frames;
+    int with_tag, with_led, with_glint;
+    int hidden_marker, hidden_from, hidden_to; /* frames [from, to) */
+    double noise;
+} scene;
+
+static double scene_kappa(const scene *sc, int f)
+{
+    if (f < sc->rest_frames)
+        return sc->kappa_rest;
+    double u = (double)(f - sc->rest_frames) / (sc->n_frames - sc->rest_frames - 1);
+    double ramp = u < 0.7 ? u / 0.7 : 1.0; /* ramp, then hold */
+    ramp = 0.5 - 0.5 * cos(M_PI * ramp);
+    return sc->kappa_rest + (sc->kappa_max - sc->kappa_rest) * ramp;
+}
+
+static const double MARKERS_MM[N_MARKERS] = {0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100};
+
+typedef struct result {
+    double rms_px, max_px, rate, mm_per_px, axis_angle, max_beam_err_mm, rms_beam_err_mm;
+    double mean_quality;
+    int swaps, hidden_nan_ok;
+    int status;
+} result;
+
+static result run_scene(const scene *sc, uint64_t seed)
+{
+    result res = {0};
+    tracking_config cfg;
+    tracking_config_defaults(&cfg);
+    cfg.n_markers = N_MARKERS;
+    cfg.markers_mm = MARKERS_MM;
+    if (sc->with_tag) {
+        cfg.tag_family = "tag36h11";
+        cfg.tag_id = 3;
+        cfg.tag_size_mm = 20.0;
+    } else {
+        cfg.mm_per_px = sc->mm_per_px;
+    }
+    core_error err;
+    core_error_clear(&err);
+    tracking_session *s = tracking_create(&cfg, &err);
+    if (!s) {
+        printf("create: %s\n", err.message);
+        res.status = -1;
+        return res;
+    }
+    render_canvas c = {W, H, malloc(sizeof(float) * W * H)};
+    uint8_t *frame = malloc(W * H);
+    double *truth = malloc(sizeof(double) * 4 * N_MARKERS * sc->n_frames);
+    render_rng rng = {seed};
+    for (int f = 0; f < sc->n_frames; f++) {
+        render_background(&c, 40);
+        if (sc->with_tag)
+            render_tag(&c, 3, 40, 380, 20.0 / (8 * sc->mm_per_px), 200, 25);
+        if (sc->with_led && f >= 10 && f < 25)
+            render_square(&c, 600, 20, 10, 215);
+        if (sc->with_glint && f % 3 != 0) /* stationary, flickering, on the clamp */
+            render_disc(&c, sc->clamp_x - 14, sc->clamp_y + 12, 2.0, 0.8, 120 + 40 * (f % 2));
+        double kappa = scene_kappa(sc, f);
+        for (int j = 0; j < N_MARKERS; j++) {
+            double *t = truth + 4 * ((size_t)f * N_MARKERS + j);
+            beam_point(sc->clamp_x, sc->clamp_y, sc->phi, kappa, sc->mm_per_px, MARKERS_MM[j],
+                       &t[0], &t[1], &t[2], &t[3]);
+            if (j == sc->hidden_marker && f >= sc->hidden_from && f < sc->hidden_to)
+                continue;
+            render_disc(&c, t[0], t[1], 3.0 + 0.3 * j, 0.8, 150);
+        }
+        render_quantise(&c, frame, sc->noise, &rng);
+        if (tracking_feed(s, frame, W, H, W, f, &err)) {
+            printf("feed %d: %s\n", f, err.message);
+            res.status = -1;
+            break;
+        }
+    }
+    core_marker_table *t = NULL;
+    tracking_calibration cal;
+    if (res.status == 0 && tracking_finish(s, &t, &cal, &err)) {
+        printf("finish: %s\n", err.message);
+        res.status = -1;
+    }
+    if (res.status == 0) {
+        double ss = 0, sb = 0, sq = 0;
+        size_t n = 0, visible = 0, found = 0;
+        res.hidden_nan_ok = 1;
+        for (int f = 0; f < sc->n_frames; f++)
+            for (int j = 0; j < N_MARKERS; j++) {
+                size_t i = (size_t)f * N_MARKERS + j;
+                const double *tr = truth + 4 * i;
+                int hidden = j == sc->hidden_marker && f >= sc->hidden_from && f < sc->hidden_to;
+                if (hidden) {
+                    res.hidden_nan_ok &= isnan(t->x_px[i]);
+                    continue;
+                }
+                visible++;
+                if (isnan(t->x_px[i])) {
+                    if (getenv("TRACKING_TEST_VERBOSE"))
+                        printf("   missing: frame %d marker %d at (%.1f, %.1f)\n", f, j, tr[0], tr[1]);
+                    continue;
+                }
+                found++;
+                double e = hypot(t->x_px[i] - tr[0], t->y_px[i] - tr[1]);
+                if (e > 3.0) {
+                    if (getenv("TRACKING_TEST_VERBOSE"))
+                        printf("   wrong: frame %d marker %d at (%.1f, %.1f), truth (%.1f, %.1f)\n", f,
+                               j, t->x_px[i], t->y_px[i], tr[0], tr[1]);
+                    res.swaps++;
+                    continue;
+                }
+                ss += e * e;
+                n++;
+                if (e > res.max_px)
+                    res.max_px = e;
+                sq += t->quality[i];
+                double eb = hypot(t->x_mm[i] - tr[2], t->y_mm[i] - tr[3]);
+                sb += eb * eb;
+                if (eb > res.max_beam_err_mm)
+                    res.max_beam_err_mm = eb;
+            }
+        res.rms_px = sqrt(ss / n);
+        res.rms_beam_err_mm = sqrt(sb / n);
+        res.mean_quality = sq / n;
+        res.rate = (double)found / visible;
+        res.mm_per_px = cal.mm_per_px;
+        res.axis_angle = cal.axis_angle_rad;
+    }
+    core_marker_table_destroy(t);
+    tracking_destroy(s);
+    free(c.v);
+    free(frame);
+    free(truth);
+    return res;
+}
+
+static void report(const char *name, const scene *sc, const result *r)
+{
+    char label[160];
+    printf("-- %s: rms %.4f px, max %.4f px, rate %.4f, mean quality %.4f px, beam rms %.4f mm\n",
+           name, r->rms_px, r->max_px, r->rate, r->mean_quality, r->rms_beam_err_mm);
+    snprintf(label, sizeof label, "%s: tracking ran", name);
+    check_true(label, r->status == 0);
+    snprintf(label, sizeof label, "%s: RMS centroid error (px)", name);
+    check_below(label, r->rms_px, 0.05);
+    snprintf(label, sizeof label, "%s: max centroid error (px)", name);
+    check_below(label, r->max_px, 0.2);
+    snprintf(label, sizeof label, "%s: detection rate", name);
+    check_near(label, r->rate, 1.0, 0.0);
+    snprintf(label, sizeof label, "%s: identity swaps", name);
+    check_near(label, r->swaps, 0, 0);
+    snprintf(label, sizeof label, "%s: hidden marker is NaN", name);
+    check_true(label, r->hidden_nan_ok);
+    /* quality is a 1-sigma per-axis figure: the radial RMS is ~sqrt(2) of it. */
+    snprintf(label, sizeof label, "%s: quality within 2x of the observed error", name);
+    check_true(label, r->mean_quality * sqrt(2.0) > 0.5 * r->rms_px &&
+                          r->mean_quality * sqrt(2.0) < 2.0 * r->rms_px);
+    snprintf(label, sizeof label, "%s: mm/px (0.5%%)", name);
+    check_near(label, r->mm_per_px, sc->mm_per_px, 0.005 * sc->mm_per_px);
+    snprintf(label, sizeof label, "%s: beam x axis = tangent at the clamp (rad)", name);
+    check_near(label, r->axis_angle, sc->phi, 2e-3);
+    snprintf(label, sizeof label, "%s: beam-frame max error (mm)", name);
+    check_below(label, r->max_beam_err_mm, 0.25);
+}
+
+static void test_errors(void)
+{
+    tracking_config cfg;
+    core_error err;
+    tracking_config_defaults(&cfg);
+    cfg.n_markers = N_MARKERS;
+    cfg.markers_mm = MARKERS_MM;
+    core_error_clear(&err);
+    check_true("no tag and no mm_per_px: create fails with status 2",
+               !tracking_create(&cfg, &err) && err.status == CORE_EXIT_USAGE);
+    printf("   message: %s\n", err.message);
+
+    /* A tag named but absent, no fallback: a clear error at the end of the search. */
+    cfg.tag_family = "tag36h11";
+    cfg.tag_size_mm = 20;
+    core_error_clear(&err);
+    tracking_session *s = tracking_create(&cfg, &err);
+    uint8_t *frame = calloc(W * H, 1);
+    int failed_at = -1;
+    for (int f = 0; f < 10 && s; f++)
+        if (tracking_feed(s, frame, W, H, W, f, &err)) {
+            failed_at = f;
+            break;
+        }
+    check_true("missing tag: feed fails at the last searched frame", failed_at == 4);
+    check_true("missing tag: message names the tag",
+               strstr(err.message, "tag36h11 id 0 not found") != NULL);
+    printf("   message: %s\n", err.message);
+    tracking_destroy(s);
+
+    /* Only 5 of 11 markers visible: the chain never matches. */
+    cfg.tag_family = NULL;
+    cfg.mm_per_px = 0.2;
+    core_error_clear(&err);
+    s = tracking_create(&cfg, &err);
+    render_canvas c = {W, H, malloc(sizeof(float) * W * H)};
+    render_rng rng = {7};
+    for (int f = 0; f < 6; f++) {
+        render_background(&c, 40);
+        for (int j = 0; j < 5; j++)
+            render_disc(&c, 100 + 50 * j, 250, 4, 0.8, 150);
+        render_quantise(&c, frame, 2, &rng);
+        tracking_feed(s, frame, W, H, W, f, &err);
+    }
+    core_marker_table *t = NULL;
+    tracking_calibration cal;
+    check_true("marker count never matches: finish fails",
+               tracking_finish(s, &t, &cal, &err) != 0 && t == NULL);
+    check_true("marker count never matches: message names the frames",
+               strstr(err.message, "frames 0-5") != NULL);
+    printf("   message: %s\n", err.message);
+    tracking_destroy(s);
+    free(c.v);
+    free(frame);
+}
+
+int main(void)
+{
+    scene base = {.mm_per_px = 0.2, .clamp_x = 60, .clamp_y = 120, .phi = 0.08,
+                  .kappa_rest = 6e-4, .kappa_max = 0.012, .n_frames = 40, .rest_frames = 8,
+                  .with_tag = 1, .with_led = 1, .with_glint = 1, .hidden_marker = 6,
+                  .hidden_from = 20, .hidden_to = 24, .noise = 3.0};
+    result r = run_scene(&base, 11);
+    report("moderate bend, tag, LED, glint, occlusion", &base, &r);
+
+    /* Curl to 170° (kappa L = 2.97 rad): the tip turns back toward the clamp. */
+    scene curl = base;
+    curl.clamp_x = 100;
+    curl.clamp_y = 60;
+    curl.phi = 0.03;
+    curl.kappa_max = 170.0 * M_PI / 180.0 / 100.0;
+    curl.with_tag = 0;
+    curl.hidden_marker = 9;
+    curl.hidden_from = 30;
+    curl.hidden_to = 33;
+    curl.n_frames = 50;
+    r = run_scene(&curl, 12);
+    report("curl to 170 deg, fallback scale", &curl, &r);
+
+    test_errors();
+    return check_exit_status();
+}

@@ -1,0 +1,221 @@
+/* beam_frame.c — tracking_finish: marker order from the clamp, the rest
+ * shape, the beam frame, and the image -> beam transform. */
+#include "internal.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void tracking_px_to_beam(const tracking_calibration *cal, double x_px, double y_px,
+                         double *x_mm, double *y_mm)
+{
+    double u, v;
+    trk_homography_apply(cal->homography, x_px, y_px, &u, &v);
+    double dx = u - cal->origin_plane_mm[0], dy = v - cal->origin_plane_mm[1];
+    double c = cos(cal->axis_plane_rad), s = sin(cal->axis_plane_rad);
+    *x_mm = c * dx + s * dy;
+    *y_mm = cal->plane_y_sign * (-s * dx + c * dy);
+}
+
+/* RMS distance of one marker's track from its mean position, px. */
+static double marker_motion(const core_marker_table *t, size_t j)
+{
+    double mx = 0, my = 0;
+    size_t n = 0;
+    for (size_t f = 0; f < t->n_frames; f++) {
+        size_t i = f * t->n_markers + j;
+        if (isnan(t->x_px[i]))
+            continue;
+        mx += t->x_px[i];
+        my += t->y_px[i];
+        n++;
+    }
+    if (!n)
+        return 0;
+    mx /= n;
+    my /= n;
+    double ss = 0;
+    for (size_t f = 0; f < t->n_frames; f++) {
+        size_t i = f * t->n_markers + j;
+        if (!isnan(t->x_px[i]))
+            ss += (t->x_px[i] - mx) * (t->x_px[i] - mx) + (t->y_px[i] - my) * (t->y_px[i] - my);
+    }
+    return sqrt(ss / n);
+}
+
+static void swap_d(double *a, double *b)
+{
+    double t = *a;
+    *a = *b;
+    *b = t;
+}
+
+void trk_reverse_markers(core_marker_table *t)
+{
+    size_t n = t->n_markers;
+    for (size_t f = 0; f < t->n_frames; f++)
+        for (size_t j = 0; j < n / 2; j++) {
+            size_t a = f * n + j, b = f * n + n - 1 - j;
+            swap_d(&t->x_px[a], &t->x_px[b]);
+            swap_d(&t->y_px[a], &t->y_px[b]);
+            swap_d(&t->quality[a], &t->quality[b]);
+        }
+}
+
+int trk_should_reverse(const core_marker_table *t)
+{
+    return marker_motion(t, t->n_markers - 1) < marker_motion(t, 0);
+}
+
+/* Mean position of every marker over the first `want` frames in which all
+ * were found. Returns the number of frames averaged. */
+static size_t rest_positions(const core_marker_table *t, size_t want, double *rest)
+{
+    size_t n = t->n_markers, used = 0;
+    memset(rest, 0, 2 * n * sizeof(double));
+    for (size_t f = 0; f < t->n_frames && used < want; f++) {
+        int complete = 1;
+        for (size_t j = 0; j < n && complete; j++)
+            complete = !isnan(t->x_px[f * n + j]);
+        if (!complete)
+            continue;
+        for (size_t j = 0; j < n; j++) {
+            rest[2 * j] += t->x_px[f * n + j];
+            rest[2 * j + 1] += t->y_px[f * n + j];
+        }
+        used++;
+    }
+    for (size_t j = 0; used && j < 2 * n; j++)
+        rest[j] /= used;
+    return used;
+}
+
+/* Least-squares x(s), y(s) = a + b s + c s^2 through the rest markers in
+ * the plane (mm); a constant-curvature arc to second order in s. Returns
+ * the origin (s = 0), the tangent angle there and the curvature. */
+static int fit_rest_shape(const double *plane, const double *s_mm, size_t n, double origin[2],
+                          double *angle, double *curvature, core_error *err)
+{
+    int order = n >= 3 ? 2 : 1;
+    lapack_int m = (lapack_int)n, k = order + 1;
+    double *A = malloc(n * 3 * sizeof(double));
+    double *B = malloc(n * 2 * sizeof(double));
+    if (!A || !B) {
+        free(A);
+        free(B);
+        return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+    }
+    /* Arc length scaled to ~1 for conditioning. */
+    double L = s_mm[n - 1] - s_mm[0];
+    for (size_t i = 0; i < n; i++) {
+        double u = s_mm[i] / L;
+        A[i * k + 0] = 1;
+        A[i * k + 1] = u;
+        if (order == 2)
+            A[i * k + 2] = u * u;
+        B[i * 2 + 0] = plane[2 * i];
+        B[i * 2 + 1] = plane[2 * i + 1];
+    }
+    lapack_int info = LAPACKE_dgels(LAPACK_ROW_MAJOR, 'N', m, k, 2, A, k, B, 2);
+    if (info != 0) {
+        free(A);
+        free(B);
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "tracking: rest-shape fit failed (LAPACK dgels info %d)", (int)info);
+    }
+    double ax = B[0], ay = B[1], bx = B[2] / L, by = B[3] / L;
+    double cx = order == 2 ? B[4] / (L * L) : 0, cy = order == 2 ? B[5] / (L * L) : 0;
+    origin[0] = ax;
+    origin[1] = ay;
+    *angle = atan2(by, bx);
+    double sp = sqrt(bx * bx + by * by);
+    *curvature = (bx * 2 * cy - by * 2 * cx) / (sp * sp * sp);
+    free(A);
+    free(B);
+    return 0;
+}
+
+/* Mean beam-frame y displacement of the tip from rest, mm, with y_sign +1. */
+static double tip_side(const core_marker_table *t, const tracking_calibration *cal,
+                       const double *rest)
+{
+    size_t n = t->n_markers, j = n - 1;
+    double x0, y0, sum = 0;
+    tracking_px_to_beam(cal, rest[2 * j], rest[2 * j + 1], &x0, &y0);
+    for (size_t f = 0; f < t->n_frames; f++) {
+        size_t i = f * n + j;
+        if (isnan(t->x_px[i]))
+            continue;
+        double x, y;
+        tracking_px_to_beam(cal, t->x_px[i], t->y_px[i], &x, &y);
+        sum += y - y0;
+    }
+    return sum / (double)t->n_frames;
+}
+
+int trk_beam_frame(core_marker_table *t, const double *markers_mm, size_t rest_frames,
+                   tracking_calibration *cal, core_error *err)
+{
+    size_t n = t->n_markers;
+    double *rest = malloc(2 * n * sizeof(double));
+    double *plane = malloc(2 * n * sizeof(double));
+    int rc = -1;
+    if (!rest || !plane) {
+        core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+        goto done;
+    }
+    if (!rest_positions(t, rest_frames, rest)) {
+        core_error_set(err, CORE_EXIT_FAILURE,
+                       "no frame of the %zu tracked has all %zu markers: the rest shape (and "
+                       "the beam frame) cannot be fitted", t->n_frames, n);
+        goto done;
+    }
+    for (size_t j = 0; j < n; j++)
+        trk_homography_apply(cal->homography, rest[2 * j], rest[2 * j + 1], &plane[2 * j],
+                             &plane[2 * j + 1]);
+    double kappa = 0;
+    if (fit_rest_shape(plane, markers_mm, n, cal->origin_plane_mm, &cal->axis_plane_rad, &kappa,
+                       err))
+        goto done;
+    cal->plane_y_sign = 1;
+    double side = tip_side(t, cal, rest);
+    if (fabs(side) > 1e-3)
+        cal->plane_y_sign = side > 0 ? 1 : -1;
+    else if (kappa != 0)
+        cal->plane_y_sign = kappa > 0 ? 1 : -1;
+    cal->rest_curvature_per_mm = cal->plane_y_sign * kappa;
+    /* The same frame expressed in the image. */
+    double Hi[9];
+    if (trk_homography_invert(cal->homography, Hi)) {
+        core_error_set(err, CORE_EXIT_FAILURE, "tracking: singular calibration homography");
+        goto done;
+    }
+    double ox, oy, xx, xy, yx, yy;
+    double c = cos(cal->axis_plane_rad), s = sin(cal->axis_plane_rad);
+    double o[2] = {cal->origin_plane_mm[0], cal->origin_plane_mm[1]};
+    trk_homography_apply(Hi, o[0], o[1], &ox, &oy);
+    trk_homography_apply(Hi, o[0] + c, o[1] + s, &xx, &xy);
+    trk_homography_apply(Hi, o[0] - cal->plane_y_sign * s, o[1] + cal->plane_y_sign * c, &yx,
+                         &yy);
+    cal->origin_px[0] = ox;
+    cal->origin_px[1] = oy;
+    cal->axis_angle_rad = atan2(xy - oy, xx - ox);
+    double cross = (xx - ox) * (yy - oy) - (xy - oy) * (yx - ox);
+    cal->y_sign = cross > 0 ? 1 : -1;
+    double du, dv, ex, ey, fx, fy;
+    trk_homography_apply(cal->homography, ox, oy, &du, &dv);
+    trk_homography_apply(cal->homography, ox + 1, oy, &ex, &ey);
+    trk_homography_apply(cal->homography, ox, oy + 1, &fx, &fy);
+    cal->mm_per_px = sqrt(fabs((ex - du) * (fy - dv) - (fx - du) * (ey - dv)));
+    for (size_t i = 0; i < t->n_frames * n; i++) {
+        if (isnan(t->x_px[i]))
+            continue;
+        tracking_px_to_beam(cal, t->x_px[i], t->y_px[i], &t->x_mm[i], &t->y_mm[i]);
+    }
+    rc = 0;
+done:
+    free(rest);
+    free(plane);
+    return rc;
+}

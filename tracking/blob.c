@@ -1,0 +1,313 @@
+/* blob.c — bright-region labelling and sub-pixel centroids. */
+#include "internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void trk_work_free(trk_work *w)
+{
+    free(w->runs);
+    free(w->acc);
+    free(w->ring);
+    memset(w, 0, sizeof *w);
+}
+
+static int grow(void **p, size_t *cap, size_t need, size_t elem)
+{
+    if (need <= *cap)
+        return 0;
+    size_t n = *cap ? *cap : 256;
+    while (n < need)
+        n *= 2;
+    void *q = realloc(*p, n * elem);
+    if (!q)
+        return -1;
+    *p = q;
+    *cap = n;
+    return 0;
+}
+
+/* Union-find over runs; parent index lives in runs[4*i+3]. */
+static int run_root(int *runs, int i)
+{
+    while (runs[4 * i + 3] != i) {
+        runs[4 * i + 3] = runs[4 * runs[4 * i + 3] + 3];
+        i = runs[4 * i + 3];
+    }
+    return i;
+}
+
+static void run_union(int *runs, int a, int b)
+{
+    a = run_root(runs, a);
+    b = run_root(runs, b);
+    if (a < b)
+        runs[4 * b + 3] = a;
+    else if (b < a)
+        runs[4 * a + 3] = b;
+}
+
+/* Accumulators per root run: n, sum I, sum I x, sum I y, sum x, sum y,
+ * sum xx, sum yy, sum xy, peak, bbox x0 y0 x1 y1. */
+enum { ACC_N, ACC_I, ACC_IX, ACC_IY, ACC_X, ACC_Y, ACC_XX, ACC_YY, ACC_XY, ACC_PEAK,
+       ACC_X0, ACC_Y0, ACC_X1, ACC_Y1, ACC_SIZE };
+
+int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int threshold,
+                     double min_area, double max_area, trk_blob *out, int max_out,
+                     trk_work *w)
+{
+    if (x0 < 0) x0 = 0;
+    if (y0 < 0) y0 = 0;
+    if (x1 > im->width - 1) x1 = im->width - 1;
+    if (y1 > im->height - 1) y1 = im->height - 1;
+    if (x1 < x0 || y1 < y0)
+        return 0;
+    w->n_runs = 0;
+    size_t prev_start = 0, prev_end = 0; /* runs of the previous row */
+    for (int y = y0; y <= y1; y++) {
+        const uint8_t *row = im->pix + (size_t)y * im->stride;
+        size_t row_start = w->n_runs;
+        int x = x0;
+        while (x <= x1) {
+            while (x <= x1 && row[x] <= threshold)
+                x++;
+            if (x > x1)
+                break;
+            int start = x;
+            while (x <= x1 && row[x] > threshold)
+                x++;
+            if (grow((void **)&w->runs, &w->cap_runs, 4 * (w->n_runs + 1), sizeof(int)))
+                return -1;
+            int i = (int)w->n_runs++;
+            int *r = w->runs + 4 * i;
+            r[0] = y;
+            r[1] = start;
+            r[2] = x - 1;
+            r[3] = i;
+            /* 8-connectivity with the runs of the previous row. */
+            for (size_t k = prev_start; k < prev_end; k++) {
+                const int *p = w->runs + 4 * k;
+                if (p[2] + 1 < start)
+                    continue;
+                if (p[1] - 1 > x - 1)
+                    break;
+                run_union(w->runs, (int)k, i);
+            }
+        }
+        prev_start = row_start;
+        prev_end = w->n_runs;
+    }
+    if (grow((void **)&w->acc, &w->cap_acc, ACC_SIZE * (w->n_runs + 1), sizeof(double)))
+        return -1;
+    for (size_t i = 0; i < w->n_runs; i++) {
+        int root = run_root(w->runs, (int)i);
+        double *a = w->acc + ACC_SIZE * (size_t)root;
+        const int *r = w->runs + 4 * i;
+        if (root == (int)i) {
+            memset(a, 0, ACC_SIZE * sizeof(double));
+            a[ACC_X0] = r[1];
+            a[ACC_Y0] = r[0];
+            a[ACC_X1] = r[2];
+            a[ACC_Y1] = r[0];
+        }
+        const uint8_t *row = im->pix + (size_t)r[0] * im->stride;
+        double yy = r[0];
+        for (int x = r[1]; x <= r[2]; x++) {
+            double v = row[x] - threshold;
+            a[ACC_N] += 1;
+            a[ACC_I] += v;
+            a[ACC_IX] += v * x;
+            a[ACC_IY] += v * yy;
+            a[ACC_X] += x;
+            a[ACC_Y] += yy;
+            a[ACC_XX] += (double)x * x;
+            a[ACC_YY] += yy * yy;
+            a[ACC_XY] += x * yy;
+            if (row[x] > a[ACC_PEAK])
+                a[ACC_PEAK] = row[x];
+        }
+        if (r[1] < a[ACC_X0]) a[ACC_X0] = r[1];
+        if (r[2] > a[ACC_X1]) a[ACC_X1] = r[2];
+        if (r[0] > a[ACC_Y1]) a[ACC_Y1] = r[0];
+    }
+    int n_out = 0;
+    for (size_t i = 0; i < w->n_runs && n_out < max_out; i++) {
+        if (run_root(w->runs, (int)i) != (int)i)
+            continue;
+        const double *a = w->acc + ACC_SIZE * i;
+        if (a[ACC_N] < min_area || a[ACC_N] > max_area || a[ACC_I] <= 0)
+            continue;
+        trk_blob *b = out + n_out++;
+        double n = a[ACC_N];
+        double mx = a[ACC_X] / n, my = a[ACC_Y] / n;
+        double cxx = a[ACC_XX] / n - mx * mx + 1.0 / 12;
+        double cyy = a[ACC_YY] / n - my * my + 1.0 / 12;
+        double cxy = a[ACC_XY] / n - mx * my;
+        double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+        double disc = sqrt(fmax(tr * tr / 4 - det, 0));
+        double l1 = tr / 2 + disc, l2 = fmax(tr / 2 - disc, 1e-6);
+        b->x = a[ACC_IX] / a[ACC_I];
+        b->y = a[ACC_IY] / a[ACC_I];
+        b->area = n;
+        b->peak = a[ACC_PEAK];
+        b->elongation = sqrt(l1 / l2);
+        b->x0 = (int)a[ACC_X0];
+        b->y0 = (int)a[ACC_Y0];
+        b->x1 = (int)a[ACC_X1];
+        b->y1 = (int)a[ACC_Y1];
+    }
+    return n_out;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Median (sorts `v` in place). */
+static double median_of(double *v, size_t n)
+{
+    qsort(v, n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static int nearer_to_other(double px, double py, double cx, double cy, const double *others,
+                           size_t n_others)
+{
+    double d0 = (px - cx) * (px - cx) + (py - cy) * (py - cy);
+    for (size_t k = 0; k < n_others; k++) {
+        double dx = px - others[2 * k], dy = py - others[2 * k + 1];
+        if (dx * dx + dy * dy < d0)
+            return 1;
+    }
+    return 0;
+}
+
+/* Background and noise from the ring radius+1 .. radius+3 around (cx, cy). */
+static int ring_background(const trk_image *im, double cx, double cy, double radius,
+                           const double *others, size_t n_others, trk_work *w,
+                           double *bg, double *sigma)
+{
+    double r_in = radius + 1.0, r_out = radius + 3.0;
+    int xa = (int)floor(cx - r_out), xb = (int)ceil(cx + r_out);
+    int ya = (int)floor(cy - r_out), yb = (int)ceil(cy + r_out);
+    size_t n = 0;
+    for (int y = ya; y <= yb; y++) {
+        if (y < 0 || y >= im->height)
+            continue;
+        for (int x = xa; x <= xb; x++) {
+            if (x < 0 || x >= im->width)
+                continue;
+            double d2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
+            if (d2 < r_in * r_in || d2 > r_out * r_out)
+                continue;
+            if (nearer_to_other(x, y, cx, cy, others, n_others))
+                continue;
+            if (grow((void **)&w->ring, &w->cap_ring, n + 1, sizeof(double)))
+                return -1;
+            w->ring[n++] = im->pix[(size_t)y * im->stride + x];
+        }
+    }
+    if (n < 8)
+        return -1;
+    *bg = median_of(w->ring, n);
+    for (size_t i = 0; i < n; i++)
+        w->ring[i] = fabs(w->ring[i] - *bg);
+    /* MAD -> sigma for Gaussian noise; 8-bit quantisation floors it. */
+    *sigma = fmax(1.4826 * median_of(w->ring, n), 1.0 / sqrt(12.0));
+    return 0;
+}
+
+trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
+                                 const double *others, size_t n_others, trk_work *w)
+{
+    trk_centroid c = {x, y, NAN, NAN, 0, 0};
+    double bg, noise;
+    if (ring_background(im, x, y, radius_px, others, n_others, w, &bg, &noise))
+        return c;
+    double cx = x, cy = y;
+    double sw = 0, swx = 0, swy = 0, var_x = 0, var_y = 0;
+    for (int iter = 0; iter < 12; iter++) {
+        int xa = (int)floor(cx - radius_px - 1), xb = (int)ceil(cx + radius_px + 1);
+        int ya = (int)floor(cy - radius_px - 1), yb = (int)ceil(cy + radius_px + 1);
+        if (xa < 0 || ya < 0 || xb >= im->width || yb >= im->height)
+            return c; /* too close to the edge for an unbiased window */
+        sw = swx = swy = 0;
+        double s2x = 0, s2y = 0;
+        for (int py = ya; py <= yb; py++) {
+            const uint8_t *row = im->pix + (size_t)py * im->stride;
+            for (int px = xa; px <= xb; px++) {
+                double dx = px - cx, dy = py - cy;
+                /* Soft edge: the weight is the pixel's approximate overlap
+                 * with the disc, so the window moves continuously with the
+                 * centre and the estimate has no pixel-locking. */
+                double m = radius_px + 0.5 - sqrt(dx * dx + dy * dy);
+                if (m <= 0)
+                    continue;
+                if (m > 1)
+                    m = 1;
+                if (n_others && nearer_to_other(px, py, cx, cy, others, n_others))
+                    continue;
+                double v = m * (row[px] - bg);
+                sw += v;
+                swx += v * dx;
+                swy += v * dy;
+                s2x += m * m * dx * dx;
+                s2y += m * m * dy * dy;
+            }
+        }
+        if (sw <= 0)
+            return c;
+        double sx = swx / sw, sy = swy / sw;
+        cx += sx;
+        cy += sy;
+        var_x = noise * noise * s2x / (sw * sw);
+        var_y = noise * noise * s2y / (sw * sw);
+        if (sx * sx + sy * sy < 0.005 * 0.005)
+            break;
+        if (fabs(cx - x) > radius_px || fabs(cy - y) > radius_px)
+            return c; /* ran away: not a compact spot */
+    }
+    c.x = cx;
+    c.y = cy;
+    c.sigma_px = sqrt(0.5 * (var_x + var_y));
+    c.background = bg;
+    c.signal = sw;
+    c.ok = 1;
+    return c;
+}
+
+void trk_image_background(const trk_image *im, double *median, double *sigma)
+{
+    unsigned long hist[256] = {0};
+    unsigned long n = 0;
+    for (int y = 0; y < im->height; y += 4) {
+        const uint8_t *row = im->pix + (size_t)y * im->stride;
+        for (int x = (y / 4) % 4; x < im->width; x += 4) {
+            hist[row[x]]++;
+            n++;
+        }
+    }
+    unsigned long acc = 0;
+    int med = 0;
+    for (med = 0; med < 256; med++) {
+        acc += hist[med];
+        if (acc * 2 >= n)
+            break;
+    }
+    /* MAD from the histogram of |v - med|. */
+    unsigned long dev[256] = {0};
+    for (int v = 0; v < 256; v++)
+        dev[abs(v - med)] += hist[v];
+    acc = 0;
+    int mad = 0;
+    for (mad = 0; mad < 256; mad++) {
+        acc += dev[mad];
+        if (acc * 2 >= n)
+            break;
+    }
+    *median = med;
+    *sigma = fmax(1.4826 * mad, 0.5);
+}

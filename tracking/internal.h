@@ -1,0 +1,91 @@
+/* internal.h — tracking's private pieces (not included by other stages). */
+#ifndef SMALAB_TRACKING_INTERNAL_H
+#define SMALAB_TRACKING_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "tracking.h"
+
+/* A gray image view (borrowed pixels). */
+typedef struct trk_image {
+    const uint8_t *pix;
+    int width, height;
+    size_t stride;
+} trk_image;
+
+/* A connected region of pixels above the threshold. */
+typedef struct trk_blob {
+    double x, y;        /* intensity-weighted centroid of the region (coarse), px */
+    double area;        /* pixels above the threshold */
+    double peak;        /* brightest pixel, DN */
+    double elongation;  /* sqrt(major/minor second moment) of the region, >= 1 */
+    int x0, y0, x1, y1; /* bounding box, inclusive */
+} trk_blob;
+
+/* Scratch memory reused across frames by the labelling (grows as needed). */
+typedef struct trk_work {
+    int *runs;          /* 4 ints per run: row, x0, x1, parent */
+    size_t n_runs, cap_runs;
+    double *acc;        /* per run-root accumulators */
+    size_t cap_acc;
+    double *ring;       /* background ring samples */
+    size_t cap_ring;
+} trk_work;
+
+void trk_work_free(trk_work *w);
+
+/* Labels 8-connected regions with pixel value > threshold inside the
+ * rectangle [x0, x1] × [y0, y1] (clipped to the image) and appends up to
+ * `max_out` of them, with area in [min_area, max_area], to `out`.
+ * Returns the number of blobs appended, or -1 on allocation failure. */
+int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int threshold,
+                     double min_area, double max_area, trk_blob *out, int max_out,
+                     trk_work *w);
+
+/* The refined sub-pixel position of one marker. */
+typedef struct trk_centroid {
+    double x, y;        /* px */
+    double sigma_px;    /* 1-sigma per-axis uncertainty, px */
+    double background;  /* DN */
+    double signal;      /* background-subtracted integrated intensity, DN·px */
+    int ok;             /* 0 when the window held no positive signal */
+} trk_centroid;
+
+/* Background-subtracted, intensity-weighted centroid in a soft circular
+ * window of radius `radius_px` starting at (x, y), re-centred until it
+ * converges. Pixels nearer to one of the `n_others` other centres
+ * (others[2k], others[2k+1]) than to this one are left out, so that close
+ * neighbours do not pull the centroid. */
+trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
+                                 const double *others, size_t n_others, trk_work *w);
+
+/* Median and MAD-based sigma of a subsample of the whole image. */
+void trk_image_background(const trk_image *im, double *median, double *sigma);
+
+/* AprilTag: searches `im` for the tag; on success fills corners (smalab
+ * pixel convention) and the map image px -> plane mm, returns 1; 0 when
+ * not found; -1 (err set) for an unknown family. `*perspective` is 0 when
+ * the tag is seen square-on (the map is then a plain scale from its four
+ * edges) and 1 when the map is the tag's full homography. */
+int trk_find_apriltag(const trk_image *im, const char *family, int id, double size_mm,
+                      double corners_px[4][2], double H_img_to_mm[9], int *perspective,
+                      core_error *err);
+/* 1 when `family` names a family this build can detect. */
+int trk_apriltag_family_known(const char *family);
+
+/* 3×3 homography helpers (row-major). */
+void trk_homography_apply(const double H[9], double x, double y, double *u, double *v);
+int trk_homography_invert(const double H[9], double Hinv[9]);
+
+/* beam_frame.c: reverses every frame's marker order in place. */
+void trk_reverse_markers(core_marker_table *t);
+/* 1 when the last marker moves less than the first (it is the clamp end). */
+int trk_should_reverse(const core_marker_table *t);
+/* Fits the rest shape over the first `rest_frames` complete frames, fills
+ * cal's origin/axis/y_sign/mm_per_px (cal->homography must be set) and
+ * the table's x_mm, y_mm. */
+int trk_beam_frame(core_marker_table *t, const double *markers_mm, size_t rest_frames,
+                   tracking_calibration *cal, core_error *err);
+
+#endif

@@ -1,0 +1,178 @@
+/* tracking.h — reflective markers on a bending beam, from gray frames to
+ * sub-pixel tracks in the image and in the beam frame (interfaces.md §3).
+ *
+ * The tracker never decodes video: the caller (the `run` pipeline or
+ * `smalab track`) decodes each frame once and hands the same 8-bit gray
+ * buffer to tracking_feed and to any other per-frame consumer (the LED
+ * detector of sync/). Frames are processed as they come and never stored;
+ * only the per-frame marker table grows (n_markers × 6 doubles per frame).
+ *
+ * Typical use:
+ *
+ *     tracking_config cfg;
+ *     tracking_config_defaults(&cfg);
+ *     cfg.n_markers = actuator.n_markers;  cfg.markers_mm = actuator.markers_mm;
+ *     cfg.tag_family = rec.tag_family; ...  (or cfg.mm_per_px = rec.mm_per_px)
+ *     tracking_session *s = tracking_create(&cfg, &err);
+ *     for each decoded frame k = 0, 1, 2, ...:
+ *         tracking_feed(s, gray, width, height, stride, k, &err);
+ *     core_marker_table *markers;  tracking_calibration cal;
+ *     tracking_finish(s, &markers, &cal, &err);
+ *     (fill markers->time_s from the frame clock / sync)
+ *     tracking_write_markers_csv("out/markers.csv", markers, &err); ...
+ *     core_marker_table_destroy(markers);  tracking_destroy(s);
+ *
+ * What the tracker does, frame by frame:
+ *   1. Calibration, first frames only: the AprilTag named by the config is
+ *      searched on frames 0 .. tag_search_frames-1 (stopped once found);
+ *      its four edges give the scale, or, when it is seen at an angle, its
+ *      corners give the homography image px -> tag-plane mm.
+ *   2. Initialisation: a full-frame search for bright blobs, then the chain
+ *      of n_markers blobs whose consecutive distances match the spacing of
+ *      markers_mm (scale-free, and at the calibrated scale when known) and
+ *      that turns smoothly. Blobs inside the tag, the LED and stationary
+ *      glints do not form such a chain and are ignored.
+ *   3. Steady state: each marker's position is predicted from its previous
+ *      frames (constant velocity), blobs are searched only in a window
+ *      around the prediction, and predictions and blobs are matched one to
+ *      one. A marker not found is NaN for that frame; a lost marker is
+ *      searched for over the full frame and re-acquired only where the
+ *      chain geometry (distance to its tracked neighbours) says it belongs,
+ *      so it comes back with its own identity.
+ *   4. Sub-pixel centroid of every detection: local background (median of
+ *      a ring around the blob) subtracted, intensity-weighted centroid in a
+ *      soft-edged circular window re-centred until it moves < 0.005 px
+ *      (Crocker & Grier 1996; trackpy's refinement). `quality` is the 1σ
+ *      per-axis uncertainty propagated from the ring's noise (MAD).
+ *   5. tracking_finish: marker 0 is the chain end that moves least (the
+ *      clamp end); the rest shape (mean of the first rest_frames frames in
+ *      which every marker was found) is fitted by x(s), y(s) quadratic in
+ *      the arc length s of markers_mm (a constant-curvature arc to second
+ *      order); the origin is that fit at s = 0 and the x axis its tangent at
+ *      s = 0 (not the chord); y points to the side the tip moves to.
+ */
+#ifndef SMALAB_TRACKING_H
+#define SMALAB_TRACKING_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "core.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* What the tracker needs to know. Pointers are borrowed: they must stay
+ * valid until tracking_create returns (the session copies them). */
+typedef struct tracking_config {
+    size_t n_markers;          /* markers on the beam (actuator markers_mm); >= 2 */
+    const double *markers_mm;  /* arc-length position of each marker from the clamp, mm,
+                                  strictly increasing */
+    /* Calibration: an AprilTag in the beam plane, else the fallback scale. */
+    const char *tag_family;    /* "tag36h11", "tag25h9", "tag16h5", "tagStandard41h12"...;
+                                  NULL or "" for no tag */
+    int tag_id;                /* the tag's id in its family */
+    double tag_size_mm;        /* edge length of the tag's black square, mm */
+    double mm_per_px;          /* fallback scale when there is no tag (or it is not
+                                  found); 0 = none. No tag and no fallback: an error. */
+    int tag_search_frames;     /* frames searched for the tag (default 5) */
+    int rest_frames;           /* complete frames averaged for the rest shape (default 5) */
+    /* Detection. */
+    double threshold_dn;       /* blob threshold above the background, DN; 0 = automatic
+                                  (from the first frame's background and noise) */
+    double min_radius_px;      /* smallest marker radius considered (default 1.5) */
+    double max_radius_px;      /* largest marker radius considered (default 15) */
+    double search_margin_px;   /* extra search-window half-size around the predicted
+                                  position beyond the recent motion (default 8) */
+    int lost_frames_max;       /* frames a marker may stay lost before the whole
+                                  chain is re-initialised from a full frame (default 30) */
+} tracking_config;
+
+/* Fills `cfg` with the defaults above (no markers, no calibration). */
+void tracking_config_defaults(tracking_config *cfg);
+
+/* The image -> beam-frame transform found by the tracker. */
+typedef struct tracking_calibration {
+    char method[32];            /* "apriltag" or "mm_per_px" */
+    double mm_per_px;           /* scale in the beam plane near the beam (mean over the
+                                   rest markers when a homography is used) */
+    double origin_px[2];        /* beam-frame origin (the clamp, arc 0) in the image, px */
+    double axis_angle_rad;      /* image angle of the beam-frame x axis (atan2 of its
+                                   direction in px; image y points down) */
+    int y_sign;                 /* +1: beam y = x axis turned by +90° in the image
+                                   (i.e. clockwise on screen), -1: the other way */
+    int has_tag;                /* 1 when an AprilTag was detected */
+    char tag_family[32];
+    int tag_id;
+    double tag_size_mm;
+    long tag_frame;             /* frame where the tag was detected */
+    double tag_corners_px[4][2];/* AprilTag corner order: (-1,1),(1,1),(1,-1),(-1,-1)
+                                   in tag coordinates, px */
+    int perspective;            /* 1: the tag was seen at an angle and `homography` is
+                                   its full perspective map; 0: a plain scale */
+    double homography[9];       /* row-major 3×3, image px -> beam plane mm (identity ×
+                                   mm_per_px when seen square-on or without a tag) */
+    /* Internal to the beam frame: origin and axis in the tag plane, mm. */
+    double origin_plane_mm[2];
+    double axis_plane_rad;
+    int plane_y_sign;           /* beam y = +-(x axis turned +90°) in the tag plane */
+    double rest_curvature_per_mm; /* curvature of the fitted rest shape, 1/mm (signed
+                                     in the beam frame) */
+} tracking_calibration;
+
+typedef struct tracking_session tracking_session;
+
+/* Creates a session. Errors (status 2): fewer than 2 markers, markers_mm not
+ * increasing, no tag and no mm_per_px, an unknown tag family. */
+tracking_session *tracking_create(const tracking_config *cfg, core_error *err);
+void tracking_destroy(tracking_session *s);
+
+/* Feeds frame `frame_index` (0, 1, 2, ... consecutively): `gray` is
+ * width × height 8-bit pixels, row r starting at gray + r * stride; borrowed
+ * for the call only. Returns 0, or -1 with `err` set (status 1) when the
+ * frames are not consecutive, the size changes, or the tag was not found by
+ * the end of the tag search and there is no fallback scale. */
+int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int height,
+                  size_t stride, long frame_index, core_error *err);
+
+/* Ends tracking: orders markers from the clamp, fits the rest shape and
+ * fills the beam-frame columns. `*markers_out` (owned by the caller, free
+ * with core_marker_table_destroy) has one row per fed frame; time_s is NaN
+ * (the caller fills it from sync or the frame clock). Errors (status 1): no
+ * frame fed, the marker chain never found (the message names the frames
+ * searched and how many blobs were seen), no frame with every marker to fit
+ * the rest shape. */
+int tracking_finish(tracking_session *s, core_marker_table **markers_out,
+                    tracking_calibration *cal_out, core_error *err);
+
+/* Frames in which every marker was found, after tracking_finish. */
+size_t tracking_complete_frames(const tracking_session *s);
+
+/* Image px -> beam frame mm with `cal`. */
+void tracking_px_to_beam(const tracking_calibration *cal, double x_px, double y_px,
+                         double *x_mm, double *y_mm);
+
+/* Writers (atomic: nothing is left behind on failure). */
+
+/* markers.csv: frame,time_s,marker,x_px,y_px,x_mm,y_mm,quality. */
+int tracking_write_markers_csv(const char *path, const core_marker_table *t, core_error *err);
+
+/* xypts.csv for DLTdv: pt1_cam1_X,pt1_cam1_Y,pt2_cam1_X,... one row per
+ * frame, NaN when missing, in DLTdv's convention: MATLAB pixel centres
+ * (x = x_px + 1) and y up from the bottom of the image
+ * (y = image_height - y_px). */
+int tracking_write_xypts_csv(const char *path, const core_marker_table *t, int image_height,
+                             core_error *err);
+
+/* calibration.json: method, mm_per_px, origin_px [x, y], axis_angle_rad,
+ * y_sign, rest_curvature_per_mm, perspective, homography_px_to_mm, and when a
+ * tag was used tag_corners_px and
+ * tag {family, id, size_mm, frame, corners_px [[x,y] x4]}. */
+int tracking_write_calibration_json(const char *path, const tracking_calibration *cal,
+                                    core_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SMALAB_TRACKING_H */

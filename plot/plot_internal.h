@@ -1,0 +1,69 @@
+/* plot_internal.h — the drawing layers under plot.h (not for other stages).
+ *
+ *   canvas: an OSMesa context drawing into a supersampled RGBA buffer in
+ *           output-pixel coordinates (x right, y down, pixel i spans
+ *           [i, i+1)); canvas_finish box-filters it down to RGB.
+ *   font:   DejaVu Sans through fontconfig + FreeType; text is drawn onto
+ *           the final RGB image (after the downscale, so glyphs keep
+ *           FreeType's own anti-aliasing and hinting).
+ */
+#ifndef SMALAB_PLOT_INTERNAL_H
+#define SMALAB_PLOT_INTERNAL_H
+
+#include "plot.h"
+
+#include <GL/osmesa.h>
+#include <ft2build.h>
+#include FT_FREETYPE_H
+
+#define PLOT_DPI 100.0
+#define PLOT_PT(pt) ((pt) * PLOT_DPI / 72.0) /* points -> output px */
+
+typedef struct canvas {
+    int width, height; /* output size, px */
+    int ss;            /* supersampling factor per axis */
+    OSMesaContext ctx;
+    unsigned char *rgba; /* (width*ss) x (height*ss) RGBA, GL row order (bottom first) */
+} canvas;
+
+int canvas_init(canvas *c, int width, int height, int ss, core_error *err);
+void canvas_free(canvas *c);
+/* Makes the context current and clears to `bg`. */
+int canvas_begin(canvas *c, plot_rgb bg, core_error *err);
+/* Restricts drawing to the output-px rectangle [x0,x1] x [y0,y1]; canvas_noclip lifts it. */
+void canvas_clip(canvas *c, double x0, double y0, double x1, double y1);
+void canvas_noclip(canvas *c);
+void canvas_color(plot_rgb rgb, double alpha);
+void canvas_fill_rect(double x0, double y0, double x1, double y1);
+void canvas_stroke_rect(double x0, double y0, double x1, double y1, double width);
+void canvas_segment(double x0, double y0, double x1, double y1, double width);
+void canvas_disk(canvas *c, double x, double y, double r);
+/* A polyline of n points (xy interleaved, output px); NaN points break it.
+ * Round joins; round caps for solid lines, butt caps for dash pieces. */
+void canvas_polyline(canvas *c, size_t n, const double *xy, double width, plot_line style);
+void canvas_marker(canvas *c, double x, double y, plot_marker m, double size, double width);
+/* Draws a gray image (height rows of `stride` bytes) over the whole canvas. */
+void canvas_gray_image(canvas *c, const unsigned char *gray, size_t stride);
+/* Waits for GL and box-filters into `rgb` (width*height*3, top row first). */
+void canvas_finish(canvas *c, unsigned char *rgb);
+
+typedef struct font {
+    FT_Library lib;
+    FT_Face face;
+    double size_pt; /* current size */
+} font;
+
+int font_open(font *f, core_error *err);
+void font_close(font *f);
+void font_size(font *f, double size_pt);
+/* Ascent/descent (positive) and advance width of `text` at the current size, px. */
+double font_ascent(const font *f);
+double font_descent(const font *f);
+double font_width(font *f, const char *text);
+/* Draws `text` with its baseline origin at (x, y) output px onto `rgb`
+ * (width x height RGB). rotate90: reads bottom to top, (x, y) is then the
+ * left end of the baseline turned upward, i.e. the text runs toward -y. */
+void font_draw(font *f, unsigned char *rgb, int width, int height, const char *text, double x,
+               double y, plot_rgb color, int rotate90);
+
+#endif

@@ -5,11 +5,9 @@
  * triangles (quads per segment, disks at joins) rather than GL wide lines,
  * whose joins leave notches.
  */
-#define GL_GLEXT_PROTOTYPES 1
 #include "plot_internal.h"
 
 #include <GL/gl.h>
-#include <GL/glext.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -267,18 +265,6 @@ void canvas_marker(canvas *c, double x, double y, plot_marker m, double size, do
     case PLOT_MARKER_NONE:
         break;
     }
-}
-
-void canvas_gray_image(canvas *c, const unsigned char *gray, size_t stride)
-{
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glPixelStorei(GL_UNPACK_ROW_LENGTH, (GLint)stride);
-    /* Rows go bottom-up in GL: draw from the bottom-left with a negative y zoom. */
-    glWindowPos2i(0, c->height * c->ss);
-    glPixelZoom((float)c->ss, -(float)c->ss);
-    glDrawPixels(c->width, c->height, GL_LUMINANCE, GL_UNSIGNED_BYTE, gray);
-    glPixelZoom(1, 1);
-    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
 }
 
 void canvas_finish(canvas *c, unsigned char *rgb)

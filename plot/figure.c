@@ -371,6 +371,11 @@ static void layout_axes(plot_panel *p, font *f, const metrics *m, double cx0, do
         p->ay0 = cy0 + m->outer + (p->title ? m->line12 + m->title_pad : m->line10 / 2);
         p->ay1 = cy1 - m->outer - (p->xlabel ? m->line10 + m->label_pad : 0) - m->line10 -
                  m->pad - m->tick_len;
+        /* spines on pixel centres stay crisp */
+        p->ax0 = floor(p->ax0) + 0.5;
+        p->ay0 = floor(p->ay0) + 0.5;
+        p->ax1 = floor(p->ax1) + 0.5;
+        p->ay1 = floor(p->ay1) + 0.5;
         if (p->equal)
             apply_equal_aspect(p);
         layout_yticks(p, f);

@@ -1,33 +1,47 @@
-/* overlay.c — tracked markers and the model beam drawn over video frames. */
-#include "plot_internal.h"
+/* overlay.c — tracked markers and the model beam drawn over video frames.
+ *
+ * Unlike the figures this runs once per video frame inside the single
+ * decoding pass, so it does not go through OSMesa (a full-frame clear,
+ * draw and read-back cost about 10 ms per 640 x 512 frame on llvmpipe).
+ * The few shapes are rasterised directly: the coverage of a pixel is its
+ * centre's distance to the shape's centre line against the half width, with
+ * a one-pixel ramp for anti-aliasing.
+ */
+#include "plot.h"
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
-/* 2x2 supersampling: enough for clean circles at video size, and a frame's
- * pixels come back unchanged (a gray pixel drawn as 2x2 equal samples). */
-#define OVERLAY_SUPERSAMPLE 2
+#define BEAM_WIDTH_PX 2.0
+#define MARKER_RADIUS_PX 6.0
+#define MARKER_WIDTH_PX 2.0
 
 struct plot_overlay {
-    canvas c;
+    int width, height;
+    unsigned char *beam, *marks; /* coverage layers, 0..255 */
 };
 
 plot_overlay *plot_overlay_create(int width_px, int height_px, core_error *err)
 {
-    if (width_px < 1 || height_px < 1 || width_px > 8192 || height_px > 8192) {
+    if (width_px < 1 || height_px < 1 || width_px > 16384 || height_px > 16384) {
         core_error_set(err, CORE_EXIT_FAILURE, "plot: bad overlay size %dx%d px", width_px,
                        height_px);
         return NULL;
     }
     plot_overlay *ov = calloc(1, sizeof *ov);
-    if (!ov) {
+    size_t n = (size_t)width_px * height_px;
+    if (ov) {
+        ov->beam = malloc(n);
+        ov->marks = malloc(n);
+    }
+    if (!ov || !ov->beam || !ov->marks) {
+        plot_overlay_destroy(ov);
         core_error_set(err, CORE_EXIT_FAILURE, "plot: out of memory");
         return NULL;
     }
-    if (canvas_init(&ov->c, width_px, height_px, OVERLAY_SUPERSAMPLE, err)) {
-        free(ov);
-        return NULL;
-    }
+    ov->width = width_px;
+    ov->height = height_px;
     return ov;
 }
 
@@ -35,8 +49,70 @@ void plot_overlay_destroy(plot_overlay *ov)
 {
     if (!ov)
         return;
-    canvas_free(&ov->c);
+    free(ov->beam);
+    free(ov->marks);
     free(ov);
+}
+
+/* Coverage 0..255 of a pixel whose centre lies `d` px from a stroke's centre line. */
+static unsigned coverage(double d, double half_width)
+{
+    double c = half_width + 0.5 - d;
+    return c <= 0 ? 0 : c >= 1 ? 255 : (unsigned)lround(c * 255);
+}
+
+static void put_max(unsigned char *layer, size_t i, unsigned v)
+{
+    if (v > layer[i])
+        layer[i] = (unsigned char)v;
+}
+
+/* Pixel bounds of a box around the shape, clipped to the frame; 0 when empty. */
+static int bounds(const plot_overlay *ov, double x0, double y0, double x1, double y1,
+                  double margin, int b[4])
+{
+    if (!(isfinite(x0) && isfinite(y0) && isfinite(x1) && isfinite(y1)))
+        return 0;
+    b[0] = (int)fmax(0, floor(fmin(x0, x1) - margin));
+    b[1] = (int)fmax(0, floor(fmin(y0, y1) - margin));
+    b[2] = (int)fmin(ov->width - 1, ceil(fmax(x0, x1) + margin));
+    b[3] = (int)fmin(ov->height - 1, ceil(fmax(y0, y1) + margin));
+    return b[0] <= b[2] && b[1] <= b[3];
+}
+
+static void stroke_segment(plot_overlay *ov, double x0, double y0, double x1, double y1,
+                           double width)
+{
+    int b[4];
+    double hw = width / 2;
+    if (!bounds(ov, x0, y0, x1, y1, hw + 1, b))
+        return;
+    double dx = x1 - x0, dy = y1 - y0, len2 = dx * dx + dy * dy;
+    for (int y = b[1]; y <= b[3]; y++) {
+        for (int x = b[0]; x <= b[2]; x++) {
+            double t = len2 > 0 ? ((x - x0) * dx + (y - y0) * dy) / len2 : 0;
+            t = t < 0 ? 0 : t > 1 ? 1 : t; /* nearest point on the segment: round caps */
+            double d = hypot(x - (x0 + t * dx), y - (y0 + t * dy));
+            put_max(ov->beam, (size_t)y * ov->width + x, coverage(d, hw));
+        }
+    }
+}
+
+static void stroke_ring(plot_overlay *ov, double cx, double cy, double r, double width)
+{
+    int b[4];
+    double hw = width / 2;
+    if (!bounds(ov, cx, cy, cx, cy, r + hw + 1, b))
+        return;
+    for (int y = b[1]; y <= b[3]; y++)
+        for (int x = b[0]; x <= b[2]; x++)
+            put_max(ov->marks, (size_t)y * ov->width + x,
+                    coverage(fabs(hypot(x - cx, y - cy) - r), hw));
+}
+
+static unsigned char mix(unsigned base, unsigned top, unsigned a)
+{
+    return (unsigned char)((base * (255 - a) + top * a + 127) / 255);
 }
 
 int plot_overlay_draw(plot_overlay *ov, const unsigned char *gray, size_t stride,
@@ -44,33 +120,35 @@ int plot_overlay_draw(plot_overlay *ov, const unsigned char *gray, size_t stride
                       size_t n_beam, const double *beam_x_px, const double *beam_y_px,
                       unsigned char *rgb_out, core_error *err)
 {
-    canvas *c = &ov->c;
-    if (stride < (size_t)c->width)
+    if (stride < (size_t)ov->width)
         return core_error_set(err, CORE_EXIT_FAILURE, "plot: overlay stride %zu < width %d",
-                              stride, c->width);
-    plot_rgb black = {0, 0, 0};
-    if (canvas_begin(c, black, err))
-        return -1;
-    canvas_gray_image(c, gray, stride);
-    /* Image px coordinates have their origin at the centre of the top-left
-     * pixel; canvas coordinates at its corner. */
-    if (n_beam >= 2) {
-        double *xy = malloc(n_beam * 2 * sizeof *xy);
-        if (!xy)
-            return core_error_set(err, CORE_EXIT_FAILURE, "plot: out of memory");
-        for (size_t i = 0; i < n_beam; i++) {
-            xy[2 * i] = beam_x_px[i] + 0.5;
-            xy[2 * i + 1] = beam_y_px[i] + 0.5;
-        }
-        canvas_color(plot_palette(PLOT_VERMILLION), 1.0);
-        canvas_polyline(c, n_beam, xy, 2.0, PLOT_LINE_SOLID);
-        free(xy);
-    }
-    canvas_color(plot_palette(PLOT_SKY), 1.0);
+                              stride, ov->width);
+    size_t n = (size_t)ov->width * ov->height;
+    memset(ov->beam, 0, n);
+    memset(ov->marks, 0, n);
+    /* Image px coordinates (origin at the top-left pixel's centre) are the
+     * pixel indices themselves. NaN points break the beam line. */
+    for (size_t i = 0; i + 1 < n_beam; i++)
+        stroke_segment(ov, beam_x_px[i], beam_y_px[i], beam_x_px[i + 1], beam_y_px[i + 1],
+                       BEAM_WIDTH_PX);
     for (size_t i = 0; i < n_markers; i++)
-        if (isfinite(marker_x_px[i]) && isfinite(marker_y_px[i]))
-            canvas_marker(c, marker_x_px[i] + 0.5, marker_y_px[i] + 0.5, PLOT_MARKER_CIRCLE,
-                          12.0, 2.0);
-    canvas_finish(c, rgb_out);
+        stroke_ring(ov, marker_x_px[i], marker_y_px[i], MARKER_RADIUS_PX, MARKER_WIDTH_PX);
+    plot_rgb b = plot_palette(PLOT_VERMILLION), m = plot_palette(PLOT_SKY);
+    for (int y = 0; y < ov->height; y++) {
+        const unsigned char *g = gray + (size_t)y * stride;
+        const unsigned char *cb = ov->beam + (size_t)y * ov->width;
+        const unsigned char *cm = ov->marks + (size_t)y * ov->width;
+        unsigned char *o = rgb_out + (size_t)y * ov->width * 3;
+        for (int x = 0; x < ov->width; x++, o += 3) {
+            unsigned v = g[x];
+            if ((cb[x] | cm[x]) == 0) {
+                o[0] = o[1] = o[2] = (unsigned char)v;
+                continue;
+            }
+            o[0] = mix(mix(v, b.r, cb[x]), m.r, cm[x]);
+            o[1] = mix(mix(v, b.g, cb[x]), m.g, cm[x]);
+            o[2] = mix(mix(v, b.b, cb[x]), m.b, cm[x]);
+        }
+    }
     return 0;
 }

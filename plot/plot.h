@@ -203,18 +203,21 @@ typedef struct plot_shape {
     const double *y_mm;
 } plot_shape;
 
+/* Every figure function writes one PNG to `path` (atomically); `title`
+ * (over all panels) may be NULL; a trace or shape with n == 0, or NULL, is
+ * left out. Returns 0, or -1 with `err` naming the figure. */
+
 /* Linear actuator (Fig. 3.5–3.7): two panels over time, 640 x 640 px.
  * Top: the current input (A, drawn in mA). Bottom: measured strain (black)
- * and model strain (vermillion, dashed), drawn in %. `title` may be NULL.
- * `model_strain` may have n == 0 (no model). */
+ * and model strain (vermillion, dashed), drawn in %. */
 int plot_fig_linear_strain(const char *path, const char *title, const plot_trace *current_A,
                            const plot_trace *measured_strain, const plot_trace *model_strain,
                            core_error *err);
 
 /* Unimorph tip and errors (Fig. 3.8–3.9): three panels over the same n
- * frames, 640 x 880 px: tip X, tip Y (tracked vs model, mm), and the
- * end-effector error and configuration RMSE (mm). Any of the model/error
- * arrays may be NULL (not drawn). */
+ * frames, 640 x 880 px: tip X, tip Y (tracked black vs model vermillion
+ * dashed, mm), and the end-effector error (blue) and configuration RMSE
+ * (orange, dashed), mm. Any of the model/error arrays may be NULL. */
 int plot_fig_tip_errors(const char *path, const char *title, size_t n, const double *time_s,
                         const double *tracked_tip_x_mm, const double *tracked_tip_y_mm,
                         const double *model_tip_x_mm, const double *model_tip_y_mm,
@@ -246,7 +249,10 @@ int plot_fig_sensing(const char *path, const char *title, const plot_trace *trac
 
 /* Draws tracked markers and the model beam over 8-bit gray video frames,
  * for an `--overlay` video. One overlay is created per video size and
- * reused for every frame. */
+ * reused for every frame. It runs inside the decoding pass, so it does not
+ * use OSMesa: the shapes are rasterised directly with anti-aliased edges
+ * (about 0.35 ms per 640 x 512 frame); pixels away from them keep the
+ * video's gray value exactly. */
 typedef struct plot_overlay plot_overlay;
 
 plot_overlay *plot_overlay_create(int width_px, int height_px, core_error *err);

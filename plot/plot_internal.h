@@ -42,8 +42,6 @@ void canvas_disk(canvas *c, double x, double y, double r);
  * Round joins; round caps for solid lines, butt caps for dash pieces. */
 void canvas_polyline(canvas *c, size_t n, const double *xy, double width, plot_line style);
 void canvas_marker(canvas *c, double x, double y, plot_marker m, double size, double width);
-/* Draws a gray image (height rows of `stride` bytes) over the whole canvas. */
-void canvas_gray_image(canvas *c, const unsigned char *gray, size_t stride);
 /* Waits for GL and box-filters into `rgb` (width*height*3, top row first). */
 void canvas_finish(canvas *c, unsigned char *rgb);
 

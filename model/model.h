@@ -152,6 +152,7 @@ typedef struct model_sma_rates {
     double dT_dt;        /* °C/s (3.26b) */
     double dsigma_dt;    /* Pa/s (3.26a) */
     double dxi_dt;       /* 1/s  (3.7) */
+    double xi;           /* the martensite fraction the rates were evaluated at */
     double guard_A;      /* dT/dt - (dsigma/dt)/C_A of the phase-frozen flow */
     double guard_M;      /* dT/dt - (dsigma/dt)/C_M of the phase-frozen flow */
     double P_joule_W;    /* rho_e l I²/A_cs */
@@ -506,7 +507,6 @@ typedef struct model_unimorph_result {
     long newton_iterations;   /* summed over steps */
     long mode_switches;       /* hybrid jumps applied */
     long retries;             /* steps retried with a smaller dt */
-    double max_slack_s;       /* not used yet: 0 */
 } model_unimorph_result;
 
 void model_unimorph_result_destroy(model_unimorph_result *r);

@@ -1,0 +1,522 @@
+/* unimorph_dynamic.c — the dynamic Cosserat unimorph coupled monolithically
+ * to the hybrid SMA model (spec §2.13-2.14): one KINSOL solve per time step
+ * on z = (n1(0), n2(0), m(0), sigma, T). */
+#include "beam_internal.h"
+#include "model.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* BDF-alpha history of one scalar (3.42). */
+typedef struct scalar_hist {
+    double h1, h2, hr; /* y(i-1), y(i-2), y_t(i-1) */
+} scalar_hist;
+
+static double hist_rate(const model_cosserat *r, const scalar_hist *h, double y)
+{
+    return r->c0 * y + r->c1 * h->h1 + r->c2 * h->h2 + r->d1 * h->hr;
+}
+
+static void hist_push(const model_cosserat *r, scalar_hist *h, double y)
+{
+    double y_t = hist_rate(r, h, y);
+    h->h2 = h->h1;
+    h->h1 = y;
+    h->hr = y_t;
+}
+
+static void hist_rest(scalar_hist *h, double y)
+{
+    h->h1 = h->h2 = y;
+    h->hr = 0.0;
+}
+
+enum { H_T, H_SIGMA, H_XI, H_WORK, N_SCALARS };
+#define SIGMA_SCALE 1e8 /* Pa: KINSOL's unknowns are O(1) */
+#define TEMP_SCALE 10.0 /* °C */
+
+typedef struct unimorph {
+    model_cosserat *rod;
+    model_sma_params sp;
+    double h, d0, lb, l0;
+    int runs;
+    model_sma_mode mode;
+    double xi0;
+    scalar_hist hist[N_SCALARS];
+    double current_A, h_c;
+    /* the last residual evaluation */
+    double eps, area, xi, T, sigma, W;
+    beam_newton nw;
+    double tol;
+} unimorph;
+
+static double wire_area(const unimorph *u, double eps)
+{
+    double d = u->d0 * (1.0 - u->sp.mat.nu_P * eps); /* d = d0 (1 - nu_P eps) */
+    return M_PI * d * d / 4.0;
+}
+
+/* The coupled residual: the rod's free-tip BCs with the SMA moment (3.46),
+ * the constitutive law (3.1) for sigma, and the heat balance (3.13). */
+static int coupled_residual(const double *zs, double *res, void *user)
+{
+    unimorph *u = user;
+    model_cosserat *r = u->rod;
+    const core_sma_params *m = &u->sp.mat;
+    double z[3];
+    cosserat_unscale(r, zs, z);
+    double sigma = zs[3] * SIGMA_SCALE, T = zs[4] * TEMP_SCALE;
+    cosserat_tip tip;
+    cosserat_shoot(r, z, &tip);
+    /* §2.13: only the tip angle enters the wire strain. */
+    double l_run = u->lb - u->h * tip.theta;
+    double eps = (l_run - u->l0) / u->l0;
+    double A = wire_area(u, eps);
+    model_sma_fraction f;
+    if (model_sma_fraction_of(&u->sp, u->mode, u->xi0, T, sigma > 0 ? sigma : 0.0, &f))
+        return 1;
+    double E = model_sma_modulus(&u->sp, f.xi);
+    double elastic = eps - m->eps_tr * f.xi;
+    double sigma_law = E * (elastic > 0 ? elastic : 0.0); /* (3.1); slack wire: sigma = 0 */
+    double force[2] = {0.0, 0.0};
+    cosserat_tip_residual(r, &tip, force, u->runs * sigma * A * u->h, res); /* (3.46) */
+    res[3] = (sigma - sigma_law) / SIGMA_SCALE;
+    /* (3.13) per unit wire volume, with the Delta-l power term (spec §2.6). */
+    double W = sigma * A * eps * u->l0;
+    double T_t = hist_rate(r, &u->hist[H_T], T);
+    double xi_t = hist_rate(r, &u->hist[H_XI], f.xi);
+    double W_t = hist_rate(r, &u->hist[H_WORK], W);
+    double rho_e = model_sma_resistivity(&u->sp, f.xi, T);
+    double d = u->d0 * (1.0 - m->nu_P * eps);
+    double heat = rho_e * u->current_A * u->current_A / (A * A) -
+                  u->h_c * M_PI * d * (T - u->sp.ambient_C) / A +
+                  m->rho_kg_m3 * m->latent_J_kg * xi_t - W_t / (A * l_run);
+    res[4] = r->dt * (T_t - heat / (m->rho_kg_m3 * m->c_p_J_kgK)) / TEMP_SCALE;
+    u->eps = eps, u->area = A, u->xi = f.xi, u->T = T, u->sigma = sigma, u->W = W;
+    for (int i = 0; i < 5; i++)
+        if (!isfinite(res[i]))
+            return 1;
+    return 0;
+}
+
+/* Spec §2.7 proposal: the length-average of the local law over the beam's
+ * shape, for a beam hanging from its clamp (local inclination
+ * phi = asin|cos theta|), sampled at 11 points. */
+static double mean_convection(const unimorph *u, double T)
+{
+    double sum = 0.0;
+    double d = u->d0 * (1.0 - u->sp.mat.nu_P * u->eps);
+    for (int j = 0; j <= 10; j++) {
+        double th;
+        model_cosserat_point(u->rod, u->lb * j / 10.0, NULL, NULL, &th);
+        sum += model_convection(&u->sp, T, asin(fmin(1.0, fabs(cos(th)))), u->lb, d) *
+               (j == 0 || j == 10 ? 0.5 : 1.0);
+    }
+    return sum / 10.0;
+}
+
+static void guess(const unimorph *u, double *zs)
+{
+    const model_cosserat *r = u->rod;
+    double z[3] = {r->Y[ROD_N1], r->Y[ROD_N2], r->Y[ROD_M]};
+    cosserat_scale(r, z, zs);
+    zs[3] = u->hist[H_SIGMA].h1 / SIGMA_SCALE;
+    zs[4] = u->hist[H_T].h1 / TEMP_SCALE;
+}
+
+/* Solves one step of the current dt at time t; 0 on success. */
+static int solve_step(unimorph *u, long *iterations)
+{
+    double zs[5];
+    guess(u, zs);
+    int rc = beam_newton_solve(&u->nw, zs, u->tol);
+    *iterations += u->nw.iterations;
+    if (rc) {
+        beam_newton_reset_jacobian(&u->nw);
+        guess(u, zs);
+        rc = beam_newton_solve(&u->nw, zs, u->tol);
+        *iterations += u->nw.iterations;
+    }
+    if (rc)
+        return -1;
+    double res[5];
+    coupled_residual(zs, res, u); /* leave the solution in the rod and u */
+    return 0;
+}
+
+static void commit(unimorph *u)
+{
+    model_cosserat *r = u->rod;
+    hist_push(r, &u->hist[H_T], u->T);
+    hist_push(r, &u->hist[H_SIGMA], u->sigma);
+    hist_push(r, &u->hist[H_XI], u->xi);
+    hist_push(r, &u->hist[H_WORK], u->W);
+    cosserat_commit(r);
+}
+
+static void set_dt(unimorph *u, double dt)
+{
+    if (dt == u->rod->dt)
+        return;
+    for (int i = 0; i < N_SCALARS; i++)
+        u->hist[i].h2 = u->hist[i].h1 - dt * u->hist[i].hr;
+    cosserat_set_dt(u->rod, dt);
+}
+
+typedef struct counters {
+    long steps, iterations, switches, retries;
+} counters;
+
+/* One step to t_new: solve, check the switching rule, on a jump re-solve
+ * from the jumped state (spec §2.14 step 4), commit. */
+static int step_once(unimorph *u, const model_drive *drive, double t_new, double dead_band,
+                     counters *c)
+{
+    /* The current over the step (t_new - dt, t_new]: its left limit at
+     * t_new, so that a step ending on a switch-on/off breakpoint does not
+     * shift the input by a whole step. */
+    u->current_A = model_drive_current(drive, t_new - 1e-6 * u->rod->dt);
+    model_sma_mode mode0 = u->mode;
+    double xi0_0 = u->xi0;
+    if (solve_step(u, &c->iterations))
+        return -1;
+    model_cosserat *r = u->rod;
+    double T_t = hist_rate(r, &u->hist[H_T], u->T);
+    double s_t = hist_rate(r, &u->hist[H_SIGMA], u->sigma);
+    const core_sma_params *m = &u->sp.mat;
+    model_sma_mode to = model_sma_switch(&u->sp, u->mode, T_t - s_t / m->C_A_Pa_per_C,
+                                         T_t - s_t / m->C_M_Pa_per_C, dead_band);
+    if (to != u->mode) {
+        /* The jump keeps xi continuous at the start-of-step state. */
+        model_sma_state s = {u->hist[H_T].h1, u->hist[H_SIGMA].h1, u->mode, u->xi0,
+                             u->hist[H_XI].h1};
+        if (!model_sma_jump(&u->sp, &s, to)) {
+            u->mode = s.mode;
+            u->xi0 = s.xi0;
+            beam_newton_reset_jacobian(&u->nw);
+            if (solve_step(u, &c->iterations)) {
+                u->mode = mode0, u->xi0 = xi0_0;
+                return -1;
+            }
+            c->switches++;
+        }
+    }
+    commit(u);
+    c->steps++;
+    return 0;
+}
+
+/* Advances from t by dt, halving the step on failure up to `depth` times. */
+static int advance(unimorph *u, const model_drive *drive, double t, double dt, int depth,
+                   double dead_band, counters *c, double *t_fail)
+{
+    set_dt(u, dt);
+    if (!step_once(u, drive, t + dt, dead_band, c))
+        return 0;
+    if (depth <= 0) {
+        *t_fail = t + dt;
+        return -1;
+    }
+    c->retries++;
+    beam_newton_reset_jacobian(&u->nw);
+    if (advance(u, drive, t, dt / 2, depth - 1, dead_band, c, t_fail))
+        return -1;
+    return advance(u, drive, t + dt / 2, dt / 2, depth - 1, dead_band, c, t_fail);
+}
+
+/* Advances from t_prev to t_new, splitting the step at the drive's
+ * breakpoints inside it (the input is not smooth there). */
+static int advance_split(unimorph *u, const model_drive *drive, double t_prev, double t_new,
+                         const double *bp, size_t n_bp, const model_unimorph_options *o,
+                         counters *c, double *t_fail)
+{
+    double margin = 1e-6 * (t_new - t_prev), t = t_prev;
+    for (size_t i = 0; i < n_bp; i++) {
+        if (bp[i] > t + margin && bp[i] < t_new - margin) {
+            if (advance(u, drive, t, bp[i] - t, o->max_halvings, o->dead_band, c, t_fail))
+                return -1;
+            t = bp[i];
+        }
+    }
+    return advance(u, drive, t, t_new - t, o->max_halvings, o->dead_band, c, t_fail);
+}
+
+void model_unimorph_options_default(model_unimorph_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->nodes = 101;
+    o->dt_s = 0.05;
+    o->alpha_B = -0.2;
+    o->ambient_C = 21.0;
+    o->T0_C = NAN;
+    o->sigma0_Pa = NAN;
+    o->moment_fab_Nm = 0.0;
+    o->t0_s = NAN;
+    o->dead_band = 1e-3;
+    o->max_halvings = 4;
+}
+
+void model_unimorph_result_destroy(model_unimorph_result *r)
+{
+    if (!r)
+        return;
+    free(r->time_s);
+    free(r->marker_s_m);
+    free(r->x_mm);
+    free(r->y_mm);
+    free(r->tip_x_mm);
+    free(r->tip_y_mm);
+    free(r->tip_angle_rad);
+    model_sma_trace_destroy(r->sma);
+    free(r);
+}
+
+static model_unimorph_result *result_create(size_t n, size_t n_markers)
+{
+    model_unimorph_result *r = calloc(1, sizeof *r);
+    if (!r)
+        return NULL;
+    r->n_times = n;
+    r->n_markers = n_markers;
+    size_t nm = (n * n_markers) > 0 ? n * n_markers : 1;
+    r->time_s = calloc(n ? n : 1, sizeof *r->time_s);
+    r->marker_s_m = calloc(n_markers ? n_markers : 1, sizeof *r->marker_s_m);
+    r->x_mm = calloc(nm, sizeof *r->x_mm);
+    r->y_mm = calloc(nm, sizeof *r->y_mm);
+    r->tip_x_mm = calloc(n ? n : 1, sizeof *r->tip_x_mm);
+    r->tip_y_mm = calloc(n ? n : 1, sizeof *r->tip_y_mm);
+    r->tip_angle_rad = calloc(n ? n : 1, sizeof *r->tip_angle_rad);
+    r->sma = model_sma_trace_create(n);
+    if (!r->time_s || !r->marker_s_m || !r->x_mm || !r->y_mm || !r->tip_x_mm || !r->tip_y_mm ||
+        !r->tip_angle_rad || !r->sma) {
+        model_unimorph_result_destroy(r);
+        return NULL;
+    }
+    return r;
+}
+
+/* One sampled level: marker positions, tip, SMA state. */
+typedef struct level {
+    double t;
+    double *xy; /* 2 * (n_markers + 1): markers then the tip */
+    double tip_angle, T, sigma, xi;
+    model_sma_mode mode;
+} level;
+
+static void sample_level(const unimorph *u, const model_unimorph_result *res, double t,
+                         level *lv)
+{
+    size_t nm = res->n_markers;
+    lv->t = t;
+    for (size_t j = 0; j < nm; j++)
+        model_cosserat_point(u->rod, res->marker_s_m[j], &lv->xy[2 * j], &lv->xy[2 * j + 1],
+                             NULL);
+    model_cosserat_point(u->rod, u->lb, &lv->xy[2 * nm], &lv->xy[2 * nm + 1], &lv->tip_angle);
+    lv->T = u->hist[H_T].h1;
+    lv->sigma = u->hist[H_SIGMA].h1;
+    lv->xi = u->hist[H_XI].h1;
+    lv->mode = u->mode;
+}
+
+/* Writes output k by linear interpolation between levels a and b. */
+static void emit(model_unimorph_result *res, size_t k, double t, const level *a, const level *b)
+{
+    double w = b->t > a->t ? (t - a->t) / (b->t - a->t) : 1.0;
+    w = w < 0 ? 0 : (w > 1 ? 1 : w);
+    size_t nm = res->n_markers;
+    for (size_t j = 0; j < nm; j++) {
+        res->x_mm[k * nm + j] = 1e3 * ((1 - w) * a->xy[2 * j] + w * b->xy[2 * j]);
+        res->y_mm[k * nm + j] = 1e3 * ((1 - w) * a->xy[2 * j + 1] + w * b->xy[2 * j + 1]);
+    }
+    res->tip_x_mm[k] = 1e3 * ((1 - w) * a->xy[2 * nm] + w * b->xy[2 * nm]);
+    res->tip_y_mm[k] = 1e3 * ((1 - w) * a->xy[2 * nm + 1] + w * b->xy[2 * nm + 1]);
+    res->tip_angle_rad[k] = (1 - w) * a->tip_angle + w * b->tip_angle;
+    model_sma_trace *tr = res->sma;
+    tr->time_s[k] = t;
+    tr->temperature_C[k] = (1 - w) * a->T + w * b->T;
+    tr->stress_Pa[k] = (1 - w) * a->sigma + w * b->sigma;
+    tr->xi[k] = (1 - w) * a->xi + w * b->xi;
+    tr->mode[k] = w < 1 ? a->mode : b->mode;
+}
+
+/* Initial state (spec §3.3): mode MA, xi0 = 1, the wire taut at the rest
+ * shape with stress sigma0, eps0 from (3.1), the static beam under
+ * n_w sigma0 A h, l0 = l_run(0)/(1 + eps0). */
+static int initial_state(unimorph *u, const model_unimorph_options *o, core_error *err)
+{
+    const core_sma_params *m = &u->sp.mat;
+    double T0 = isfinite(o->T0_C) ? o->T0_C : o->ambient_C;
+    double sigma0 = o->sigma0_Pa;
+    if (!isfinite(sigma0)) {
+        if (o->moment_fab_Nm > 0)
+            sigma0 = o->moment_fab_Nm / (u->runs * wire_area(u, m->eps_tr) * u->h);
+        else
+            sigma0 = fmax(0.0, m->E_M_Pa * (m->prestrain - m->eps_tr));
+    }
+    u->mode = MODEL_SMA_MA;
+    u->xi0 = 1.0;
+    model_sma_fraction f;
+    if (model_sma_fraction_of(&u->sp, u->mode, u->xi0, T0, sigma0, &f))
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "unimorph: phase kinetics undefined at the initial stress %g MPa",
+                              sigma0 * 1e-6);
+    double eps0 = m->eps_tr * f.xi + sigma0 / model_sma_modulus(&u->sp, f.xi);
+    double force[2] = {0, 0};
+    if (model_cosserat_solve_static(u->rod, force, u->runs * sigma0 * wire_area(u, eps0) * u->h,
+                                    err))
+        return -1;
+    double th;
+    model_cosserat_tip(u->rod, &th, NULL);
+    u->l0 = (u->lb - u->h * th) / (1.0 + eps0);
+    u->eps = eps0, u->T = T0, u->sigma = sigma0, u->xi = f.xi;
+    u->area = wire_area(u, eps0);
+    u->W = sigma0 * u->area * eps0 * u->l0;
+    hist_rest(&u->hist[H_T], T0);
+    hist_rest(&u->hist[H_SIGMA], sigma0);
+    hist_rest(&u->hist[H_XI], f.xi);
+    hist_rest(&u->hist[H_WORK], u->W);
+    return 0;
+}
+
+static int check_inputs(const core_actuator *a, const double *times, size_t n,
+                        const model_unimorph_options *o, core_error *err)
+{
+    if (a->type != CORE_ACTUATOR_UNIMORPH)
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "%s: the dynamic unimorph model needs type unimorph",
+                              a->source_path[0] ? a->source_path : "actuator");
+    if (!(a->offset_m > 0) || a->sma.wires < 1 || !(a->sma.diameter_m > 0))
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "%s: unimorph needs offset_mm > 0, wires >= 1, diameter_mm > 0",
+                              a->source_path[0] ? a->source_path : "actuator");
+    if (!(o->dt_s > 0) || o->nodes < 3)
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "unimorph: need dt > 0 and >= 3 nodes (got %g s, %zu)", o->dt_s,
+                              o->nodes);
+    for (size_t k = 0; k < n; k++)
+        if (!isfinite(times[k]) || (k && times[k] < times[k - 1]))
+            return core_error_set(err, CORE_EXIT_USAGE,
+                                  "unimorph: output time %zu (%g s) is not finite and ascending",
+                                  k, times[k]);
+    for (size_t j = 0; j < a->n_markers; j++)
+        if (!(a->markers_mm[j] >= 0 && a->markers_mm[j] <= a->length_m * 1e3 * (1 + 1e-9)))
+            return core_error_set(err, CORE_EXIT_USAGE,
+                                  "%s: marker %zu at %g mm is outside the beam [0, %g] mm",
+                                  a->source_path[0] ? a->source_path : "actuator", j,
+                                  a->markers_mm[j], a->length_m * 1e3);
+    return 0;
+}
+
+int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
+                            const double *times_s, size_t n,
+                            const model_unimorph_options *options,
+                            model_unimorph_result **out, core_error *err)
+{
+    model_unimorph_options o;
+    if (options)
+        o = *options;
+    else
+        model_unimorph_options_default(&o);
+    *out = NULL;
+    if (check_inputs(a, times_s, n, &o, err))
+        return -1;
+    unimorph u;
+    memset(&u, 0, sizeof u);
+    model_sma_params_init(&u.sp, &a->sma, o.ambient_C);
+    u.h = a->offset_m;
+    u.d0 = a->sma.diameter_m;
+    u.lb = a->length_m;
+    u.runs = a->sma.wires;
+    u.tol = 1e-9;
+    model_cosserat_params cp;
+    model_cosserat_params_from_actuator(&cp, a);
+    cp.nodes = o.nodes;
+    cp.alpha_B = o.alpha_B;
+    cp.rest_curvature_per_m = o.moment_fab_Nm / cp.EJ_Nm2;
+    model_unimorph_result *res = result_create(n, a->n_markers);
+    size_t nm = a->n_markers;
+    double *levels = malloc(4 * (nm + 1) * sizeof *levels);
+    u.rod = res && levels ? model_cosserat_create(&cp, o.dt_s, err) : NULL;
+    int rc = -1;
+    if (!res || !levels || !u.rod || beam_newton_create(&u.nw, 5, coupled_residual, &u, 1)) {
+        core_error_set(err, CORE_EXIT_FAILURE, "unimorph: out of memory");
+        goto done;
+    }
+    for (size_t j = 0; j < nm; j++)
+        res->marker_s_m[j] = a->markers_mm[j] * 1e-3;
+    if (initial_state(&u, &o, err))
+        goto done;
+    double t0 = isfinite(o.t0_s) ? o.t0_s : (n && times_s[0] < 0 ? times_s[0] : 0.0);
+    double t_end = n ? times_s[n - 1] : t0;
+    level prev = {.xy = levels}, cur = {.xy = levels + 2 * (nm + 1)};
+    sample_level(&u, res, t0, &prev);
+    size_t k = 0;
+    for (; k < n && times_s[k] <= t0; k++) {
+        res->time_s[k] = times_s[k];
+        emit(res, k, times_s[k], &prev, &prev);
+    }
+    counters c = {0, 0, 0, 0};
+    double bp[8];
+    size_t n_bp = model_drive_breakpoints(drive, bp, 8);
+    n_bp = n_bp > 8 ? 8 : n_bp;
+    long total_steps = (long)ceil((t_end - t0) / o.dt_s - 1e-9);
+    for (long i = 1; i <= total_steps; i++) {
+        double t_prev = t0 + (double)(i - 1) * o.dt_s, t_new = t0 + (double)i * o.dt_s;
+        u.h_c = mean_convection(&u, u.hist[H_T].h1); /* lagged one step */
+        double t_fail = t_new;
+        if (advance_split(&u, drive, t_prev, t_new, bp, n_bp, &o, &c, &t_fail)) {
+            core_error_set(err, CORE_EXIT_FAILURE,
+                           "unimorph: time step did not converge at t = %.6g s (dt down to "
+                           "%g s; I = %g A, T = %.2f C, sigma = %.1f MPa, mode %s)", t_fail,
+                           o.dt_s / (double)(1 << o.max_halvings),
+                           model_drive_current(drive, t_fail), u.hist[H_T].h1,
+                           u.hist[H_SIGMA].h1 * 1e-6, model_sma_mode_name(u.mode));
+            goto done;
+        }
+        sample_level(&u, res, t_new, &cur);
+        for (; k < n && times_s[k] <= t_new + 1e-12; k++) {
+            res->time_s[k] = times_s[k];
+            emit(res, k, times_s[k], &prev, &cur);
+        }
+        level tmp = prev;
+        prev = cur;
+        cur = tmp;
+    }
+    res->steps = c.steps;
+    res->newton_iterations = c.iterations;
+    res->mode_switches = c.switches;
+    res->retries = c.retries;
+    res->evaluations = model_cosserat_evaluations(u.rod);
+    *out = res;
+    res = NULL;
+    rc = 0;
+done:
+    if (u.nw.kmem)
+        beam_newton_destroy(&u.nw);
+    model_cosserat_destroy(u.rod);
+    model_unimorph_result_destroy(res);
+    free(levels);
+    return rc;
+}
+
+int model_unimorph_write_csv(const model_unimorph_result *r, const char *path, core_error *err)
+{
+    static const char *const cols[] = {"frame", "time_s", "marker", "x_mm", "y_mm"};
+    core_csv_writer w;
+    if (core_csv_open(&w, path, cols, 5, err))
+        return -1;
+    for (size_t k = 0; k < r->n_times; k++)
+        for (size_t j = 0; j < r->n_markers; j++) {
+            core_csv_integer(&w, (long long)k);
+            core_csv_number(&w, r->time_s[k]);
+            core_csv_integer(&w, (long long)j);
+            core_csv_number(&w, r->x_mm[k * r->n_markers + j]);
+            core_csv_number(&w, r->y_mm[k * r->n_markers + j]);
+            if (core_csv_end_row(&w, err)) {
+                core_csv_abort(&w);
+                return -1;
+            }
+        }
+    return core_csv_close(&w, err);
+}

@@ -8,6 +8,7 @@
 #include <cvode/cvode.h>
 #include <math.h>
 #include <nvector/nvector_serial.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sundials/sundials_context.h>
@@ -54,15 +55,28 @@ static int eval(solver *S, sunrealtype t, N_Vector y, model_sma_rates *r, double
     return rc;
 }
 
+/* Rate of the Baumgarte relaxation of sigma onto the algebraic law (3.1),
+ * 1/s: (3.26a) is the time derivative of (3.1), so integrating it lets the
+ * residual r = sigma - E(xi)(eps - eps_tr xi) drift by the global error
+ * (measured: 0.9 MPa over one transformation at rtol 1e-6). Adding
+ * -RELAX r to dsigma/dt leaves every exact solution unchanged (r = 0
+ * there) and pulls the numerical one back within 1/RELAX s; 20/s sits
+ * between the thermal (~1/s) and mechanical (~200 rad/s) time scales. */
+static const double RELAX_PER_S = 20.0;
+
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
 {
+    solver *S = user;
     model_sma_rates r;
     double dx, dv;
-    if (eval(user, t, y, &r, &dx, &dv))
+    if (eval(S, t, y, &r, &dx, &dv))
         return 1; /* recoverable: CVODE retries with a smaller step */
+    const sunrealtype *Y = N_VGetArrayPointer(y);
+    double eps = Y[2] / S->p->l0_m;
+    double resid = Y[1] - model_sma_stress(&S->p->sma, eps, r.xi);
     sunrealtype *D = N_VGetArrayPointer(ydot);
     D[0] = r.dT_dt;
-    D[1] = r.dsigma_dt;
+    D[1] = r.dsigma_dt - RELAX_PER_S * resid;
     D[2] = dx;
     D[3] = dv;
     return 0;
@@ -164,6 +178,13 @@ static int solver_setup(solver *S, double t0, const model_linear_options *o, cor
     Y[1] = S->s.sma.sigma_Pa;
     Y[2] = S->s.x_m;
     Y[3] = S->s.v_m_s;
+    /* BDF order <= 2: BDF3-5 are not A-stable, and the bias mass rings at
+     * ~200 rad/s with zeta ~ 0.004 (spec §3.4) with nanometre amplitudes
+     * after every transformation; at orders 3-5 CVODE must resolve that
+     * ringing (and every dsigma/dt sign change it causes becomes a mode
+     * switch), BDF2 damps it and steps over it. Measured on the 100 s
+     * trapezoid: 4941 steps and 1 switch against 6510 steps and 75 switches,
+     * 3.7 um RMS from an RK4 reference at dt = 1e-4 s (bench_linear). */
     /* Absolute tolerances scaled to each state's range: 100 C, 100 MPa,
      * the full stroke eps_tr l0, and the velocity of a 1 mm oscillation of
      * the bias mass (omega ~ 200 rad/s). */
@@ -175,7 +196,8 @@ static int solver_setup(solver *S, double t0, const model_linear_options *o, cor
     if (!S->LS || CVodeInit(S->cvode, rhs, t0, S->y) || CVodeSVtolerances(S->cvode, o->rtol, atol)
         || CVodeSetUserData(S->cvode, S) || CVodeSetLinearSolver(S->cvode, S->LS, S->A)
         || CVodeRootInit(S->cvode, 2, guards) || CVodeSetMaxNumSteps(S->cvode, o->max_steps)
-        || CVodeSetMaxErrTestFails(S->cvode, 20) || CVodeSetMaxConvFails(S->cvode, 20))
+        || CVodeSetMaxErrTestFails(S->cvode, 20) || CVodeSetMaxConvFails(S->cvode, 20)
+        || CVodeSetMaxOrd(S->cvode, 2))
         goto fail;
     N_VDestroy(atol);
     return 0;

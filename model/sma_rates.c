@@ -60,6 +60,7 @@ int model_sma_rates_eval(const model_sma_params *p, const model_sma_state *s,
     out->dT_dt = dT;
     out->dsigma_dt = dsigma;
     out->dxi_dt = dxi;
+    out->xi = xi;
     out->guard_A = dT0 - dsigma0 / m->C_A_Pa_per_C;
     out->guard_M = dT0 - dsigma0 / m->C_M_Pa_per_C;
     out->P_joule_W = P_joule;

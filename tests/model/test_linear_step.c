@@ -58,9 +58,11 @@ int main(void)
     check_near("strain back after cooling (mm)", (r->strain[n - 1] - eps0) * p.l0_m * 1e3, 0.0, 0.05);
     check_true("xi within [0, 1]", xi_min >= 0.0 && xi_max <= 1.0);
     check_true("xi fully transformed (< 0.01) while on", r->sma->xi[i_on_end] < 0.01);
-    check_true("mode switches happened", r->mode_switches >= 2);
+    check_true("heating in M->A, cooled back in A->M",
+               r->sma->mode[i_on_end / 2] == MODEL_SMA_MA && r->sma->mode[n - 1] == MODEL_SMA_AM
+               && r->mode_switches >= 1);
     check_below("xi continuous across every jump", r->max_jump_xi_change, 1e-12);
-    check_below("stress drift vs (3.1) (MPa)", r->max_stress_residual_Pa * 1e-6, 0.5);
+    check_below("stress drift vs (3.1) (MPa)", r->max_stress_residual_Pa * 1e-6, 0.1);
     model_linear_result_destroy(r);
     free(t);
     return check_exit_status();

@@ -507,9 +507,11 @@ static size_t place_legend(plot_panel *p, font *f, const metrics *m)
 static void layout_panel(plot_panel *p, font *f, const metrics *m, double cx0, double cy0,
                          double cx1, double cy1)
 {
-    /* When every place would hide data, make head room (automatic y only). */
-    for (int attempt = 0; attempt < 6; attempt++) {
-        layout_axes(p, f, m, cx0, cy0, cx1, cy1, 0.12 * attempt);
+    /* When every place would hide data, make head room (automatic y only),
+     * up to 1.3 x the data span for tall legends. */
+    static const double grow[] = {0, 0.15, 0.35, 0.6, 0.9, 1.3};
+    for (size_t i = 0; i < sizeof grow / sizeof grow[0]; i++) {
+        layout_axes(p, f, m, cx0, cy0, cx1, cy1, grow[i]);
         if (place_legend(p, f, m) == 0 || p->fixed_y)
             return;
     }

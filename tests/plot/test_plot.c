@@ -233,6 +233,63 @@ static void check_seed_figures(void)
         printf("     %s\n", err.message);
 }
 
+/* Dots everywhere but the lower-left corner: the automatic legend must go
+ * there and hide none of them, so the blue pixel count is the same as
+ * without a legend (whose one entry is not blue). Also exercises a 2 x 2 grid of panels. */
+static size_t blue_pixels_of(plot_legend_loc loc, const char *path)
+{
+    core_error err;
+    core_error_clear(&err);
+    plot_figure *fig = plot_figure_create(800, 600, 2, 2, &err);
+    if (!fig)
+        return 0;
+    double x[100], y[100];
+    size_t n = 0;
+    for (int i = 0; i < 10; i++)
+        for (int j = 0; j < 10; j++)
+            if (i >= 4 || j >= 4) {
+                x[n] = i / 9.0;
+                y[n++] = j / 9.0;
+            }
+    plot_style dots = plot_style_markers(PLOT_BLUE, PLOT_MARKER_DOT);
+    for (int k = 0; k < 4; k++) {
+        plot_panel *p = plot_figure_panel(fig, k / 2, k % 2);
+        plot_panel_set_legend(p, loc);
+        plot_panel_set_ylim(p, -0.05, 1.05);
+        plot_panel_set_xlim(p, -0.05, 1.05);
+        plot_panel_add_series(p, n, x, y, NULL, &dots, &err);
+        /* the legend's only entry: a vermillion line outside the view, so
+           that the legend itself adds no blue */
+        double lx[2] = {5, 6};
+        plot_style line = plot_style_line(PLOT_VERMILLION);
+        plot_panel_add_series(p, 2, lx, lx, "off-view line", &line, &err);
+    }
+    size_t count = 0;
+    if (plot_figure_write_png(fig, path, &err) == 0) {
+        int w, h;
+        const unsigned char *rgb = plot_figure_pixels(fig, &w, &h);
+        count = count_colour(rgb, (size_t)w * h, plot_palette(PLOT_BLUE));
+    }
+    plot_figure_destroy(fig);
+    return count;
+}
+
+static void check_legend_placement(void)
+{
+    char path[600];
+    snprintf(path, sizeof path, "%s/legend_none.png", out_dir);
+    size_t without = blue_pixels_of(PLOT_LEGEND_NONE, path);
+    snprintf(path, sizeof path, "%s/legend_best.png", out_dir);
+    size_t with = blue_pixels_of(PLOT_LEGEND_BEST, path);
+    snprintf(path, sizeof path, "%s/legend_upper_right.png", out_dir);
+    size_t forced = blue_pixels_of(PLOT_LEGEND_UPPER_RIGHT, path);
+    check_below("2x2 figure has data pixels", 1000, (double)without);
+    check_near("best legend hides no data (blue px with / without)", (double)with,
+               (double)without, 0);
+    check_below("a legend forced over the data does hide some (test can fail)",
+                (double)forced, (double)without - 50);
+}
+
 /* Ground truth: a flat gray frame, one marker at a known place. */
 static void check_overlay(void)
 {
@@ -277,6 +334,7 @@ int main(int argc, char **argv)
     check_ticks();
     check_figure();
     check_seed_figures();
+    check_legend_placement();
     check_overlay();
     return check_exit_status();
 }

@@ -63,9 +63,29 @@ void trk_reverse_markers(core_marker_table *t)
         }
 }
 
-int trk_should_reverse(const core_marker_table *t)
+/* Distance of marker j's first detection from the nearest image border. */
+static double border_distance(const core_marker_table *t, size_t j, int width, int height)
 {
-    return marker_motion(t, t->n_markers - 1) < marker_motion(t, 0);
+    for (size_t f = 0; f < t->n_frames; f++) {
+        size_t i = f * t->n_markers + j;
+        if (isnan(t->x_px[i]))
+            continue;
+        double x = t->x_px[i], y = t->y_px[i];
+        return fmin(fmin(x, width - 1 - x), fmin(y, height - 1 - y));
+    }
+    return INFINITY;
+}
+
+int trk_should_reverse(const core_marker_table *t, int width, int height)
+{
+    size_t last = t->n_markers - 1;
+    double m0 = marker_motion(t, 0), m1 = marker_motion(t, last);
+    /* The clamp end barely moves; the tip does. */
+    if (fmax(m0, m1) > 1.0 && fmax(m0, m1) > 2.0 * fmin(m0, m1))
+        return m1 < m0;
+    /* A beam that never moves: the clamp is taken at the end nearer the
+     * image border (the beam usually enters the view from its holder). */
+    return border_distance(t, last, width, height) < border_distance(t, 0, width, height);
 }
 
 /* Mean position of every marker over the first `want` frames in which all
@@ -180,7 +200,12 @@ int trk_beam_frame(core_marker_table *t, const double *markers_mm, size_t rest_f
         goto done;
     cal->plane_y_sign = 1;
     double side = tip_side(t, cal, rest);
-    if (fabs(side) > 1e-3)
+    /* Motion decides the side when the tip moves on average by more than
+     * half a pixel; a still beam takes the side of its fabrication bend. */
+    double u0, v0, u1, v1;
+    trk_homography_apply(cal->homography, rest[0], rest[1], &u0, &v0);
+    trk_homography_apply(cal->homography, rest[0] + 0.5, rest[1], &u1, &v1);
+    if (fabs(side) > hypot(u1 - u0, v1 - v0))
         cal->plane_y_sign = side > 0 ? 1 : -1;
     else if (kappa != 0)
         cal->plane_y_sign = kappa > 0 ? 1 : -1;

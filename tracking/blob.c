@@ -220,22 +220,20 @@ static int ring_background(const trk_image *im, double cx, double cy, double rad
     return 0;
 }
 
-trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
-                                 const double *others, size_t n_others, trk_work *w)
+/* Iterated soft-window centroid of (pixel - bg) from (x, y); returns 0 on
+ * convergence with the position, the noise variance per axis and the
+ * signal. */
+static int centroid_iterate(const trk_image *im, double x, double y, double radius_px, double bg,
+                            double noise, const double *others, size_t n_others, double *out_x,
+                            double *out_y, double *var, double *signal)
 {
-    trk_centroid c = {x, y, NAN, NAN, 0, 0};
-    double bg, noise;
-    if (ring_background(im, x, y, radius_px, others, n_others, w, &bg, &noise))
-        return c;
     double cx = x, cy = y;
-    double sw = 0, swx = 0, swy = 0, var_x = 0, var_y = 0;
     for (int iter = 0; iter < 12; iter++) {
         int xa = (int)floor(cx - radius_px - 1), xb = (int)ceil(cx + radius_px + 1);
         int ya = (int)floor(cy - radius_px - 1), yb = (int)ceil(cy + radius_px + 1);
         if (xa < 0 || ya < 0 || xb >= im->width || yb >= im->height)
-            return c; /* too close to the edge for an unbiased window */
-        sw = swx = swy = 0;
-        double s2x = 0, s2y = 0;
+            return -1; /* too close to the edge for an unbiased window */
+        double sw = 0, swx = 0, swy = 0, s2x = 0, s2y = 0;
         for (int py = ya; py <= yb; py++) {
             const uint8_t *row = im->pix + (size_t)py * im->stride;
             for (int px = xa; px <= xb; px++) {
@@ -259,22 +257,44 @@ trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double
             }
         }
         if (sw <= 0)
-            return c;
+            return -1;
         double sx = swx / sw, sy = swy / sw;
         cx += sx;
         cy += sy;
-        var_x = noise * noise * s2x / (sw * sw);
-        var_y = noise * noise * s2y / (sw * sw);
-        if (sx * sx + sy * sy < 0.005 * 0.005)
-            break;
         if (fabs(cx - x) > radius_px || fabs(cy - y) > radius_px)
-            return c; /* ran away: not a compact spot */
+            return -1; /* ran away: not a compact spot */
+        if (sx * sx + sy * sy < 0.005 * 0.005 || iter == 11) {
+            *out_x = cx;
+            *out_y = cy;
+            *var = noise * noise * 0.5 * (s2x + s2y) / (sw * sw);
+            *signal = sw;
+            return 0;
+        }
     }
-    c.x = cx;
-    c.y = cy;
-    c.sigma_px = sqrt(0.5 * (var_x + var_y));
+    return -1;
+}
+
+trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
+                                 const double *others, size_t n_others, trk_work *w)
+{
+    trk_centroid c = {x, y, NAN, NAN, 0, 0};
+    double bg, noise, var, signal;
+    if (ring_background(im, x, y, radius_px, others, n_others, w, &bg, &noise))
+        return c;
+    if (centroid_iterate(im, x, y, radius_px, bg, noise, others, n_others, &c.x, &c.y, &var,
+                         &signal))
+        return c;
+    /* Compression (H.264) flattens the ring's noise but distorts the spot
+     * itself; the shift of the centroid when the window grows by a pixel
+     * measures that distortion, and joins the noise term. */
+    double x2, y2, var2, signal2;
+    double sys2 = 0;
+    if (!centroid_iterate(im, c.x, c.y, radius_px + 1, bg, noise, others, n_others, &x2, &y2,
+                          &var2, &signal2))
+        sys2 = 0.5 * ((x2 - c.x) * (x2 - c.x) + (y2 - c.y) * (y2 - c.y));
+    c.sigma_px = sqrt(var + sys2);
     c.background = bg;
-    c.signal = sw;
+    c.signal = signal;
     c.ok = 1;
     return c;
 }

@@ -80,8 +80,9 @@ int trk_homography_invert(const double H[9], double Hinv[9]);
 
 /* beam_frame.c: reverses every frame's marker order in place. */
 void trk_reverse_markers(core_marker_table *t);
-/* 1 when the last marker moves less than the first (it is the clamp end). */
-int trk_should_reverse(const core_marker_table *t);
+/* 1 when the last marker is the clamp end: it moves clearly less than the
+ * first; or, when neither end moves, it is nearer the image border. */
+int trk_should_reverse(const core_marker_table *t, int width, int height);
 /* Fits the rest shape over the first `rest_frames` complete frames, fills
  * cal's origin/axis/y_sign/mm_per_px (cal->homography must be set) and
  * the table's x_mm, y_mm. */

@@ -275,7 +275,9 @@ static int detect_full(tracking_session *s, const trk_image *im, core_error *err
 
 static double blob_window_radius(const tracking_session *s, const trk_blob *b)
 {
-    double r = 1.4 * sqrt(b->area / M_PI) + 2.0;
+    /* Just past the thresholded region: most of the signal, little noise
+     * (a wider window only adds noise; being re-centred it adds no bias). */
+    double r = sqrt(b->area / M_PI) + 1.0;
     return fmin(fmax(r, 3.0), 1.5 * s->cfg.max_radius_px + 2.0);
 }
 
@@ -819,9 +821,10 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
                               n, s->first_init_try, s->last_init_try, s->most_blobs, n,
                               s->px_per_mm);
     core_marker_table *t = s->table;
-    /* Marker 0 is the clamp end: the end that moves least. With uneven
-     * spacing the chain search already fixed the direction. */
-    if (spacing_symmetric(s) && trk_should_reverse(t))
+    /* Marker 0 is the clamp end: the end that moves least (or, in a video
+     * without motion, the end nearer the image border). With uneven spacing
+     * the chain search already fixed the direction. */
+    if (spacing_symmetric(s) && trk_should_reverse(t, s->width, s->height))
         trk_reverse_markers(t);
     tracking_calibration cal;
     memset(&cal, 0, sizeof cal);

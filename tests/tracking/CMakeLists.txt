@@ -1,4 +1,4 @@
 add_executable(test_tracking_beam test_tracking_beam.c)
 target_include_directories(test_tracking_beam PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(test_tracking_beam PRIVATE smalab_tracking apriltag::apriltag apriltag::apriltag-utils ${MATH_LIBRARY})
+target_link_libraries(test_tracking_beam PRIVATE smalab_tracking smalab_capture apriltag::apriltag apriltag::apriltag-utils ${MATH_LIBRARY})
 add_test(NAME tracking_beam COMMAND test_tracking_beam)

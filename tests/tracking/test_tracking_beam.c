@@ -1,12 +1,14 @@
 /* Tracking a rendered bending beam against its truth: sub-pixel centroid
  * error, detection rate, identity, occlusion, AprilTag scale, beam frame;
  * a curl past 150°; and the clear errors. */
+#include "capture.h"
 #include "check.h"
 #include "render.h"
 #include "tracking.h"
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <unistd.h>
 
 #define W 640
 #define H 512
@@ -21,6 +23,7 @@ typedef struct scene {
     int with_tag, with_led, with_glint;
     int hidden_marker, hidden_from, hidden_to; /* frames [from, to) */
     double noise;
+    const char *h264_path; /* non-NULL: frames go through an H.264 file first */
 } scene;
 
 static double scene_kappa(const scene *sc, int f)
@@ -41,6 +44,39 @@ typedef struct result {
     int swaps, hidden_nan_ok;
     int status;
 } result;
+
+/* Closes the writer, then decodes the video and feeds every frame. */
+static int feed_video(tracking_session *s, capture_writer *vw, const char *path, int n_frames)
+{
+    core_error err;
+    core_error_clear(&err);
+    if (capture_writer_close(vw, &err)) {
+        printf("close: %s\n", err.message);
+        return -1;
+    }
+    capture_reader *r = capture_open(path, &err);
+    if (!r) {
+        printf("open: %s\n", err.message);
+        return -1;
+    }
+    capture_frame f;
+    int rc, fed = 0;
+    while ((rc = capture_read(r, &f, &err)) == 1) {
+        if (tracking_feed(s, f.gray, f.width, f.height, f.stride, f.index, &err)) {
+            printf("feed %ld: %s\n", f.index, err.message);
+            rc = -1;
+            break;
+        }
+        fed++;
+    }
+    capture_close(r);
+    remove(path);
+    if (rc < 0 || fed != n_frames) {
+        printf("decoded %d of %d frames: %s\n", fed, n_frames, err.message);
+        return -1;
+    }
+    return 0;
+}
 
 static result run_scene(const scene *sc, uint64_t seed)
 {
@@ -68,7 +104,12 @@ static result run_scene(const scene *sc, uint64_t seed)
     uint8_t *frame = malloc(W * H);
     double *truth = malloc(sizeof(double) * 4 * N_MARKERS * sc->n_frames);
     render_rng rng = {seed};
-    for (int f = 0; f < sc->n_frames; f++) {
+    capture_writer *vw = NULL;
+    if (sc->h264_path && !(vw = capture_writer_open(sc->h264_path, W, H, 1, 30, &err))) {
+        printf("writer: %s\n", err.message);
+        res.status = -1;
+    }
+    for (int f = 0; f < sc->n_frames && res.status == 0; f++) {
         render_background(&c, 40);
         if (sc->with_tag)
             render_tag(&c, 3, 40, 380, 20.0 / (8 * sc->mm_per_px), 200, 25);
@@ -86,12 +127,18 @@ static result run_scene(const scene *sc, uint64_t seed)
             render_disc(&c, t[0], t[1], 3.0 + 0.3 * j, 0.8, 150);
         }
         render_quantise(&c, frame, sc->noise, &rng);
-        if (tracking_feed(s, frame, W, H, W, f, &err)) {
+        if (vw) {
+            if (capture_writer_write(vw, frame, W, &err)) {
+                printf("write %d: %s\n", f, err.message);
+                res.status = -1;
+            }
+        } else if (tracking_feed(s, frame, W, H, W, f, &err)) {
             printf("feed %d: %s\n", f, err.message);
             res.status = -1;
-            break;
         }
     }
+    if (vw && res.status == 0)
+        res.status = feed_video(s, vw, sc->h264_path, sc->n_frames);
     core_marker_table *t = NULL;
     tracking_calibration cal;
     if (res.status == 0 && tracking_finish(s, &t, &cal, &err)) {
@@ -151,7 +198,10 @@ static result run_scene(const scene *sc, uint64_t seed)
     return res;
 }
 
-static void report(const char *name, const scene *sc, const result *r)
+/* Limits: RMS and max centroid error (px); check_quality: 1 to compare the
+ * reported 1-sigma with the observed error. */
+static void report(const char *name, const scene *sc, const result *r, double rms_limit,
+                   double max_limit, int check_quality)
 {
     char label[160];
     printf("-- %s: rms %.4f px, max %.4f px, rate %.4f, mean quality %.4f px, beam rms %.4f mm\n",
@@ -159,9 +209,9 @@ static void report(const char *name, const scene *sc, const result *r)
     snprintf(label, sizeof label, "%s: tracking ran", name);
     check_true(label, r->status == 0);
     snprintf(label, sizeof label, "%s: RMS centroid error (px)", name);
-    check_below(label, r->rms_px, 0.05);
+    check_below(label, r->rms_px, rms_limit);
     snprintf(label, sizeof label, "%s: max centroid error (px)", name);
-    check_below(label, r->max_px, 0.2);
+    check_below(label, r->max_px, max_limit);
     snprintf(label, sizeof label, "%s: detection rate", name);
     check_near(label, r->rate, 1.0, 0.0);
     snprintf(label, sizeof label, "%s: identity swaps", name);
@@ -170,7 +220,8 @@ static void report(const char *name, const scene *sc, const result *r)
     check_true(label, r->hidden_nan_ok);
     /* quality is a 1-sigma per-axis figure: the radial RMS is ~sqrt(2) of it. */
     snprintf(label, sizeof label, "%s: quality within 2x of the observed error", name);
-    check_true(label, r->mean_quality * sqrt(2.0) > 0.5 * r->rms_px &&
+    if (check_quality)
+        check_true(label, r->mean_quality * sqrt(2.0) > 0.5 * r->rms_px &&
                           r->mean_quality * sqrt(2.0) < 2.0 * r->rms_px);
     snprintf(label, sizeof label, "%s: mm/px (0.5%%)", name);
     check_near(label, r->mm_per_px, sc->mm_per_px, 0.005 * sc->mm_per_px);
@@ -243,7 +294,7 @@ int main(void)
                   .with_tag = 1, .with_led = 1, .with_glint = 1, .hidden_marker = 6,
                   .hidden_from = 20, .hidden_to = 24, .noise = 3.0};
     result r = run_scene(&base, 11);
-    report("moderate bend, tag, LED, glint, occlusion", &base, &r);
+    report("moderate bend, tag, LED, glint, occlusion", &base, &r, 0.05, 0.2, 1);
 
     /* Curl to 170° (kappa L = 2.97 rad): the tip turns back toward the clamp. */
     scene curl = base;
@@ -257,7 +308,24 @@ int main(void)
     curl.hidden_to = 33;
     curl.n_frames = 50;
     r = run_scene(&curl, 12);
-    report("curl to 170 deg, fallback scale", &curl, &r);
+    report("curl to 170 deg, fallback scale", &curl, &r, 0.05, 0.2, 1);
+
+    /* Through H.264 (capture's writer: x264 at CRF 23, the quality OpenCV
+     * 4.6 fixes) and back. Still markers keep the goal of 0.05 px; moving
+     * ones carry the encoder's motion-compensation error (measured
+     * ~0.056 px RMS at CRF 23), which the ring-noise 1-sigma cannot see. */
+    char path[256];
+    snprintf(path, sizeof path, "%s/smalab_test_tracking_%ld.mov",
+             getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", (long)getpid());
+    scene coded = base;
+    coded.h264_path = path;
+    coded.kappa_max = coded.kappa_rest;
+    r = run_scene(&coded, 13);
+    report("still beam through H.264", &coded, &r, 0.05, 0.2, 1);
+    coded = base;
+    coded.h264_path = path;
+    r = run_scene(&coded, 14);
+    report("moving beam through H.264 (CRF 23)", &coded, &r, 0.08, 0.25, 0);
 
     test_errors();
     return check_exit_status();

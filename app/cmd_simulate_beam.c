@@ -1,9 +1,313 @@
+/* cmd_simulate_beam.c — `smalab simulate ACTUATOR.yaml` for beam actuators
+ * (interfaces.md §2): the dynamic Cosserat unimorph driven by a waveform or
+ * a current series, or with --static the ch. 2 static configuration. */
 #include "app.h"
 #include "core.h"
+#include "model.h"
+
+#include <cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *CMD = "simulate";
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: smalab simulate ACTUATOR.yaml (--current FILE.csv | --waveform SPEC)\n"
+            "                       [--duration S] [--static] [-o OUT]\n"
+            "                       [--nodes N] [--dt S] [--ambient C]\n"
+            "\n"
+            "Beam actuators (type unimorph): the dynamic Cosserat rod coupled to the hybrid SMA\n"
+            "model (seed ch. 3). Writes OUT/model.csv (frame,time_s,marker,x_mm,y_mm at 100 Hz,\n"
+            "beam frame) and OUT/sma_state.csv. OUT defaults to the actuator file's folder/out.\n"
+            "  --waveform SPEC  step:floor=0.038,peak=0.198,start=2,width=10 (also sine:, trapezoid:)\n"
+            "  --current FILE   a CSV with columns time_s,current_A\n"
+            "  --duration S     simulated time (default: the waveform's end + 30 s)\n"
+            "  --static         the static (ch. 2) maximum-deformation configuration instead:\n"
+            "                   prints it and writes model.csv (one frame) and static.json\n"
+            "  --nodes N        spatial nodes (default 101); --dt S time step (default 0.05)\n"
+            "  --ambient C      environment temperature (default 21)\n");
+}
+
+typedef struct options {
+    const char *actuator, *current, *waveform, *out;
+    double duration_s, dt_s, ambient_C;
+    long nodes;
+    int is_static;
+} options;
+
+static int parse_number(const char *flag, const char *text, double *v)
+{
+    if (core_parse_double(text, v))
+        return app_usage_error(CMD, "%s: expected a number, found '%s'", flag, text);
+    return 0;
+}
+
+static int parse_options(int argc, char **argv, options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->duration_s = NAN;
+    o->dt_s = 0.05;
+    o->ambient_C = 21.0;
+    o->nodes = 101;
+    for (int i = 1; i < argc; i++) {
+        const char *arg = argv[i];
+        int has_value = i + 1 < argc;
+        double v;
+        if (!strcmp(arg, "--static")) {
+            o->is_static = 1;
+        } else if (!strcmp(arg, "--waveform") || !strcmp(arg, "--current") ||
+                   !strcmp(arg, "-o") || !strcmp(arg, "--output") ||
+                   !strcmp(arg, "--duration") || !strcmp(arg, "--dt") ||
+                   !strcmp(arg, "--nodes") || !strcmp(arg, "--ambient")) {
+            if (!has_value)
+                return app_usage_error(CMD, "%s needs a value", arg);
+            const char *val = argv[++i];
+            if (!strcmp(arg, "--waveform"))
+                o->waveform = val;
+            else if (!strcmp(arg, "--current"))
+                o->current = val;
+            else if (arg[1] == 'o' || !strcmp(arg, "--output"))
+                o->out = val;
+            else if (parse_number(arg, val, &v))
+                return CORE_EXIT_USAGE;
+            else if (!strcmp(arg, "--duration"))
+                o->duration_s = v;
+            else if (!strcmp(arg, "--dt"))
+                o->dt_s = v;
+            else if (!strcmp(arg, "--ambient"))
+                o->ambient_C = v;
+            else
+                o->nodes = (long)v;
+        } else if (arg[0] == '-' && arg[1]) {
+            return app_usage_error(CMD, "unknown option '%s' (see smalab simulate --help)", arg);
+        } else if (!o->actuator) {
+            o->actuator = arg;
+        } else {
+            return app_usage_error(CMD, "one actuator file expected, found also '%s'", arg);
+        }
+    }
+    if (!o->actuator)
+        return app_usage_error(CMD, "missing ACTUATOR.yaml (see smalab simulate --help)");
+    if (!o->is_static && !o->waveform == !o->current)
+        return app_usage_error(CMD, "give exactly one of --waveform SPEC or --current FILE.csv");
+    if (!(o->dt_s > 0 && o->dt_s <= 1))
+        return app_usage_error(CMD, "--dt: expected a step in (0, 1] s, found %g", o->dt_s);
+    if (o->nodes < 3 || o->nodes > 10000)
+        return app_usage_error(CMD, "--nodes: expected 3 to 10000, found %ld", o->nodes);
+    if (isfinite(o->duration_s) && !(o->duration_s > 0 && o->duration_s <= 1e5))
+        return app_usage_error(CMD, "--duration: expected (0, 1e5] s, found %g", o->duration_s);
+    return 0;
+}
+
+/* The folder that holds `path` ("." for a bare file name). */
+static void folder_of(const char *path, char *out, size_t cap)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash)
+        snprintf(out, cap, ".");
+    else
+        snprintf(out, cap, "%.*s", (int)(slash - path) ? (int)(slash - path) : 1, path);
+}
+
+/* --current FILE.csv: time_s,current_A with a header line. */
+typedef struct series_reader {
+    const char *path;
+    size_t n, cap;
+    double *t, *i;
+} series_reader;
+
+static int series_row(void *user, size_t line, size_t n_fields, const char *const *fields,
+                      core_error *err)
+{
+    series_reader *s = user;
+    if (line == 1) {
+        if (n_fields < 2 || strcmp(fields[0], "time_s") || strcmp(fields[1], "current_A"))
+            return core_error_set(err, CORE_EXIT_USAGE,
+                                  "%s:1: expected the header time_s,current_A", s->path);
+        return 0;
+    }
+    double t, i;
+    if (n_fields < 2 || core_parse_double(fields[0], &t) || core_parse_double(fields[1], &i))
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "%s:%zu: expected two numbers time_s,current_A", s->path, line);
+    if (s->n && !(t > s->t[s->n - 1]))
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "%s:%zu: time_s %g is not after the previous sample", s->path,
+                              line, t);
+    if (s->n == s->cap) {
+        size_t cap = s->cap ? 2 * s->cap : 1024;
+        double *nt = realloc(s->t, cap * sizeof *nt);
+        if (nt)
+            s->t = nt;
+        double *ni = nt ? realloc(s->i, cap * sizeof *ni) : NULL;
+        if (!ni)
+            return core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", s->path);
+        s->i = ni;
+        s->cap = cap;
+    }
+    s->t[s->n] = t;
+    s->i[s->n++] = i;
+    return 0;
+}
+
+static core_series *load_current(const char *path, core_error *err)
+{
+    series_reader s = {path, 0, 0, NULL, NULL};
+    core_series *out = NULL;
+    if (!core_csv_read(path, series_row, &s, err)) {
+        if (!s.n)
+            core_error_set(err, CORE_EXIT_USAGE, "%s: no current samples", path);
+        else if ((out = core_series_create(s.n))) {
+            memcpy(out->time_s, s.t, s.n * sizeof *s.t);
+            memcpy(out->value, s.i, s.n * sizeof *s.i);
+        } else
+            core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+    }
+    free(s.t);
+    free(s.i);
+    return out;
+}
+
+static int run_static(const core_actuator *a, const char *out_dir, core_error *err)
+{
+    model_static_unimorph st;
+    model_static_unimorph_solve(a, 0.0, &st);
+    size_t n = a->n_markers;
+    double *xy = malloc(2 * (n ? n : 1) * sizeof *xy);
+    if (!xy)
+        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+    model_static_predict(a, 0.0, NULL, NULL, xy, xy + n);
+    printf("static unimorph (seed ch. 2): EJ %.4e N m^2, F_sma %.4f N (all %d runs), "
+           "sigma %.1f MPa, M %.4e N m, kappa %.3f 1/m\n", st.EJ_Nm2, st.force_total_N,
+           a->sma.wires, st.stress_Pa * 1e-6, st.moment_sma_Nm, st.kappa_per_m);
+    printf("tip (%.2f, %.2f) mm, angle %.2f deg\nmarker  s_mm     x_mm     y_mm\n",
+           st.tip_x_m * 1e3, st.tip_y_m * 1e3, st.tip_theta_rad * 180 / M_PI);
+    for (size_t j = 0; j < n; j++)
+        printf("%6zu %6.1f %8.3f %8.3f\n", j, a->markers_mm[j], xy[j], xy[n + j]);
+    char path[4096];
+    static const char *const cols[] = {"frame", "time_s", "marker", "x_mm", "y_mm"};
+    core_csv_writer w;
+    int rc = app_path(path, sizeof path, out_dir, "model.csv", err) ||
+             core_csv_open(&w, path, cols, 5, err);
+    for (size_t j = 0; !rc && j < n; j++) {
+        core_csv_integer(&w, 0);
+        core_csv_number(&w, 0.0);
+        core_csv_integer(&w, (long long)j);
+        core_csv_number(&w, xy[j]);
+        core_csv_number(&w, xy[n + j]);
+        if (core_csv_end_row(&w, err)) {
+            core_csv_abort(&w);
+            rc = -1;
+        }
+    }
+    if (!rc)
+        rc = core_csv_close(&w, err);
+    free(xy);
+    cJSON *root = rc ? NULL : cJSON_CreateObject();
+    if (root) {
+        core_json_add_number(root, "EJ_Nm2", st.EJ_Nm2);
+        core_json_add_number(root, "force_total_N", st.force_total_N);
+        core_json_add_number(root, "stress_MPa", st.stress_Pa * 1e-6);
+        core_json_add_number(root, "moment_Nm", st.moment_sma_Nm);
+        core_json_add_number(root, "curvature_per_m", st.kappa_per_m);
+        core_json_add_number(root, "tip_x_mm", st.tip_x_m * 1e3);
+        core_json_add_number(root, "tip_y_mm", st.tip_y_m * 1e3);
+        core_json_add_number(root, "tip_angle_deg", st.tip_theta_rad * 180 / M_PI);
+        rc = app_path(path, sizeof path, out_dir, "static.json", err) ||
+             core_json_write(path, root, err);
+        cJSON_Delete(root);
+    }
+    return rc ? -1 : 0;
+}
+
+static int run_dynamic(const core_actuator *a, const options *o, const char *out_dir,
+                       core_error *err)
+{
+    model_drive drive;
+    core_series *series = NULL;
+    if (o->waveform) {
+        if (model_drive_parse(&drive, o->waveform, err))
+            return -1;
+    } else {
+        if (!(series = load_current(o->current, err)))
+            return -1;
+        model_drive_from_series(&drive, series);
+    }
+    double duration = isfinite(o->duration_s) ? o->duration_s : model_drive_end_s(&drive) + 30.0;
+    size_t n = (size_t)floor(duration * 100.0 + 1e-9) + 1; /* 100 Hz, frame = sample index */
+    double *times = malloc(n * sizeof *times);
+    int rc = -1;
+    model_unimorph_result *res = NULL;
+    if (!times) {
+        core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+        goto done;
+    }
+    for (size_t k = 0; k < n; k++)
+        times[k] = (double)k / 100.0;
+    model_unimorph_options mo;
+    model_unimorph_options_default(&mo);
+    mo.nodes = (size_t)o->nodes;
+    mo.dt_s = o->dt_s;
+    mo.ambient_C = o->ambient_C;
+    fprintf(stderr, "smalab simulate: %s, %.1f s at dt %g s, %zu nodes\n", o->actuator,
+            duration, mo.dt_s, mo.nodes);
+    if (model_unimorph_simulate(a, &drive, times, n, &mo, &res, err)) {
+        core_error_prefix(err, "%s: ", o->actuator);
+        goto done;
+    }
+    char path[4096];
+    if (app_path(path, sizeof path, out_dir, "model.csv", err) ||
+        model_unimorph_write_csv(res, path, err) ||
+        app_path(path, sizeof path, out_dir, "sma_state.csv", err) ||
+        model_sma_trace_write_csv(res->sma, path, err))
+        goto done;
+    size_t last = n - 1;
+    fprintf(stderr, "smalab simulate: %ld steps (%ld Newton iterations, %ld mode switches, "
+            "%ld retried); final tip (%.2f, %.2f) mm, %.2f deg\n", res->steps,
+            res->newton_iterations, res->mode_switches, res->retries, res->tip_x_mm[last],
+            res->tip_y_mm[last], res->tip_angle_rad[last] * 180 / M_PI);
+    rc = 0;
+done:
+    model_unimorph_result_destroy(res);
+    free(times);
+    core_series_destroy(series);
+    return rc;
+}
 
 int app_simulate_beam(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    return app_not_built("simulate", "beam model");
+    if (app_wants_help(argc, argv)) {
+        usage(stdout);
+        return CORE_EXIT_OK;
+    }
+    options o;
+    int status = parse_options(argc, argv, &o);
+    if (status)
+        return status;
+    core_error err;
+    core_error_clear(&err);
+    core_actuator a;
+    if (core_actuator_load(&a, o.actuator, &err))
+        return app_fail(CMD, &err);
+    char dir[4096], out_dir[4096];
+    folder_of(o.actuator, dir, sizeof dir);
+    int rc = -1;
+    if (a.type == CORE_ACTUATOR_SERIES) {
+        core_error_set(&err, CORE_EXIT_FAILURE,
+                       "%s: series actuators are not modelled yet (issue 8)", o.actuator);
+    } else if (a.type != CORE_ACTUATOR_UNIMORPH) {
+        core_error_set(&err, CORE_EXIT_USAGE, "%s: the beam model needs type unimorph",
+                       o.actuator);
+    } else if ((status = app_output_dir(CMD, dir, o.out, out_dir, sizeof out_dir))) {
+        core_actuator_free(&a);
+        return status;
+    } else {
+        rc = o.is_static ? run_static(&a, out_dir, &err) : run_dynamic(&a, &o, out_dir, &err);
+    }
+    core_actuator_free(&a);
+    return rc ? app_fail(CMD, &err) : CORE_EXIT_OK;
 }

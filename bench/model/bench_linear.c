@@ -94,6 +94,7 @@ int main(int argc, char **argv)
     core_actuator_defaults(&a, CORE_ACTUATOR_LINEAR);
     model_linear_params p;
     model_linear_params_init(&p, &a, 21.0);
+    core_actuator_free(&a); /* the parameters hold copies */
     core_error err;
     core_error_clear(&err);
     model_drive d;

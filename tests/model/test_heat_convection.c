@@ -30,6 +30,7 @@ int main(void)
     core_actuator_defaults(&a, CORE_ACTUATOR_LINEAR);
     model_sma_params P;
     model_sma_params_init(&P, &a.sma, 21.0);
+    core_actuator_free(&a); /* the parameters hold copies */
     const double d = 1e-4, l = 0.272, deg = M_PI / 180.0;
     /* Spec §2.7 check values (rounded to 1 W/m²K). */
     check_near("vertical h_c at 30 C", model_convection_vertical(&P, 30.0, l, d), 137.0, 1.0);

@@ -108,6 +108,7 @@ int main(int argc, char **argv)
     core_actuator_defaults(&a, CORE_ACTUATOR_LINEAR);
     model_sma_params P;
     model_sma_params_init(&P, &a.sma, 21.0);
+    core_actuator_free(&a); /* the parameters hold copies */
     double best_m = 0, T_model = NAN;
     for (double T = 60.0; T <= 110.0; T += 1e-3) {
         model_sma_fraction f;

@@ -15,6 +15,7 @@ int main(void)
     core_actuator_defaults(&a, CORE_ACTUATOR_LINEAR);
     model_sma_params P;
     model_sma_params_init(&P, &a.sma, 21.0);
+    core_actuator_free(&a); /* the parameters hold copies */
 
     /* Spec §2.3: sigma = 0, xi0 = 1: xi(A_s = 68) = 0.72, xi(A_f = 78) = 0.002. */
     model_sma_fraction f;

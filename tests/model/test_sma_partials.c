@@ -101,6 +101,7 @@ int main(void)
     core_actuator a;
     core_actuator_defaults(&a, CORE_ACTUATOR_LINEAR);
     model_sma_params_init(&P, &a.sma, 21.0);
+    core_actuator_free(&a); /* the parameters hold copies */
 
     /* (3.10) E_xi */
     for (double xi = 0.1; xi < 1.0; xi += 0.4) {

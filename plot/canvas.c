@@ -3,7 +3,9 @@
  * llvmpipe offers no multisampled OSMesa buffer, so the canvas renders at
  * ss x the output size and canvas_finish averages ss x ss blocks. Lines are
  * triangles (quads per segment, disks at joins) rather than GL wide lines,
- * whose joins leave notches.
+ * whose joins leave notches. Triangles of one colour are batched into one
+ * glDrawArrays call: a draw call per primitive made a 2500-point figure
+ * several times slower.
  */
 #include "plot_internal.h"
 
@@ -19,8 +21,9 @@ int canvas_init(canvas *c, int width, int height, int ss, core_error *err)
     c->height = height;
     c->ss = ss;
     c->rgba = malloc((size_t)width * ss * (size_t)height * ss * 4);
+    c->tri = malloc(CANVAS_BATCH_VERTICES * 2 * sizeof *c->tri);
     c->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, NULL);
-    if (!c->rgba || !c->ctx) {
+    if (!c->rgba || !c->tri || !c->ctx) {
         canvas_free(c);
         return core_error_set(err, CORE_EXIT_FAILURE,
                               "plot: cannot create an OSMesa context of %dx%d px", width * ss,
@@ -31,6 +34,7 @@ int canvas_init(canvas *c, int width, int height, int ss, core_error *err)
 
 void canvas_free(canvas *c)
 {
+    free(c->tri);
     if (c->ctx) {
         if (OSMesaGetCurrentContext() == c->ctx)
             OSMesaMakeCurrent(NULL, NULL, 0, 0, 0); /* no current context left on freed pixels */
@@ -58,11 +62,48 @@ int canvas_begin(canvas *c, plot_rgb bg, core_error *err)
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     glClearColor(bg.r / 255.0f, bg.g / 255.0f, bg.b / 255.0f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
+    glEnableClientState(GL_VERTEX_ARRAY);
+    c->n_tri = 0;
     return 0;
+}
+
+/* Draws the batched triangles. */
+static void flush(canvas *c)
+{
+    if (c->n_tri == 0)
+        return;
+    glVertexPointer(2, GL_FLOAT, 0, c->tri);
+    glDrawArrays(GL_TRIANGLES, 0, (GLsizei)c->n_tri);
+    c->n_tri = 0;
+}
+
+/* Triangles are batched in a fixed buffer, drawn when it fills up. */
+static void triangle(canvas *c, double x0, double y0, double x1, double y1, double x2,
+                     double y2)
+{
+    if (c->n_tri + 3 > CANVAS_BATCH_VERTICES)
+        flush(c);
+    float *v = c->tri + 2 * c->n_tri;
+    v[0] = (float)x0;
+    v[1] = (float)y0;
+    v[2] = (float)x1;
+    v[3] = (float)y1;
+    v[4] = (float)x2;
+    v[5] = (float)y2;
+    c->n_tri += 3;
+}
+
+/* Quad with corners in strip order a, b, c, d (a-b and c-d opposite edges). */
+static void quad(canvas *c, double ax, double ay, double bx, double by, double cx, double cy,
+                 double dx, double dy)
+{
+    triangle(c, ax, ay, bx, by, cx, cy);
+    triangle(c, bx, by, dx, dy, cx, cy);
 }
 
 void canvas_clip(canvas *c, double x0, double y0, double x1, double y1)
 {
+    flush(c);
     int s = c->ss;
     int ix0 = (int)floor(x0 * s), ix1 = (int)ceil(x1 * s);
     int iy0 = (int)floor((c->height - y1) * s), iy1 = (int)ceil((c->height - y0) * s);
@@ -72,48 +113,39 @@ void canvas_clip(canvas *c, double x0, double y0, double x1, double y1)
 
 void canvas_noclip(canvas *c)
 {
-    (void)c;
+    flush(c);
     glDisable(GL_SCISSOR_TEST);
 }
 
-void canvas_color(plot_rgb rgb, double alpha)
+void canvas_color(canvas *c, plot_rgb rgb, double alpha)
 {
+    flush(c);
     glColor4f(rgb.r / 255.0f, rgb.g / 255.0f, rgb.b / 255.0f, (float)alpha);
 }
 
-void canvas_fill_rect(double x0, double y0, double x1, double y1)
+void canvas_fill_rect(canvas *c, double x0, double y0, double x1, double y1)
 {
-    glBegin(GL_TRIANGLE_STRIP);
-    glVertex2d(x0, y0);
-    glVertex2d(x1, y0);
-    glVertex2d(x0, y1);
-    glVertex2d(x1, y1);
-    glEnd();
+    quad(c, x0, y0, x1, y0, x0, y1, x1, y1);
 }
 
 /* A rectangle outline whose stroke is centred on the rectangle's edges. */
-void canvas_stroke_rect(double x0, double y0, double x1, double y1, double width)
+void canvas_stroke_rect(canvas *c, double x0, double y0, double x1, double y1, double width)
 {
     double h = width / 2;
-    canvas_fill_rect(x0 - h, y0 - h, x1 + h, y0 + h);
-    canvas_fill_rect(x0 - h, y1 - h, x1 + h, y1 + h);
-    canvas_fill_rect(x0 - h, y0 + h, x0 + h, y1 - h);
-    canvas_fill_rect(x1 - h, y0 + h, x1 + h, y1 - h);
+    canvas_fill_rect(c, x0 - h, y0 - h, x1 + h, y0 + h);
+    canvas_fill_rect(c, x0 - h, y1 - h, x1 + h, y1 + h);
+    canvas_fill_rect(c, x0 - h, y0 + h, x0 + h, y1 - h);
+    canvas_fill_rect(c, x1 - h, y0 + h, x1 + h, y1 - h);
 }
 
 /* One straight piece of stroke with butt ends. */
-void canvas_segment(double x0, double y0, double x1, double y1, double width)
+void canvas_segment(canvas *c, double x0, double y0, double x1, double y1, double width)
 {
     double dx = x1 - x0, dy = y1 - y0, len = hypot(dx, dy);
     if (!(len > 0))
         return;
     double nx = -dy / len * width / 2, ny = dx / len * width / 2;
-    glBegin(GL_TRIANGLE_STRIP);
-    glVertex2d(x0 + nx, y0 + ny);
-    glVertex2d(x0 - nx, y0 - ny);
-    glVertex2d(x1 + nx, y1 + ny);
-    glVertex2d(x1 - nx, y1 - ny);
-    glEnd();
+    quad(c, x0 + nx, y0 + ny, x0 - nx, y0 - ny, x1 + nx, y1 + ny, x1 - nx, y1 - ny);
 }
 
 static int disk_sides(const canvas *c, double r)
@@ -125,13 +157,10 @@ static int disk_sides(const canvas *c, double r)
 void canvas_disk(canvas *c, double x, double y, double r)
 {
     int n = disk_sides(c, r);
-    glBegin(GL_TRIANGLE_FAN);
-    glVertex2d(x, y);
-    for (int i = 0; i <= n; i++) {
-        double a = 2 * M_PI * i / n;
-        glVertex2d(x + r * cos(a), y + r * sin(a));
+    for (int i = 0; i < n; i++) {
+        double a0 = 2 * M_PI * i / n, a1 = 2 * M_PI * (i + 1) / n;
+        triangle(c, x, y, x + r * cos(a0), y + r * sin(a0), x + r * cos(a1), y + r * sin(a1));
     }
-    glEnd();
 }
 
 static void ring(canvas *c, double x, double y, double r, double width)
@@ -140,20 +169,19 @@ static void ring(canvas *c, double x, double y, double r, double width)
     double ro = r + width / 2, ri = r - width / 2;
     if (ri < 0)
         ri = 0;
-    glBegin(GL_TRIANGLE_STRIP);
-    for (int i = 0; i <= n; i++) {
-        double a = 2 * M_PI * i / n;
-        glVertex2d(x + ro * cos(a), y + ro * sin(a));
-        glVertex2d(x + ri * cos(a), y + ri * sin(a));
+    for (int i = 0; i < n; i++) {
+        double a0 = 2 * M_PI * i / n, a1 = 2 * M_PI * (i + 1) / n;
+        double c0 = cos(a0), s0 = sin(a0), c1 = cos(a1), s1 = sin(a1);
+        quad(c, x + ro * c0, y + ro * s0, x + ri * c0, y + ri * s0, x + ro * c1, y + ro * s1,
+             x + ri * c1, y + ri * s1);
     }
-    glEnd();
 }
 
 /* A continuous piece (no NaN) with round joins; `round_caps` adds end disks. */
 static void stroke_piece(canvas *c, size_t n, const double *xy, double width, int round_caps)
 {
     for (size_t i = 0; i + 1 < n; i++)
-        canvas_segment(xy[2 * i], xy[2 * i + 1], xy[2 * i + 2], xy[2 * i + 3], width);
+        canvas_segment(c, xy[2 * i], xy[2 * i + 1], xy[2 * i + 2], xy[2 * i + 3], width);
     for (size_t i = 0; i < n; i++) {
         int end = i == 0 || i + 1 == n;
         if (!end || round_caps)
@@ -238,17 +266,17 @@ void canvas_marker(canvas *c, double x, double y, plot_marker m, double size, do
         break;
     case PLOT_MARKER_X: {
         double d = r * 0.8;
-        canvas_segment(x - d, y - d, x + d, y + d, width);
-        canvas_segment(x - d, y + d, x + d, y - d, width);
+        canvas_segment(c, x - d, y - d, x + d, y + d, width);
+        canvas_segment(c, x - d, y + d, x + d, y - d, width);
         break;
     }
     case PLOT_MARKER_PLUS:
-        canvas_segment(x - r, y, x + r, y, width);
-        canvas_segment(x, y - r, x, y + r, width);
+        canvas_segment(c, x - r, y, x + r, y, width);
+        canvas_segment(c, x, y - r, x, y + r, width);
         break;
     case PLOT_MARKER_SQUARE: {
         double d = r * 0.85;
-        canvas_stroke_rect(x - d, y - d, x + d, y + d, width);
+        canvas_stroke_rect(c, x - d, y - d, x + d, y + d, width);
         break;
     }
     case PLOT_MARKER_TRIANGLE: {
@@ -269,6 +297,7 @@ void canvas_marker(canvas *c, double x, double y, plot_marker m, double size, do
 
 void canvas_finish(canvas *c, unsigned char *rgb)
 {
+    flush(c);
     glFinish();
     int s = c->ss, W = c->width * s, H = c->height * s;
     unsigned area = (unsigned)(s * s);

@@ -524,7 +524,7 @@ static void layout_panel(plot_panel *p, font *f, const metrics *m, double cx0, d
 static void draw_series(canvas *c, const plot_panel *p, const series *s)
 {
     plot_rgb color = plot_palette(s->style.color);
-    canvas_color(color, 1.0);
+    canvas_color(c, color, 1.0);
     if (s->style.line != PLOT_LINE_NONE) {
         double *xy = malloc((s->n ? s->n : 1) * 2 * sizeof *xy);
         if (!xy)
@@ -548,17 +548,17 @@ static void draw_series(canvas *c, const plot_panel *p, const series *s)
 static void draw_legend_geometry(canvas *c, const plot_panel *p, const metrics *m)
 {
     double em = PLOT_PT(10);
-    canvas_color(white, 0.8);
-    canvas_fill_rect(p->lg0, p->lgy0, p->lg1, p->lgy1);
-    canvas_color(legend_edge, 1.0);
-    canvas_stroke_rect(p->lg0, p->lgy0, p->lg1, p->lgy1, PLOT_PT(0.8));
+    canvas_color(c, white, 0.8);
+    canvas_fill_rect(c, p->lg0, p->lgy0, p->lg1, p->lgy1);
+    canvas_color(c, legend_edge, 1.0);
+    canvas_stroke_rect(c, p->lg0, p->lgy0, p->lg1, p->lgy1, PLOT_PT(0.8));
     double y = p->lgy0 + 0.4 * em + m->line10 / 2;
     for (size_t i = 0; i < p->n_series; i++) {
         const series *s = &p->series[i];
         if (!s->label)
             continue;
         double hx0 = p->lg0 + 0.4 * em, hx1 = hx0 + 2.0 * em;
-        canvas_color(plot_palette(s->style.color), 1.0);
+        canvas_color(c, plot_palette(s->style.color), 1.0);
         if (s->style.line != PLOT_LINE_NONE) {
             double xy[4] = {hx0, y, hx1, y};
             canvas_polyline(c, 2, xy, line_width(&s->style),
@@ -574,25 +574,25 @@ static void draw_legend_geometry(canvas *c, const plot_panel *p, const metrics *
 static void draw_panel_geometry(canvas *c, const plot_panel *p, const metrics *m)
 {
     if (p->grid) {
-        canvas_color(grid_gray, 1.0);
+        canvas_color(c, grid_gray, 1.0);
         for (int i = 0; i < p->nxt; i++)
-            canvas_segment(px_x(p, p->xt[i]), p->ay0, px_x(p, p->xt[i]), p->ay1, PLOT_PT(0.8));
+            canvas_segment(c, px_x(p, p->xt[i]), p->ay0, px_x(p, p->xt[i]), p->ay1, PLOT_PT(0.8));
         for (int i = 0; i < p->nyt; i++)
-            canvas_segment(p->ax0, px_y(p, p->yt[i]), p->ax1, px_y(p, p->yt[i]), PLOT_PT(0.8));
+            canvas_segment(c, p->ax0, px_y(p, p->yt[i]), p->ax1, px_y(p, p->yt[i]), PLOT_PT(0.8));
     }
     canvas_clip(c, p->ax0, p->ay0, p->ax1, p->ay1);
     for (size_t i = 0; i < p->n_series; i++)
         draw_series(c, p, &p->series[i]);
     canvas_noclip(c);
-    canvas_color(black, 1.0);
-    canvas_stroke_rect(p->ax0, p->ay0, p->ax1, p->ay1, PLOT_PT(0.8));
+    canvas_color(c, black, 1.0);
+    canvas_stroke_rect(c, p->ax0, p->ay0, p->ax1, p->ay1, PLOT_PT(0.8));
     for (int i = 0; i < p->nxt; i++) {
         double x = px_x(p, p->xt[i]);
-        canvas_segment(x, p->ay1, x, p->ay1 + m->tick_len, PLOT_PT(0.8));
+        canvas_segment(c, x, p->ay1, x, p->ay1 + m->tick_len, PLOT_PT(0.8));
     }
     for (int i = 0; i < p->nyt; i++) {
         double y = px_y(p, p->yt[i]);
-        canvas_segment(p->ax0 - m->tick_len, y, p->ax0, y, PLOT_PT(0.8));
+        canvas_segment(c, p->ax0 - m->tick_len, y, p->ax0, y, PLOT_PT(0.8));
     }
     if (p->has_legend)
         draw_legend_geometry(c, p, m);

@@ -19,11 +19,15 @@
 #define PLOT_DPI 100.0
 #define PLOT_PT(pt) ((pt) * PLOT_DPI / 72.0) /* points -> output px */
 
+#define CANVAS_BATCH_VERTICES (3 * 8192)
+
 typedef struct canvas {
     int width, height; /* output size, px */
     int ss;            /* supersampling factor per axis */
     OSMesaContext ctx;
     unsigned char *rgba; /* (width*ss) x (height*ss) RGBA, GL row order (bottom first) */
+    float *tri;          /* CANVAS_BATCH_VERTICES batched vertices (x, y), output px */
+    size_t n_tri;        /* vertices held */
 } canvas;
 
 int canvas_init(canvas *c, int width, int height, int ss, core_error *err);
@@ -33,10 +37,10 @@ int canvas_begin(canvas *c, plot_rgb bg, core_error *err);
 /* Restricts drawing to the output-px rectangle [x0,x1] x [y0,y1]; canvas_noclip lifts it. */
 void canvas_clip(canvas *c, double x0, double y0, double x1, double y1);
 void canvas_noclip(canvas *c);
-void canvas_color(plot_rgb rgb, double alpha);
-void canvas_fill_rect(double x0, double y0, double x1, double y1);
-void canvas_stroke_rect(double x0, double y0, double x1, double y1, double width);
-void canvas_segment(double x0, double y0, double x1, double y1, double width);
+void canvas_color(canvas *c, plot_rgb rgb, double alpha);
+void canvas_fill_rect(canvas *c, double x0, double y0, double x1, double y1);
+void canvas_stroke_rect(canvas *c, double x0, double y0, double x1, double y1, double width);
+void canvas_segment(canvas *c, double x0, double y0, double x1, double y1, double width);
 void canvas_disk(canvas *c, double x, double y, double r);
 /* A polyline of n points (xy interleaved, output px); NaN points break it.
  * Round joins; round caps for solid lines, butt caps for dash pieces. */

@@ -142,6 +142,31 @@ score_result *score_result_create_strain(size_t n_frames, const double *time_s,
     return r;
 }
 
+size_t score_max_deformation_frame(size_t n_frames, size_t n_markers, const double *x_mm,
+                                   const double *y_mm)
+{
+    size_t best = (size_t)-1, tip = n_markers - 1;
+    double x0 = NAN, y0 = NAN, best_d2 = -1;
+    if (n_markers == 0)
+        return best;
+    for (size_t f = 0; f < n_frames; f++) {
+        double x = x_mm[f * n_markers + tip], y = y_mm[f * n_markers + tip];
+        if (!isfinite(x) || !isfinite(y))
+            continue;
+        if (!isfinite(x0)) {
+            x0 = x;
+            y0 = y;
+            continue;
+        }
+        double d2 = distance2(x, y, x0, y0);
+        if (d2 > best_d2) {
+            best_d2 = d2;
+            best = f;
+        }
+    }
+    return best;
+}
+
 void score_result_set_static(score_result *r, const score_static *s)
 {
     if (r && s)
@@ -194,8 +219,15 @@ static int add_static(cJSON *root, const score_static *s)
     if (!obj)
         return -1;
     core_json_add_number(obj, "length_mm", s->length_mm);
-    core_json_add_number(obj, "initial_mse_mm", s->initial_mse_mm);
-    core_json_add_number(obj, "deformed_mse_mm", s->deformed_mse_mm);
+    core_json_add_number(obj, "moment_fab_Nm", s->moment_fab_Nm);
+    core_json_add_number(obj, "initial_rms_mm", s->initial_rms_mm);
+    core_json_add_number(obj, "initial_mean_mm", s->initial_mean_mm);
+    core_json_add_number(obj, "initial_percent", s->initial_percent);
+    core_json_add_number(obj, "initial_markers", (double)s->initial_markers);
+    core_json_add_number(obj, "deformed_rms_mm", s->deformed_rms_mm);
+    core_json_add_number(obj, "deformed_mean_mm", s->deformed_mean_mm);
+    core_json_add_number(obj, "deformed_percent", s->deformed_percent);
+    core_json_add_number(obj, "deformed_markers", (double)s->deformed_markers);
     return 0;
 }
 

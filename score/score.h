@@ -37,14 +37,22 @@ typedef enum score_kind {
     SCORE_STRAIN = 1 /* wire strain (linear actuator) */
 } score_kind;
 
-/* The chapter-2 static comparison (Table 2.2 style), computed elsewhere (the
- * beam model) and recorded here so that it lands in scores.json. The seed
- * calls these "MSE" but prints them in mm: they are marker distances, mm. */
+/* The chapter-2 static comparison (Table 2.2), computed by the static beam
+ * model (model_static_compare) and recorded here so that it lands in
+ * scores.json. The seed calls the numbers "MSE" but prints them in mm; the
+ * per-marker RMS distance is the likely reading, the mean distance is kept
+ * beside it. NaN fields are written as null. */
 typedef struct score_static {
-    int present;            /* 0: no static comparison ran ("static": null) */
-    double length_mm;       /* beam length of the comparison, mm */
-    double initial_mse_mm;  /* rest frame vs the initial-bend fit (2.26), mm */
-    double deformed_mse_mm; /* maximum deformation vs the static model, mm */
+    int present;             /* 0: no static comparison ran ("static": null) */
+    double length_mm;        /* beam length of the comparison, mm */
+    double moment_fab_Nm;    /* fitted fabrication moment (2.26), N m */
+    double initial_rms_mm;   /* rest frame vs the fitted initial bend: sqrt(mean |d|^2), mm */
+    double initial_mean_mm;  /* the same, mean |d|, mm */
+    double initial_percent;  /* initial_rms_mm / length_mm x 100 */
+    double deformed_rms_mm;  /* maximum deformation vs the static model: sqrt(mean |d|^2), mm */
+    double deformed_mean_mm; /* the same, mean |d|, mm */
+    double deformed_percent; /* deformed_rms_mm / length_mm x 100 */
+    size_t initial_markers, deformed_markers; /* markers compared */
 } score_static;
 
 typedef struct score_result {
@@ -93,6 +101,13 @@ score_result *score_result_create_strain(size_t n_frames, const double *time_s,
                                          const double *measured_strain,
                                          const double *model_strain, double wire_length_mm,
                                          core_error *err);
+
+/* The frame of maximum deformation (Fig. 2.7–2.10, 3.10, Table 2.2): the
+ * frame whose tip marker (n_markers-1) lies farthest from the tip in the
+ * first frame that has one. Arrays as for score_result_create_beam (tracked
+ * positions). Returns (size_t)-1 when no two frames have a tip. */
+size_t score_max_deformation_frame(size_t n_frames, size_t n_markers, const double *x_mm,
+                                   const double *y_mm);
 
 /* Records the static comparison (copied). */
 void score_result_set_static(score_result *r, const score_static *s);

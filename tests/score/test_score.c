@@ -64,7 +64,8 @@ static void check_beam(const char *dir)
     check_near("marker 0 rmse", r->marker_rmse_mm[0], sqrt(25.0 / 2.0), 1e-12);
     check_near("marker 1 rmse", r->marker_rmse_mm[1], sqrt(101.0 / 3.0), 1e-12);
 
-    score_static st = {1, 107.0, 6.95e-4, 2.15};
+    score_static st = {1, 107.0, 1e-3, 6.95e-4, 6.0e-4, 6.95e-4 / 107 * 100, 2.15, 2.0,
+                       2.15 / 107 * 100, 10, 9};
     score_result_set_static(r, &st);
     char path[512];
     snprintf(path, sizeof path, "%s/errors.csv", dir);
@@ -92,8 +93,10 @@ static void check_beam(const char *dir)
                    cJSON_GetObjectItem(root, "end_effector_rmse_mm")->valuedouble,
                    sqrt(101.0 / 3.0), 1e-9);
         cJSON *s = cJSON_GetObjectItem(root, "static");
-        check_near("json static deformed", cJSON_GetObjectItem(s, "deformed_mse_mm")->valuedouble,
-                   2.15, 1e-12);
+        check_near("json static deformed rms",
+                   cJSON_GetObjectItem(s, "deformed_rms_mm")->valuedouble, 2.15, 1e-12);
+        check_near("json static deformed markers",
+                   cJSON_GetObjectItem(s, "deformed_markers")->valuedouble, 9, 0);
         cJSON_Delete(root);
     }
     score_result_destroy(r);
@@ -126,6 +129,17 @@ static void check_nothing_scored(const char *dir)
     check_true("zero markers rejected",
                score_result_create_beam(2, 0, time_s, tx, ty, mx, my, &err) == NULL &&
                    err.status == CORE_EXIT_FAILURE);
+}
+
+/* Tip (marker 1) path: rest at (10,0) in frame 1 (frame 0 has no tip),
+ * then 3-4-5 away, then 6-8-10 away, then back to 1 away. */
+static void check_max_deformation(void)
+{
+    double x[10] = {0, NAN, 0, 10, 0, 13, 0, 16, 0, 10};
+    double y[10] = {0, NAN, 0, 0, 0, 4, 0, 8, 0, 1};
+    check_near("max deformation frame", (double)score_max_deformation_frame(5, 2, x, y), 3, 0);
+    check_true("max deformation: one tip only -> none",
+               score_max_deformation_frame(2, 2, x, y) == (size_t)-1);
 }
 
 static void check_strain(const char *dir)
@@ -165,5 +179,6 @@ int main(int argc, char **argv)
     check_beam(dir);
     check_nothing_scored(dir);
     check_strain(dir);
+    check_max_deformation();
     return check_exit_status();
 }

@@ -6,3 +6,9 @@ add_executable(fuzz_sidecar fuzz_sidecar.c)
 target_link_libraries(fuzz_sidecar PRIVATE smalab_capture)
 target_link_options(fuzz_sidecar PRIVATE -fsanitize=fuzzer)
 # --- end capture ---
+
+# --- core: recording.yaml / actuator.yaml loading (owner: core) ---
+add_executable(fuzz_manifest fuzz_manifest.c)
+target_link_libraries(fuzz_manifest PRIVATE smalab_core)
+target_link_options(fuzz_manifest PRIVATE -fsanitize=fuzzer)
+# --- end core ---

@@ -1,3 +1,3 @@
-# Stage not built yet: an empty interface library so that dependants configure.
-add_library(smalab_sync INTERFACE)
-target_link_libraries(smalab_sync INTERFACE smalab_core)
+add_library(smalab_sync STATIC log.c zero.c led.c align.c)
+target_include_directories(smalab_sync PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(smalab_sync PUBLIC smalab_core PRIVATE PkgConfig::CJSON ${MATH_LIBRARY})

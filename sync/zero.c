@@ -1,0 +1,599 @@
+/* The log zero: the waveform start as the knee of a least-squares hinge. */
+#include "sync.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Suffix sums over samples i >= k (right of the knee) of t^0..t^4 and
+ * y t^0..y t^2, on centred data, so that the least-squares hinge for any
+ * knee costs O(1). */
+typedef struct hinge_sums {
+    size_t n;
+    int power;          /* 1: a line after the knee; 2: a parabola */
+    double *st[5], *sy[3];
+    double sy_all, syy;
+    const double *t, *y;
+} hinge_sums;
+
+/* Moments of x = (t - tau)^p over the right part: sum x, sum x^2, sum x y. */
+static void right_moments(const hinge_sums *h, size_t k, double tau, double *sx, double *sxx,
+                          double *sxy)
+{
+    double s0 = h->st[0][k], s1 = h->st[1][k], s2 = h->st[2][k], s3 = h->st[3][k],
+           s4 = h->st[4][k];
+    double y0 = h->sy[0][k], y1 = h->sy[1][k], y2 = h->sy[2][k];
+    double t2 = tau * tau;
+    if (h->power == 1) {
+        *sx = s1 - tau * s0;
+        *sxx = s2 - 2 * tau * s1 + t2 * s0;
+        *sxy = y1 - tau * y0;
+    } else {
+        *sx = s2 - 2 * tau * s1 + t2 * s0;
+        *sxx = s4 - 4 * tau * s3 + 6 * t2 * s2 - 4 * t2 * tau * s1 + t2 * t2 * s0;
+        *sxy = y2 - 2 * tau * y1 + t2 * y0;
+    }
+}
+
+/* Best floor `a` and coefficient `b` for a knee at tau with samples k.. on
+ * its right, and the SSE from the normal equations; +inf when degenerate. */
+static double hinge_solve(const hinge_sums *h, size_t k, double tau, double *a_out, double *b_out)
+{
+    double sx, sxx, sxy, nn = (double)h->n;
+    if (h->n - k < 2)
+        return INFINITY;
+    right_moments(h, k, tau, &sx, &sxx, &sxy);
+    double det = nn * sxx - sx * sx;
+    if (!(det > 1e-300))
+        return INFINITY;
+    double a = (sxx * h->sy_all - sx * sxy) / det;
+    double b = (nn * sxy - sx * h->sy_all) / det;
+    *a_out = a;
+    *b_out = b;
+    double sse = h->syy - a * h->sy_all - b * sxy;
+    return sse < 0 ? 0 : sse;
+}
+
+/* The SSE summed from the residuals: no cancellation near the optimum, where
+ * the refinement needs it. */
+static double hinge_sse_direct(const hinge_sums *h, size_t k, double tau)
+{
+    double a, b;
+    if (!isfinite(hinge_solve(h, k, tau, &a, &b)))
+        return INFINITY;
+    double sse = 0;
+    for (size_t i = 0; i < h->n; i++) {
+        double x = i >= k ? h->t[i] - tau : 0;
+        double e = h->y[i] - a - b * (h->power == 1 ? x : x * x);
+        sse += e * e;
+    }
+    return sse;
+}
+
+static size_t first_at_or_after(const double *t, size_t n, double tau)
+{
+    size_t lo = 0, hi = n;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (t[mid] < tau)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+static double sse_at(const hinge_sums *h, double tau)
+{
+    return hinge_sse_direct(h, first_at_or_after(h->t, h->n, tau), tau);
+}
+
+static int fit_power(const double *t_s, const double *y, size_t n, int power, sync_hinge *fit,
+                     core_error *err)
+{
+    double tmid = 0.5 * (t_s[0] + t_s[n - 1]), ymean = 0;
+    for (size_t i = 0; i < n; i++)
+        ymean += y[i] / (double)n;
+    double *buf = calloc(10 * (n + 1), sizeof *buf);
+    if (!buf)
+        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory (hinge fit, %zu samples)", n);
+    double *tc = buf + 8 * (n + 1), *yc = buf + 9 * (n + 1);
+    hinge_sums h = {.n = n, .power = power, .t = tc, .y = yc};
+    for (int p = 0; p < 5; p++)
+        h.st[p] = buf + (size_t)p * (n + 1);
+    for (int p = 0; p < 3; p++)
+        h.sy[p] = buf + (size_t)(5 + p) * (n + 1);
+    for (size_t i = n; i-- > 0;) {
+        tc[i] = t_s[i] - tmid;
+        yc[i] = y[i] - ymean;
+        double tp = 1;
+        for (int p = 0; p < 5; p++, tp *= tc[i]) {
+            h.st[p][i] = h.st[p][i + 1] + tp;
+            if (p < 3)
+                h.sy[p][i] = h.sy[p][i + 1] + tp * yc[i];
+        }
+        h.syy += yc[i] * yc[i];
+    }
+    h.sy_all = h.sy[0][0];
+    /* Coarse: the knee on each sample; then golden section between the
+     * neighbours of the best one (the SSE is continuous in the knee). */
+    size_t best = 1;
+    double best_sse = INFINITY, a = 0, b = 0;
+    for (size_t k = 1; k + 2 < n; k++) {
+        double s = hinge_solve(&h, k, tc[k], &a, &b);
+        if (s < best_sse) {
+            best_sse = s;
+            best = k;
+        }
+    }
+    double lo = tc[best - 1], hi = tc[best + 1];
+    const double g = 0.6180339887498949;
+    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+    double f1 = sse_at(&h, x1), f2 = sse_at(&h, x2);
+    for (int it = 0; it < 80 && hi - lo > 1e-12 * (1 + fabs(hi)); it++) {
+        if (f1 <= f2) {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = sse_at(&h, x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = sse_at(&h, x2);
+        }
+    }
+    double tau = 0.5 * (lo + hi);
+    if (sse_at(&h, tc[best]) < sse_at(&h, tau)) /* never lose the coarse optimum */
+        tau = tc[best];
+    double sse = sse_at(&h, tau);
+    hinge_solve(&h, first_at_or_after(tc, n, tau), tau, &a, &b);
+    free(buf);
+    if (!isfinite(sse))
+        return core_error_set(err, CORE_EXIT_FAILURE, "hinge fit is degenerate (%zu samples)", n);
+    fit->knee_s = tau + tmid;
+    fit->floor = a + ymean;
+    fit->b = b;
+    fit->c = 0;
+    fit->shape = power == 1 ? SYNC_HINGE_LINE : SYNC_HINGE_PARABOLA;
+    fit->rms = sqrt(sse / (double)n);
+    return 0;
+}
+
+/* SMOOTH: y = a + b x^2 + c x^4 right of tau, a 3 x 3 least-squares solve
+ * per knee, summed directly over the samples. */
+static double smooth_sse(const double *t, const double *y, size_t n, double tau, double coef[3])
+{
+    double m[3][4] = {{0}};
+    for (size_t i = 0; i < n; i++) {
+        double x = t[i] > tau ? (t[i] - tau) * (t[i] - tau) : 0;
+        double f[3] = {1, x, x * x};
+        for (int r = 0; r < 3; r++) {
+            for (int c = 0; c < 3; c++)
+                m[r][c] += f[r] * f[c];
+            m[r][3] += f[r] * y[i];
+        }
+    }
+    /* Gaussian elimination with partial pivoting on the normal equations. */
+    for (int c = 0; c < 3; c++) {
+        int piv = c;
+        for (int r = c + 1; r < 3; r++)
+            if (fabs(m[r][c]) > fabs(m[piv][c]))
+                piv = r;
+        if (!(fabs(m[piv][c]) > 1e-300))
+            return INFINITY;
+        for (int k = 0; k < 4; k++) {
+            double tmp = m[c][k];
+            m[c][k] = m[piv][k];
+            m[piv][k] = tmp;
+        }
+        for (int r = 0; r < 3; r++) {
+            if (r == c)
+                continue;
+            double q = m[r][c] / m[c][c];
+            for (int k = c; k < 4; k++)
+                m[r][k] -= q * m[c][k];
+        }
+    }
+    for (int r = 0; r < 3; r++)
+        coef[r] = m[r][3] / m[r][r];
+    double sse = 0;
+    for (size_t i = 0; i < n; i++) {
+        double x = t[i] > tau ? (t[i] - tau) * (t[i] - tau) : 0;
+        double e = y[i] - coef[0] - coef[1] * x - coef[2] * x * x;
+        sse += e * e;
+    }
+    return sse;
+}
+
+static int fit_smooth(const double *t_s, const double *y, size_t n, sync_hinge *fit,
+                      core_error *err)
+{
+    sync_hinge par;
+    if (fit_power(t_s, y, n, 2, &par, err))
+        return -1;
+    /* The x^4 term moves the knee by a fraction of the rising span only. */
+    double span = t_s[n - 1] - par.knee_s;
+    double lo = fmax(t_s[0], par.knee_s - 0.5 * span), hi = fmin(t_s[n - 3], par.knee_s + 0.5 * span);
+    double *tc = malloc(2 * n * sizeof *tc);
+    if (!tc)
+        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory (hinge fit)");
+    double *yc = tc + n, t0 = par.knee_s, ymean = 0;
+    for (size_t i = 0; i < n; i++)
+        ymean += y[i] / (double)n;
+    for (size_t i = 0; i < n; i++) {
+        tc[i] = t_s[i] - t0;
+        yc[i] = y[i] - ymean;
+    }
+    lo -= t0;
+    hi -= t0;
+    enum { GRID = 200 };
+    double coef[3], best = INFINITY, best_tau = 0;
+    for (int g = 0; g <= GRID; g++) {
+        double tau = lo + (hi - lo) * g / GRID, sse = smooth_sse(tc, yc, n, tau, coef);
+        if (sse < best) {
+            best = sse;
+            best_tau = tau;
+        }
+    }
+    double step = (hi - lo) / GRID, a = best_tau - step, b = best_tau + step;
+    const double gr = 0.6180339887498949;
+    double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
+    double f1 = smooth_sse(tc, yc, n, x1, coef), f2 = smooth_sse(tc, yc, n, x2, coef);
+    for (int it = 0; it < 60 && b - a > 1e-9; it++) {
+        if (f1 <= f2) {
+            b = x2, x2 = x1, f2 = f1, x1 = b - gr * (b - a);
+            f1 = smooth_sse(tc, yc, n, x1, coef);
+        } else {
+            a = x1, x1 = x2, f1 = f2, x2 = a + gr * (b - a);
+            f2 = smooth_sse(tc, yc, n, x2, coef);
+        }
+    }
+    double tau = 0.5 * (a + b), sse = smooth_sse(tc, yc, n, tau, coef);
+    if (best < sse)
+        sse = smooth_sse(tc, yc, n, tau = best_tau, coef);
+    free(tc);
+    if (!isfinite(sse))
+        return core_error_set(err, CORE_EXIT_FAILURE, "hinge fit is degenerate (%zu samples)", n);
+    fit->knee_s = tau + t0;
+    fit->floor = coef[0] + ymean;
+    fit->b = coef[1];
+    fit->c = coef[2];
+    fit->shape = SYNC_HINGE_SMOOTH;
+    fit->rms = sqrt(sse / (double)n);
+    return 0;
+}
+
+/* COSINE: y = a + b (1 - cos(w x)) right of tau, for fixed (tau, w) a
+ * two-parameter linear least squares summed over the samples. */
+static double cosine_sse(const double *t, const double *y, size_t n, double tau, double w,
+                         double *a_out, double *b_out)
+{
+    double s1 = 0, sxx = 0, sy = 0, sxy = 0, nn = (double)n;
+    for (size_t i = 0; i < n; i++) {
+        double x = t[i] > tau ? 1 - cos(w * (t[i] - tau)) : 0;
+        s1 += x;
+        sxx += x * x;
+        sy += y[i];
+        sxy += x * y[i];
+    }
+    double det = nn * sxx - s1 * s1;
+    if (!(det > 1e-300))
+        return INFINITY;
+    double a = (sxx * sy - s1 * sxy) / det, b = (nn * sxy - s1 * sy) / det;
+    double sse = 0;
+    for (size_t i = 0; i < n; i++) {
+        double x = t[i] > tau ? 1 - cos(w * (t[i] - tau)) : 0;
+        double e = y[i] - a - b * x;
+        sse += e * e;
+    }
+    *a_out = a;
+    *b_out = b;
+    return sse;
+}
+
+/* Golden-section minimum of cosine_sse over tau (which = 0) or w (which = 1)
+ * in [lo, hi], the other held. */
+static double cosine_golden(const double *t, const double *y, size_t n, double *tau, double *w,
+                            int which, double lo, double hi)
+{
+    const double gr = 0.6180339887498949;
+    double a, b, *v = which ? w : tau;
+    double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
+    *v = x1;
+    double f1 = cosine_sse(t, y, n, *tau, *w, &a, &b);
+    *v = x2;
+    double f2 = cosine_sse(t, y, n, *tau, *w, &a, &b);
+    for (int it = 0; it < 40; it++) {
+        if (f1 <= f2) {
+            hi = x2, x2 = x1, f2 = f1, x1 = hi - gr * (hi - lo);
+            *v = x1;
+            f1 = cosine_sse(t, y, n, *tau, *w, &a, &b);
+        } else {
+            lo = x1, x1 = x2, f1 = f2, x2 = lo + gr * (hi - lo);
+            *v = x2;
+            f2 = cosine_sse(t, y, n, *tau, *w, &a, &b);
+        }
+    }
+    *v = 0.5 * (lo + hi);
+    return cosine_sse(t, y, n, *tau, *w, &a, &b);
+}
+
+/* The profile: the SSE at knee tau with the best rate w (inner golden). */
+static double cosine_profile(const double *t, const double *y, size_t n, double tau, double w0,
+                             double *w_best)
+{
+    double w = w0;
+    double sse = cosine_golden(t, y, n, &tau, &w, 1, 0.3 * w0, 3 * w0);
+    if (w_best)
+        *w_best = w;
+    return sse;
+}
+
+static int fit_cosine_all(const double *t_s, const double *y, size_t n, sync_hinge *fit,
+                          core_error *err);
+
+/* Long windows are block-averaged to <= 4000 points first: the nested
+ * search costs O(n) per evaluation, and a smooth start loses nothing. */
+static int fit_cosine(const double *t_s, const double *y, size_t n, sync_hinge *fit,
+                      core_error *err)
+{
+    size_t block = (n + 3999) / 4000;
+    if (block <= 1)
+        return fit_cosine_all(t_s, y, n, fit, err);
+    size_t m = n / block;
+    double *tb = malloc(2 * m * sizeof *tb);
+    if (!tb)
+        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory (hinge fit)");
+    double *yb = tb + m;
+    for (size_t i = 0; i < m; i++) {
+        tb[i] = yb[i] = 0;
+        for (size_t j = 0; j < block; j++) {
+            tb[i] += t_s[i * block + j] / (double)block;
+            yb[i] += y[i * block + j] / (double)block;
+        }
+    }
+    int rc = fit_cosine_all(tb, yb, m, fit, err);
+    free(tb);
+    return rc;
+}
+
+static int fit_cosine_all(const double *t_s, const double *y, size_t n, sync_hinge *fit,
+                          core_error *err)
+{
+    sync_hinge sm;
+    if (fit_smooth(t_s, y, n, &sm, err))
+        return -1;
+    /* start from the series of 1 - cos: b w^2/2 x^2 - b w^4/24 x^4 */
+    double span = t_s[n - 1] - sm.knee_s;
+    double w0 = sm.b > 0 && sm.c < 0 ? sqrt(-12 * sm.c / sm.b) : 1.0 / span;
+    /* Golden section over the knee of the profile SSE (rate re-fitted). */
+    const double gr = 0.6180339887498949;
+    double lo = fmax(t_s[0], sm.knee_s - 0.3 * span), hi = sm.knee_s + 0.3 * span;
+    double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
+    double f1 = cosine_profile(t_s, y, n, x1, w0, NULL), f2 = cosine_profile(t_s, y, n, x2, w0, NULL);
+    for (int it = 0; it < 45; it++) {
+        if (f1 <= f2) {
+            hi = x2, x2 = x1, f2 = f1, x1 = hi - gr * (hi - lo);
+            f1 = cosine_profile(t_s, y, n, x1, w0, NULL);
+        } else {
+            lo = x1, x1 = x2, f1 = f2, x2 = lo + gr * (hi - lo);
+            f2 = cosine_profile(t_s, y, n, x2, w0, NULL);
+        }
+    }
+    double tau = 0.5 * (lo + hi), w, a, b;
+    cosine_profile(t_s, y, n, tau, w0, &w);
+    double sse = cosine_sse(t_s, y, n, tau, w, &a, &b);
+    if (!isfinite(sse))
+        return core_error_set(err, CORE_EXIT_FAILURE, "hinge fit is degenerate (%zu samples)", n);
+    fit->knee_s = tau;
+    fit->floor = a;
+    fit->b = b;
+    fit->c = w;
+    fit->shape = SYNC_HINGE_COSINE;
+    fit->rms = sqrt(sse / (double)n);
+    return 0;
+}
+
+int sync_hinge_fit(const double *t_s, const double *y, size_t n, sync_hinge_shape shape,
+                   sync_hinge *fit, core_error *err)
+{
+    if (shape == SYNC_HINGE_COSINE && n >= 6)
+        return fit_cosine(t_s, y, n, fit, err);
+    if (n < 6)
+        return core_error_set(err, CORE_EXIT_FAILURE, "hinge fit needs at least 6 samples, got %zu",
+                              n);
+    if (shape == SYNC_HINGE_LINE || shape == SYNC_HINGE_PARABOLA)
+        return fit_power(t_s, y, n, shape == SYNC_HINGE_LINE ? 1 : 2, fit, err);
+    if (shape == SYNC_HINGE_SMOOTH)
+        return fit_smooth(t_s, y, n, fit, err);
+    return core_error_set(err, CORE_EXIT_FAILURE, "hinge shape %d is not one of sync_hinge_shape",
+                          (int)shape);
+}
+
+/* --- waveform start ------------------------------------------------------- */
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Median and robust sigma (1.4826 MAD) of v[0..n). */
+static int robust_level(const double *v, size_t n, double *median, double *sigma)
+{
+    double *s = malloc(n * sizeof *s);
+    if (!s)
+        return -1;
+    memcpy(s, v, n * sizeof *s);
+    qsort(s, n, sizeof *s, cmp_double);
+    *median = s[n / 2];
+    for (size_t i = 0; i < n; i++)
+        s[i] = fabs(s[i] - *median);
+    qsort(s, n, sizeof *s, cmp_double);
+    *sigma = 1.4826 * s[n / 2];
+    free(s);
+    return 0;
+}
+
+typedef struct window_state {
+    double t_end_s;
+    size_t n, cap, extra;
+    double *t, *y;
+} window_state;
+
+static int window_chunk(void *user, const sync_log_chunk *c, core_error *err)
+{
+    window_state *w = user;
+    for (size_t i = 0; i < c->n; i++) {
+        if (c->time_s[i] > w->t_end_s && w->extra-- == 0)
+            return SYNC_STREAM_STOP;
+        if (w->n == w->cap)
+            return core_error_set(err, CORE_EXIT_FAILURE, "waveform window over %zu samples",
+                                  w->cap);
+        w->t[w->n] = c->time_s[i];
+        w->y[w->n++] = c->values[i];
+    }
+    return 0;
+}
+
+/* A rise within two samples (a step): placed from the one sample that
+ * straddles it, taken as the logger's average over its interval centred on
+ * its time; with none, at the boundary of the last dark and first lit
+ * sample's intervals (their midpoint). NaN when the rise is slower. */
+static double step_start(const window_state *w, size_t j1, double floor_A, double h)
+{
+    size_t k = j1; /* first sample off the floor */
+    while (k > 0 && w->y[k - 1] > floor_A + 0.05 * h)
+        k--;
+    size_t full = j1; /* first sample at the lit level */
+    while (full < w->n && w->y[full] < floor_A + 0.95 * h)
+        full++;
+    if (k == 0 || full >= w->n || full - k > 1)
+        return NAN;
+    if (full == k)
+        return 0.5 * (w->t[k - 1] + w->t[k]);
+    double lit = 0;
+    size_t m = 0;
+    for (size_t i = full; i < w->n && m < 5; i++, m++)
+        lit += w->y[i];
+    lit /= (double)m;
+    double f = (w->y[k] - floor_A) / (lit - floor_A);
+    double dt = w->t[k] - w->t[k - 1];
+    return w->t[k] + dt * (0.5 - f);
+}
+
+int sync_find_waveform_start(const sync_log_info *info, int current, const sync_current_scan *scan,
+                             sync_waveform_start *ws, core_error *err)
+{
+    memset(ws, 0, sizeof *ws);
+    const core_series *d = scan->decimated;
+    if (!d || d->n < 8)
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "%s: too few samples to find the waveform start", info->path);
+    double peak = -INFINITY;
+    for (size_t i = 0; i < d->n; i++)
+        peak = d->value[i] > peak ? d->value[i] : peak;
+    /* The floor: the lowest decile's level over the part before the peak. */
+    double low = INFINITY;
+    for (size_t i = 0; i < d->n; i++)
+        low = d->value[i] < low ? d->value[i] : low;
+    double half = low + 0.5 * (peak - low);
+    size_t i_mid = 0;
+    /* first crossing of the half level that holds for 5 points (no spike) */
+    for (size_t i = 0; i + 5 < d->n && !i_mid; i++) {
+        if (d->value[i] <= half)
+            continue;
+        size_t k = 1;
+        while (k < 5 && d->value[i + k] > low + 0.25 * (peak - low))
+            k++;
+        if (k == 5)
+            i_mid = i;
+    }
+    if (i_mid < 4)
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "%s: the current has no sustained rise after a floor (it must "
+                              "sit at its floor before the waveform starts)",
+                              info->path);
+    /* The floor: first from the leading quarter before the rise, then from
+     * everything before where the rise leaves it. */
+    double floor_A, noise, h = 0;
+    size_t i_low = i_mid, n_floor = (i_mid + 3) / 4;
+    for (int pass = 0; pass < 2; pass++) {
+        if (robust_level(d->value, n_floor, &floor_A, &noise))
+            return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+        h = peak - floor_A;
+        i_low = i_mid;
+        while (i_low > 0 && d->value[i_low] > floor_A + 3 * noise + 0.02 * h)
+            i_low--;
+        if (i_low < 8)
+            break;
+        n_floor = i_low - 2;
+    }
+    if (!(h > 10 * noise) || !(h > 1e-4))
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "%s: the current never rises clearly above its floor (%.4g A, "
+                              "noise %.2g A, peak %.4g A)",
+                              info->path, floor_A, noise, peak);
+    size_t i_r = i_low;
+    while (i_r < i_mid && d->value[i_r] < floor_A + 0.3 * h)
+        i_r++;
+    double dt = info->interval_s;
+    double block_s = (double)scan->block * dt;
+    size_t i_90 = i_r; /* the sine's rise is fitted further, to 90 % */
+    while (i_90 + 1 < d->n && d->value[i_90] < floor_A + 0.9 * h)
+        i_90++;
+    double t_low = d->time_s[i_low], t_r = d->time_s[i_r] + block_s;
+    double left = fmax(t_r - t_low, fmax(64 * dt, 3 * block_s));
+    double t_l = t_low - left, t_90 = d->time_s[i_90] + block_s;
+    double max_samples = 2e6;
+    if ((t_90 - t_l) / dt > max_samples)
+        t_90 = t_l + max_samples * dt;
+    if (t_90 < t_r)
+        t_r = t_90;
+    window_state w = {.t_end_s = t_90, .extra = 8};
+    w.cap = (size_t)((t_90 - t_l) / dt) + 64;
+    w.t = malloc(w.cap * sizeof *w.t);
+    w.y = malloc(w.cap * sizeof *w.y);
+    int rc = (!w.t || !w.y) ? core_error_set(err, CORE_EXIT_FAILURE, "out of memory") : 0;
+    if (!rc)
+        rc = sync_log_stream(info, &current, 1, t_l, window_chunk, &w, err);
+    /* the window ends at the first full-rate sample over 30 % of the rise */
+    size_t j1 = 0;
+    while (!rc && j1 < w.n && w.y[j1] < floor_A + 0.3 * h)
+        j1++;
+    if (!rc && (j1 < 4 || j1 >= w.n))
+        rc = core_error_set(err, CORE_EXIT_FAILURE,
+                            "%s: the rise near %.6g s could not be resolved", info->path, t_low);
+    if (!rc) {
+        ws->start_s = step_start(&w, j1, floor_A, h);
+        ws->is_step = !isnan(ws->start_s);
+        if (!ws->is_step) {
+            /* a ramp (trapezoid) starts on a line, a (1 - cos) sine
+             * smoothly: fit both, keep the closer */
+            sync_hinge line = {0}, smooth = {0};
+            rc = sync_hinge_fit(w.t, w.y, j1 + 1, SYNC_HINGE_LINE, &line, err) ||
+                 sync_hinge_fit(w.t, w.y, j1 + 1, SYNC_HINGE_COSINE, &smooth, err);
+            size_t j90 = j1;
+            while (j90 + 1 < w.n && w.y[j90] < floor_A + 0.9 * h)
+                j90++;
+            /* the (1 - cos) shape holds over the whole rise: use it all */
+            if (!rc && smooth.rms < line.rms && j90 > j1)
+                rc = sync_hinge_fit(w.t, w.y, j90 + 1, SYNC_HINGE_COSINE, &smooth, err);
+            const sync_hinge *best = smooth.rms < line.rms ? &smooth : &line;
+            ws->start_s = best->knee_s;
+            ws->shape = best->shape;
+        }
+        ws->fit_samples = j1 + 1;
+    }
+    free(w.t);
+    free(w.y);
+    if (rc)
+        return -1;
+    ws->floor_A = floor_A;
+    ws->noise_A = noise * sqrt((double)scan->block);
+    ws->peak_A = peak;
+    return 0;
+}

@@ -1,0 +1,248 @@
+/* Waveform start (hinge knee) and log/video alignment against rendered truth. */
+#include "check.h"
+#include "sync.h"
+#include "util.h"
+
+#define DT 0.00100352 /* an N6705 interval: 49 x 20.48 us */
+
+typedef enum { WAVE_STEP, WAVE_TRAPEZOID, WAVE_SINE } wave_kind;
+
+/* `smalab sample` drives its 12 s videos with a 9.6 s sine; the bench's
+ * example spec has 40 s. */
+static double sine_period_s = 9.6;
+
+/* The current the bench would drive: floor 38 mA, peak 198 mA. */
+static double current_at(wave_kind kind, double start, double t)
+{
+    double u = t - start;
+    if (u <= 0)
+        return 0.038;
+    switch (kind) {
+    case WAVE_STEP:
+        return 0.198;
+    case WAVE_TRAPEZOID:
+        return 0.038 + 0.16 * (u < 0.8 ? u / 0.8 : 1);
+    case WAVE_SINE:
+        /* model/ and samples/ drive a sine as floor + (peak - floor)(1 - cos)/2 */
+        return 0.038 + 0.16 * (1 - cos(2 * M_PI * (u < sine_period_s / 2 ? u : sine_period_s / 2) /
+                                       sine_period_s)) / 2;
+    }
+    return 0;
+}
+
+/* The logger's sample: the mean over its interval centred on its time
+ * (computed by a fine Riemann sum, independent of the code under test). */
+static double logged(wave_kind kind, double start, double t)
+{
+    double s = 0;
+    for (int i = 0; i < 200; i++)
+        s += current_at(kind, start, t - DT / 2 + DT * (i + 0.5) / 200);
+    return s / 200;
+}
+
+static void write_n6705(const char *path, wave_kind kind, double start, double t_end,
+                        double noise)
+{
+    FILE *fp = fopen(path, "w");
+    fprintf(fp, "N6705C exported datalog\n\n\"Sample interval: %.8f\"\n\"Trigger sample: 0\"\n"
+                "\"Date: Tue Sep  1 16:19:49 2020\"\n\nSample,\"Curr avg 1\",\"Volt avg 2\"\n",
+            DT);
+    for (long i = 0; (double)i * DT <= t_end; i++) {
+        double c = logged(kind, start, (double)i * DT) + noise * rng_gauss();
+        fprintf(fp, "%ld,%.9g,%.9g\n", i, c, 30 * c);
+    }
+    fclose(fp);
+}
+
+static void test_hinge(void)
+{
+    const double knee = 2.00123, slope = 0.02;
+    size_t n = 4400;
+    double *t = malloc(n * sizeof *t), *y = malloc(n * sizeof *y);
+    for (int noisy = 0; noisy < 2; noisy++) {
+        for (size_t i = 0; i < n; i++) {
+            t[i] = (double)i * DT;
+            y[i] = 0.038 + (t[i] > knee ? slope * (t[i] - knee) : 0) +
+                   (noisy ? 2e-4 * rng_gauss() : 0);
+        }
+        sync_hinge fit;
+        core_error err;
+        core_error_clear(&err);
+        check_true("hinge fits", sync_hinge_fit(t, y, n, SYNC_HINGE_LINE, &fit, &err) == 0);
+        check_near(noisy ? "hinge knee, ramp 20 mA/s, noise 0.2 mA (s)" : "hinge knee, exact (s)",
+                   fit.knee_s, knee, noisy ? 1e-3 : 1e-9);
+        check_near("hinge slope", fit.b, slope, noisy ? 1e-3 : 1e-9);
+        check_near("hinge floor", fit.floor, 0.038, noisy ? 2e-5 : 1e-12);
+    }
+    /* a parabola leaving the floor, as a (1 - cos) sine does */
+    for (size_t i = 0; i < n; i++) {
+        t[i] = (double)i * DT;
+        y[i] = 0.038 + (t[i] > knee ? 0.05 * (t[i] - knee) * (t[i] - knee) : 0) + 1e-4 * rng_gauss();
+    }
+    sync_hinge fit;
+    core_error err;
+    core_error_clear(&err);
+    check_true("parabola hinge fits", sync_hinge_fit(t, y, n, SYNC_HINGE_PARABOLA, &fit, &err) == 0);
+    check_near("parabola hinge knee, 0.05 A/s^2, noise 0.1 mA (s)", fit.knee_s, knee, 1e-3);
+    check_near("parabola coefficient (A/s^2)", fit.b, 0.05, 1e-3);
+    free(t);
+    free(y);
+}
+
+static void test_waveform_start(double noise_A, double limit_s)
+{
+    const struct {
+        wave_kind kind;
+        const char *name;
+    } cases[] = {{WAVE_STEP, "step"}, {WAVE_TRAPEZOID, "trapezoid (0.8 s ramp)"},
+                 {WAVE_SINE, "sine (1 - cos)"}};
+    for (int c = 0; c < 3; c++) {
+        double worst = 0;
+        for (int trial = 0; trial < 3; trial++) {
+            double start = 2.0 + 0.000317 * trial + 0.2 * trial;
+            const char *p = test_path("wave.csv");
+            double tail = cases[c].kind == WAVE_SINE ? 0.4 * sine_period_s : 3;
+            write_n6705(p, cases[c].kind, start, start + tail, noise_A);
+            sync_log_info info;
+            core_error err;
+            core_error_clear(&err);
+            sync_waveform_start ws;
+            double zero = NAN;
+            if (sync_log_open(&info, p, &err) ||
+                sync_log_zero(&info, 0, CORE_LOG_ZERO_WAVEFORM, 0, &zero, &ws, NULL, NULL, &err)) {
+                printf("     %s\n", err.message);
+                worst = INFINITY;
+                continue;
+            }
+            worst = fmax(worst, fabs(zero - start));
+            if (trial == 0)
+                check_near("floor current (A)", ws.floor_A, 0.038, 1e-4);
+        }
+        char name[160];
+        snprintf(name, sizeof name, "waveform start error, %s, sine period %g s, noise %g mA (s)",
+                 cases[c].name, sine_period_s, noise_A * 1e3);
+        check_below(name, worst, limit_s);
+    }
+}
+
+/* --- end to end: rendered LED video + log, against the true offset ---- */
+
+static double video_time(void *user, double frame)
+{
+    return frame / *(const double *)user;
+}
+
+static void render_led(uint8_t *img, int w, int h, long k, double x_true, double s)
+{
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            double v = 25 + 2 * rng_gauss();
+            if (x >= 50 && x < 58 && y >= 10 && y < 18)
+                v += 200 * exposure_fraction((double)k, x_true, s);
+            img[(size_t)y * (size_t)w + (size_t)x] = (uint8_t)lround(v < 0 ? 0 : v > 255 ? 255 : v);
+        }
+}
+
+static void test_alignment(double fps, double s, wave_kind kind, const char *name)
+{
+    double worst_ms = 0, worst_signal = 0;
+    for (int trial = 0; trial < 3; trial++) {
+        double x_true = 12.0 + 0.29 * trial + 0.07;   /* LED switch-on, frame axis */
+        double start = 3.0 + 0.01234 + 0.1 * trial;  /* waveform start, log time */
+        double offset_true = start - x_true / fps;
+        long frames = 60;
+        const char *p = test_path("align.csv");
+        write_n6705(p, kind, start, start + (kind == WAVE_SINE ? 0.4 * sine_period_s : 1.5), 1.5e-4);
+        sync_led_options opt = {.shutter_s = s / fps, .capture_fps = fps};
+        core_error err;
+        core_error_clear(&err);
+        sync_led_detector *det = sync_led_create(&opt, &err);
+        int w = 96, h = 64;
+        uint8_t *img = malloc((size_t)w * (size_t)h);
+        for (long k = 0; k < frames; k++) {
+            render_led(img, w, h, k, x_true, s);
+            sync_led_feed(det, img, w, h, (size_t)w, k);
+        }
+        free(img);
+        sync_led_onset led;
+        sync_log_info info;
+        sync_waveform_start ws;
+        double zero = NAN;
+        int rc = sync_led_finish(det, &led, &err);
+        sync_led_destroy(det);
+        if (!rc)
+            rc = sync_log_open(&info, p, &err) ||
+                 sync_log_zero(&info, 0, CORE_LOG_ZERO_WAVEFORM, 0, &zero, &ws, NULL, NULL, &err);
+        if (rc) {
+            printf("     %s\n", err.message);
+            worst_ms = INFINITY;
+            continue;
+        }
+        double f = fps;
+        double offset = zero - video_time(&f, led.led_on_frame);
+        worst_ms = fmax(worst_ms, 1e3 * fabs(offset - offset_true));
+        /* signals: the current averaged over each exposure */
+        int cols[2] = {0, 1};
+        double *out = malloc((size_t)frames * 2 * sizeof *out);
+        size_t covered = 0;
+        if (sync_signals_at_frames(&info, cols, 2, video_time, &f, offset, s / fps, (size_t)frames,
+                                   out, &covered, &err) == 0) {
+            for (long k = 0; k < frames; k++) {
+                double c = 0; /* truth: the mean of the true current over the exposure */
+                for (int i = 0; i < 400; i++)
+                    c += current_at(kind, start,
+                                    (double)k / fps + offset_true + (s / fps) * ((i + 0.5) / 400 - 0.5)) /
+                         400;
+                if (kind != WAVE_STEP || fabs((double)k - x_true) > 1)
+                    worst_signal = fmax(worst_signal, fabs(out[2 * k] - c));
+            }
+            check_true("voltage column is 30 ohm x current",
+                       fabs(out[2 * (frames - 1) + 1] - 30 * out[2 * (frames - 1)]) < 1e-6);
+        }
+        free(out);
+    }
+    char buf[160];
+    snprintf(buf, sizeof buf, "alignment error, %s (ms)", name);
+    check_below(buf, worst_ms, 1.0);
+    snprintf(buf, sizeof buf, "frame-averaged current error, %s (A)", name);
+    check_below(buf, worst_signal, 1e-3);
+}
+
+static void test_log_ends_early(void)
+{
+    const char *p = test_path("short.csv");
+    write_n6705(p, WAVE_TRAPEZOID, 0.5, 1.0, 0);
+    sync_log_info info;
+    core_error err;
+    core_error_clear(&err);
+    sync_log_open(&info, p, &err);
+    double fps = 100, *out = malloc(200 * sizeof *out);
+    size_t covered = 0;
+    int col = 0;
+    /* frames at log time k/100 + 0.2, window 10 ms: the log (0..~1.0 s) ends first */
+    int rc = sync_signals_at_frames(&info, &col, 1, video_time, &fps, 0.2, 0.01, 200, out,
+                                    &covered, &err);
+    /* last sample: floor(1.0 / DT) * DT; frame k inside when 0.2 + k/100 + 0.005 <= it */
+    double last = floor(1.0 / DT) * DT;
+    double want = floor((last - 0.205) * 100 + 1e-9) + 1;
+    check_true("short log: no error, a warning", rc == 0);
+    check_near("short log: frames covered", (double)covered, want, 0);
+    check_true("short log: NaN past the end", isnan(out[199]) && !isnan(out[0]));
+    free(out);
+}
+
+int main(void)
+{
+    test_hinge();
+    test_waveform_start(1.5e-4, 1e-3); /* what `smalab sample` writes */
+    /* A 40 s sine leaves the floor so gently that 0.1 mA of noise hides its
+     * first second: measured 0.9-2 ms (near the 1 ms goal); bounded at 3 ms. */
+    sine_period_s = 40;
+    test_waveform_start(1e-4, 3e-3);
+    sine_period_s = 9.6;
+    test_alignment(100, 1.0, WAVE_TRAPEZOID, "100 fps, shutter 1/100, trapezoid");
+    test_alignment(200, 1.0, WAVE_STEP, "200 fps, shutter 1/200, step");
+    test_alignment(200, 0.8, WAVE_SINE, "200 fps, shutter 1/250, sine");
+    test_log_ends_early();
+    return check_exit_status();
+}

@@ -109,28 +109,46 @@ void model_cosserat_destroy(model_cosserat *r)
     free(r);
 }
 
-/* Right side of (3.44a-j*) at one node: Y the states, H the history
- * combination y_h of (3.42) at that node. Returns u3 (3.44i). */
-static inline double rod_rhs(const model_cosserat *r, const double *Y, const double *H,
-                             double *dY, double *accel)
+/* The constants of one shooting pass. */
+typedef struct rod_consts {
+    double c0, inv_KB, Ku0, B, rhoA, rhoJ, rhoA_g1, rhoA_g2;
+} rod_consts;
+
+static rod_consts rod_constants(const model_cosserat *r)
 {
     const model_cosserat_params *p = &r->p;
-    double c0 = r->quasi_static ? 0.0 : r->c0;
-    double K = p->EJ_Nm2, B = p->damping_Nm2s;
-    double u = (Y[ROD_M] + K * p->rest_curvature_per_m - B * H[ROD_U]) / (K + c0 * B); /* (3.44i) */
+    rod_consts k;
+    k.c0 = r->quasi_static ? 0.0 : r->c0;
+    k.inv_KB = 1.0 / (p->EJ_Nm2 + k.c0 * p->damping_Nm2s);
+    k.Ku0 = p->EJ_Nm2 * p->rest_curvature_per_m;
+    k.B = p->damping_Nm2s;
+    k.rhoA = p->rhoA_kg_m;
+    k.rhoJ = p->rhoJ_kg_m;
+    k.rhoA_g1 = p->rhoA_kg_m * p->gravity_m_s2[0];
+    k.rhoA_g2 = p->rhoA_kg_m * p->gravity_m_s2[1];
+    return k;
+}
+
+/* Right side of (3.44a-j*) at one node: Y the states, (c, s) = (cos, sin)
+ * of Y[ROD_TH], H the history combination y_h of (3.42) at that node.
+ * Returns u3 (3.44i). */
+static inline double rod_rhs(const rod_consts *k, const double *Y, double c, double s,
+                             const double *H, double *dY, double *accel)
+{
+    double c0 = k->c0;
+    double u = (Y[ROD_M] + k->Ku0 - k->B * H[ROD_U]) * k->inv_KB; /* (3.44i) */
     double u_t = c0 * u + H[ROD_U];
     double w = Y[ROD_OM], q1 = Y[ROD_V1], q2 = Y[ROD_V2];
     double w_t = c0 * w + H[ROD_W];
     double q1_t = c0 * q1 + H[ROD_Q1], q2_t = c0 * q2 + H[ROD_Q2]; /* (3.42) */
-    double c = cos(Y[ROD_TH]), s = sin(Y[ROD_TH]);
     double a1 = q1_t - w * q2, a2 = q2_t + w * q1; /* q_t + omega x q, local frame */
     double ax = a1 * c - a2 * s, ay = a1 * s + a2 * c;
     dY[ROD_X] = c;      /* (3.44a), nu = (1, 0) */
     dY[ROD_Y] = s;      /* (3.44b) */
     dY[ROD_TH] = u;     /* (3.44j*) */
-    dY[ROD_N1] = p->rhoA_kg_m * (ax - p->gravity_m_s2[0]); /* (3.44c) + weight (spec §3.4) */
-    dY[ROD_N2] = p->rhoA_kg_m * (ay - p->gravity_m_s2[1]); /* (3.44d) */
-    dY[ROD_M] = p->rhoJ_kg_m * w_t - Y[ROD_N2] * c + Y[ROD_N1] * s; /* (3.44e) */
+    dY[ROD_N1] = k->rhoA * ax - k->rhoA_g1; /* (3.44c) + weight (spec §3.4) */
+    dY[ROD_N2] = k->rhoA * ay - k->rhoA_g2; /* (3.44d) */
+    dY[ROD_M] = k->rhoJ * w_t - Y[ROD_N2] * c + Y[ROD_N1] * s; /* (3.44e) */
     dY[ROD_OM] = u_t;              /* (3.44f) */
     dY[ROD_V1] = u * q2;           /* (3.44g), nu_t = 0, nu2 = 0 */
     dY[ROD_V2] = -u * q1 + w;      /* (3.44h), nu1 = 1 */
@@ -141,24 +159,48 @@ static inline double rod_rhs(const model_cosserat *r, const double *Y, const dou
     return u;
 }
 
+/* (c, s) rotated by a small angle d: the shooting's angle increments are
+ * ds u3 (a few 1e-2 rad), where the series is exact to round-off and much
+ * cheaper than sin/cos at every half step. */
+static inline void rotate(double *c, double *s, double d)
+{
+    double sd, cd;
+    if (fabs(d) < 0.1) {
+        double d2 = d * d;
+        sd = d * (1 - d2 / 6 * (1 - d2 / 20 * (1 - d2 / 42 * (1 - d2 / 72))));
+        cd = 1 - d2 / 2 * (1 - d2 / 12 * (1 - d2 / 30 * (1 - d2 / 56)));
+    } else {
+        sd = sin(d);
+        cd = cos(d);
+    }
+    double c0 = *c;
+    *c = c0 * cd - *s * sd;
+    *s = c0 * sd + *s * cd;
+}
+
 void cosserat_shoot(model_cosserat *r, const double *z, cosserat_tip *tip)
 {
     size_t n = r->n;
     double ds = r->ds;
     double Y[ROD_STATES] = {0}, F[ROD_STATES], Yp[ROD_STATES], Fp[ROD_STATES], acc[2];
+    double c = 1.0, s = 0.0; /* cos, sin of theta, carried along with it */
+    const rod_consts kc = rod_constants(r), *K = &kc;
     Y[ROD_N1] = z[0];
     Y[ROD_N2] = z[1];
     Y[ROD_M] = z[2]; /* clamp: x = y = th = 0, q = omega = 0 */
     for (size_t k = 0; k + 1 < n; k++) {
-        r->u[k] = rod_rhs(r, Y, r->yh + k * ROD_HIST, F, NULL);
+        r->u[k] = rod_rhs(K, Y, c, s, r->yh + k * ROD_HIST, F, NULL);
         memcpy(r->Y + k * ROD_STATES, Y, sizeof Y);
         for (int i = 0; i < ROD_STATES; i++)
             Yp[i] = Y[i] + ds * F[i];
-        rod_rhs(r, Yp, r->yh + (k + 1) * ROD_HIST, Fp, NULL);
+        double cp = c, sp = s;
+        rotate(&cp, &sp, ds * F[ROD_TH]);
+        rod_rhs(K, Yp, cp, sp, r->yh + (k + 1) * ROD_HIST, Fp, NULL);
         for (int i = 0; i < ROD_STATES; i++)
             Y[i] += 0.5 * ds * (F[i] + Fp[i]);
+        rotate(&c, &s, 0.5 * ds * (F[ROD_TH] + Fp[ROD_TH]));
     }
-    r->u[n - 1] = rod_rhs(r, Y, r->yh + (n - 1) * ROD_HIST, F, acc);
+    r->u[n - 1] = rod_rhs(K, Y, c, s, r->yh + (n - 1) * ROD_HIST, F, acc);
     memcpy(r->Y + (n - 1) * ROD_STATES, Y, sizeof Y);
     r->evaluations++;
     tip->n1 = Y[ROD_N1];

@@ -490,6 +490,9 @@ typedef struct model_unimorph_options {
     double t0_s;        /* start time (NaN: min(first output time, 0)) */
     double dead_band;   /* switching dead band, °C/s (default 1e-3) */
     int max_halvings;   /* step retries with dt/2, dt/4, ... (default 4) */
+    int naive_newton;   /* 1: a fresh Jacobian at every solve and a cold start from the
+                           initial state instead of the previous step (the benchmark's
+                           baseline); 0 (default): warm start, Jacobian reused */
 } model_unimorph_options;
 
 void model_unimorph_options_default(model_unimorph_options *o);

@@ -49,6 +49,11 @@ typedef struct unimorph {
     double eps, area, xi, T, sigma, W;
     beam_newton nw;
     double tol;
+    int naive;        /* baseline: cold start, fresh Jacobian */
+    double z_last[5]; /* unknowns of the last residual evaluation */
+    double z_prev[2][5]; /* solutions of the last two steps (predictor) */
+    int n_prev;
+    double z_init[5]; /* the initial state's unknowns (cold start) */
 } unimorph;
 
 static double wire_area(const unimorph *u, double eps)
@@ -94,6 +99,7 @@ static int coupled_residual(const double *zs, double *res, void *user)
                   m->rho_kg_m3 * m->latent_J_kg * xi_t - W_t / (A * l_run);
     res[4] = r->dt * (T_t - heat / (m->rho_kg_m3 * m->c_p_J_kgK)) / TEMP_SCALE;
     u->eps = eps, u->area = A, u->xi = f.xi, u->T = T, u->sigma = sigma, u->W = W;
+    memcpy(u->z_last, zs, sizeof u->z_last);
     for (int i = 0; i < 5; i++)
         if (!isfinite(res[i]))
             return 1;
@@ -118,6 +124,15 @@ static double mean_convection(const unimorph *u, double T)
 
 static void guess(const unimorph *u, double *zs)
 {
+    if (u->naive) {
+        memcpy(zs, u->z_init, sizeof u->z_init);
+        return;
+    }
+    if (u->n_prev >= 2) { /* linear extrapolation of the last two steps */
+        for (int i = 0; i < 5; i++)
+            zs[i] = 2.0 * u->z_prev[0][i] - u->z_prev[1][i];
+        return;
+    }
     const model_cosserat *r = u->rod;
     double z[3] = {r->Y[ROD_N1], r->Y[ROD_N2], r->Y[ROD_M]};
     cosserat_scale(r, z, zs);
@@ -130,24 +145,32 @@ static int solve_step(unimorph *u, long *iterations)
 {
     double zs[5];
     guess(u, zs);
+    if (u->naive)
+        beam_newton_reset_jacobian(&u->nw);
     int rc = beam_newton_solve(&u->nw, zs, u->tol);
     *iterations += u->nw.iterations;
     if (rc) {
         beam_newton_reset_jacobian(&u->nw);
+        u->n_prev = 0; /* retry from the last solution, not the extrapolation */
         guess(u, zs);
         rc = beam_newton_solve(&u->nw, zs, u->tol);
         *iterations += u->nw.iterations;
     }
     if (rc)
         return -1;
-    double res[5];
-    coupled_residual(zs, res, u); /* leave the solution in the rod and u */
+    if (memcmp(zs, u->z_last, sizeof u->z_last)) {
+        double res[5];
+        coupled_residual(zs, res, u); /* leave the solution in the rod and u */
+    }
     return 0;
 }
 
 static void commit(unimorph *u)
 {
     model_cosserat *r = u->rod;
+    memcpy(u->z_prev[1], u->z_prev[0], sizeof u->z_prev[0]);
+    memcpy(u->z_prev[0], u->z_last, sizeof u->z_last);
+    u->n_prev++;
     hist_push(r, &u->hist[H_T], u->T);
     hist_push(r, &u->hist[H_SIGMA], u->sigma);
     hist_push(r, &u->hist[H_XI], u->xi);
@@ -159,6 +182,7 @@ static void set_dt(unimorph *u, double dt)
 {
     if (dt == u->rod->dt)
         return;
+    u->n_prev = 0; /* the predictor assumes equal steps */
     for (int i = 0; i < N_SCALARS; i++)
         u->hist[i].h2 = u->hist[i].h1 - dt * u->hist[i].hr;
     cosserat_set_dt(u->rod, dt);
@@ -376,6 +400,7 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
     hist_rest(&u->hist[H_SIGMA], sigma0);
     hist_rest(&u->hist[H_XI], f.xi);
     hist_rest(&u->hist[H_WORK], u->W);
+    guess(u, u->z_init);
     return 0;
 }
 
@@ -447,6 +472,7 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
         res->marker_s_m[j] = a->markers_mm[j] * 1e-3;
     if (initial_state(&u, &o, err))
         goto done;
+    u.naive = o.naive_newton; /* after initial_state: z_init is set */
     double t0 = isfinite(o.t0_s) ? o.t0_s : (n && times_s[0] < 0 ? times_s[0] : 0.0);
     double t_end = n ? times_s[n - 1] : t0;
     level prev = {.xy = levels}, cur = {.xy = levels + 2 * (nm + 1)};

@@ -1,0 +1,370 @@
+/* bench_track — tracking throughput against decoding and against a
+ * full-frame baseline, measured in one run on the same video.
+ *
+ * The video: 1280x1024 H.264 (capture's writer), 1000 frames by default,
+ * a beam with 11 reflective markers (radius 5 px) bending to 90° and back
+ * every 250 frames, a blinking LED, sensor noise. Written once to
+ * /tmp/smalab_bench_track_1280x1024_<N>.mov and reused when present.
+ *
+ * Three passes over the file, each decoding through capture_read (whose
+ * read-ahead thread decodes while the caller works):
+ *   decode    capture_read only (the floor);
+ *   track     capture_read + tracking_feed for every frame + tracking_finish;
+ *   baseline  capture_read + threshold + 8-connected components + centroid
+ *             of every component, on every full frame. Written in plain C
+ *             (the only C++ file of smalab is capture's shim): the same
+ *             operations as cv::threshold + cv::connectedComponentsWithStats
+ *             (two-pass labelling with union-find into an int32 label image,
+ *             then per-label area / bounding box / centroid).
+ * Goals (issue 3): track >= 0.8 x decode, track >= 2.5 x baseline.
+ *
+ * usage: bench_track [N_FRAMES] */
+#include "capture.h"
+#include "tracking.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#define W 1280
+#define H 1024
+#define N_MARKERS 11
+#define MM_PER_PX 0.1
+
+static const double MARKERS_MM[N_MARKERS] = {0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100};
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ------------------------------------------------------------------------ */
+/* The video                                                                */
+/* ------------------------------------------------------------------------ */
+
+static uint64_t rng_next(uint64_t *s)
+{
+    *s ^= *s << 13;
+    *s ^= *s >> 7;
+    *s ^= *s << 17;
+    return *s;
+}
+
+static void add_disc(uint8_t *img, double cx, double cy, double r, double amp)
+{
+    int reach = (int)ceil(r + 3);
+    for (int y = (int)cy - reach; y <= (int)cy + reach; y++)
+        for (int x = (int)cx - reach; x <= (int)cx + reach; x++) {
+            if (x < 0 || y < 0 || x >= W || y >= H)
+                continue;
+            double d = hypot(x - cx, y - cy);
+            double v = img[(size_t)y * W + x] + amp * 0.5 * erfc((d - r) / (sqrt(2.0) * 0.8));
+            img[(size_t)y * W + x] = (uint8_t)(v > 255 ? 255 : v);
+        }
+}
+
+static void beam_marker(long f, int j, double *x, double *y)
+{
+    double kappa = (M_PI / 2 / 100.0) * (0.5 - 0.5 * cos(2 * M_PI * (double)f / 250.0));
+    double s = MARKERS_MM[j], X = s, Y = 0;
+    if (kappa > 1e-9) {
+        X = sin(kappa * s) / kappa;
+        Y = (1 - cos(kappa * s)) / kappa;
+    }
+    *x = 120 + X / MM_PER_PX;
+    *y = 150 + Y / MM_PER_PX;
+}
+
+static int write_video(const char *path, long n_frames)
+{
+    core_error err;
+    core_error_clear(&err);
+    capture_writer *w = capture_writer_open(path, W, H, 1, 30, &err);
+    if (!w) {
+        fprintf(stderr, "bench_track: %s\n", err.message);
+        return -1;
+    }
+    /* Three noisy backgrounds in turn: unevenly lit, sigma ~2 DN. */
+    uint8_t *bg[3], *frame = malloc((size_t)W * H);
+    uint64_t seed = 12345;
+    for (int k = 0; k < 3; k++) {
+        bg[k] = malloc((size_t)W * H);
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                double n = ((double)(rng_next(&seed) % 1000) / 1000.0 - 0.5) * 6.9;
+                bg[k][(size_t)y * W + x] =
+                    (uint8_t)(35 + 15.0 * x / W + 10.0 * y / H + n);
+            }
+    }
+    int rc = 0;
+    for (long f = 0; f < n_frames && rc == 0; f++) {
+        memcpy(frame, bg[f % 3], (size_t)W * H);
+        if ((f / 40) % 2)
+            for (int y = 950; y < 962; y++)
+                memset(frame + (size_t)y * W + 1200, 250, 12); /* the LED */
+        for (int j = 0; j < N_MARKERS; j++) {
+            double x, y;
+            beam_marker(f, j, &x, &y);
+            add_disc(frame, x, y, 5.0, 170);
+        }
+        rc = capture_writer_write(w, frame, W, &err);
+    }
+    if (rc == 0)
+        rc = capture_writer_close(w, &err);
+    else
+        capture_writer_abort(w);
+    if (rc)
+        fprintf(stderr, "bench_track: %s\n", err.message);
+    for (int k = 0; k < 3; k++)
+        free(bg[k]);
+    free(frame);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------ */
+/* The baseline: threshold + connected components + centroid, full frame    */
+/* ------------------------------------------------------------------------ */
+
+typedef struct baseline {
+    uint8_t *binary;
+    int32_t *labels;
+    int32_t *parent;
+    double *stats; /* per label: area, sum x, sum y, x0, y0, x1, y1 */
+    size_t cap;
+} baseline;
+
+static int32_t find_root(int32_t *parent, int32_t a)
+{
+    while (parent[a] != a)
+        a = parent[a] = parent[parent[a]];
+    return a;
+}
+
+static int32_t unite(int32_t *parent, int32_t a, int32_t b)
+{
+    a = find_root(parent, a);
+    b = find_root(parent, b);
+    if (a < b) {
+        parent[b] = a;
+        return a;
+    }
+    parent[a] = b;
+    return b;
+}
+
+/* Returns the number of components; centroids in cx, cy (binary-mask
+ * centroids, as connectedComponentsWithStats gives). */
+static int baseline_frame(baseline *b, const capture_frame *f, int threshold, double *cx,
+                          double *cy, int max_out)
+{
+    int w = f->width, h = f->height;
+    for (int y = 0; y < h; y++) {
+        const uint8_t *src = f->gray + (size_t)y * f->stride;
+        uint8_t *dst = b->binary + (size_t)y * w;
+        for (int x = 0; x < w; x++)
+            dst[x] = src[x] > threshold; /* cv::threshold(THRESH_BINARY) */
+    }
+    int32_t next = 1;
+    b->parent[0] = 0;
+    for (int y = 0; y < h; y++) {
+        const uint8_t *row = b->binary + (size_t)y * w;
+        int32_t *lab = b->labels + (size_t)y * w;
+        const int32_t *up = y ? lab - w : NULL;
+        for (int x = 0; x < w; x++) {
+            if (!row[x]) {
+                lab[x] = 0;
+                continue;
+            }
+            int32_t l = 0;
+            int32_t nb[4] = {x ? lab[x - 1] : 0, up && x ? up[x - 1] : 0, up ? up[x] : 0,
+                             up && x + 1 < w ? up[x + 1] : 0};
+            for (int k = 0; k < 4; k++)
+                if (nb[k])
+                    l = l ? unite(b->parent, l, nb[k]) : nb[k];
+            if (!l) {
+                if ((size_t)next >= b->cap)
+                    return -1;
+                l = next;
+                b->parent[next] = next;
+                next++;
+            }
+            lab[x] = l;
+        }
+    }
+    memset(b->stats, 0, (size_t)next * 7 * sizeof(double));
+    for (int y = 0; y < h; y++) {
+        int32_t *lab = b->labels + (size_t)y * w;
+        for (int x = 0; x < w; x++) {
+            if (!lab[x])
+                continue;
+            int32_t r = find_root(b->parent, lab[x]);
+            lab[x] = r;
+            double *s = b->stats + 7 * (size_t)r;
+            if (s[0] == 0) {
+                s[3] = s[5] = x;
+                s[4] = s[6] = y;
+            }
+            s[0] += 1;
+            s[1] += x;
+            s[2] += y;
+            if (x < s[3]) s[3] = x;
+            if (x > s[5]) s[5] = x;
+            if (y > s[6]) s[6] = y;
+        }
+    }
+    int n = 0;
+    for (int32_t l = 1; l < next; l++) {
+        const double *s = b->stats + 7 * (size_t)l;
+        if (s[0] > 0 && n < max_out) {
+            cx[n] = s[1] / s[0];
+            cy[n] = s[2] / s[0];
+            n++;
+        }
+    }
+    return n;
+}
+
+/* ------------------------------------------------------------------------ */
+/* The three passes                                                         */
+/* ------------------------------------------------------------------------ */
+
+enum { PASS_DECODE, PASS_TRACK, PASS_BASELINE };
+
+/* Frames per second of one pass; *work_s gets the time spent in the
+ * per-frame work alone (outside capture_read). */
+static double run_pass(const char *path, int pass, long *frames_out, double *track_err_px,
+                       double *work_s)
+{
+    core_error err;
+    core_error_clear(&err);
+    capture_reader *r = capture_open(path, &err);
+    if (!r) {
+        fprintf(stderr, "bench_track: %s\n", err.message);
+        return -1;
+    }
+    tracking_session *s = NULL;
+    baseline b = {0};
+    if (pass == PASS_TRACK) {
+        tracking_config cfg;
+        tracking_config_defaults(&cfg);
+        cfg.n_markers = N_MARKERS;
+        cfg.markers_mm = MARKERS_MM;
+        cfg.mm_per_px = MM_PER_PX;
+        s = tracking_create(&cfg, &err);
+    } else if (pass == PASS_BASELINE) {
+        b.cap = (size_t)W * H / 2 + 1;
+        b.binary = malloc((size_t)W * H);
+        b.labels = malloc(sizeof(int32_t) * W * H);
+        b.parent = malloc(sizeof(int32_t) * b.cap);
+        b.stats = malloc(sizeof(double) * 7 * b.cap);
+    }
+    double cx[4096], cy[4096];
+    volatile unsigned long sink = 0;
+    capture_frame f;
+    int rc;
+    double t0 = now_s();
+    double work = 0;
+    while ((rc = capture_read(r, &f, &err)) == 1) {
+        double tw = now_s();
+        if (pass == PASS_DECODE)
+            sink += f.gray[(size_t)(f.height / 2) * f.stride + (size_t)f.width / 2];
+        else if (pass == PASS_TRACK)
+            rc = tracking_feed(s, f.gray, f.width, f.height, f.stride, f.index, &err);
+        else
+            sink += (unsigned long)baseline_frame(&b, &f, 90, cx, cy, 4096);
+        work += now_s() - tw;
+        if (rc < 0)
+            break;
+    }
+    *work_s = work;
+    core_marker_table *t = NULL;
+    tracking_calibration cal;
+    if (rc >= 0 && pass == PASS_TRACK && tracking_finish(s, &t, &cal, &err))
+        rc = -1;
+    double elapsed = now_s() - t0;
+    *frames_out = capture_frames_read(r);
+    if (rc < 0)
+        fprintf(stderr, "bench_track: %s\n", err.message);
+    if (t) {
+        /* Accuracy on this video, for the record: RMS error vs the truth. */
+        double ss = 0;
+        size_t n = 0;
+        for (size_t fr = 0; fr < t->n_frames; fr++)
+            for (int j = 0; j < N_MARKERS; j++) {
+                double x, y;
+                beam_marker((long)fr, j, &x, &y);
+                size_t i = fr * N_MARKERS + (size_t)j;
+                if (isnan(t->x_px[i]))
+                    continue;
+                ss += (t->x_px[i] - x) * (t->x_px[i] - x) + (t->y_px[i] - y) * (t->y_px[i] - y);
+                n++;
+            }
+        *track_err_px = n ? sqrt(ss / n) : NAN;
+        printf("track: %zu of %zu frames with all markers, RMS error vs truth %.4f px\n",
+               tracking_complete_frames(s), t->n_frames, *track_err_px);
+    }
+    core_marker_table_destroy(t);
+    tracking_destroy(s);
+    free(b.binary);
+    free(b.labels);
+    free(b.parent);
+    free(b.stats);
+    capture_close(r);
+    (void)sink;
+    return rc < 0 ? -1 : (double)*frames_out / elapsed;
+}
+
+int main(int argc, char **argv)
+{
+    long n_frames = argc > 1 ? atol(argv[1]) : 1000;
+    if (n_frames < 10) {
+        fprintf(stderr, "usage: bench_track [N_FRAMES >= 10]\n");
+        return 2;
+    }
+    char path[256];
+    snprintf(path, sizeof path, "/tmp/smalab_bench_track_%dx%d_%ld.mov", W, H, n_frames);
+    struct stat st;
+    if (stat(path, &st) != 0) {
+        printf("writing %s (%ld frames)...\n", path, n_frames);
+        fflush(stdout);
+        double t0 = now_s();
+        if (write_video(path, n_frames))
+            return 1;
+        printf("written in %.1f s\n", now_s() - t0);
+    }
+    long nd = 0, nt = 0, nb = 0;
+    double err_px = NAN, work_d, work_t, work_b;
+    run_pass(path, PASS_DECODE, &nd, &err_px, &work_d); /* warm the file cache */
+    double fps_decode = run_pass(path, PASS_DECODE, &nd, &err_px, &work_d);
+    double fps_track = run_pass(path, PASS_TRACK, &nt, &err_px, &work_t);
+    double fps_base = run_pass(path, PASS_BASELINE, &nb, &err_px, &work_b);
+    double fps_decode2 = run_pass(path, PASS_DECODE, &nd, &err_px, &work_d);
+    if (fps_decode <= 0 || fps_track <= 0 || fps_base <= 0 || fps_decode2 <= 0)
+        return 1;
+    fps_decode = 0.5 * (fps_decode + fps_decode2); /* before and after: drift on a shared machine */
+    /* The straightforward baseline decodes and then labels, one after the
+     * other: its time per frame is the decode time plus the labelling time. */
+    double fps_base_serial = 1.0 / (1.0 / fps_decode + work_b / (double)nb);
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    printf("video: %s, %dx%d, %ld frames\n", path, W, H, nd);
+    printf("decode only:                    %8.1f frames/s (mean of a pass before and after)\n",
+           fps_decode);
+    printf("decode + tracking:              %8.1f frames/s (tracking %.3f ms/frame)\n", fps_track,
+           1e3 * work_t / (double)nt);
+    printf("decode + full-frame CC, serial: %8.1f frames/s (labelling %.3f ms/frame)\n",
+           fps_base_serial, 1e3 * work_b / (double)nb);
+    printf("decode + full-frame CC, overlapped by capture's read-ahead: %8.1f frames/s\n",
+           fps_base);
+    printf("ratio tracking / decode:            %.3f (goal >= 0.8)\n", fps_track / fps_decode);
+    printf("ratio tracking / baseline (serial): %.3f (goal >= 2.5)\n", fps_track / fps_base_serial);
+    printf("ratio tracking / baseline (overlapped): %.3f\n", fps_track / fps_base);
+    printf("peak memory (ru_maxrss): %ld KiB\n", ru.ru_maxrss);
+    return 0;
+}

@@ -561,8 +561,7 @@ static void draw_legend_geometry(canvas *c, const plot_panel *p, const metrics *
         canvas_color(c, plot_palette(s->style.color), 1.0);
         if (s->style.line != PLOT_LINE_NONE) {
             double xy[4] = {hx0, y, hx1, y};
-            canvas_polyline(c, 2, xy, line_width(&s->style),
-                            s->style.line == PLOT_LINE_SOLID ? PLOT_LINE_SOLID : s->style.line);
+            canvas_polyline(c, 2, xy, line_width(&s->style), s->style.line);
         }
         if (s->style.marker != PLOT_MARKER_NONE)
             canvas_marker(c, (hx0 + hx1) / 2, y, s->style.marker, marker_size(&s->style),
@@ -669,6 +668,17 @@ int plot_figure_render(plot_figure *fig, core_error *err)
         for (int col = 0; col < fig->cols; col++)
             layout_panel(&fig->panels[r * fig->cols + col], &f, &m, col * cw, top + r * ch,
                          (col + 1) * cw, top + (r + 1) * ch);
+    for (int i = 0; i < fig->rows * fig->cols; i++) {
+        const plot_panel *p = &fig->panels[i];
+        if (!(p->ax1 - p->ax0 >= 16 && p->ay1 - p->ay0 >= 16)) {
+            canvas_free(&c);
+            font_close(&f);
+            return core_error_set(err, CORE_EXIT_FAILURE,
+                                  "plot: a %dx%d px figure is too small for %dx%d panels "
+                                  "with their labels",
+                                  fig->width, fig->height, fig->rows, fig->cols);
+        }
+    }
     for (int i = 0; i < fig->rows * fig->cols; i++)
         draw_panel_geometry(&c, &fig->panels[i], &m);
     canvas_finish(&c, fig->rgb);

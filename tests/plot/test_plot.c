@@ -163,6 +163,11 @@ static void check_figure(void)
 
     check_true("figure of 10x10 px rejected", plot_figure_create(10, 10, 1, 1, &err) == NULL &&
                                                   err.status == CORE_EXIT_FAILURE);
+    plot_figure *tiny = plot_figure_create(64, 64, 4, 4, &err);
+    core_error_clear(&err);
+    check_true("panels too small for their labels is an error",
+               tiny && plot_figure_render(tiny, &err) != 0 && strstr(err.message, "too small"));
+    plot_figure_destroy(tiny);
     FILE *fp = fopen(b, "wb");
     if (fp) {
         fputs("not a png", fp);

@@ -43,16 +43,31 @@ static void unpack(const solver *S, N_Vector y, model_linear_state *st)
     st->v_m_s = Y[3];
 }
 
+/* Returns 0, 1 for a physics failure a smaller step may avoid, -1 for a
+ * drive current that is not finite (no step size helps). */
 static int eval(solver *S, sunrealtype t, N_Vector y, model_sma_rates *r, double *dx, double *dv)
 {
     model_linear_state st;
     unpack(S, y, &st);
     core_error_clear(&S->rhs_err);
-    int rc = model_linear_rates(S->p, &st, model_drive_current(S->drive, t), r, dx, dv,
-                                &S->rhs_err);
-    if (rc)
+    double I = model_drive_current(S->drive, t);
+    if (!isfinite(I)) {
+        core_error_set(&S->rhs_err, CORE_EXIT_FAILURE, "the drive current at t = %.9g s is %g",
+                       (double)t, I);
+        return -1;
+    }
+    if (model_linear_rates(S->p, &st, I, r, dx, dv, &S->rhs_err)) {
         core_error_prefix(&S->rhs_err, "at t = %.9g s", (double)t);
-    return rc;
+        return 1;
+    }
+    return 0;
+}
+
+/* CVODE's own messages would go to stderr; its failures are reported
+ * through core_error with the time and the state instead. */
+static void quiet(int code, const char *module, const char *function, char *msg, void *user)
+{
+    (void)code, (void)module, (void)function, (void)msg, (void)user;
 }
 
 /* Rate of the Baumgarte relaxation of sigma onto the algebraic law (3.1),
@@ -69,8 +84,9 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
     solver *S = user;
     model_sma_rates r;
     double dx, dv;
-    if (eval(S, t, y, &r, &dx, &dv))
-        return 1; /* recoverable: CVODE retries with a smaller step */
+    int rc = eval(S, t, y, &r, &dx, &dv);
+    if (rc)
+        return rc; /* 1: recoverable, CVODE retries with a smaller step */
     const sunrealtype *Y = N_VGetArrayPointer(y);
     double eps = Y[2] / S->p->l0_m;
     double resid = Y[1] - model_sma_stress(&S->p->sma, eps, r.xi);
@@ -197,7 +213,7 @@ static int solver_setup(solver *S, double t0, const model_linear_options *o, cor
         || CVodeSetUserData(S->cvode, S) || CVodeSetLinearSolver(S->cvode, S->LS, S->A)
         || CVodeRootInit(S->cvode, 2, guards) || CVodeSetMaxNumSteps(S->cvode, o->max_steps)
         || CVodeSetMaxErrTestFails(S->cvode, 20) || CVodeSetMaxConvFails(S->cvode, 20)
-        || CVodeSetMaxOrd(S->cvode, 2))
+        || CVodeSetMaxOrd(S->cvode, 2) || CVodeSetErrHandlerFn(S->cvode, quiet, NULL))
         goto fail;
     N_VDestroy(atol);
     return 0;
@@ -235,7 +251,7 @@ void model_linear_options_default(model_linear_options *o)
     o->dead_band = 1e-3;
     o->t0_s = NAN;
     o->T0_C = NAN;
-    o->max_steps = 10000000L;
+    o->max_steps = 100000L;
 }
 
 /* Integrates from S->y at t to `target` (an output time), restarting at

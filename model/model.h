@@ -262,7 +262,7 @@ typedef struct model_linear_options {
     double dead_band;     /* switching dead band, °C/s (default 1e-3) */
     double t0_s;          /* start of the integration (<= first output time) */
     double T0_C;          /* initial temperature (default: ambient) */
-    long max_steps;       /* CVODE steps allowed in total (default 10^7) */
+    long max_steps;       /* CVODE steps allowed between two output times (default 10^5) */
 } model_linear_options;
 
 /* Fills the defaults (t0 = NaN: start at the first output time; T0 = NaN:
@@ -489,7 +489,10 @@ typedef struct model_unimorph_options {
     double moment_fab_Nm; /* fabrication bend as rest curvature u3^0 = M_fab/EJ (0: none) */
     double t0_s;        /* start time (NaN: min(first output time, 0)) */
     double dead_band;   /* switching dead band, °C/s (default 1e-3) */
-    int max_halvings;   /* step retries with dt/2, dt/4, ... (default 4) */
+    int max_halvings;   /* step retries/refinements with dt/2, dt/4, ... (default 4) */
+    double tol_mm;      /* local error control: a step whose tip leaves the extrapolation
+                           of its history by more than tol_mm (as an arc, L |d theta|) is
+                           redone as two half steps (default 0.02 mm; 0: fixed steps) */
     int naive_newton;   /* 1: a fresh Jacobian at every solve and a cold start from the
                            initial state instead of the previous step (the benchmark's
                            baseline); 0 (default): warm start, Jacobian reused */
@@ -509,7 +512,8 @@ typedef struct model_unimorph_result {
     long evaluations;         /* shooting passes (residual evaluations) */
     long newton_iterations;   /* summed over steps */
     long mode_switches;       /* hybrid jumps applied */
-    long retries;             /* steps retried with a smaller dt */
+    long retries;             /* steps that did not converge and were redone with dt/2 */
+    long refined;             /* steps split in two by the local error control */
 } model_unimorph_result;
 
 void model_unimorph_result_destroy(model_unimorph_result *r);

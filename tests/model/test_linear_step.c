@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 int main(void)
 {
@@ -65,6 +66,22 @@ int main(void)
     check_below("xi continuous across every jump", r->max_jump_xi_change, 1e-12);
     check_below("stress drift vs (3.1) (MPa)", r->max_stress_residual_Pa * 1e-6, 0.1);
     model_linear_result_destroy(r);
+
+    /* A physics failure mid-run (a NaN current from 1 s on) is an error that
+     * names the time and the state, and no result is returned. */
+    core_series *bad = core_series_create(3);
+    bad->time_s[0] = 0.0, bad->time_s[1] = 1.0, bad->time_s[2] = 2.0;
+    bad->value[0] = 0.198, bad->value[1] = 0.198, bad->value[2] = NAN;
+    model_drive bd;
+    model_drive_from_series(&bd, bad);
+    core_error_clear(&err);
+    r = NULL;
+    rc = model_linear_simulate(&p, &bd, t, 3000, &o, &r, &err);
+    printf("     %s\n", err.message);
+    check_true("NaN input: an error, no result", rc != 0 && r == NULL && err.status == CORE_EXIT_FAILURE);
+    check_true("the error names the time and the state",
+               strstr(err.message, "at t = ") && strstr(err.message, "T = ") && strstr(err.message, "sigma = "));
+    core_series_destroy(bad);
     free(t);
     return check_exit_status();
 }

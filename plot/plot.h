@@ -8,8 +8,9 @@
  *             matplotlib's 6.4 x 4.8 in default), split into a grid of
  *             rows x cols panels, with an optional title over all of them.
  *   panel   — one pair of axes: title, axis labels (give the unit:
- *             "time (s)"), limits (automatic: the data range widened to
- *             "nice" tick values), optional equal aspect, a legend.
+ *             "time (s)"), limits (automatic: the data range plus a
+ *             2 % (x) / 5 % (y) margin, as matplotlib) with "nice" tick
+ *             values inside them, optional equal aspect, a legend.
  *   series  — a line and/or markers through (x, y) points; NaN points are
  *             skipped and break the line. Colours come from the Okabe–Ito
  *             palette, which stays distinct for colour-blind readers.
@@ -126,8 +127,9 @@ plot_panel *plot_figure_panel(plot_figure *fig, int row, int col);
 int plot_panel_set_title(plot_panel *p, const char *title);
 int plot_panel_set_xlabel(plot_panel *p, const char *label);
 int plot_panel_set_ylabel(plot_panel *p, const char *label);
-/* Fixed limits (lo < hi); ticks then lie inside them. Without a call the
- * limits enclose the data at nice tick values. */
+/* Fixed limits (lo < hi). Without a call the limits are the data range of
+ * all series plus a margin (2 % on x, 5 % on y; more on y when the legend
+ * needs head room). Ticks always lie inside the limits. */
 void plot_panel_set_xlim(plot_panel *p, double lo, double hi);
 void plot_panel_set_ylim(plot_panel *p, double lo, double hi);
 /* One mm on x is as long as one mm on y (configuration plots). */
@@ -157,9 +159,9 @@ int plot_figure_write_png(plot_figure *fig, const char *path, core_error *err);
 
 /* Nice tick values for [lo, hi]: multiples of a step 1, 2, 2.5 or 5 x 10^k,
  * the smallest such step giving at most `max_intervals` intervals.
- * expand != 0: the ticks enclose [lo, hi] (first <= lo, last >= hi; used for
- * automatic limits: 0..97.3 -> 0, 20, ..., 100); expand == 0: the ticks lie
- * inside [lo, hi]. Writes at most `capacity` values to `ticks` and returns
+ * expand != 0: the ticks enclose [lo, hi] (first <= lo, last >= hi:
+ * 0..97.3 with 6 intervals -> 0, 20, ..., 100; for callers who want limits
+ * at ticks); expand == 0: the ticks lie inside [lo, hi] (what panels use). Writes at most `capacity` values to `ticks` and returns
  * how many, or 0 for a non-finite or empty range. `step` (may be NULL)
  * receives the step. */
 int plot_nice_ticks(double lo, double hi, int max_intervals, int expand, double *ticks,

@@ -2,3 +2,9 @@ add_executable(test_tracking_beam test_tracking_beam.c)
 target_include_directories(test_tracking_beam PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_tracking_beam PRIVATE smalab_tracking smalab_capture apriltag::apriltag apriltag::apriltag-utils ${MATH_LIBRARY})
 add_test(NAME tracking_beam COMMAND test_tracking_beam)
+
+add_executable(test_tracking_cli test_tracking_cli.c)
+target_include_directories(test_tracking_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_tracking_cli PRIVATE smalab_capture smalab_core apriltag::apriltag
+                      apriltag::apriltag-utils PkgConfig::CJSON ${MATH_LIBRARY})
+add_test(NAME tracking_cli COMMAND test_tracking_cli $<TARGET_FILE:smalab>)

@@ -450,6 +450,12 @@ static int finish_auto(const sync_led_detector *d, sync_led_onset *o, core_error
     return rc;
 }
 
+void sync_led_set_capture_fps(sync_led_detector *d, double capture_fps)
+{
+    if (capture_fps > 0)
+        d->opt.capture_fps = capture_fps;
+}
+
 int sync_led_finish(sync_led_detector *d, sync_led_onset *o, core_error *err)
 {
     memset(o, 0, sizeof *o);

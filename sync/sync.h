@@ -247,6 +247,11 @@ typedef struct sync_led_onset {
     long frames_seen;
 } sync_led_onset;
 
+/* Changes the capture rate used to turn the shutter time into frames; for a
+ * multi-rate clock call it with the rate at the onset found by a first
+ * sync_led_finish, then finish again (finishing only reads the state). */
+void sync_led_set_capture_fps(sync_led_detector *det, double capture_fps);
+
 /* Locates the switch-on from everything fed. Errors (status 1) say clearly
  * when no LED lights, when it lights twice (frames named), or when a frame
  * could not be used. */
@@ -331,6 +336,40 @@ int sync_write_json(const char *path, const sync_result *r, const sync_waveform_
 int sync_write_signals(const char *path, size_t n_frames, const double *time_s,
                        const double *values, const char *const *labels, size_t n_labels,
                        core_error *err);
+
+/* ------------------------------------------------------------------------ */
+/* The whole stage for one recording                                        */
+/* ------------------------------------------------------------------------ */
+
+/* Everything sync measured for a recording. Arrays owned; sync_outputs_free. */
+typedef struct sync_outputs {
+    sync_result result;
+    sync_waveform_start waveform;   /* filled when log_zero is `waveform` */
+    sync_log_info log;
+    size_t n_frames;
+    size_t n_voltages;              /* the manifest's named voltages, in its order */
+    double *time_s;                 /* n_frames: time from the sync zero, s */
+    double *values;                 /* n_frames x (1 + n_voltages): the current (A),
+                                       then each voltage (V), averaged over the
+                                       frame's exposure; NaN outside the log */
+} sync_outputs;
+
+/* Aligns rec's power log with a video whose LED onset is `led`: opens the
+ * log, picks rec->current and rec->voltages, finds the log zero by
+ * rec->log_zero_mode, sets offset_s = log_zero_s − t_video(led_on_frame),
+ * and averages the log over every frame's exposure (`shutter_s`; one frame
+ * period at `capture_fps` when <= 0). Errors name the log file (status 2 for
+ * a manifest without a power log or with a channel the log lacks). */
+int sync_align(const core_recording *rec, const sync_led_onset *led, sync_frame_time_fn frame_time,
+               void *user, double capture_fps, double shutter_s, size_t n_frames,
+               sync_outputs *out, core_error *err);
+
+/* Writes OUT/sync.json and OUT/signals.csv (columns named by the manifest's
+ * voltage labels). */
+int sync_write_outputs(const char *out_dir, const core_recording *rec, const sync_outputs *o,
+                       const sync_led_onset *led, core_error *err);
+
+void sync_outputs_free(sync_outputs *o);
 
 #ifdef __cplusplus
 }

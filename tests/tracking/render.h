@@ -111,11 +111,26 @@ static inline void render_tag(render_canvas *c, int id, double x0, double y0, do
     tag36h11_destroy(tf);
 }
 
+/* Adds Gaussian read noise of `noise_sigma` DN and rounds to 8 bits. The
+ * normal deviates come from a table of 2^20 (drawn once from the seeded
+ * generator) read from a random offset each frame: the same statistics at
+ * a fraction of the cost of drawing per pixel. */
 static inline void render_quantise(const render_canvas *c, uint8_t *out, double noise_sigma,
                                    render_rng *rng)
 {
+    enum { TABLE = 1 << 20 };
+    static float *table;
+    if (!table) {
+        render_rng tr = {0x9e3779b97f4a7c15ull};
+        table = malloc(sizeof(float) * TABLE);
+        for (size_t i = 0; i < TABLE; i++)
+            table[i] = (float)render_normal(&tr);
+    }
+    size_t k = (size_t)(render_uniform(rng) * TABLE);
+    size_t step = 1 + 2 * (size_t)(render_uniform(rng) * 64); /* odd: visits every entry */
     for (size_t i = 0; i < (size_t)c->w * c->h; i++) {
-        double v = c->v[i] + noise_sigma * render_normal(rng);
+        double v = c->v[i] + noise_sigma * table[k];
+        k = (k + step) & (TABLE - 1);
         out[i] = (uint8_t)(v < 0 ? 0 : v > 255 ? 255 : lround(v));
     }
 }

@@ -54,7 +54,7 @@ double model_convection_vertical(const model_sma_params *p, double T_C, double l
     double Pr = air.Pr, l = length_m;
     double Ra = p->gravity_m_s2 * air.beta_per_K * dT * l * l * l
                 / (air.nu_m2_s * air.alpha_m2_s); /* (3.20) */
-    double Nu = (4.0 / 3.0) * pow(7.0 * Ra * Pr / (5.0 * (20.0 + 21.0 * Pr)), 0.25)
+    double Nu = (4.0 / 3.0) * sqrt(sqrt(7.0 * Ra * Pr / (5.0 * (20.0 + 21.0 * Pr))))
                 + 4.0 * (272.0 + 315.0 * Pr) * l / (35.0 * (64.0 + 63.0 * Pr) * diameter_m); /* (3.18) */
     return Nu * air.k_W_mK / l; /* (3.17) */
 }

@@ -125,8 +125,9 @@ static int state_error(solver *S, double t, const char *what, core_error *err)
                           st.sma.xi0, S->rhs_err.status ? ": " : "", S->rhs_err.message);
 }
 
-/* Applies the switching rule at (t, y) until no jump is due (at most a
- * couple of times: the rule's two conditions exclude each other). */
+/* Applies the switching rule at (t, y) until no jump is due (the rule's
+ * two conditions exclude each other, so this ends after one jump; the
+ * bound is a guard). */
 static int apply_rule(solver *S, sunrealtype t, double dead_band, int *jumped, core_error *err)
 {
     *jumped = 0;
@@ -198,9 +199,9 @@ static int solver_setup(solver *S, double t0, const model_linear_options *o, cor
      * ~200 rad/s with zeta ~ 0.004 (spec §3.4) with nanometre amplitudes
      * after every transformation; at orders 3-5 CVODE must resolve that
      * ringing (and every dsigma/dt sign change it causes becomes a mode
-     * switch), BDF2 damps it and steps over it. Measured on the 100 s
-     * trapezoid: 4941 steps and 1 switch against 6510 steps and 75 switches,
-     * 3.7 um RMS from an RK4 reference at dt = 1e-4 s (bench_linear). */
+     * switch), BDF2 damps it. Measured on the 100 s trapezoid
+     * (bench_linear): 1 switch instead of 75, 5145 steps instead of 6510,
+     * 0.1 um RMS strain difference from RK4 at dt = 1e-4 s. */
     /* Absolute tolerances scaled to each state's range: 100 C, 100 MPa,
      * the full stroke eps_tr l0, and the velocity of a 1 mm oscillation of
      * the bias mass (omega ~ 200 rad/s). */
@@ -280,26 +281,20 @@ static int advance(solver *S, sunrealtype *t, double target, double t_final, con
             return state_error(S, tret, what, err);
         }
         *t = tret;
-        int jumped = 0;
-        if (flag == CV_ROOT_RETURN) {
-            /* CVODE returns the point just past the crossing; the tiny
-             * reduction keeps an exact zero from being missed. */
-            if (apply_rule(S, tret, S->dead_band * (1.0 - 1e-9), &jumped, err))
-                return -1;
-        } else if (at_breakpoint && tret >= stop) {
-            if (apply_rule(S, tret, S->dead_band, &jumped, err))
-                return -1;
-            jumped = 1; /* the drive is discontinuous here: restart anyway */
-        }
-        if (jumped) {
-            if (restart(S, tret))
-                return state_error(S, tret, "CVodeReInit failed", err);
-            int again;
-            if (apply_rule(S, tret, S->dead_band, &again, err))
-                return -1;
-            if (again && restart(S, tret))
-                return state_error(S, tret, "CVodeReInit failed", err);
-        }
+        int at_root = flag == CV_ROOT_RETURN, restart_here = at_breakpoint && tret >= stop;
+        if (!at_root && !restart_here)
+            continue;
+        /* The rule is tested by hand at every restart point: at a drive
+         * discontinuity the guards jump without crossing zero, which no
+         * root-finding reports. At a root CVODE returns the point just past
+         * the crossing; the tiny reduction keeps an exact zero from being
+         * missed. */
+        int jumped;
+        double band = at_root ? S->dead_band * (1.0 - 1e-9) : S->dead_band;
+        if (apply_rule(S, tret, band, &jumped, err))
+            return -1;
+        if ((jumped || restart_here) && restart(S, tret))
+            return state_error(S, tret, "CVodeReInit failed", err);
     }
     return 0;
 }

@@ -133,27 +133,23 @@ int model_sma_state_update(const model_sma_params *p, model_sma_state *s)
 int model_sma_jump(const model_sma_params *p, model_sma_state *s, model_sma_mode to)
 {
     const core_sma_params *m = &p->mat;
-    double xi = s->xi;
-    double inv, one_minus_inv;
+    double L, nu;
     if (to == MODEL_SMA_MA) {
         double k, dk;
         if (model_sma_growth_rate_A(p, s->sigma_Pa, &k, &dk))
             return -1;
-        double z = -m->nu_A * k * (s->T_C - m->A_pk_C - s->sigma_Pa / m->C_A_Pa_per_C);
-        double L = softplus(z);
-        one_minus_inv = -expm1(-L / m->nu_A);
-        if (!(fabs(one_minus_inv) > 1e-300))
-            return -1;
-        s->xi0 = xi / one_minus_inv;
+        nu = m->nu_A;
+        L = softplus(-nu * k * (s->T_C - m->A_pk_C - s->sigma_Pa / m->C_A_Pa_per_C));
     } else {
-        double y = m->k_M_per_C * (s->T_C - m->M_pk_C - s->sigma_Pa / m->C_M_Pa_per_C);
-        double L = softplus(y + log(m->nu_M));
-        inv = exp(-L / m->nu_M);
-        one_minus_inv = -expm1(-L / m->nu_M);
-        if (!(fabs(one_minus_inv) > 1e-300))
-            return -1;
-        s->xi0 = (xi - inv) / one_minus_inv;
+        nu = m->nu_M;
+        L = softplus(m->k_M_per_C * (s->T_C - m->M_pk_C - s->sigma_Pa / m->C_M_Pa_per_C) + log(nu));
     }
+    double inv = exp(-L / nu);           /* 1/F_A or 1/G_M */
+    double one_minus_inv = -expm1(-L / nu);
+    if (!(fabs(one_minus_inv) > 1e-300))
+        return -1;
+    /* xi F/(F - 1) = xi/(1 - 1/F); (xi G - 1)/(G - 1) = (xi - 1/G)/(1 - 1/G) */
+    s->xi0 = to == MODEL_SMA_MA ? s->xi / one_minus_inv : (s->xi - inv) / one_minus_inv;
     s->mode = to;
     return 0;
 }

@@ -28,7 +28,7 @@ static void usage(FILE *out)
             "  --duration S     simulated time (default: the waveform's end + 30 s)\n"
             "  --static         the static (ch. 2) maximum-deformation configuration instead:\n"
             "                   prints it and writes model.csv (one frame) and static.json\n"
-            "  --nodes N        spatial nodes (default 101); --dt S time step (default 0.05)\n"
+            "  --nodes N        spatial nodes (default 101); --dt S time step (default 0.025)\n"
             "  --ambient C      environment temperature (default 21)\n");
 }
 
@@ -50,7 +50,7 @@ static int parse_options(int argc, char **argv, options *o)
 {
     memset(o, 0, sizeof *o);
     o->duration_s = NAN;
-    o->dt_s = 0.05;
+    o->dt_s = 0.025;
     o->ambient_C = 21.0;
     o->nodes = 101;
     for (int i = 1; i < argc; i++) {

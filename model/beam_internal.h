@@ -86,6 +86,12 @@ void cosserat_commit(struct model_cosserat *r);
 /* Turns the last (static) pass into a state at rest: y(-1) = y(-2) = y(0),
  * y_t(-1) = 0 (spec §2.14). */
 void cosserat_commit_rest(struct model_cosserat *r);
+/* on != 0: backward Euler for the next solve (c0 = 1/dt, c1 = -1/dt,
+ * c2 = d1 = 0), the self-starting step after a kink in time (switch-on/off,
+ * mode jump), where the rate history y_t(i-1) of BDF-alpha would carry the
+ * old derivative across the kink and cost a first-order error; on == 0:
+ * back to BDF-alpha. */
+void cosserat_use_euler(struct model_cosserat *r, int on);
 /* Changes the time step, rebuilding y(i-2) = y(i-1) - dt y_t(i-1) so that
  * the BDF-alpha formula stays consistent across the change. */
 void cosserat_set_dt(struct model_cosserat *r, double dt_s);

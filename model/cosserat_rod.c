@@ -271,6 +271,18 @@ void cosserat_commit_rest(model_cosserat *r)
     combine_history(r);
 }
 
+void cosserat_use_euler(model_cosserat *r, int on)
+{
+    bdf_coefficients(r, r->dt);
+    if (on) {
+        r->c0 = 1.0 / r->dt;
+        r->c1 = -1.0 / r->dt;
+        r->c2 = 0.0;
+        r->d1 = 0.0;
+    }
+    combine_history(r);
+}
+
 void cosserat_set_dt(model_cosserat *r, double dt_s)
 {
     if (dt_s == r->dt)

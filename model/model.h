@@ -200,6 +200,12 @@ typedef struct model_drive {
  * required; an unknown kind, key or bad number is an error (status 2)
  * naming the token. */
 int model_drive_parse(model_drive *d, const char *spec, core_error *err);
+/* Reads a current file (`--current FILE.csv`): a header naming the columns
+ * time_s and current_A (in any order; other columns are ignored), then at
+ * least 2 rows of numbers with strictly increasing time_s. Returns a new
+ * series (value in A; the caller destroys it), or NULL with `err` naming
+ * file:line (status 2 for a bad file, 1 for an unreadable one). */
+core_series *model_drive_read_csv(const char *path, core_error *err);
 /* A drive that follows `s` (borrowed: keep it alive while `d` is used). */
 void model_drive_from_series(model_drive *d, const core_series *s);
 /* I(t), A. */
@@ -286,7 +292,12 @@ void model_linear_result_destroy(model_linear_result *r);
  * initial state at options->t0_s to the last of the `n` ascending `times_s`
  * and samples it there. Mode switches are located by root-finding on the
  * mode-independent guards; after each jump CVODE is reinitialised and the
- * rule re-checked by hand. On failure returns -1 with `err` naming the time
+ * rule re-checked by hand. Numerics (linear_solver.c): BDF order <= 2, so
+ * the nanometre ringing of the bias mass is damped instead of resolved, and
+ * sigma is relaxed onto (3.1) at 20/s (Baumgarte), so it cannot drift from
+ * the algebraic law (max_stress_residual_Pa reports the check). The drive
+ * is integrated piecewise between its breakpoints (CVodeReInit at each).
+ * On failure returns -1 with `err` naming the time
  * and the state; *out is then NULL. The caller destroys *out. */
 int model_linear_simulate(const model_linear_params *p, const model_drive *drive,
                           const double *times_s, size_t n, const model_linear_options *options,
@@ -480,7 +491,9 @@ long model_cosserat_evaluations(const model_cosserat *r);
 
 typedef struct model_unimorph_options {
     size_t nodes;       /* N_nodes (default 101) */
-    double dt_s;        /* time step (default 0.05 s) */
+    double dt_s;        /* time step (default 0.025 s: the tip is then within 0.1 mm of
+                           the dt -> 0 solution through the switch-on/off transients; the
+                           seed's 0.05 s leaves up to 0.16 mm there, 0.0003 mm in holds) */
     double alpha_B;     /* BDF-alpha (default -0.2) */
     double ambient_C;   /* T_E (default 21) */
     double T0_C;        /* initial wire temperature (NaN: ambient) */
@@ -492,7 +505,9 @@ typedef struct model_unimorph_options {
     int max_halvings;   /* step retries/refinements with dt/2, dt/4, ... (default 4) */
     double tol_mm;      /* local error control: a step whose tip leaves the extrapolation
                            of its history by more than tol_mm (as an arc, L |d theta|) is
-                           redone as two half steps (default 0.02 mm; 0: fixed steps) */
+                           redone as two half steps (default 0: fixed steps, as the
+                           seed; 0.02 cuts the transient error at dt 0.05 s from 0.16
+                           to 0.11 mm for 1.6x the steps) */
     int naive_newton;   /* 1: a fresh Jacobian at every solve and a cold start from the
                            initial state instead of the previous step (the benchmark's
                            baseline); 0 (default): warm start, Jacobian reused */

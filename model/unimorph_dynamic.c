@@ -32,7 +32,7 @@ static void hist_rest(scalar_hist *h, double y)
     h->hr = 0.0;
 }
 
-enum { H_T, H_SIGMA, H_XI, H_WORK, N_SCALARS };
+enum { H_T, H_SIGMA, H_XI, H_WORK, H_TIP, N_SCALARS }; /* H_TIP: tip angle */
 #define SIGMA_SCALE 1e8 /* Pa: KINSOL's unknowns are O(1) */
 #define TEMP_SCALE 10.0 /* °C */
 
@@ -106,18 +106,33 @@ static int coupled_residual(const double *zs, double *res, void *user)
     return 0;
 }
 
-/* Spec §2.7 proposal: the length-average of the local law over the beam's
- * shape, for a beam hanging from its clamp (local inclination
- * phi = asin|cos theta|), sampled at 11 points. */
+/* Spec §2.7 proposals: the length-average of the local law over the
+ * beam's shape, for a beam hanging from its clamp (local inclination
+ * phi = asin|cos theta| from the horizontal), sampled at 11 points; and the
+ * linear blend from the inclined law (3.21) at 80° to the vertical law
+ * (3.18) at 90°, so that h_c does not jump by ~20 % when the beam passes
+ * the 85° switch: a jump in time would cost the stepper its order. */
+static double local_convection(const unimorph *u, double T, double phi, double h_vertical,
+                               double d)
+{
+    const double deg = M_PI / 180.0;
+    if (phi <= 80.0 * deg)
+        return model_convection_inclined(&u->sp, T, phi, d);
+    double w = (phi - 80.0 * deg) / (10.0 * deg);
+    double h_inclined = model_convection_inclined(&u->sp, T, fmin(phi, 85.0 * deg), d);
+    return (1.0 - w) * h_inclined + w * h_vertical;
+}
+
 static double mean_convection(const unimorph *u, double T)
 {
     double sum = 0.0;
     double d = u->d0 * (1.0 - u->sp.mat.nu_P * u->eps);
+    double h_vertical = model_convection_vertical(&u->sp, T, u->lb, d);
     for (int j = 0; j <= 10; j++) {
         double th;
         model_cosserat_point(u->rod, u->lb * j / 10.0, NULL, NULL, &th);
-        sum += model_convection(&u->sp, T, asin(fmin(1.0, fabs(cos(th)))), u->lb, d) *
-               (j == 0 || j == 10 ? 0.5 : 1.0);
+        double phi = asin(fmin(1.0, fabs(cos(th))));
+        sum += local_convection(u, T, phi, h_vertical, d) * (j == 0 || j == 10 ? 0.5 : 1.0);
     }
     return sum / 10.0;
 }
@@ -175,6 +190,9 @@ static void commit(unimorph *u)
     hist_push(r, &u->hist[H_SIGMA], u->sigma);
     hist_push(r, &u->hist[H_XI], u->xi);
     hist_push(r, &u->hist[H_WORK], u->W);
+    double th;
+    model_cosserat_tip(r, &th, NULL);
+    hist_push(r, &u->hist[H_TIP], th);
     cosserat_commit(r);
 }
 
@@ -189,14 +207,33 @@ static void set_dt(unimorph *u, double dt)
 }
 
 typedef struct counters {
-    long steps, iterations, switches, retries;
+    long steps, iterations, switches, retries, refined;
 } counters;
 
-/* One step to t_new: solve, check the switching rule, on a jump re-solve
- * from the jumped state (spec §2.14 step 4), commit. */
-static int step_once(unimorph *u, const model_drive *drive, double t_new, double dead_band,
-                     counters *c)
+/* Local error indicator of the step just solved: the tip's distance from
+ * the extrapolation of its history, y(i-2) + 2 dt y_t(i-1) (the quadratic
+ * through y(i-2), y(i-1) and y_t(i-1)), as an arc L |theta - theta_pred|
+ * in mm. Large at kinks (switch-on/off, mode jumps) and fast transients. */
+static double tip_error_mm(const unimorph *u)
 {
+    const scalar_hist *h = &u->hist[H_TIP];
+    double th;
+    model_cosserat_tip(u->rod, &th, NULL);
+    return 1e3 * u->lb * fabs(th - (h->h2 + 2.0 * u->rod->dt * h->hr));
+}
+
+/* One step to t_new: solve, check the switching rule, on a jump re-solve
+ * from the jumped state (spec §2.14 step 4), commit. A step that starts on
+ * a kink (`kink`: a drive breakpoint) or at a jump is taken with backward
+ * Euler (cosserat_use_euler). Returns 0 (committed), -1 (no convergence)
+ * or 1 (rejected by the local error control: tol_mm > 0 and may_refine);
+ * `*euler` tells whether the coefficients were switched. */
+static int step_solve(unimorph *u, const model_drive *drive, double t_new, double dead_band,
+                      double tol_mm, int may_refine, int kink, int *euler, counters *c)
+{
+    if (kink)
+        cosserat_use_euler(u->rod, 1);
+    *euler = kink;
     /* The current over the step (t_new - dt, t_new]: its left limit at
      * t_new, so that a step ending on a switch-on/off breakpoint does not
      * shift the input by a whole step. */
@@ -211,6 +248,7 @@ static int step_once(unimorph *u, const model_drive *drive, double t_new, double
     const core_sma_params *m = &u->sp.mat;
     model_sma_mode to = model_sma_switch(&u->sp, u->mode, T_t - s_t / m->C_A_Pa_per_C,
                                          T_t - s_t / m->C_M_Pa_per_C, dead_band);
+    int switched = 0;
     if (to != u->mode) {
         /* The jump keeps xi continuous at the start-of-step state. */
         model_sma_state s = {u->hist[H_T].h1, u->hist[H_SIGMA].h1, u->mode, u->xi0,
@@ -219,34 +257,55 @@ static int step_once(unimorph *u, const model_drive *drive, double t_new, double
             u->mode = s.mode;
             u->xi0 = s.xi0;
             beam_newton_reset_jacobian(&u->nw);
+            cosserat_use_euler(r, 1); /* the jump is a kink at the step's start */
+            *euler = switched = 1;
             if (solve_step(u, &c->iterations)) {
                 u->mode = mode0, u->xi0 = xi0_0;
                 return -1;
             }
-            c->switches++;
         }
     }
+    if (may_refine && tol_mm > 0 && !*euler && tip_error_mm(u) > tol_mm)
+        return 1;
+    c->switches += switched;
     commit(u);
     c->steps++;
     return 0;
 }
 
-/* Advances from t by dt, halving the step on failure up to `depth` times. */
+static int step_once(unimorph *u, const model_drive *drive, double t_new, double dead_band,
+                     double tol_mm, int may_refine, int kink, counters *c)
+{
+    int euler = 0;
+    int rc = step_solve(u, drive, t_new, dead_band, tol_mm, may_refine, kink, &euler, c);
+    if (euler)
+        cosserat_use_euler(u->rod, 0);
+    return rc;
+}
+
+/* Advances from t by dt; a step that fails to converge, or whose local
+ * error exceeds o->tol_mm, is redone as two half steps, up to
+ * o->max_halvings times. */
 static int advance(unimorph *u, const model_drive *drive, double t, double dt, int depth,
-                   double dead_band, counters *c, double *t_fail)
+                   int kink, const model_unimorph_options *o, counters *c, double *t_fail)
 {
     set_dt(u, dt);
-    if (!step_once(u, drive, t + dt, dead_band, c))
+    int rc = step_once(u, drive, t + dt, o->dead_band, o->tol_mm, depth > 0, kink, c);
+    if (!rc)
         return 0;
     if (depth <= 0) {
         *t_fail = t + dt;
         return -1;
     }
-    c->retries++;
-    beam_newton_reset_jacobian(&u->nw);
-    if (advance(u, drive, t, dt / 2, depth - 1, dead_band, c, t_fail))
+    if (rc < 0) {
+        c->retries++;
+        beam_newton_reset_jacobian(&u->nw);
+    } else {
+        c->refined++;
+    }
+    if (advance(u, drive, t, dt / 2, depth - 1, kink, o, c, t_fail))
         return -1;
-    return advance(u, drive, t + dt / 2, dt / 2, depth - 1, dead_band, c, t_fail);
+    return advance(u, drive, t + dt / 2, dt / 2, depth - 1, 0, o, c, t_fail);
 }
 
 /* Advances from t_prev to t_new, splitting the step at the drive's
@@ -256,21 +315,25 @@ static int advance_split(unimorph *u, const model_drive *drive, double t_prev, d
                          counters *c, double *t_fail)
 {
     double margin = 1e-6 * (t_new - t_prev), t = t_prev;
+    int kink = 0; /* does the step start on a breakpoint? */
+    for (size_t i = 0; i < n_bp; i++)
+        kink |= fabs(bp[i] - t) <= margin;
     for (size_t i = 0; i < n_bp; i++) {
         if (bp[i] > t + margin && bp[i] < t_new - margin) {
-            if (advance(u, drive, t, bp[i] - t, o->max_halvings, o->dead_band, c, t_fail))
+            if (advance(u, drive, t, bp[i] - t, o->max_halvings, kink, o, c, t_fail))
                 return -1;
             t = bp[i];
+            kink = 1;
         }
     }
-    return advance(u, drive, t, t_new - t, o->max_halvings, o->dead_band, c, t_fail);
+    return advance(u, drive, t, t_new - t, o->max_halvings, kink, o, c, t_fail);
 }
 
 void model_unimorph_options_default(model_unimorph_options *o)
 {
     memset(o, 0, sizeof *o);
     o->nodes = 101;
-    o->dt_s = 0.05;
+    o->dt_s = 0.025;
     o->alpha_B = -0.2;
     o->ambient_C = 21.0;
     o->T0_C = NAN;
@@ -279,6 +342,7 @@ void model_unimorph_options_default(model_unimorph_options *o)
     o->t0_s = NAN;
     o->dead_band = 1e-3;
     o->max_halvings = 4;
+    o->tol_mm = 0.0;
 }
 
 void model_unimorph_result_destroy(model_unimorph_result *r)
@@ -400,6 +464,7 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
     hist_rest(&u->hist[H_SIGMA], sigma0);
     hist_rest(&u->hist[H_XI], f.xi);
     hist_rest(&u->hist[H_WORK], u->W);
+    hist_rest(&u->hist[H_TIP], th);
     guess(u, u->z_init);
     return 0;
 }
@@ -482,7 +547,7 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
         res->time_s[k] = times_s[k];
         emit(res, k, times_s[k], &prev, &prev);
     }
-    counters c = {0, 0, 0, 0};
+    counters c = {0, 0, 0, 0, 0};
     double bp[8];
     size_t n_bp = model_drive_breakpoints(drive, bp, 8);
     n_bp = n_bp > 8 ? 8 : n_bp;
@@ -513,6 +578,7 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     res->newton_iterations = c.iterations;
     res->mode_switches = c.switches;
     res->retries = c.retries;
+    res->refined = c.refined;
     res->evaluations = model_cosserat_evaluations(u.rod);
     *out = res;
     res = NULL;

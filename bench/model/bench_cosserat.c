@@ -84,7 +84,7 @@ int main(void)
     double us100 = NAN;
     for (int i = 0; i < 3; i++) {
         measured ours, naive;
-        if (run(nodes[i], 0.05, 0, 3, &ours) || run(nodes[i], 0.05, 1, 1, &naive))
+        if (run(nodes[i], 0.05, 0, 7, &ours) || run(nodes[i], 0.05, 1, 1, &naive))
             return 1;
         printf("%6zu %12.2f %10.2f %12.2f %10.2f %10.2f %12.2f %12.3f\n", nodes[i],
                ours.us_per_step, ours.newton_per_step, ours.passes_per_step, naive.us_per_step,
@@ -94,7 +94,7 @@ int main(void)
             us100 = ours.us_per_step;
     }
     measured seed, seed_naive;
-    if (run(101, 0.05, 0, 3, &seed) || run(101, 0.05, 1, 1, &seed_naive))
+    if (run(101, 0.05, 0, 7, &seed) || run(101, 0.05, 1, 1, &seed_naive))
         return 1;
     double rtf = 60.0 / seed.seconds, rtf_naive = 60.0 / seed_naive.seconds;
     printf("seed 60 s step response, N = 101, dt = 0.05 s: %.4f s wall (%ld steps, "

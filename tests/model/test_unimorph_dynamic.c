@@ -42,7 +42,8 @@ static size_t at(double t)
     return (size_t)lround(t / 0.1);
 }
 
-/* 198 mA from 38 mA for 60 s (the seed's pulse), then 39 s at the floor.
+/* 198 mA from 38 mA for 60 s (the seed's pulse), then 39 s at the floor, at the
+ * seed's dt = 0.05 s (steady states are converged to 0.001 mm at it).
  * N = 51: the spatial error is below 0.01 mm (see the convergence test),
  * so the coarse grid keeps the test fast under ASan. */
 static void test_step_response(double h_m, double want_deg, double *times)
@@ -89,42 +90,44 @@ static double max_dev(const model_unimorph_result *a, const model_unimorph_resul
     return worst;
 }
 
-/* Tip position at N = 51, 101, 201 and dt, dt/2 for a 10 s pulse. */
+/* Tip position at N = 51, 101, 201 and dt = 0.05, 0.025 s (the default)
+ * for a 10 s pulse, against a fine reference (N = 101, dt = 0.05/16). */
 static void test_convergence(double *times)
 {
     const char *wave = "step:floor=0.038,peak=0.198,start=1,width=10";
     size_t n = at(20.0) + 1;
-    model_unimorph_result *r51 = run(0.675e-3, 51, 0.05, wave, times, n);
-    model_unimorph_result *r101 = run(0.675e-3, 101, 0.05, wave, times, n);
-    model_unimorph_result *r201 = run(0.675e-3, 201, 0.05, wave, times, n);
-    model_unimorph_result *h101 = run(0.675e-3, 101, 0.025, wave, times, n);
-    model_unimorph_result *q101 = run(0.675e-3, 101, 0.0125, wave, times, n);
-    if (!check_true("convergence runs", r51 && r101 && r201 && h101 && q101))
+    model_unimorph_options def;
+    model_unimorph_options_default(&def);
+    check_near("default dt (s)", def.dt_s, 0.025, 0);
+    model_unimorph_result *r51 = run(0.675e-3, 51, 0.025, wave, times, n);
+    model_unimorph_result *r101 = run(0.675e-3, 101, 0.025, wave, times, n);
+    model_unimorph_result *r201 = run(0.675e-3, 201, 0.025, wave, times, n);
+    model_unimorph_result *s101 = run(0.675e-3, 101, 0.05, wave, times, n);
+    model_unimorph_result *ref = run(0.675e-3, 101, 0.05 / 16, wave, times, n);
+    if (!check_true("convergence runs", r51 && r101 && r201 && s101 && ref))
         return;
-    double tw = 0;
     double s1 = max_dev(r51, r201, 0, 20, NULL), s2 = max_dev(r101, r201, 0, 20, NULL);
-    printf("     space (dt 0.05 s): max |tip(N) - tip(201)| N=51 %.4f mm, N=101 %.4f mm\n", s1,
+    printf("     space (dt 0.025 s): max |tip(N) - tip(201)| N=51 %.4f mm, N=101 %.4f mm\n", s1,
            s2);
     check_below("N=101 vs N=201, max tip deviation over the run (mm)", s2, 0.1);
-    double d_all = max_dev(r101, h101, 0, 20, &tw);
-    double d_tw = tw;
-    double d_half = max_dev(h101, q101, 0, 20, NULL);
-    double d_hold = max_dev(r101, h101, 9, 11, NULL);
-    double d_rest = max_dev(r101, h101, 18, 20, NULL);
-    printf("     time (N=101): max |tip(dt) - tip(dt/2)| dt=0.05: %.3f mm at t = %.1f s, "
-           "dt=0.025: %.3f mm; in the hold (9-11 s) %.4f mm, at rest (18-20 s) %.4f mm\n",
-           d_all, d_tw, d_half, d_hold, d_rest);
-    check_below("dt=0.05 vs 0.025 during the hold (mm)", d_hold, 0.1);
-    check_below("dt=0.05 vs 0.025 after cooling (mm)", d_rest, 0.1);
-    /* Convergent in time: halving dt shrinks the transient error (the
-     * switch-off and the mode switch are kinks inside a step, so the ratio
-     * is between first and second order, measured 0.59). */
-    check_below("temporal error ratio (dt/2 vs dt)", d_half / d_all, 0.75);
+    double tw_seed = 0, tw_def = 0;
+    double e_seed = max_dev(s101, ref, 0, 20, &tw_seed);
+    double e_def = max_dev(r101, ref, 0, 20, &tw_def);
+    double e_halved = max_dev(s101, r101, 0, 20, NULL);
+    double e_hold = max_dev(s101, ref, 9, 11, NULL), e_rest = max_dev(s101, ref, 18, 20, NULL);
+    printf("     time (N=101), max |tip - tip(dt/16)|: dt=0.05 %.3f mm (t = %.1f s), dt=0.025 "
+           "%.3f mm (t = %.1f s); |tip(0.05) - tip(0.025)| %.3f mm; dt=0.05 in the hold %.4f mm, "
+           "at rest %.4f mm\n", e_seed, tw_seed, e_def, tw_def, e_halved, e_hold, e_rest);
+    check_below("default (N=101, dt=0.025) vs converged, max over the run (mm)", e_def, 0.1);
+    check_below("seed dt=0.05 in the hold (mm)", e_hold, 0.1);
+    check_below("seed dt=0.05 after cooling (mm)", e_rest, 0.1);
+    /* Convergent in time (kinks restart with backward Euler; measured 0.56). */
+    check_below("temporal error ratio (dt/2 vs dt)", e_def / e_seed, 0.75);
     model_unimorph_result_destroy(r51);
     model_unimorph_result_destroy(r101);
     model_unimorph_result_destroy(r201);
-    model_unimorph_result_destroy(h101);
-    model_unimorph_result_destroy(q101);
+    model_unimorph_result_destroy(s101);
+    model_unimorph_result_destroy(ref);
 }
 
 static int count_rows(void *user, size_t line, size_t n_fields, const char *const *fields,

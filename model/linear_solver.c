@@ -277,7 +277,9 @@ static int advance(solver *S, sunrealtype *t, double target, double t_final, con
         int flag = CVode(S->cvode, goal, S->y, &tret, CV_NORMAL);
         if (flag < 0) {
             char what[160];
-            snprintf(what, sizeof what, "CVODE failed (%s)", CVodeGetReturnFlagName(flag));
+            char *name = CVodeGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
+            snprintf(what, sizeof what, "CVODE failed (%s)", name ? name : "?");
+            free(name);
             return state_error(S, tret, what, err);
         }
         *t = tret;

@@ -69,6 +69,90 @@ int app_output_dir(const char *cmd, const char *rec_dir, const char *out_opt, ch
  * does not fit. */
 int app_path(char *out, size_t cap, const char *dir, const char *name, core_error *err);
 
+/* ---- Measurement: track + sync (app/pipeline_track.c) ------------------ */
+
+/* What the track and sync stages measured for one recording. Owned arrays;
+ * release with app_measured_free. */
+typedef struct app_measured {
+    core_marker_table *markers; /* tracked markers; time_s relative to the sync zero
+                                   (NaN until app_measure_sync succeeded) */
+    size_t n_frames;            /* decoded frames = markers->n_frames */
+    int width_px, height_px;    /* frame size */
+    double *current_A;          /* per frame: the log averaged over the exposure, A
+                                   (NaN outside the log); NULL until synced */
+    size_t n_voltages;          /* the manifest's named voltages, in its order */
+    double *voltages_V;         /* n_frames x n_voltages, V */
+    double led_on_frame;        /* fractional frame of the LED switch-on */
+    double capture_fps;         /* capture rate at the switch-on, fps */
+    double log_zero_s;          /* log time of the sync zero, s */
+    double offset_s;            /* t_log - t_video, s */
+    double confidence;          /* LED onset confidence, 0-1 */
+    size_t frames_covered;      /* frames whose exposure lies inside the log */
+    /* Internal, between the two stages. */
+    struct capture_clock *clock;
+    struct tracking_calibration *calibration;
+    struct sync_led_detector *led;
+} app_measured;
+
+/* Track stage: one decoding pass over rec's video, every frame fed to the
+ * tracker and to the LED detector. Writes OUT/markers.csv (time_s NaN),
+ * xypts.csv and calibration.json. `m` is filled (free it even on failure). */
+int app_measure_video(const core_recording *rec, const char *out_dir, app_measured *m,
+                      core_error *err);
+
+/* Sync stage, after app_measure_video: LED onset, log zero, offset; the
+ * log averaged over each frame's exposure. Writes OUT/sync.json,
+ * signals.csv and markers.csv (now with time_s from the sync zero). */
+int app_measure_sync(const core_recording *rec, const char *out_dir, app_measured *m,
+                     core_error *err);
+
+void app_measured_free(app_measured *m);
+
+/* Both stages on a recording whose track/sync outputs are missing (for
+ * `smalab sensing` and others): writes markers.csv, xypts.csv,
+ * calibration.json, sync.json and signals.csv into `out_dir` (which must
+ * exist). 0, or -1 with `err` set (status 1 or 2). */
+int app_track_and_sync(const core_recording *rec, const char *out_dir, core_error *err);
+
+/* ---- Model, score, plots (app/pipeline_model.c, app/pipeline_plot.c) --- */
+
+/* The model at the frames of one recording, and its scores. Owned arrays;
+ * release with app_modelled_free. */
+typedef struct app_modelled {
+    size_t n_frames, n_markers;
+    int is_linear;             /* 1: strain model (linear actuator); 0: beam */
+    double *x_mm, *y_mm;       /* beam: n_frames x n_markers, beam frame, NaN where not
+                                  modelled (frames outside the power log) */
+    double *strain;            /* linear: model strain per frame (NaN where not modelled) */
+    double *measured_strain;   /* linear: tracked strain per frame */
+    double wire_length_mm;     /* linear: l0 */
+    double moment_fab_Nm;      /* beam: fabrication bend fitted to the rest frame (2.26) */
+    size_t rest_frame;         /* last complete frame before the sync zero ((size_t)-1: none) */
+    size_t max_frame;          /* complete frame of maximum tip displacement */
+    size_t n_samples;          /* frames the model ran at */
+    size_t *frame_of_sample;   /* their frame indices */
+    struct score_result *score;/* after app_score_run */
+    char note[512];            /* one line on what the last stage did */
+} app_modelled;
+
+/* Model stage: the actuator model (linear or unimorph, by type) at the
+ * frame times, driven by the synced current. Writes OUT/model.csv and
+ * sma_state.csv. */
+int app_model_run(const core_recording *rec, const char *out_dir, const app_measured *m,
+                  app_modelled *md, core_error *err);
+
+/* Score stage: errors.csv and scores.json (with the Table 2.2 static
+ * comparison for beams). */
+int app_score_run(const core_recording *rec, const char *out_dir, const app_measured *m,
+                  app_modelled *md, core_error *err);
+
+/* Plot stage: OUT/plots/ *.png for what exists (md may be NULL: tracking
+ * only). */
+int app_plot_run(const core_recording *rec, const char *out_dir, const app_measured *m,
+                 const app_modelled *md, core_error *err);
+
+void app_modelled_free(app_modelled *md);
+
 /* ---- The `run` pipeline (app/pipeline*.c, app/report.c) ---------------- */
 
 /* The stages of `smalab run`, in the order they run. */
@@ -103,6 +187,7 @@ typedef struct app_run_summary {
     char recording[4096]; /* the folder or manifest given on the command line */
     char out_dir[4096];
     app_stage_record stages[APP_STAGE_COUNT];
+    int status; /* exit status of the first failed stage (2: a usage/manifest error); 0: none */
 } app_run_summary;
 
 /* "track", "sync", ... */
@@ -112,7 +197,9 @@ const char *app_stage_state_name(app_stage_state s);
 
 /* Runs every stage on the loaded recording `rec`, writing into `out_dir`
  * (which exists). Fills `sum` and returns the exit status: 0 when every
- * needed stage ran, 1 when one failed or is not built. */
+ * needed stage ran; else the status of the first failure (2 for a
+ * manifest-level error such as a missing capture_fps), 1 when a stage
+ * failed or is not built. */
 int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_summary *sum);
 
 /* Writes OUT/report.md: the inputs, the stages and what they said, the sync

@@ -53,6 +53,8 @@ static int run_stage(app_stage s, stage_fn fn, void *ctx, app_run_summary *sum)
     sum->stages[s].seconds = now_s() - t0;
     if (rc) {
         set_state(sum, s, APP_STATE_FAILED, err.message);
+        if (!sum->status)
+            sum->status = err.status ? err.status : CORE_EXIT_FAILURE;
         fprintf(stderr, "smalab run: %s: %s failed: %s\n", sum->recording, app_stage_name(s),
                 err.message);
         return -1;
@@ -68,7 +70,64 @@ static int run_stage(app_stage s, stage_fn fn, void *ctx, app_run_summary *sum)
 typedef struct pipeline {
     const core_recording *rec;
     const char *out_dir;
+    app_measured m;
+    app_modelled md;
+    int tracked, synced, modelled, scored;
 } pipeline;
+
+static int stage_track(void *ctx, app_run_summary *sum, core_error *err)
+{
+    pipeline *p = ctx;
+    if (app_measure_video(p->rec, p->out_dir, &p->m, err))
+        return -1;
+    p->tracked = 1;
+    snprintf(sum->stages[APP_STAGE_TRACK].note, sizeof sum->stages[APP_STAGE_TRACK].note,
+             "%zu frames of %d x %d px, %zu markers", p->m.n_frames, p->m.width_px,
+             p->m.height_px, p->m.markers->n_markers);
+    return 0;
+}
+
+static int stage_sync(void *ctx, app_run_summary *sum, core_error *err)
+{
+    pipeline *p = ctx;
+    if (app_measure_sync(p->rec, p->out_dir, &p->m, err))
+        return -1;
+    p->synced = 1;
+    snprintf(sum->stages[APP_STAGE_SYNC].note, sizeof sum->stages[APP_STAGE_SYNC].note,
+             "LED on at frame %.3f, offset %.6f s, confidence %.2f, %zu of %zu frames inside the "
+             "log", p->m.led_on_frame, p->m.offset_s, p->m.confidence, p->m.frames_covered,
+             p->m.n_frames);
+    return 0;
+}
+
+static int stage_model(void *ctx, app_run_summary *sum, core_error *err)
+{
+    pipeline *p = ctx;
+    if (app_model_run(p->rec, p->out_dir, &p->m, &p->md, err))
+        return -1;
+    p->modelled = 1;
+    snprintf(sum->stages[APP_STAGE_MODEL].note, sizeof sum->stages[APP_STAGE_MODEL].note, "%s",
+             p->md.note);
+    return 0;
+}
+
+static int stage_score(void *ctx, app_run_summary *sum, core_error *err)
+{
+    pipeline *p = ctx;
+    if (app_score_run(p->rec, p->out_dir, &p->m, &p->md, err))
+        return -1;
+    p->scored = 1;
+    snprintf(sum->stages[APP_STAGE_SCORE].note, sizeof sum->stages[APP_STAGE_SCORE].note, "%s",
+             p->md.note);
+    return 0;
+}
+
+static int stage_plot(void *ctx, app_run_summary *sum, core_error *err)
+{
+    pipeline *p = ctx;
+    (void)sum;
+    return app_plot_run(p->rec, p->out_dir, &p->m, p->modelled ? &p->md : NULL, err);
+}
 
 static int stage_report(void *ctx, app_run_summary *sum, core_error *err)
 {
@@ -77,26 +136,51 @@ static int stage_report(void *ctx, app_run_summary *sum, core_error *err)
     return app_report_write(p->rec, sum, err);
 }
 
-int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_summary *sum)
+/* Runs stage `s` when `ready`; otherwise records what it waits for. */
+static void maybe_run(app_stage s, int ready, const char *needs, stage_fn fn, pipeline *p,
+                      app_run_summary *sum)
 {
-    snprintf(sum->out_dir, sizeof sum->out_dir, "%s", out_dir);
-    pipeline p = {rec, out_dir};
-    /* Stages whose libraries are not built yet in this tree. */
-    static const app_stage missing[] = {APP_STAGE_TRACK, APP_STAGE_SYNC, APP_STAGE_MODEL,
-                                        APP_STAGE_SCORE, APP_STAGE_PLOT};
-    for (size_t i = 0; i < sizeof missing / sizeof missing[0]; i++)
-        set_state(sum, missing[i], APP_STATE_UNAVAILABLE, "its stage is not built yet");
+    if (ready) {
+        run_stage(s, fn, p, sum);
+        return;
+    }
+    char note[128];
+    snprintf(note, sizeof note, "needs %s", needs);
+    set_state(sum, s, APP_STATE_PENDING, note);
+}
+
+static void sensing(const core_recording *rec, app_run_summary *sum)
+{
     if (rec->sensing_model_path[0])
         set_state(sum, APP_STAGE_SENSING, APP_STATE_UNAVAILABLE, "the sensing stage is not built yet");
     else
         set_state(sum, APP_STAGE_SENSING, APP_STATE_SKIPPED, "no sensing_model in the manifest");
+}
+
+int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_summary *sum)
+{
+    snprintf(sum->out_dir, sizeof sum->out_dir, "%s", out_dir);
+    static pipeline p; /* large; one recording per process */
+    memset(&p, 0, sizeof p);
+    p.rec = rec;
+    p.out_dir = out_dir;
+    run_stage(APP_STAGE_TRACK, stage_track, &p, sum);
+    maybe_run(APP_STAGE_SYNC, p.tracked, "track", stage_sync, &p, sum);
+    maybe_run(APP_STAGE_MODEL, p.synced, "sync", stage_model, &p, sum);
+    sensing(rec, sum);
+    maybe_run(APP_STAGE_SCORE, p.modelled, "model", stage_score, &p, sum);
+    maybe_run(APP_STAGE_PLOT, p.tracked, "track", stage_plot, &p, sum);
     int failed = run_stage(APP_STAGE_REPORT, stage_report, &p, sum) != 0;
     for (int s = 0; s < APP_STAGE_COUNT; s++) {
         app_stage_state st = sum->stages[s].state;
         if (st == APP_STATE_UNAVAILABLE)
             fprintf(stderr, "smalab run: %s: stage %s skipped: %s\n", sum->recording,
                     app_stage_name((app_stage)s), sum->stages[s].note);
-        failed |= st == APP_STATE_UNAVAILABLE || st == APP_STATE_FAILED;
+        failed |= st == APP_STATE_UNAVAILABLE || st == APP_STATE_FAILED || st == APP_STATE_PENDING;
     }
-    return failed ? CORE_EXIT_FAILURE : CORE_EXIT_OK;
+    app_modelled_free(&p.md);
+    app_measured_free(&p.m);
+    if (!failed)
+        return CORE_EXIT_OK;
+    return sum->status ? sum->status : CORE_EXIT_FAILURE;
 }

@@ -136,6 +136,11 @@ static void write_scores(FILE *fp, const char *out_dir)
         number_row(fp, j, "config_rmse_mm_mean", "mean configuration RMSE", "mm");
         number_row(fp, j, "end_effector_rmse_mm", "end-effector RMSE", "mm");
     }
+    const cJSON *st = cJSON_GetObjectItemCaseSensitive(j, "static");
+    if (cJSON_IsObject(st)) {
+        number_row(fp, st, "initial_rms_mm", "static: rest frame vs fitted bend (Table 2.2)", "mm");
+        number_row(fp, st, "deformed_rms_mm", "static: max. deformation vs ch. 2 model", "mm");
+    }
     const cJSON *markers = cJSON_GetObjectItemCaseSensitive(j, "marker_rmse_mm");
     if (cJSON_IsArray(markers) && cJSON_GetArraySize(markers) > 0) {
         fprintf(fp, "\n| marker | RMSE (mm) |\n|---:|---:|\n");

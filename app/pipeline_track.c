@@ -1,0 +1,206 @@
+/* pipeline_track.c — the measurement half of `smalab run`: ONE decoding
+ * pass over the video feeding the tracker and the LED detector with the
+ * same frame, then the alignment with the power log.
+ *
+ * Outputs (interfaces.md §3): xypts.csv, calibration.json (track stage);
+ * sync.json, signals.csv, markers.csv (sync stage: markers.csv carries
+ * time_s relative to the sync zero, so it is written once that is known).
+ */
+#include "app.h"
+#include "capture.h"
+#include "core.h"
+#include "sync.h"
+#include "tracking.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void app_measured_free(app_measured *m)
+{
+    core_marker_table_destroy(m->markers);
+    sync_led_destroy(m->led);
+    free(m->clock);
+    free(m->calibration);
+    free(m->current_A);
+    free(m->voltages_V);
+    memset(m, 0, sizeof *m);
+}
+
+static int open_led_detector(const core_recording *rec, const capture_clock *clk,
+                             sync_led_detector **det, core_error *err)
+{
+    sync_led_options opt;
+    memset(&opt, 0, sizeof opt);
+    opt.use_box = rec->led_mode == CORE_LED_BOX;
+    memcpy(opt.box, rec->led_box, sizeof opt.box);
+    opt.shutter_s = clk->shutter_s;
+    opt.capture_fps = capture_clock_fps(clk, 0);
+    *det = sync_led_create(&opt, err);
+    return *det ? 0 : -1;
+}
+
+static tracking_session *open_tracker(const core_recording *rec, core_error *err)
+{
+    tracking_config cfg;
+    tracking_config_defaults(&cfg);
+    cfg.n_markers = rec->actuator.n_markers;
+    cfg.markers_mm = rec->actuator.markers_mm;
+    cfg.tag_family = rec->tag_family;
+    cfg.tag_id = rec->tag_id;
+    cfg.tag_size_mm = rec->tag_size_mm;
+    cfg.mm_per_px = rec->mm_per_px;
+    return tracking_create(&cfg, err);
+}
+
+/* The decoding loop: every frame goes to the tracker and the LED detector. */
+static int decode_pass(capture_reader *rd, tracking_session *trk, sync_led_detector *led,
+                       const char *video, core_error *err)
+{
+    core_progress prog;
+    core_progress_start(&prog, "decoding", (double)capture_container_frame_count(rd));
+    capture_frame f;
+    int rc;
+    while ((rc = capture_read(rd, &f, err)) == 1) {
+        if (tracking_feed(trk, f.gray, f.width, f.height, f.stride, f.index, err)) {
+            core_error_prefix(err, "%s: frame %ld: ", video, f.index);
+            return -1;
+        }
+        /* A frame the LED detector refuses is reported by sync_led_finish. */
+        sync_led_feed(led, f.gray, f.width, f.height, f.stride, f.index);
+        core_progress_update(&prog, (double)(f.index + 1));
+    }
+    core_progress_finish(&prog);
+    return rc < 0 ? -1 : 0;
+}
+
+int app_measure_video(const core_recording *rec, const char *out_dir, app_measured *m,
+                      core_error *err)
+{
+    memset(m, 0, sizeof *m);
+    capture_reader *rd = capture_open(rec->video_path, err);
+    if (!rd)
+        return -1;
+    m->clock = malloc(sizeof *m->clock);
+    m->calibration = malloc(sizeof *m->calibration);
+    tracking_session *trk = NULL;
+    int rc = -1;
+    if (!m->clock || !m->calibration) {
+        core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+        goto done;
+    }
+    if (capture_clock_for_video(rec->video_path, rec->capture_fps, m->clock, err) ||
+        open_led_detector(rec, m->clock, &m->led, err) || !(trk = open_tracker(rec, err)))
+        goto done;
+    if (decode_pass(rd, trk, m->led, rec->video_path, err))
+        goto done;
+    char warning[1024];
+    if (capture_clock_check_count(m->clock, capture_frames_read(rd), rec->video_path, warning,
+                                  sizeof warning))
+        fprintf(stderr, "smalab run: warning: %s\n", warning);
+    m->width_px = capture_width(rd);
+    m->height_px = capture_height(rd);
+    if (tracking_finish(trk, &m->markers, m->calibration, err))
+        goto done;
+    m->n_frames = m->markers->n_frames;
+    for (size_t k = 0; k < m->n_frames; k++) /* until sync: NaN, never a guess */
+        m->markers->time_s[k] = NAN;
+    /* markers.csv now with NaN times (so a failed sync still leaves the
+     * tracks); the sync stage rewrites it with times from the sync zero. */
+    char path[4200];
+    rc = app_path(path, sizeof path, out_dir, "markers.csv", err) ||
+                 tracking_write_markers_csv(path, m->markers, err) ||
+                 app_path(path, sizeof path, out_dir, "xypts.csv", err) ||
+                 tracking_write_xypts_csv(path, m->markers, m->height_px, err) ||
+                 app_path(path, sizeof path, out_dir, "calibration.json", err) ||
+                 tracking_write_calibration_json(path, m->calibration, err)
+             ? -1
+             : 0;
+done:
+    tracking_destroy(trk);
+    capture_close(rd);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Sync                                                                     */
+/* ------------------------------------------------------------------------ */
+
+static double clock_time(void *user, double frame)
+{
+    return capture_clock_time(user, frame);
+}
+
+/* The LED onset from everything fed; placed again at the capture rate in
+ * effect at the switch-on when the video has several rates. */
+static int led_onset(app_measured *m, const char *video, sync_led_onset *led, core_error *err)
+{
+    double fps0 = capture_clock_fps(m->clock, 0);
+    int rc = sync_led_finish(m->led, led, err);
+    double fps_on = rc == 0 ? capture_clock_fps(m->clock, led->led_on_frame) : fps0;
+    if (rc == 0 && fps_on != fps0) {
+        sync_led_set_capture_fps(m->led, fps_on);
+        rc = sync_led_finish(m->led, led, err);
+    }
+    if (rc)
+        core_error_prefix(err, "%s: ", video);
+    return rc;
+}
+
+/* Keeps the frame times and the per-frame signals of `o` in `m`. */
+static int keep_signals(app_measured *m, const sync_outputs *o, core_error *err)
+{
+    size_t n = m->n_frames, nv = o->n_voltages, stride = 1 + nv;
+    m->current_A = malloc((n + 1) * sizeof *m->current_A);
+    m->voltages_V = malloc((n * nv + 1) * sizeof *m->voltages_V);
+    if (!m->current_A || !m->voltages_V)
+        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+    m->n_voltages = nv;
+    for (size_t k = 0; k < n; k++) {
+        m->markers->time_s[k] = o->time_s[k];
+        m->current_A[k] = o->values[k * stride];
+        for (size_t j = 0; j < nv; j++)
+            m->voltages_V[k * nv + j] = o->values[k * stride + 1 + j];
+    }
+    const sync_result *r = &o->result;
+    m->led_on_frame = r->led_on_frame;
+    m->capture_fps = r->capture_fps;
+    m->log_zero_s = r->log_zero_s;
+    m->offset_s = r->offset_s;
+    m->confidence = r->confidence;
+    m->frames_covered = (size_t)r->frames_covered;
+    return 0;
+}
+
+int app_measure_sync(const core_recording *rec, const char *out_dir, app_measured *m,
+                     core_error *err)
+{
+    sync_led_onset led;
+    if (led_onset(m, rec->video_path, &led, err))
+        return -1;
+    static sync_outputs o; /* large (the log header); one recording per process */
+    memset(&o, 0, sizeof o);
+    char path[4200];
+    int rc = sync_align(rec, &led, clock_time, m->clock,
+                        capture_clock_fps(m->clock, led.led_on_frame), m->clock->shutter_s,
+                        m->n_frames, &o, err) ||
+                     sync_write_outputs(out_dir, rec, &o, &led, err) ||
+                     keep_signals(m, &o, err) ||
+                     app_path(path, sizeof path, out_dir, "markers.csv", err) ||
+                     tracking_write_markers_csv(path, m->markers, err)
+                 ? -1
+                 : 0;
+    sync_outputs_free(&o);
+    return rc;
+}
+
+int app_track_and_sync(const core_recording *rec, const char *out_dir, core_error *err)
+{
+    app_measured m;
+    int rc = app_measure_video(rec, out_dir, &m, err);
+    if (rc == 0)
+        rc = app_measure_sync(rec, out_dir, &m, err);
+    app_measured_free(&m);
+    return rc;
+}

@@ -4,6 +4,7 @@
 #include "model.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 static int parse_fails_naming(const char *spec, const char *token)
@@ -52,6 +53,34 @@ int main(void)
     check_near("series holds its end", model_drive_current(&d, 5.0), 0.198, 1e-15);
     check_near("series end time", model_drive_end_s(&d), 2.0, 0);
     core_series_destroy(s);
+
+    /* model_drive_read_csv: columns by name, errors naming file:line. */
+    FILE *f = fopen("test_waveform_current.csv", "w");
+    fprintf(f, "current_A,voltage_V,time_s\r\n0.038,1,-1.5\r\n0.198,2,0.5\r\n0.1,3,2\r\n");
+    fclose(f);
+    s = model_drive_read_csv("test_waveform_current.csv", &err);
+    check_true("current CSV read (CRLF, columns in any order)", s && s->n == 3);
+    if (s) {
+        check_near("current CSV time", s->time_s[0], -1.5, 0);
+        check_near("current CSV value", s->value[1], 0.198, 0);
+        core_series_destroy(s);
+    }
+    const char *bad[][2] = {{"time_s,current_A\n0,0.1\n0,0.2\n", ":3:"},
+                            {"time_s,current_A\n0,0.1\n1,x\n", ":3:"},
+                            {"time,current\n0,0.1\n", ":1:"},
+                            {"time_s,current_A\n0,0.1\n", "at least 2"}};
+    for (int k = 0; k < 4; k++) {
+        f = fopen("test_waveform_current.csv", "w");
+        fputs(bad[k][0], f);
+        fclose(f);
+        core_error_clear(&err);
+        s = model_drive_read_csv("test_waveform_current.csv", &err);
+        printf("     -> %s\n", err.message);
+        check_true("bad current CSV rejected naming the place",
+                   !s && err.status == CORE_EXIT_USAGE && strstr(err.message, bad[k][1]));
+        core_series_destroy(s);
+    }
+    remove("test_waveform_current.csv");
 
     check_true("unknown kind named", parse_fails_naming("square:floor=0,peak=1", "square"));
     check_true("unknown key named", parse_fails_naming("step:floor=0.038,peak=0.198,start=2,widht=10", "widht=10"));

@@ -265,7 +265,12 @@ int model_linear_rates(const model_linear_params *p, const model_linear_state *s
 
 typedef struct model_linear_options {
     double rtol;          /* CVODE relative tolerance (default 1e-6) */
-    double dead_band;     /* switching dead band, °C/s (default 1e-3) */
+    double dead_band;     /* switching dead band, °C/s (default 1e-3, spec §2.5). A noisy
+                             recorded current makes dT/dt flicker by ~0.5 °C/s at a steady
+                             state: 1-5 °C/s then removes the (harmless) noise-driven
+                             switches; measured on 58 s of a 10 kHz series with ±2 mA
+                             noise: 59534 switches / 0.78 s at 1e-3, 1 switch / 0.10 s
+                             at 5, the same stroke and temperatures */
     double t0_s;          /* start of the integration (<= first output time) */
     double T0_C;          /* initial temperature (default: ambient) */
     long max_steps;       /* CVODE steps allowed between two output times (default 10^5) */
@@ -497,9 +502,11 @@ typedef struct model_unimorph_options {
     double alpha_B;     /* BDF-alpha (default -0.2) */
     double ambient_C;   /* T_E (default 21) */
     double T0_C;        /* initial wire temperature (NaN: ambient) */
-    double sigma0_Pa;   /* initial stress (NaN: spec §3.3, max(0, E_M (eps_pre - eps_tr)),
-                           or M_fab/(n_w A_cs h) when moment_fab_Nm > 0) */
-    double moment_fab_Nm; /* fabrication bend as rest curvature u3^0 = M_fab/EJ (0: none) */
+    double sigma0_Pa;   /* initial stress (NaN: spec §3.3, max(0, E_M (eps_pre - eps_tr))) */
+    double moment_fab_Nm; /* fabrication bend (2.26) as the rest curvature u3^0 = M_fab/EJ
+                             (spec §3.2; 0: none). Spec §3.3's alternative, the rest bend
+                             as wire prestress, is sigma0_Pa = M_fab/(n_w A_cs h) with
+                             moment_fab_Nm = 0: use one or the other, not both */
     double t0_s;        /* start time (NaN: min(first output time, 0)) */
     double dead_band;   /* switching dead band, °C/s (default 1e-3) */
     int max_halvings;   /* step retries/refinements with dt/2, dt/4, ... (default 4) */

@@ -436,12 +436,8 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
     const core_sma_params *m = &u->sp.mat;
     double T0 = isfinite(o->T0_C) ? o->T0_C : o->ambient_C;
     double sigma0 = o->sigma0_Pa;
-    if (!isfinite(sigma0)) {
-        if (o->moment_fab_Nm > 0)
-            sigma0 = o->moment_fab_Nm / (u->runs * wire_area(u, m->eps_tr) * u->h);
-        else
-            sigma0 = fmax(0.0, m->E_M_Pa * (m->prestrain - m->eps_tr));
-    }
+    if (!isfinite(sigma0))
+        sigma0 = fmax(0.0, m->E_M_Pa * (m->prestrain - m->eps_tr));
     u->mode = MODEL_SMA_MA;
     u->xi0 = 1.0;
     model_sma_fraction f;

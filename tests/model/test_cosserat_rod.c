@@ -120,9 +120,100 @@ static void test_static_limit(void)
     }
 }
 
+/* A horizontal cantilever (gravity along -y) under its own weight and a
+ * tip payload: the rod's static solve against the shooting BVP with the
+ * same line load and tip force. */
+static void test_weight_and_payload(void)
+{
+    model_cosserat_params p;
+    seed_rod(&p, 101);
+    p.gravity_m_s2[1] = -9.81;
+    p.payload_kg = 0.005; /* PL^2/EJ = 2.2: large deflection */
+    core_error err;
+    core_error_clear(&err);
+    model_cosserat *r = model_cosserat_create(&p, 0.05, &err);
+    double zero[2] = {0, 0};
+    check_true("static under weight + payload", model_cosserat_solve_static(r, zero, 0, &err) == 0);
+    model_bvp_load load;
+    memset(&load, 0, sizeof load);
+    load.line_load_N_per_m[1] = -p.rhoA_kg_m * 9.81;
+    load.tip_force_N[1] = -p.payload_kg * 9.81;
+    double L = p.length_m, s[11], xb[11], yb[11];
+    for (int j = 0; j < 11; j++)
+        s[j] = L * j / 10.0;
+    model_beam_bvp_solve(L, p.EJ_Nm2, &load, 0, 11, s, xb, yb, NULL, NULL, &err);
+    double worst = 0;
+    for (int j = 0; j < 11; j++) {
+        double x, y;
+        model_cosserat_point(r, s[j], &x, &y, NULL);
+        worst = fmax(worst, hypot(x - xb[j], y - yb[j]));
+    }
+    printf("     weight + 5 g payload: BVP tip (%.3f, %.3f) mm\n", xb[10] * 1e3, yb[10] * 1e3);
+    check_below("weight + payload: max |r - BVP| (mm)", worst * 1e3, 0.005);
+    model_cosserat_destroy(r);
+}
+
+/* Cantilever with a tip point mass M = mu rho A L: the exact first root of
+ * 1 + cos b cosh b + mu b (cos b sinh b - sin b cosh b) = 0 (bisection). */
+static double tip_mass_beta(double mu)
+{
+    double lo = 0.3, hi = 1.8751;
+    for (int i = 0; i < 200; i++) {
+        double b = 0.5 * (lo + hi);
+        double f = 1 + cos(b) * cosh(b) + mu * b * (cos(b) * sinh(b) - sin(b) * cosh(b));
+        double flo = 1 + cos(lo) * cosh(lo) + mu * lo * (cos(lo) * sinh(lo) - sin(lo) * cosh(lo));
+        if ((f > 0) == (flo > 0))
+            lo = b;
+        else
+            hi = b;
+    }
+    return 0.5 * (lo + hi);
+}
+
+static void test_payload_vibration(void)
+{
+    model_cosserat_params p;
+    seed_rod(&p, 51);
+    p.damping_Nm2s = 0.0;
+    double mu = 5.0, L = p.length_m;
+    p.payload_kg = mu * p.rhoA_kg_m * L;
+    double beta = tip_mass_beta(mu);
+    double f_ref = beta * beta / (2 * M_PI * L * L) * sqrt(p.EJ_Nm2 / p.rhoA_kg_m);
+    core_error err;
+    core_error_clear(&err);
+    double dt = 2e-3;
+    model_cosserat *r = model_cosserat_create(&p, dt, &err);
+    double P = 3 * p.EJ_Nm2 * 0.3e-3 / (L * L * L), f0[2] = {0, P}, zero[2] = {0, 0};
+    model_cosserat_solve_static(r, f0, 0, &err);
+    double y_prev, t = 0, first = NAN, last = NAN;
+    int crossings = 0;
+    model_cosserat_point(r, L, NULL, &y_prev, NULL);
+    for (int i = 0; i < (int)(1.5 / dt); i++) {
+        if (model_cosserat_step(r, zero, 0, &err))
+            break;
+        t += dt;
+        double y;
+        model_cosserat_point(r, L, NULL, &y, NULL);
+        if (y_prev < 0 && y >= 0) {
+            double tc = t - dt * y / (y - y_prev);
+            first = crossings ? first : tc;
+            last = tc;
+            crossings++;
+        }
+        y_prev = y;
+    }
+    double f = crossings > 1 ? (crossings - 1) / (last - first) : NAN;
+    printf("     tip mass %.2f g (5 x beam): f1 = %.4f Hz, exact %.4f Hz (beta %.5f)\n",
+           p.payload_kg * 1e3, f, f_ref, beta);
+    check_below("f1 with tip payload, relative error", fabs(f / f_ref - 1), 0.01);
+    model_cosserat_destroy(r);
+}
+
 int main(void)
 {
     test_free_vibration();
     test_static_limit();
+    test_weight_and_payload();
+    test_payload_vibration();
     return check_exit_status();
 }

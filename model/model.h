@@ -167,9 +167,10 @@ typedef struct model_sma_rates {
 /* Evaluates (3.26a,b) with (3.27), (3.28) and the Delta-l power term
  * (spec §2.6, §2.9) at the state `s` (its xi is recomputed, not trusted).
  * The guards use the flow with the phase frozen (dxi/dt = 0): they do not
- * depend on the mode and vanish exactly where the coupled guards of the
- * current mode vanish (dxi/dt is proportional to them), so root-finding on
- * them cannot chatter. Returns 0, or -1 with `err` naming the state when a
+ * depend on the mode and vanish where the coupled guards of the current
+ * mode vanish (dxi/dt = xi_T x guard, exactly for C_As = C_A; with a
+ * stress-dependent k_A the M->A zero moves by the small dk_A/dsigma term),
+ * so root-finding on them cannot chatter. Returns 0, or -1 with `err` naming the state when a
  * law fails or a rate is not finite. */
 int model_sma_rates_eval(const model_sma_params *p, const model_sma_state *s,
                          const model_sma_wire *w, model_sma_rates *out, core_error *err);

@@ -94,6 +94,20 @@ static void check_rates(model_sma_mode mode, double xi0, double T, double sigma,
     snprintf(name, sizeof name, "%s dxi/dt (3.7) vs finite difference", model_sma_mode_name(mode));
     check_below(name, fabs(r.dxi_dt - dxi) / fmax(fabs(dxi), 1e-9), 1e-5);
     (void)v;
+
+    /* The solver's guards use the phase-frozen flow; they must agree in sign
+     * with the coupled guard of the mode, dT/dt - (dsigma/dt)/C, and
+     * dxi/dt = xi_T (coupled guard) (C_As = C_A here). */
+    double C = mode == MODEL_SMA_MA ? M->C_A_Pa_per_C : M->C_M_Pa_per_C;
+    double coupled = r.dT_dt - r.dsigma_dt / C;
+    double frozen = mode == MODEL_SMA_MA ? r.guard_A : r.guard_M;
+    model_sma_fraction fr;
+    model_sma_fraction_of(&P, mode, xi0, T, sigma, &fr);
+    snprintf(name, sizeof name, "%s frozen guard has the coupled guard's sign (%g vs %g)",
+             model_sma_mode_name(mode), frozen, coupled);
+    check_true(name, (frozen > 0) == (coupled > 0));
+    snprintf(name, sizeof name, "%s dxi/dt = xi_T (dT/dt - (dsigma/dt)/C)", model_sma_mode_name(mode));
+    check_below(name, fabs(r.dxi_dt - fr.xi_T * coupled) / fmax(fabs(r.dxi_dt), 1e-12), 1e-9);
 }
 
 int main(void)

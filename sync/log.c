@@ -447,10 +447,11 @@ static int dlog_stream(streamer *s, core_error *err)
         return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open: %s", info->path,
                               strerror(errno));
     long long start = 0;
-    if (s->from_time_s > 0)
-        start = (long long)ceil(s->from_time_s / info->interval_s - 1e-9);
-    if (start > info->n_samples)
+    double first = s->from_time_s / info->interval_s;
+    if (first >= (double)info->n_samples)
         start = info->n_samples;
+    else if (first > 0)
+        start = (long long)ceil(first - 1e-9);
     size_t ncol = info->n_columns;
     long long frame_bytes = 4LL * (long long)ncol;
     int rc = 0;
@@ -528,6 +529,8 @@ static int csv_stream_row(void *user, size_t line, size_t n, const char *const *
         return -1;
     if (!info->has_time_column)
         t = (t - (double)info->trigger_sample) * info->interval_s;
+    if (!isfinite(t))
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s:%zu: time overflows", info->path, line);
     if (s->next_index > 0 && !(t > s->last_time))
         return core_error_set(err, CORE_EXIT_FAILURE,
                               "%s:%zu: time %.9g s does not increase (line %zu has %.9g s)",

@@ -12,3 +12,12 @@ add_executable(fuzz_manifest fuzz_manifest.c)
 target_link_libraries(fuzz_manifest PRIVATE smalab_core)
 target_link_options(fuzz_manifest PRIVATE -fsanitize=fuzzer)
 # --- end core ---
+
+# --- sync: the three power-log readers (owner: sync) ---
+foreach(name dlog n6705_csv 14585a_csv)
+  add_executable(fuzz_${name} fuzz_${name}.c)
+  target_link_libraries(fuzz_${name} PRIVATE smalab_sync)
+  target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+endforeach()
+# --- end sync ---

@@ -1,14 +1,215 @@
+/* smalab sensing train DIR... -o MODEL | smalab sensing predict MODEL DIR [-o OUT]:
+ * voltage self-sensing regressors (interfaces.md §2, issue 9). */
 #include "app.h"
 #include "core.h"
+#include "sensing.h"
 
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static void sensing_usage(FILE *out)
+{
+    fprintf(out,
+            "usage: smalab sensing train DIR... -o MODEL [--algorithms LIST] [--seed N]\n"
+            "                                            [--rate HZ]\n"
+            "       smalab sensing predict MODEL DIR [-o OUT]\n"
+            "\n"
+            "train: learns the actuator's configuration from its SMA voltages. Each DIR is a\n"
+            "recording folder; its track and sync outputs (DIR/out/markers.csv, signals.csv)\n"
+            "are made first when they are missing. Features per frame: current, every named\n"
+            "voltage, resistances V/I, ratios to the total voltage, and their history (lags\n"
+            "at -0.1/-0.2/-0.5/-1 s, dR/dt, a running energy input, R relative to its\n"
+            "extremes since the last current change). Targets: tip x, y, angle and the whole\n"
+            "marker configuration. Validation is leave-one-waveform-out: a recording's\n"
+            "waveform is step, sine or trapezoid when its name contains step, sin or trap\n"
+            "(else the name itself is its group); at least two groups are needed.\n"
+            "Algorithms (--algorithms, comma separated; default all): ols, ridge (degree-2\n"
+            "polynomial), knn (k = 5, standardised), boosting and forest (XGBoost; forest =\n"
+            "100 trees, full depth, 0.632 row subsample). Prints and writes the comparison\n"
+            "table (MODEL/sensing_cv.csv: tip RMSE mm, tip angle RMSE deg, configuration\n"
+            "RMSE mm per algorithm and held-out waveform) and saves the algorithm with the\n"
+            "lowest tip RMSE, refitted on every recording, into the folder MODEL\n"
+            "(sensing_model.json + regressor.ubj or regressor.json). --rate: training rows\n"
+            "per second of recording (default 25; scoring uses every frame).\n"
+            "\n"
+            "predict: writes OUT/sensing.csv (frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg;\n"
+            "OUT defaults to DIR/out) from OUT/signals.csv, running track and sync first\n"
+            "when it is missing. A model whose voltages the recording lacks is refused.\n"
+            "\n"
+            "Exit status: 0 success, 2 bad usage or manifest, 1 any other failure.\n");
+}
+
+static int file_exists(const char *dir, const char *name)
+{
+    char path[8200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    return access(path, R_OK) == 0;
+}
+
+/* OUT/signals.csv (and markers.csv when `need_markers`), made by track and
+ * sync when missing. */
+static int ensure_measured(const char *cmd, const core_recording *rec, const char *out,
+                           int need_markers)
+{
+    if (file_exists(out, "signals.csv") && (!need_markers || file_exists(out, "markers.csv")))
+        return 0;
+    fprintf(stderr, "smalab %s: %s: no track/sync outputs in %s yet, running track and sync\n",
+            cmd, rec->name, out);
+    core_error err;
+    core_error_clear(&err);
+    if (app_track_and_sync(rec, out, &err))
+        return app_fail(cmd, &err);
+    return 0;
+}
+
+/* --algorithms ols,knn,... into a bit mask; 0 on an unknown name. */
+static unsigned parse_algorithms(const char *list)
+{
+    unsigned mask = 0;
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", list);
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        int a = sensing_algorithm_parse(tok);
+        if (a < 0)
+            return 0;
+        mask |= 1u << a;
+    }
+    return mask;
+}
+
+static int own_options(const char *cmd, int argc, char **argv, sensing_train_options *o)
+{
+    for (int i = 1; i + 1 < argc; i++) {
+        const char *v = argv[i + 1];
+        char *end = NULL;
+        if (!strcmp(argv[i], "--algorithms")) {
+            o->algorithms = parse_algorithms(v);
+            if (!o->algorithms)
+                return app_usage_error(cmd, "--algorithms: expected a comma separated list of "
+                                            "ols, ridge, knn, boosting, forest; found '%s'", v);
+        } else if (!strcmp(argv[i], "--seed")) {
+            unsigned long s = strtoul(v, &end, 10);
+            if (end == v || *end)
+                return app_usage_error(cmd, "--seed: expected a non-negative integer, found '%s'", v);
+            o->seed = (unsigned)s;
+        } else if (!strcmp(argv[i], "--rate")) {
+            double r = strtod(v, &end);
+            if (end == v || *end || !(r > 0.0))
+                return app_usage_error(cmd, "--rate: expected a positive number of rows per "
+                                            "second, found '%s'", v);
+            o->train_rate_hz = r;
+        }
+    }
+    return 0;
+}
+
+static int train(int argc, char **argv)
+{
+    const char *cmd = "sensing train";
+    static const char *const OWN[] = {"--algorithms", "--seed", "--rate", NULL};
+    app_args a;
+    int rc = app_parse_args(cmd, argc, argv, OWN, 1, &a);
+    if (rc)
+        return rc;
+    sensing_train_options o;
+    sensing_train_defaults(&o);
+    if ((rc = own_options(cmd, argc, argv, &o)))
+        return rc;
+    if (!a.out)
+        return app_usage_error(cmd, "-o MODEL is required (the folder to save the model in)");
+    if (a.n_positional < 2)
+        return app_usage_error(cmd, "expected at least two recording folders (different "
+                                    "waveforms), found %d", a.n_positional);
+    int n = a.n_positional;
+    core_recording *recs = calloc((size_t)n, sizeof *recs);
+    sensing_recording_ref *refs = calloc((size_t)n, sizeof *refs);
+    char (*outs)[4096] = calloc((size_t)n, sizeof *outs);
+    if (!recs || !refs || !outs) {
+        free(recs), free(refs), free(outs);
+        fprintf(stderr, "smalab %s: out of memory\n", cmd);
+        return CORE_EXIT_FAILURE;
+    }
+    int loaded = 0;
+    for (; loaded < n && rc == 0; loaded++) {
+        if ((rc = app_load_recording(cmd, a.positional[loaded], &recs[loaded])))
+            break;
+        rc = app_output_dir(cmd, recs[loaded].dir, NULL, outs[loaded], sizeof outs[loaded]);
+        if (rc == 0)
+            rc = ensure_measured(cmd, &recs[loaded], outs[loaded], 1);
+        refs[loaded].name = recs[loaded].name;
+        refs[loaded].out_dir = outs[loaded];
+    }
+    sensing_cv_row *rows = NULL;
+    size_t n_rows = 0;
+    sensing_model *m = NULL;
+    core_error err;
+    core_error_clear(&err);
+    if (rc == 0) {
+        m = sensing_train(refs, (size_t)n, &o, &rows, &n_rows, &err);
+        if (!m)
+            rc = app_fail(cmd, &err);
+    }
+    if (rc == 0) {
+        sensing_cv_table_print(stdout, rows, n_rows);
+        char table[8200];
+        snprintf(table, sizeof table, "%s/sensing_cv.csv", a.out);
+        if (sensing_model_save(m, a.out, &err) || sensing_cv_table_write(table, rows, n_rows, &err))
+            rc = app_fail(cmd, &err);
+        else
+            printf("saved %s model to %s (table: %s)\n",
+                   sensing_algorithm_name(sensing_model_algorithm(m)), a.out, table);
+    }
+    sensing_model_destroy(m);
+    free(rows);
+    for (int i = 0; i < loaded && i < n; i++)
+        core_recording_free(&recs[i]);
+    free(recs), free(refs), free(outs);
+    return rc;
+}
+
+static int predict(int argc, char **argv)
+{
+    const char *cmd = "sensing predict";
+    app_args a;
+    int rc = app_parse_args(cmd, argc, argv, NULL, 0, &a);
+    if (rc)
+        return rc;
+    if (a.n_positional != 2)
+        return app_usage_error(cmd, "expected MODEL DIR, found %d argument(s)", a.n_positional);
+    core_recording rec;
+    if ((rc = app_load_recording(cmd, a.positional[1], &rec)))
+        return rc;
+    char out[4096], signals[8200], sensing_csv[8200];
+    rc = app_output_dir(cmd, rec.dir, a.out, out, sizeof out);
+    if (rc == 0)
+        rc = ensure_measured(cmd, &rec, out, 0);
+    if (rc == 0) {
+        core_error err;
+        core_error_clear(&err);
+        snprintf(signals, sizeof signals, "%s/signals.csv", out);
+        snprintf(sensing_csv, sizeof sensing_csv, "%s/sensing.csv", out);
+        if (sensing_predict_file(a.positional[0], signals, sensing_csv, &err))
+            rc = app_fail(cmd, &err);
+        else
+            fprintf(stderr, "smalab %s: wrote %s\n", cmd, sensing_csv);
+    }
+    core_recording_free(&rec);
+    return rc;
+}
 
 int app_cmd_sensing(int argc, char **argv)
 {
-    if (app_wants_help(argc, argv)) {
-        printf("usage: smalab sensing ...  (interfaces.md §2)\n"
-               "The sensing stage is not built yet.\n");
-        return CORE_EXIT_OK;
+    if (argc < 2 || app_wants_help(argc, argv)) {
+        sensing_usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? CORE_EXIT_USAGE : CORE_EXIT_OK;
     }
-    return app_not_built("sensing", "sensing");
+    if (!strcmp(argv[1], "train"))
+        return train(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "predict"))
+        return predict(argc - 1, argv + 1);
+    fprintf(stderr, "smalab sensing: unknown action '%s' (expected train or predict)\n", argv[1]);
+    sensing_usage(stderr);
+    return CORE_EXIT_USAGE;
 }

@@ -1,3 +1,7 @@
-# Stage not built yet: an empty interface library so that dependants configure.
-add_library(smalab_sensing INTERFACE)
-target_link_libraries(smalab_sensing INTERFACE smalab_core)
+# Voltage self-sensing: length theory, features, regressors (LAPACKE, XGBoost).
+add_library(smalab_sensing STATIC length.c features.c regressor.c model.c)
+target_include_directories(smalab_sensing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           PRIVATE ${XGBOOST_INCLUDE_DIR})
+target_compile_definitions(smalab_sensing PRIVATE SMALAB_VERSION="${PROJECT_VERSION}")
+target_link_libraries(smalab_sensing PUBLIC smalab_core
+                      PRIVATE ${XGBOOST_LIBRARY} PkgConfig::LAPACKE PkgConfig::CJSON ${MATH_LIBRARY})

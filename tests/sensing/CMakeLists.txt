@@ -1,0 +1,6 @@
+foreach(name length regressors model)
+  add_executable(test_sensing_${name} test_sensing_${name}.c)
+  target_include_directories(test_sensing_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(test_sensing_${name} PRIVATE smalab_sensing smalab_core ${MATH_LIBRARY})
+  add_test(NAME sensing_${name} COMMAND test_sensing_${name})
+endforeach()

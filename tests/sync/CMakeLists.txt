@@ -1,6 +1,6 @@
 foreach(name logs led align)
   add_executable(test_sync_${name} test_sync_${name}.c)
   target_include_directories(test_sync_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(test_sync_${name} PRIVATE smalab_sync)
+  target_link_libraries(test_sync_${name} PRIVATE smalab_sync PkgConfig::CJSON)
   add_test(NAME sync_${name} COMMAND test_sync_${name})
 endforeach()

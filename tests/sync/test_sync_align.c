@@ -3,6 +3,8 @@
 #include "sync.h"
 #include "util.h"
 
+#include <cjson/cJSON.h>
+
 #define DT 0.00100352 /* an N6705 interval: 49 x 20.48 us */
 
 typedef enum { WAVE_STEP, WAVE_TRAPEZOID, WAVE_SINE } wave_kind;
@@ -231,6 +233,77 @@ static void test_log_ends_early(void)
     free(out);
 }
 
+/* The whole stage on a manifest-like recording: trigger and seconds zeros,
+ * offset, sync.json and signals.csv. */
+static void test_align_outputs(void)
+{
+    const char *p = test_path("rec.csv");
+    write_n6705(p, WAVE_TRAPEZOID, 1.0, 3.0, 0);
+    core_recording rec;
+    memset(&rec, 0, sizeof rec);
+    snprintf(rec.manifest_path, sizeof rec.manifest_path, "%s", test_path("recording.yaml"));
+    snprintf(rec.power_log_path, sizeof rec.power_log_path, "%s", p);
+    rec.current.output = 1;
+    rec.n_voltages = 1;
+    snprintf(rec.voltages[0].label, sizeof rec.voltages[0].label, "tap1");
+    rec.voltages[0].ref.output = 2;
+    rec.log_zero_mode = CORE_LOG_ZERO_TRIGGER;
+    sync_led_onset led = {.led_on_frame = 10.25, .confidence = 0.9};
+    double fps = 100;
+    sync_outputs o;
+    core_error err;
+    core_error_clear(&err);
+    int rc = sync_align(&rec, &led, video_time, &fps, fps, 0.002, 120, &o, &err);
+    if (rc)
+        printf("     %s\n", err.message);
+    check_true("sync_align with log_zero trigger", rc == 0);
+    check_near("trigger zero: offset = 0 - led/fps (s)", o.result.offset_s, -0.1025, 1e-12);
+    check_near("time_s of frame 10 (s)", o.time_s[10], -0.0025, 1e-12);
+    /* frame 110: log time 1.1 - 0.1025 = 0.9975 s, before the ramp at 1 s */
+    check_near("current at frame 110 is the floor (A)", o.values[2 * 110], 0.038, 1e-6);
+    check_true("frames before the log (t < 0) are NaN", isnan(o.values[0]) && o.result.frames_covered == 120 - 11);
+    check_true("outputs written", sync_write_outputs(test_dir, &rec, &o, &led, &err) == 0);
+    core_error_clear(&err);
+    cJSON *j = core_json_read(test_path("sync.json"), &err);
+    check_true("sync.json has the contract's keys",
+               j && cJSON_GetObjectItem(j, "led_on_frame") && cJSON_GetObjectItem(j, "capture_fps") &&
+                   cJSON_GetObjectItem(j, "log_zero_s") && cJSON_GetObjectItem(j, "offset_s") &&
+                   cJSON_GetObjectItem(j, "confidence"));
+    check_near("sync.json offset_s", j ? cJSON_GetObjectItem(j, "offset_s")->valuedouble : NAN,
+               -0.1025, 1e-9);
+    cJSON_Delete(j);
+    FILE *fp = fopen(test_path("signals.csv"), "r");
+    char line[256] = "";
+    size_t rows = 0;
+    if (fp && fgets(line, sizeof line, fp))
+        for (char buf[256]; fgets(buf, sizeof buf, fp);)
+            rows++;
+    if (fp)
+        fclose(fp);
+    check_true("signals.csv header", strcmp(line, "frame,time_s,current_A,tap1\n") == 0);
+    check_near("signals.csv rows", (double)rows, 120, 0);
+    sync_outputs_free(&o);
+    /* a number of seconds, and a zero outside the log */
+    rec.log_zero_mode = CORE_LOG_ZERO_SECONDS;
+    rec.log_zero_s = 1.5;
+    rc = sync_align(&rec, &led, video_time, &fps, fps, 0.002, 120, &o, &err);
+    check_near("seconds zero: offset (s)", rc ? NAN : o.result.offset_s, 1.5 - 0.1025, 1e-12);
+    sync_outputs_free(&o);
+    rec.log_zero_s = 99;
+    core_error_clear(&err);
+    rc = sync_align(&rec, &led, video_time, &fps, fps, 0.002, 120, &o, &err);
+    check_true("a zero outside the log is an error naming the file", rc != 0 && strstr(err.message, p));
+    sync_outputs_free(&o);
+    rec.log_zero_mode = CORE_LOG_ZERO_TRIGGER;
+    rec.voltages[0].ref.output = 4;
+    core_error_clear(&err);
+    rc = sync_align(&rec, &led, video_time, &fps, fps, 0.002, 120, &o, &err);
+    printf("     %s\n", err.message);
+    check_true("a voltage channel the log lacks: status 2, named", rc != 0 && err.status == 2 &&
+                                                                        strstr(err.message, "tap1"));
+    sync_outputs_free(&o);
+}
+
 int main(void)
 {
     test_hinge();
@@ -244,5 +317,6 @@ int main(void)
     test_alignment(200, 1.0, WAVE_STEP, "200 fps, shutter 1/200, step");
     test_alignment(200, 0.8, WAVE_SINE, "200 fps, shutter 1/250, sine");
     test_log_ends_early();
+    test_align_outputs();
     return check_exit_status();
 }

@@ -1,0 +1,2 @@
+add_executable(bench_sync_log bench_sync_log.c)
+target_link_libraries(bench_sync_log PRIVATE smalab_sync)

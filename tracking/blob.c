@@ -222,12 +222,28 @@ static int ring_background(const trk_image *im, double cx, double cy, double rad
 
 /* Iterated soft-window centroid of (pixel - bg) from (x, y); returns 0 on
  * convergence with the position, the noise variance per axis and the
- * signal. */
+ * signal. With floor_fraction > 0 the weights are (pixel - bg - floor)+,
+ * floor = floor_fraction x (peak - bg): only the upper part of the spot
+ * counts, which a dimmer structure touching it (the clamp face, a motion
+ * tail) does not reach. */
 static int centroid_iterate(const trk_image *im, double x, double y, double radius_px, double bg,
-                            double noise, const double *others, size_t n_others, double *out_x,
-                            double *out_y, double *var, double *signal)
+                            double noise, double floor_fraction, const double *others,
+                            size_t n_others, double *out_x, double *out_y, double *var,
+                            double *signal)
 {
     double cx = x, cy = y;
+    double floor_dn = 0;
+    if (floor_fraction > 0) {
+        int xa = (int)floor(cx - radius_px), xb = (int)ceil(cx + radius_px);
+        int ya = (int)floor(cy - radius_px), yb = (int)ceil(cy + radius_px);
+        double peak = bg;
+        for (int py = ya; py <= yb; py++)
+            for (int px = xa; px <= xb; px++)
+                if (px >= 0 && py >= 0 && px < im->width && py < im->height &&
+                    im->pix[(size_t)py * im->stride + px] > peak)
+                    peak = im->pix[(size_t)py * im->stride + px];
+        floor_dn = floor_fraction * (peak - bg);
+    }
     for (int iter = 0; iter < 12; iter++) {
         int xa = (int)floor(cx - radius_px - 1), xb = (int)ceil(cx + radius_px + 1);
         int ya = (int)floor(cy - radius_px - 1), yb = (int)ceil(cy + radius_px + 1);
@@ -248,7 +264,10 @@ static int centroid_iterate(const trk_image *im, double x, double y, double radi
                     m = 1;
                 if (n_others && nearer_to_other(px, py, cx, cy, others, n_others))
                     continue;
-                double v = m * (row[px] - bg);
+                double v = row[px] - bg - floor_dn;
+                if (floor_dn > 0 && v < 0)
+                    v = 0;
+                v *= m;
                 sw += v;
                 swx += v * dx;
                 swy += v * dy;
@@ -274,60 +293,77 @@ static int centroid_iterate(const trk_image *im, double x, double y, double radi
     return -1;
 }
 
+/* Centroid and its 1-sigma: the noise propagated, plus the shift of the
+ * centroid when the window grows by a pixel (a spot distorted by its
+ * surroundings or by compression moves; a clean one does not). */
+static int centroid_with_sigma(const trk_image *im, double x, double y, double radius_px,
+                               double bg, double noise, double floor_fraction,
+                               const double *others, size_t n_others, trk_centroid *c)
+{
+    double var, signal, x2, y2, var2, signal2;
+    if (centroid_iterate(im, x, y, radius_px, bg, noise, floor_fraction, others, n_others, &c->x,
+                         &c->y, &var, &signal))
+        return -1;
+    double sys2 = 0;
+    if (!centroid_iterate(im, c->x, c->y, radius_px + 1, bg, noise, floor_fraction, others,
+                          n_others, &x2, &y2, &var2, &signal2))
+        sys2 = 0.5 * ((x2 - c->x) * (x2 - c->x) + (y2 - c->y) * (y2 - c->y));
+    c->sigma_px = sqrt(var + sys2);
+    c->background = bg;
+    c->signal = signal;
+    c->ok = 1;
+    return sys2 > fmax(4 * var, 0.05 * 0.05); /* 1: the surroundings pull it */
+}
+
 trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
                                  const double *others, size_t n_others, trk_work *w)
 {
     trk_centroid c = {x, y, NAN, NAN, 0, 0};
-    double bg, noise, var, signal;
+    double bg, noise;
     if (ring_background(im, x, y, radius_px, others, n_others, w, &bg, &noise))
         return c;
-    if (centroid_iterate(im, x, y, radius_px, bg, noise, others, n_others, &c.x, &c.y, &var,
-                         &signal))
-        return c;
-    /* Compression (H.264) flattens the ring's noise but distorts the spot
-     * itself; the shift of the centroid when the window grows by a pixel
-     * measures that distortion, and joins the noise term. */
-    double x2, y2, var2, signal2;
-    double sys2 = 0;
-    if (!centroid_iterate(im, c.x, c.y, radius_px + 1, bg, noise, others, n_others, &x2, &y2,
-                          &var2, &signal2))
-        sys2 = 0.5 * ((x2 - c.x) * (x2 - c.x) + (y2 - c.y) * (y2 - c.y));
-    c.sigma_px = sqrt(var + sys2);
-    c.background = bg;
-    c.signal = signal;
-    c.ok = 1;
+    int pulled = centroid_with_sigma(im, x, y, radius_px, bg, noise, 0.0, others, n_others, &c);
+    if (pulled < 0)
+        return (trk_centroid){x, y, NAN, NAN, 0, 0};
+    if (pulled) {
+        /* Something dimmer than the marker touches it: weigh only the
+         * spot's upper part (measured on a marker against a lit clamp
+         * face: 0.40 -> 0.23 px RMS). */
+        trk_centroid upper;
+        if (centroid_with_sigma(im, c.x, c.y, radius_px, bg, noise, 0.3, others, n_others,
+                                &upper) >= 0)
+            c = upper;
+    }
     return c;
 }
 
-void trk_image_background(const trk_image *im, double *median, double *sigma)
+void trk_image_background(const trk_image *im, double *median, double *sigma, double *bright)
 {
-    unsigned long hist[256] = {0};
+    /* Histograms of a subsample: values, and differences of horizontal
+     * neighbours (their spread is the pixel noise, whatever the lighting
+     * gradient). */
+    unsigned long hist[256] = {0}, diff[256] = {0};
     unsigned long n = 0;
     for (int y = 0; y < im->height; y += 4) {
         const uint8_t *row = im->pix + (size_t)y * im->stride;
-        for (int x = (y / 4) % 4; x < im->width; x += 4) {
+        for (int x = (y / 4) % 4; x + 1 < im->width; x += 4) {
             hist[row[x]]++;
+            diff[abs(row[x + 1] - row[x])]++;
             n++;
         }
     }
     unsigned long acc = 0;
-    int med = 0;
-    for (med = 0; med < 256; med++) {
-        acc += hist[med];
-        if (acc * 2 >= n)
-            break;
-    }
-    /* MAD from the histogram of |v - med|. */
-    unsigned long dev[256] = {0};
-    for (int v = 0; v < 256; v++)
-        dev[abs(v - med)] += hist[v];
+    int med = 0, mad = 0, hi = 255;
+    for (med = 0; med < 255 && (acc += hist[med]) * 2 < n; med++)
+        ;
     acc = 0;
-    int mad = 0;
-    for (mad = 0; mad < 256; mad++) {
-        acc += dev[mad];
-        if (acc * 2 >= n)
-            break;
-    }
+    for (mad = 0; mad < 255 && (acc += diff[mad]) * 2 < n; mad++)
+        ;
+    acc = 0;
+    for (hi = 255; hi > 0 && (acc += hist[hi]) * 1000 < n; hi--)
+        ;
     *median = med;
-    *sigma = fmax(1.4826 * mad, 0.5);
+    /* median |a - b| of two N(0, s) samples = 0.954 s */
+    *sigma = fmax(mad / 0.954, 0.5);
+    *bright = hi;
 }

@@ -60,8 +60,10 @@ typedef struct trk_centroid {
 trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
                                  const double *others, size_t n_others, trk_work *w);
 
-/* Median and MAD-based sigma of a subsample of the whole image. */
-void trk_image_background(const trk_image *im, double *median, double *sigma);
+/* Of a subsample of the whole image: the median (background), the pixel
+ * noise sigma (from neighbour differences, insensitive to lighting
+ * gradients) and the 99.9th percentile (the bright things), DN. */
+void trk_image_background(const trk_image *im, double *median, double *sigma, double *bright);
 
 /* AprilTag: searches `im` for the tag; on success fills corners (smalab
  * pixel convention) and the map image px -> plane mm, returns 1; 0 when

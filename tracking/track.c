@@ -20,7 +20,7 @@ struct tracking_session {
     int n_blobs;
     /* threshold */
     int have_threshold;
-    double bg, noise;
+    double bg, noise, bright;
     int threshold;
     /* calibration */
     int scale_known, tag_found, tag_search_done, tag_perspective;
@@ -237,12 +237,15 @@ static int inside_tag(const tracking_session *s, double x, double y)
 /* Detection helpers                                                        */
 /* ------------------------------------------------------------------------ */
 
-static void set_threshold(tracking_session *s, const trk_image *im)
+static void set_threshold(tracking_session *s, const trk_image *im, double level)
 {
-    trk_image_background(im, &s->bg, &s->noise);
-    double t = s->cfg.threshold_dn > 0 ? s->cfg.threshold_dn : fmax(8 * s->noise, 20.0);
+    double t;
+    if (s->cfg.threshold_dn > 0)
+        t = s->cfg.threshold_dn;
+    else
+        t = fmax(level * (s->bright - s->bg), fmax(6 * s->noise, 15.0));
     s->threshold = (int)fmin(s->bg + t, 250);
-    s->have_threshold = 1;
+    (void)im;
 }
 
 static double min_area(const tracking_session *s)
@@ -281,23 +284,25 @@ static double blob_window_radius(const tracking_session *s, const trk_blob *b)
     return fmin(fmax(r, 3.0), 1.5 * s->cfg.max_radius_px + 2.0);
 }
 
-/* Refines blob `bi` with every other blob of the frame as an excluded centre. */
-static trk_centroid refine_blob(tracking_session *s, const trk_image *im, int bi, double radius)
+/* Refines the position of marker j from coarse position (x, y). The other
+ * markers' positions in `pts` (2 x n, NaN when unknown) are excluded
+ * centres, so that a close neighbour does not pull the centroid; other
+ * bright things are handled by the sector background. */
+static trk_centroid refine_marker(tracking_session *s, const trk_image *im, size_t j, double x,
+                                  double y, const double *pts)
 {
-    const trk_blob *b = &s->blobs[bi];
     size_t n_others = 0;
-    double reach = 3 * radius + 3;
-    for (int k = 0; k < s->n_blobs; k++) {
-        if (k == bi)
+    double reach = 3 * s->radius[j] + 3;
+    for (size_t k = 0; k < s->cfg.n_markers; k++) {
+        if (k == j || isnan(pts[2 * k]))
             continue;
-        const trk_blob *o = &s->blobs[k];
-        if (fabs(o->x - b->x) > reach || fabs(o->y - b->y) > reach)
+        if (fabs(pts[2 * k] - x) > reach || fabs(pts[2 * k + 1] - y) > reach)
             continue;
-        s->others[2 * n_others] = o->x;
-        s->others[2 * n_others + 1] = o->y;
+        s->others[2 * n_others] = pts[2 * k];
+        s->others[2 * n_others + 1] = pts[2 * k + 1];
         n_others++;
     }
-    return trk_refine_centroid(im, b->x, b->y, radius, s->others, n_others, &s->work);
+    return trk_refine_centroid(im, x, y, s->radius[j], s->others, n_others, &s->work);
 }
 
 static double dist2(double ax, double ay, double bx, double by)
@@ -439,19 +444,37 @@ static void record(tracking_session *s, size_t row, size_t j, const trk_centroid
     t->quality[i] = c->sigma_px;
 }
 
+/* Searches the frame for the chain at a few thresholds, between the
+ * background and the brightest things: a low one misses nothing but lets
+ * markers merge with a lit clamp edge or the strip; a high one separates
+ * them. The first level at which the chain appears is kept. */
+static int find_chain_any_level(tracking_session *s, const trk_image *im, int *chain,
+                                core_error *err)
+{
+    static const double LEVELS[] = {0.5, 0.65, 0.35, 0.8, 0.25};
+    int n_levels = s->cfg.threshold_dn > 0 ? 1 : (int)(sizeof LEVELS / sizeof LEVELS[0]);
+    for (int k = 0; k < n_levels; k++) {
+        set_threshold(s, im, LEVELS[k]);
+        if (detect_full(s, im, err))
+            return -1;
+        if (s->n_blobs > s->most_blobs)
+            s->most_blobs = s->n_blobs;
+        if (find_chain(s, chain))
+            return 1;
+    }
+    return 0;
+}
+
 static int try_initialise(tracking_session *s, const trk_image *im, size_t row, core_error *err)
 {
-    if (detect_full(s, im, err))
-        return -1;
     if (s->first_init_try < 0)
         s->first_init_try = s->n_fed;
     s->last_init_try = s->n_fed;
-    if (s->n_blobs > s->most_blobs)
-        s->most_blobs = s->n_blobs;
     size_t n = s->cfg.n_markers;
     int *chain = s->assigned;
-    if (!find_chain(s, chain))
-        return 0;
+    int found = find_chain_any_level(s, im, chain, err);
+    if (found <= 0)
+        return found;
     /* When re-initialising, keep each marker's identity: take the chain's
      * direction nearest to the last known positions. */
     int have_prev = 0;
@@ -470,11 +493,15 @@ static int try_initialise(tracking_session *s, const trk_image *im, size_t row, 
             chain[j] = chain[n - 1 - j];
             chain[n - 1 - j] = t;
         }
-    double peak_sum = 0;
+    double *coarse = s->others + 2 * MAX_BLOBS; /* n x 2 after the exclusion list */
+    for (size_t j = 0; j < n; j++) {
+        coarse[2 * j] = s->blobs[chain[j]].x;
+        coarse[2 * j + 1] = s->blobs[chain[j]].y;
+    }
     for (size_t j = 0; j < n; j++) {
         const trk_blob *b = &s->blobs[chain[j]];
         s->radius[j] = blob_window_radius(s, b);
-        trk_centroid c = refine_blob(s, im, chain[j], s->radius[j]);
+        trk_centroid c = refine_marker(s, im, j, b->x, b->y, coarse);
         if (!c.ok) {
             c.x = b->x;
             c.y = b->y;
@@ -485,18 +512,10 @@ static int try_initialise(tracking_session *s, const trk_image *im, size_t row, 
         s->pos[2 * j + 1] = c.y;
         s->vel[2 * j] = s->vel[2 * j + 1] = 0;
         s->last_seen[j] = s->n_fed;
-        peak_sum += b->peak;
     }
     for (size_t j = 0; j + 1 < n; j++)
         s->seg_px[j] = sqrt(dist2(s->pos[2 * j], s->pos[2 * j + 1], s->pos[2 * j + 2],
                                   s->pos[2 * j + 3]));
-    /* Windows see only markers from now on: a threshold a quarter of the
-     * way up the markers' peaks separates touching markers better. */
-    if (s->cfg.threshold_dn <= 0) {
-        double t = s->bg + 0.25 * (peak_sum / n - s->bg);
-        if (t > s->threshold)
-            s->threshold = (int)fmin(t, 250);
-    }
     s->initialised = 1;
     return 0;
 }
@@ -656,7 +675,7 @@ static int reacquire(tracking_session *s, const trk_image *im, size_t row, doubl
             }
             if (best < 0)
                 continue;
-            trk_centroid c = refine_blob(s, im, best, s->radius[j]);
+            trk_centroid c = refine_marker(s, im, j, s->blobs[best].x, s->blobs[best].y, now);
             if (!c.ok)
                 continue;
             now[2 * j] = c.x;
@@ -673,9 +692,10 @@ static int track_frame(tracking_session *s, const trk_image *im, size_t row, cor
     size_t n = s->cfg.n_markers;
     double *pred = malloc(3 * n * sizeof(double));
     double *now = malloc(2 * n * sizeof(double));
+    trk_centroid *refined = malloc(n * sizeof(trk_centroid));
     pair_cost *pairs = NULL;
     int rc = -1;
-    if (!pred || !now) {
+    if (!pred || !now || !refined) {
         core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
         goto done;
     }
@@ -724,15 +744,19 @@ static int track_frame(tracking_session *s, const trk_image *im, size_t row, cor
             missing++;
             continue;
         }
-        trk_centroid c = refine_blob(s, im, s->assigned[j], s->radius[j]);
-        if (!c.ok) {
+        refined[j] = refine_marker(s, im, j, now[2 * j], now[2 * j + 1], now);
+    }
+    for (size_t j = 0; j < n; j++) {
+        if (s->assigned[j] < 0)
+            continue;
+        if (!refined[j].ok) {
             now[2 * j] = now[2 * j + 1] = NAN;
             missing++;
             continue;
         }
-        now[2 * j] = c.x;
-        now[2 * j + 1] = c.y;
-        record(s, row, j, &c);
+        now[2 * j] = refined[j].x;
+        now[2 * j + 1] = refined[j].y;
+        record(s, row, j, &refined[j]);
     }
     if (missing && missing < (int)n && reacquire(s, im, row, now, err))
         goto done;
@@ -760,6 +784,7 @@ static int track_frame(tracking_session *s, const trk_image *im, size_t row, cor
 done:
     free(pred);
     free(now);
+    free(refined);
     free(pairs);
     return rc;
 }
@@ -792,8 +817,10 @@ int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int heigh
         return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
     int rc = 0;
     if (s->scale_known) {
-        if (!s->have_threshold)
-            set_threshold(s, &im);
+        if (!s->have_threshold) {
+            trk_image_background(&im, &s->bg, &s->noise, &s->bright);
+            s->have_threshold = 1;
+        }
         rc = s->initialised ? track_frame(s, &im, row, err) : try_initialise(s, &im, row, err);
     }
     s->n_fed++;

@@ -369,7 +369,13 @@ static double extend_chain(const tracking_session *s, const int *cand, int n_can
         double d = log(s->blobs[chain[k]].area) - mean_la;
         var_la += d * d / n;
     }
-    return cost + 0.2 * var_la;
+    /* ... and a round marker beats a streak or a glint on an edge. */
+    double elong = 0;
+    for (size_t k = 0; k < n; k++) {
+        double e = s->blobs[chain[k]].elongation - 1;
+        elong += e * e / n;
+    }
+    return cost + 0.2 * var_la + 0.2 * elong;
 }
 
 static int spacing_symmetric(const tracking_session *s)
@@ -385,8 +391,9 @@ static int spacing_symmetric(const tracking_session *s)
 }
 
 /* Finds the best chain of n_markers blobs among s->blobs; chain[] gets the
- * blob indices from the clamp end (under the spacing hypothesis). */
-static int find_chain(tracking_session *s, int *chain)
+ * blob indices from the clamp end (under the spacing hypothesis). Returns
+ * its cost, INFINITY when there is none. */
+static double find_chain(tracking_session *s, int *chain)
 {
     size_t n = s->cfg.n_markers;
     int cand[MAX_CHAIN_CANDIDATES];
@@ -394,16 +401,14 @@ static int find_chain(tracking_session *s, int *chain)
     for (int i = 0; i < s->n_blobs && n_cand < MAX_CHAIN_CANDIDATES; i++)
         cand[n_cand++] = i;
     if ((size_t)n_cand < n)
-        return 0;
-    double gap[2][64];
+        return INFINITY;
     int *work = malloc(n * sizeof(int));
     double *gaps = malloc(2 * n * sizeof(double));
     if (!work || !gaps) {
         free(work);
         free(gaps);
-        return 0;
+        return INFINITY;
     }
-    (void)gap;
     for (size_t k = 0; k + 1 < n; k++) {
         gaps[k] = (s->markers_mm[k + 1] - s->markers_mm[k]) * s->px_per_mm;
         gaps[n + k] = (s->markers_mm[n - 1 - k] - s->markers_mm[n - 2 - k]) * s->px_per_mm;
@@ -432,7 +437,7 @@ static int find_chain(tracking_session *s, int *chain)
     }
     free(work);
     free(gaps);
-    return isfinite(best);
+    return best;
 }
 
 static void record(tracking_session *s, size_t row, size_t j, const trk_centroid *c)
@@ -444,25 +449,38 @@ static void record(tracking_session *s, size_t row, size_t j, const trk_centroid
     t->quality[i] = c->sigma_px;
 }
 
-/* Searches the frame for the chain at a few thresholds, between the
- * background and the brightest things: a low one misses nothing but lets
- * markers merge with a lit clamp edge or the strip; a high one separates
- * them. The first level at which the chain appears is kept. */
+/* Searches the frame for the chain at a few thresholds between the
+ * background and the brightest things: a low one misses nothing but lets a
+ * marker merge with a lit clamp edge or the strip; a high one separates
+ * them. The level giving the best chain is kept (and its blobs). */
 static int find_chain_any_level(tracking_session *s, const trk_image *im, int *chain,
                                 core_error *err)
 {
     static const double LEVELS[] = {0.5, 0.65, 0.35, 0.8, 0.25};
     int n_levels = s->cfg.threshold_dn > 0 ? 1 : (int)(sizeof LEVELS / sizeof LEVELS[0]);
+    double best = INFINITY;
+    int best_level = -1;
     for (int k = 0; k < n_levels; k++) {
         set_threshold(s, im, LEVELS[k]);
         if (detect_full(s, im, err))
             return -1;
         if (s->n_blobs > s->most_blobs)
             s->most_blobs = s->n_blobs;
-        if (find_chain(s, chain))
-            return 1;
+        double c = find_chain(s, chain);
+        if (c < best) {
+            best = c;
+            best_level = k;
+        }
     }
-    return 0;
+    if (best_level < 0)
+        return 0;
+    if (best_level != n_levels - 1) { /* detect again at the chosen level */
+        set_threshold(s, im, LEVELS[best_level]);
+        if (detect_full(s, im, err))
+            return -1;
+        find_chain(s, chain);
+    }
+    return 1;
 }
 
 static int try_initialise(tracking_session *s, const trk_image *im, size_t row, core_error *err)

@@ -78,8 +78,9 @@ typedef struct sync_log_info {
     sync_log_format format;
     double interval_s;        /* nominal sample interval, s (14585A without its
                                  header: the first two Time values) */
-    double trigger_time_s;    /* log time of the logger's trigger sample, s
-                                 (0 by the definition of every format's axis) */
+    double trigger_time_s;    /* log time of the logger's trigger sample, s: 0 by
+                                 the definition of every format's axis (a .dlog
+                                 counts from its first sample) */
     size_t n_columns;
     sync_log_column columns[SYNC_LOG_MAX_COLUMNS];
     long long n_samples;      /* .dlog: whole sample frames in the file; CSV: -1
@@ -194,11 +195,16 @@ typedef struct sync_waveform_start {
 } sync_waveform_start;
 
 /* Finds the first sustained rise of the current above its floor (the floor
- * is not zero: ~38 mA on the bench): a coarse location from `scan`, then
- * the knee of a hinge fitted over the full-rate samples around it (a second
- * streamed pass from just before the rise, bounded memory). A step is
- * placed from the sample that straddles it. Error when the current never
- * rises clearly above its noise. */
+ * is not zero: ~38 mA on the bench): a coarse location from `scan` (the
+ * first crossing of half the range that holds, then back to where the
+ * current leaves the floor), then the knee of a hinge fitted over the
+ * full-rate samples around it (a second streamed pass from just before the
+ * rise, bounded memory): a LINE and a COSINE hinge are fitted up to 30 % of
+ * the rise and the closer kept (the cosine then refitted up to 90 %). A rise
+ * within two samples (a step) is placed from the one sample straddling it,
+ * taken as an average over its interval, or at the boundary between the
+ * last floor and first lit samples. Error when the current never rises
+ * clearly above its noise. */
 int sync_find_waveform_start(const sync_log_info *info, int current, const sync_current_scan *scan,
                              sync_waveform_start *ws, core_error *err);
 

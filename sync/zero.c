@@ -83,8 +83,33 @@ static size_t first_at_or_after(const double *t, size_t n, double tau)
     return lo;
 }
 
-static double sse_at(const hinge_sums *h, double tau)
+/* Minimum of a function unimodal on [lo, hi] by golden-section search;
+ * returns where, with the value in *f_min (may be NULL). */
+typedef double (*objective_fn)(void *ctx, double x);
+static double golden_min(objective_fn f, void *ctx, double lo, double hi, int iterations,
+                         double *f_min)
 {
+    const double g = 0.6180339887498949;
+    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+    double f1 = f(ctx, x1), f2 = f(ctx, x2);
+    for (int it = 0; it < iterations && hi - lo > 1e-12 * (1 + fabs(hi)); it++) {
+        if (f1 <= f2) {
+            hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo);
+            f1 = f(ctx, x1);
+        } else {
+            lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo);
+            f2 = f(ctx, x2);
+        }
+    }
+    double x = 0.5 * (lo + hi);
+    if (f_min)
+        *f_min = f(ctx, x);
+    return x;
+}
+
+static double sse_at(void *ctx, double tau)
+{
+    const hinge_sums *h = ctx;
     return hinge_sse_direct(h, first_at_or_after(h->t, h->n, tau), tau);
 }
 
@@ -126,29 +151,10 @@ static int fit_power(const double *t_s, const double *y, size_t n, int power, sy
             best = k;
         }
     }
-    double lo = tc[best - 1], hi = tc[best + 1];
-    const double g = 0.6180339887498949;
-    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-    double f1 = sse_at(&h, x1), f2 = sse_at(&h, x2);
-    for (int it = 0; it < 80 && hi - lo > 1e-12 * (1 + fabs(hi)); it++) {
-        if (f1 <= f2) {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - g * (hi - lo);
-            f1 = sse_at(&h, x1);
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + g * (hi - lo);
-            f2 = sse_at(&h, x2);
-        }
-    }
-    double tau = 0.5 * (lo + hi);
-    if (sse_at(&h, tc[best]) < sse_at(&h, tau)) /* never lose the coarse optimum */
-        tau = tc[best];
-    double sse = sse_at(&h, tau);
+    double sse;
+    double tau = golden_min(sse_at, &h, tc[best - 1], tc[best + 1], 80, &sse);
+    if (sse_at(&h, tc[best]) < sse) /* never lose the coarse optimum */
+        sse = sse_at(&h, tau = tc[best]);
     hinge_solve(&h, first_at_or_after(tc, n, tau), tau, &a, &b);
     free(buf);
     if (!isfinite(sse))
@@ -164,6 +170,14 @@ static int fit_power(const double *t_s, const double *y, size_t n, int power, sy
 
 /* SMOOTH: y = a + b x^2 + c x^4 right of tau, a 3 x 3 least-squares solve
  * per knee, summed directly over the samples. */
+typedef struct fit_ctx {
+    const double *t, *y;
+    size_t n;
+    double tau, w;    /* cosine: the held knee / rate */
+    int vary_rate;    /* cosine: 1 to vary w, 0 to vary tau */
+    double coef[3];   /* the last fit's coefficients */
+} fit_ctx;
+
 static double smooth_sse(const double *t, const double *y, size_t n, double tau, double coef[3])
 {
     double m[3][4] = {{0}};
@@ -208,6 +222,12 @@ static double smooth_sse(const double *t, const double *y, size_t n, double tau,
     return sse;
 }
 
+static double smooth_at(void *ctx, double tau)
+{
+    fit_ctx *c = ctx;
+    return smooth_sse(c->t, c->y, c->n, tau, c->coef);
+}
+
 static int fit_smooth(const double *t_s, const double *y, size_t n, sync_hinge *fit,
                       core_error *err)
 {
@@ -238,20 +258,10 @@ static int fit_smooth(const double *t_s, const double *y, size_t n, sync_hinge *
             best_tau = tau;
         }
     }
-    double step = (hi - lo) / GRID, a = best_tau - step, b = best_tau + step;
-    const double gr = 0.6180339887498949;
-    double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
-    double f1 = smooth_sse(tc, yc, n, x1, coef), f2 = smooth_sse(tc, yc, n, x2, coef);
-    for (int it = 0; it < 60 && b - a > 1e-9; it++) {
-        if (f1 <= f2) {
-            b = x2, x2 = x1, f2 = f1, x1 = b - gr * (b - a);
-            f1 = smooth_sse(tc, yc, n, x1, coef);
-        } else {
-            a = x1, x1 = x2, f1 = f2, x2 = a + gr * (b - a);
-            f2 = smooth_sse(tc, yc, n, x2, coef);
-        }
-    }
-    double tau = 0.5 * (a + b), sse = smooth_sse(tc, yc, n, tau, coef);
+    double step = (hi - lo) / GRID, sse;
+    fit_ctx ctx = {.t = tc, .y = yc, .n = n};
+    double tau = golden_min(smooth_at, &ctx, best_tau - step, best_tau + step, 60, &sse);
+    sse = smooth_sse(tc, yc, n, tau, coef);
     if (best < sse)
         sse = smooth_sse(tc, yc, n, tau = best_tau, coef);
     free(tc);
@@ -294,41 +304,23 @@ static double cosine_sse(const double *t, const double *y, size_t n, double tau,
     return sse;
 }
 
-/* Golden-section minimum of cosine_sse over tau (which = 0) or w (which = 1)
- * in [lo, hi], the other held. */
-static double cosine_golden(const double *t, const double *y, size_t n, double *tau, double *w,
-                            int which, double lo, double hi)
+static double cosine_at(void *ctx, double v)
 {
-    const double gr = 0.6180339887498949;
-    double a, b, *v = which ? w : tau;
-    double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
-    *v = x1;
-    double f1 = cosine_sse(t, y, n, *tau, *w, &a, &b);
-    *v = x2;
-    double f2 = cosine_sse(t, y, n, *tau, *w, &a, &b);
-    for (int it = 0; it < 40; it++) {
-        if (f1 <= f2) {
-            hi = x2, x2 = x1, f2 = f1, x1 = hi - gr * (hi - lo);
-            *v = x1;
-            f1 = cosine_sse(t, y, n, *tau, *w, &a, &b);
-        } else {
-            lo = x1, x1 = x2, f1 = f2, x2 = lo + gr * (hi - lo);
-            *v = x2;
-            f2 = cosine_sse(t, y, n, *tau, *w, &a, &b);
-        }
-    }
-    *v = 0.5 * (lo + hi);
-    return cosine_sse(t, y, n, *tau, *w, &a, &b);
+    fit_ctx *c = ctx;
+    double a, b;
+    return c->vary_rate ? cosine_sse(c->t, c->y, c->n, c->tau, v, &a, &b)
+                        : cosine_sse(c->t, c->y, c->n, v, c->w, &a, &b);
 }
 
-/* The profile: the SSE at knee tau with the best rate w (inner golden). */
-static double cosine_profile(const double *t, const double *y, size_t n, double tau, double w0,
-                             double *w_best)
+/* The profile: the SSE at knee tau with the best rate (inner search
+ * around w0, kept in c->coef[0]). */
+static double cosine_profile(void *ctx, double tau)
 {
-    double w = w0;
-    double sse = cosine_golden(t, y, n, &tau, &w, 1, 0.3 * w0, 3 * w0);
-    if (w_best)
-        *w_best = w;
+    fit_ctx *c = ctx, inner = *c;
+    inner.tau = tau;
+    inner.vary_rate = 1;
+    double sse;
+    c->coef[0] = golden_min(cosine_at, &inner, 0.3 * c->w, 3 * c->w, 40, &sse);
     return sse;
 }
 
@@ -370,21 +362,11 @@ static int fit_cosine_all(const double *t_s, const double *y, size_t n, sync_hin
     double span = t_s[n - 1] - sm.knee_s;
     double w0 = sm.b > 0 && sm.c < 0 ? sqrt(-12 * sm.c / sm.b) : 1.0 / span;
     /* Golden section over the knee of the profile SSE (rate re-fitted). */
-    const double gr = 0.6180339887498949;
+    fit_ctx ctx = {.t = t_s, .y = y, .n = n, .w = w0};
     double lo = fmax(t_s[0], sm.knee_s - 0.3 * span), hi = sm.knee_s + 0.3 * span;
-    double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
-    double f1 = cosine_profile(t_s, y, n, x1, w0, NULL), f2 = cosine_profile(t_s, y, n, x2, w0, NULL);
-    for (int it = 0; it < 45; it++) {
-        if (f1 <= f2) {
-            hi = x2, x2 = x1, f2 = f1, x1 = hi - gr * (hi - lo);
-            f1 = cosine_profile(t_s, y, n, x1, w0, NULL);
-        } else {
-            lo = x1, x1 = x2, f1 = f2, x2 = lo + gr * (hi - lo);
-            f2 = cosine_profile(t_s, y, n, x2, w0, NULL);
-        }
-    }
-    double tau = 0.5 * (lo + hi), w, a, b;
-    cosine_profile(t_s, y, n, tau, w0, &w);
+    double tau = golden_min(cosine_profile, &ctx, lo, hi, 45, NULL), a, b;
+    cosine_profile(&ctx, tau);
+    double w = ctx.coef[0];
     double sse = cosine_sse(t_s, y, n, tau, w, &a, &b);
     if (!isfinite(sse))
         return core_error_set(err, CORE_EXIT_FAILURE, "hinge fit is degenerate (%zu samples)", n);

@@ -1,14 +1,108 @@
+/* `smalab sample NAME -o DIR`: a synthetic recording in the real formats
+ * (samples/samples.h). */
 #include "app.h"
 #include "core.h"
+#include "samples.h"
 
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static void print_help(void)
+{
+    printf("usage: smalab sample NAME -o DIR [--seed N] [--log dlog|n6705-csv|14585a-csv]\n"
+           "                    [--fps F] [--duration S] [--size WxH] [--shutter 1/N]\n"
+           "                    [--motion model|standin]\n"
+           "Writes a synthetic recording folder as a lab has it: an H.264 .mov (container\n"
+           "30 fps) with its Edgertronic .txt sidecar, a power log, recording.yaml,\n"
+           "actuator.yaml, and truth.json (what the pipeline should recover; it never\n"
+           "reads it). Same NAME and --seed give byte-identical files.\n"
+           "Motion comes from the project's model (model_unimorph_simulate,\n"
+           "model_linear_simulate); --motion standin uses the kinematic stand-in instead.\n"
+           "Defaults: --seed 1 --log dlog --fps 100 --duration 12 --size 640x512 --shutter 1/500\n"
+           "Samples:\n");
+    for (const char *const *n = samples_names(); *n; n++)
+        printf("  %-20s %s\n", *n, samples_describe(*n));
+}
+
+static int parse_number(const char *flag, const char *text, double *out)
+{
+    char *end;
+    double v = strtod(text, &end);
+    if (end == text || *end)
+        return app_usage_error("sample", "%s: expected a number, found '%s'", flag, text);
+    *out = v;
+    return 0;
+}
 
 int app_cmd_sample(int argc, char **argv)
 {
     if (app_wants_help(argc, argv)) {
-        printf("usage: smalab sample ...  (interfaces.md §2)\n"
-               "The samples stage is not built yet.\n");
+        print_help();
         return CORE_EXIT_OK;
     }
-    return app_not_built("sample", "samples");
+    static const char *const own[] = {"--seed", "--log", "--fps", "--duration", "--size",
+                                      "--shutter", "--motion", NULL};
+    app_args args;
+    int rc = app_parse_args("sample", argc, argv, own, 1, &args);
+    if (rc)
+        return rc;
+    if (args.n_positional != 1)
+        return app_usage_error("sample", "expected one sample NAME, found %d", args.n_positional);
+    if (!args.out)
+        return app_usage_error("sample", "-o DIR is required");
+    const char *name = args.positional[0];
+    if (!samples_describe(name))
+        return app_usage_error("sample", "unknown sample '%s' (smalab sample --help lists them)",
+                               name);
+    samples_options o;
+    samples_options_default(&o, name);
+    o.progress = 1;
+    for (int i = 1; i + 1 < argc; i++) {
+        const char *flag = argv[i], *value = argv[i + 1];
+        if (!strcmp(flag, "--seed")) {
+            char *end;
+            unsigned long long s = strtoull(value, &end, 10);
+            if (end == value || *end || value[0] == '-')
+                return app_usage_error("sample", "--seed: expected a non-negative integer, found '%s'",
+                                       value);
+            o.seed = s;
+        } else if (!strcmp(flag, "--log")) {
+            if (samples_log_format_parse(value, &o.log))
+                return app_usage_error("sample", "--log: expected dlog, n6705-csv or 14585a-csv, found '%s'",
+                                       value);
+        } else if (!strcmp(flag, "--fps")) {
+            if ((rc = parse_number(flag, value, &o.fps)))
+                return rc;
+        } else if (!strcmp(flag, "--duration")) {
+            if ((rc = parse_number(flag, value, &o.duration_s)))
+                return rc;
+        } else if (!strcmp(flag, "--size")) {
+            if (sscanf(value, "%dx%d", &o.width, &o.height) != 2)
+                return app_usage_error("sample", "--size: expected WxH such as 640x512, found '%s'",
+                                       value);
+        } else if (!strcmp(flag, "--motion")) {
+            if (strcmp(value, "model") && strcmp(value, "standin"))
+                return app_usage_error("sample", "--motion: expected model or standin, found '%s'",
+                                       value);
+            o.standin_motion = !strcmp(value, "standin");
+        } else if (!strcmp(flag, "--shutter")) {
+            double den = 0;
+            if (strncmp(value, "1/", 2) || parse_number(flag, value + 2, &den) || !(den > 0))
+                return app_usage_error("sample", "--shutter: expected 1/N such as 1/500, found '%s'",
+                                       value);
+            o.shutter_s = 1.0 / den;
+        } else {
+            continue;
+        }
+        i++;
+    }
+    core_error err;
+    core_error_clear(&err);
+    if (samples_generate(&o, args.out, &err))
+        return app_fail("sample", &err);
+    fprintf(stderr, "smalab sample: wrote %s (%s, seed %llu)\n", args.out, name,
+            (unsigned long long)o.seed);
+    return CORE_EXIT_OK;
 }

@@ -17,6 +17,8 @@
 
 struct capture_writer {
     cv_shim_writer *shim;
+    uint8_t *frame;      /* the caller's frame copied here: rows 32-byte aligned, zero slack */
+    size_t frame_stride;
     char path[4096];
     char tmp_path[4200];
     int width, height, channels;
@@ -56,12 +58,25 @@ capture_writer *capture_writer_open(const char *path, int width, int height, int
     w->width = width;
     w->height = height;
     w->channels = channels;
+    /* FFmpeg's SIMD colour conversion reads up to 32 bytes past the rows it
+     * is given (trac.ffmpeg.org #6763); OpenCV passes the caller's buffer
+     * through unless its end is near a page boundary. Reading the caller's
+     * neighbouring heap bytes made the encoded file depend on them, so every
+     * frame goes through this zero-padded copy. */
+    w->frame_stride = ((size_t)width * channels + 31) & ~(size_t)31;
+    w->frame = calloc(w->frame_stride * (size_t)height + 64, 1);
+    if (!w->frame) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+        free(w);
+        return NULL;
+    }
     char msg[512] = "";
     w->shim = cv_shim_writer_open(w->tmp_path, "avc1", container_fps, width, height, channels,
                                   msg, sizeof msg);
     if (!w->shim) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot write H.264 video: %s", path, msg);
         remove(w->tmp_path);
+        free(w->frame);
         free(w);
         return NULL;
     }
@@ -71,8 +86,11 @@ capture_writer *capture_writer_open(const char *path, int width, int height, int
 int capture_writer_write(capture_writer *w, const uint8_t *pixels, size_t stride,
                          core_error *err)
 {
+    size_t row = (size_t)w->width * w->channels;
+    for (int y = 0; y < w->height; y++)
+        memcpy(w->frame + (size_t)y * w->frame_stride, pixels + (size_t)y * stride, row);
     char msg[512] = "";
-    if (cv_shim_writer_write(w->shim, pixels, stride, msg, sizeof msg) != 0)
+    if (cv_shim_writer_write(w->shim, w->frame, w->frame_stride, msg, sizeof msg) != 0)
         return core_error_set(err, CORE_EXIT_FAILURE, "%s: frame %ld: cannot encode: %s",
                               w->path, w->frames, msg);
     w->frames++;
@@ -88,6 +106,7 @@ int capture_writer_close(capture_writer *w, core_error *err)
                             w->path, strerror(errno));
         remove(w->tmp_path);
     }
+    free(w->frame);
     free(w);
     return rc;
 }
@@ -98,6 +117,7 @@ void capture_writer_abort(capture_writer *w)
         return;
     cv_shim_writer_close(w->shim);
     remove(w->tmp_path);
+    free(w->frame);
     free(w);
 }
 

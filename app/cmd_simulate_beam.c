@@ -20,8 +20,8 @@ static void usage(FILE *out)
             "                       [--duration S] [--static] [-o OUT]\n"
             "                       [--nodes N] [--dt S] [--ambient C]\n"
             "\n"
-            "Beam actuators (type unimorph): the dynamic Cosserat rod coupled to the hybrid SMA\n"
-            "model (seed ch. 3). Writes OUT/model.csv (frame,time_s,marker,x_mm,y_mm at 100 Hz,\n"
+            "Beam actuators (type unimorph or series, uniform or with beam.profile_mm): the\n"
+            "dynamic Cosserat rod coupled to the hybrid SMA model (seed ch. 3, spec §4). Writes OUT/model.csv (frame,time_s,marker,x_mm,y_mm at 100 Hz,\n"
             "beam frame) and OUT/sma_state.csv. OUT defaults to the actuator file's folder/out.\n"
             "  --waveform SPEC  step:floor=0.038,peak=0.198,start=2,width=10 (also sine:, trapezoid:)\n"
             "  --current FILE   a CSV with columns time_s,current_A\n"
@@ -296,12 +296,13 @@ int app_simulate_beam(int argc, char **argv)
     char dir[4096], out_dir[4096];
     folder_of(o.actuator, dir, sizeof dir);
     int rc = -1;
-    if (a.type == CORE_ACTUATOR_SERIES) {
-        core_error_set(&err, CORE_EXIT_FAILURE,
-                       "%s: series actuators are not modelled yet (issue 8)", o.actuator);
-    } else if (a.type != CORE_ACTUATOR_UNIMORPH) {
-        core_error_set(&err, CORE_EXIT_USAGE, "%s: the beam model needs type unimorph",
+    if (a.type != CORE_ACTUATOR_UNIMORPH && a.type != CORE_ACTUATOR_SERIES) {
+        core_error_set(&err, CORE_EXIT_USAGE, "%s: the beam model needs type unimorph or series",
                        o.actuator);
+    } else if (o.is_static && (a.type != CORE_ACTUATOR_UNIMORPH || a.n_profile)) {
+        core_error_set(&err, CORE_EXIT_USAGE,
+                       "%s: --static is the ch. 2 closed form of a uniform unimorph; simulate "
+                       "series or profiled beams with --waveform or --current", o.actuator);
     } else if ((status = app_output_dir(CMD, dir, o.out, out_dir, sizeof out_dir))) {
         core_actuator_free(&a);
         return status;

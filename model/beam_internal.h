@@ -48,6 +48,9 @@ void beam_newton_destroy(beam_newton *nw);
 enum { ROD_U, ROD_W, ROD_Q1, ROD_Q2, ROD_HIST };
 /* States integrated in s at every node: (3.44a-h) plus theta_s = u3. */
 enum { ROD_X, ROD_Y, ROD_TH, ROD_N1, ROD_N2, ROD_M, ROD_OM, ROD_V1, ROD_V2, ROD_STATES };
+/* Per-node section properties: K_k, 1/K_k, 1/(K_k + c0 B_k), K_k u3^0, B_k,
+ * rho A, rho J, signed wire offset h(s). */
+enum { NP_K, NP_INV_K, NP_INV_KB, NP_KU0, NP_B, NP_RHOA, NP_RHOJ, NP_ARM, ROD_PROPS };
 
 /* What one shooting pass leaves at the tip. */
 typedef struct cosserat_tip {
@@ -66,6 +69,8 @@ struct model_cosserat {
     double *h1, *h2, *hr;    /* n x ROD_HIST: y(i-1), y(i-2), y_t(i-1) */
     double *yh;         /* n x ROD_HIST: c1 h1 + c2 h2 + d1 hr (3.42) */
     int quasi_static;   /* 1: time derivatives off (static solve) */
+    double *node;       /* n x ROD_PROPS: section properties per node (rod_node_props) */
+    double wire_T;      /* wire tension for the series section cut (0: none) */
     double tip_force[2], tip_moment; /* external tip loads of the current solve */
     beam_newton nw;     /* rod-only solves (3 unknowns) */
     long evaluations;

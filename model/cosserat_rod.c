@@ -25,6 +25,68 @@ void model_cosserat_params_from_actuator(model_cosserat_params *p, const core_ac
     p->alpha_B = -0.2;
 }
 
+void model_cosserat_params_from_layout(model_cosserat_params *p, const core_actuator *a)
+{
+    model_cosserat_params_from_actuator(p, a);
+    p->profile = a->profile;
+    p->n_profile = a->n_profile;
+    p->modulus_Pa = a->modulus_Pa;
+    p->density_kg_m3 = a->density_kg_m3;
+    p->segments = a->segments;
+    p->n_segments = a->n_segments;
+    if (a->n_profile) {
+        double w, t;
+        model_beam_profile_at(a->profile, a->n_profile, 0.0, &w, &t);
+        p->EJ_Nm2 = a->modulus_Pa * w * t * t * t / 12.0;
+        p->rhoA_kg_m = a->density_kg_m3 * w * t;
+        p->rhoJ_kg_m = a->density_kg_m3 * w * t * t * t / 12.0;
+    }
+}
+
+/* The series wire's signed offset at a node; at a node on a segment
+ * junction the mean of both sides, which makes the node-to-node trapezoid
+ * of the jump exact. */
+static double node_arm(const model_cosserat_params *p, double s, double ds)
+{
+    double end = 0.0;
+    for (size_t i = 0; i + 1 < p->n_segments; i++) {
+        end += p->segments[i].length_m;
+        if (fabs(s - end) < 1e-9 * ds)
+            return 0.5 * (p->segments[i].side * p->segments[i].offset_m +
+                          p->segments[i + 1].side * p->segments[i + 1].offset_m);
+    }
+    return model_beam_segment_offset(p->segments, p->n_segments, s);
+}
+
+/* Section properties at every node (spec §4.2): uniform from the scalar
+ * fields, or from the profile. */
+static void node_properties(model_cosserat *r)
+{
+    const model_cosserat_params *p = &r->p;
+    double J0 = 0.0;
+    for (size_t k = 0; k < r->n; k++) {
+        double s = r->ds * (double)k, *np = r->node + k * ROD_PROPS;
+        double K = p->EJ_Nm2, rhoA = p->rhoA_kg_m, rhoJ = p->rhoJ_kg_m, B = p->damping_Nm2s;
+        if (p->n_profile) {
+            double w, t;
+            model_beam_profile_at(p->profile, p->n_profile, s, &w, &t);
+            double J = w * t * t * t / 12.0;
+            J0 = k ? J0 : J;
+            K = p->modulus_Pa * J;
+            rhoA = p->density_kg_m3 * w * t;
+            rhoJ = p->density_kg_m3 * J;
+            B = p->damping_Nm2s * J / J0; /* B_k proportional to stiffness (§4.2) */
+        }
+        np[NP_K] = K;
+        np[NP_INV_K] = 1.0 / K;
+        np[NP_KU0] = K * p->rest_curvature_per_m;
+        np[NP_B] = B;
+        np[NP_RHOA] = rhoA;
+        np[NP_RHOJ] = rhoJ;
+        np[NP_ARM] = p->n_segments ? node_arm(p, s, r->ds) : 0.0;
+    }
+}
+
 /* (3.43a-d) */
 static void bdf_coefficients(model_cosserat *r, double dt)
 {
@@ -40,6 +102,10 @@ static void combine_history(model_cosserat *r)
 {
     for (size_t i = 0; i < r->n * ROD_HIST; i++)
         r->yh[i] = r->c1 * r->h1[i] + r->c2 * r->h2[i] + r->d1 * r->hr[i];
+    for (size_t k = 0; k < r->n; k++) {
+        double *np = r->node + k * ROD_PROPS;
+        np[NP_INV_KB] = 1.0 / (np[NP_K] + r->c0 * np[NP_B]); /* (3.44i) */
+    }
 }
 
 static int rod_residual(const double *zs, double *res, void *user)
@@ -65,6 +131,15 @@ model_cosserat *model_cosserat_create(const model_cosserat_params *p, double dt_
                        p->alpha_B);
         return NULL;
     }
+    for (size_t i = 0; i < p->n_profile; i++)
+        if (!(p->profile[i].width_m > 0) || !(p->profile[i].thickness_m > 0) ||
+            !(p->modulus_Pa > 0) || !(p->density_kg_m3 >= 0) ||
+            (i && !(p->profile[i].s_m > p->profile[i - 1].s_m))) {
+            core_error_set(err, CORE_EXIT_USAGE,
+                           "Cosserat rod: profile row %zu needs ascending s, positive width, "
+                           "thickness and modulus", i);
+            return NULL;
+        }
     model_cosserat *r = calloc(1, sizeof *r);
     size_t n = p->nodes;
     if (r) {
@@ -77,13 +152,15 @@ model_cosserat *model_cosserat_create(const model_cosserat_params *p, double dt_
         r->h2 = calloc(n * ROD_HIST, sizeof *r->h2);
         r->hr = calloc(n * ROD_HIST, sizeof *r->hr);
         r->yh = calloc(n * ROD_HIST, sizeof *r->yh);
+        r->node = calloc(n * ROD_PROPS, sizeof *r->node);
     }
-    if (!r || !r->Y || !r->u || !r->h1 || !r->h2 || !r->hr || !r->yh ||
+    if (!r || !r->Y || !r->u || !r->h1 || !r->h2 || !r->hr || !r->yh || !r->node ||
         beam_newton_create(&r->nw, 3, rod_residual, r, 1)) {
         model_cosserat_destroy(r);
         core_error_set(err, CORE_EXIT_FAILURE, "Cosserat rod: out of memory");
         return NULL;
     }
+    node_properties(r);
     bdf_coefficients(r, dt_s);
     for (size_t i = 0; i < n; i++) {
         r->Y[i * ROD_STATES + ROD_X] = r->ds * (double)i;
@@ -106,12 +183,14 @@ void model_cosserat_destroy(model_cosserat *r)
     free(r->h2);
     free(r->hr);
     free(r->yh);
+    free(r->node);
     free(r);
 }
 
 /* The constants of one shooting pass. */
 typedef struct rod_consts {
-    double c0, inv_KB, Ku0, B, rhoA, rhoJ, rhoA_g1, rhoA_g2;
+    double c0, T, g1, g2;
+    int inv; /* NP_INV_K (static) or NP_INV_KB */
 } rod_consts;
 
 static rod_consts rod_constants(const model_cosserat *r)
@@ -119,36 +198,36 @@ static rod_consts rod_constants(const model_cosserat *r)
     const model_cosserat_params *p = &r->p;
     rod_consts k;
     k.c0 = r->quasi_static ? 0.0 : r->c0;
-    k.inv_KB = 1.0 / (p->EJ_Nm2 + k.c0 * p->damping_Nm2s);
-    k.Ku0 = p->EJ_Nm2 * p->rest_curvature_per_m;
-    k.B = p->damping_Nm2s;
-    k.rhoA = p->rhoA_kg_m;
-    k.rhoJ = p->rhoJ_kg_m;
-    k.rhoA_g1 = p->rhoA_kg_m * p->gravity_m_s2[0];
-    k.rhoA_g2 = p->rhoA_kg_m * p->gravity_m_s2[1];
+    k.inv = r->quasi_static ? NP_INV_K : NP_INV_KB;
+    k.T = r->wire_T;
+    k.g1 = p->gravity_m_s2[0];
+    k.g2 = p->gravity_m_s2[1];
     return k;
 }
 
 /* Right side of (3.44a-j*) at one node: Y the states, (c, s) = (cos, sin)
- * of Y[ROD_TH], H the history combination y_h of (3.42) at that node.
- * Returns u3 (3.44i). */
+ * of Y[ROD_TH], H the history combination y_h of (3.42) and P the section
+ * properties at that node. Returns u3 (3.44i), with the series wire's
+ * section-cut moment T h(s) of §4.1 added to the beam's moment. */
 static inline double rod_rhs(const rod_consts *k, const double *Y, double c, double s,
-                             const double *H, double *dY, double *accel)
+                             const double *H, const double *P, double *dY, double *accel)
 {
     double c0 = k->c0;
-    double u = (Y[ROD_M] + k->Ku0 - k->B * H[ROD_U]) * k->inv_KB; /* (3.44i) */
+    double m_beam = Y[ROD_M] + k->T * P[NP_ARM];
+    double u = (m_beam + P[NP_KU0] - P[NP_B] * H[ROD_U]) * P[k->inv]; /* (3.44i) */
     double u_t = c0 * u + H[ROD_U];
     double w = Y[ROD_OM], q1 = Y[ROD_V1], q2 = Y[ROD_V2];
     double w_t = c0 * w + H[ROD_W];
     double q1_t = c0 * q1 + H[ROD_Q1], q2_t = c0 * q2 + H[ROD_Q2]; /* (3.42) */
     double a1 = q1_t - w * q2, a2 = q2_t + w * q1; /* q_t + omega x q, local frame */
     double ax = a1 * c - a2 * s, ay = a1 * s + a2 * c;
+    double rhoA = P[NP_RHOA];
     dY[ROD_X] = c;      /* (3.44a), nu = (1, 0) */
     dY[ROD_Y] = s;      /* (3.44b) */
     dY[ROD_TH] = u;     /* (3.44j*) */
-    dY[ROD_N1] = k->rhoA * ax - k->rhoA_g1; /* (3.44c) + weight (spec §3.4) */
-    dY[ROD_N2] = k->rhoA * ay - k->rhoA_g2; /* (3.44d) */
-    dY[ROD_M] = k->rhoJ * w_t - Y[ROD_N2] * c + Y[ROD_N1] * s; /* (3.44e) */
+    dY[ROD_N1] = rhoA * (ax - k->g1); /* (3.44c) + weight (spec §3.4) */
+    dY[ROD_N2] = rhoA * (ay - k->g2); /* (3.44d) */
+    dY[ROD_M] = P[NP_RHOJ] * w_t - Y[ROD_N2] * c + Y[ROD_N1] * s; /* (3.44e) */
     dY[ROD_OM] = u_t;              /* (3.44f) */
     dY[ROD_V1] = u * q2;           /* (3.44g), nu_t = 0, nu2 = 0 */
     dY[ROD_V2] = -u * q1 + w;      /* (3.44h), nu1 = 1 */
@@ -189,18 +268,20 @@ void cosserat_shoot(model_cosserat *r, const double *z, cosserat_tip *tip)
     Y[ROD_N2] = z[1];
     Y[ROD_M] = z[2]; /* clamp: x = y = th = 0, q = omega = 0 */
     for (size_t k = 0; k + 1 < n; k++) {
-        r->u[k] = rod_rhs(K, Y, c, s, r->yh + k * ROD_HIST, F, NULL);
+        r->u[k] = rod_rhs(K, Y, c, s, r->yh + k * ROD_HIST, r->node + k * ROD_PROPS, F, NULL);
         memcpy(r->Y + k * ROD_STATES, Y, sizeof Y);
         for (int i = 0; i < ROD_STATES; i++)
             Yp[i] = Y[i] + ds * F[i];
         double cp = c, sp = s;
         rotate(&cp, &sp, ds * F[ROD_TH]);
-        rod_rhs(K, Yp, cp, sp, r->yh + (k + 1) * ROD_HIST, Fp, NULL);
+        rod_rhs(K, Yp, cp, sp, r->yh + (k + 1) * ROD_HIST, r->node + (k + 1) * ROD_PROPS, Fp,
+                NULL);
         for (int i = 0; i < ROD_STATES; i++)
             Y[i] += 0.5 * ds * (F[i] + Fp[i]);
         rotate(&c, &s, 0.5 * ds * (F[ROD_TH] + Fp[ROD_TH]));
     }
-    r->u[n - 1] = rod_rhs(K, Y, c, s, r->yh + (n - 1) * ROD_HIST, F, acc);
+    r->u[n - 1] = rod_rhs(K, Y, c, s, r->yh + (n - 1) * ROD_HIST, r->node + (n - 1) * ROD_PROPS,
+                          F, acc);
     memcpy(r->Y + (n - 1) * ROD_STATES, Y, sizeof Y);
     r->evaluations++;
     tip->n1 = Y[ROD_N1];

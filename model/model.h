@@ -380,7 +380,28 @@ typedef struct model_bvp_load {
     double wire_offset_m;        /* d, on the +b side */
     double line_load_N_per_m[2]; /* distributed dead load (self-weight), global x, y */
     double rest_curvature_per_m; /* u0 = M_fab/EJ: a fabrication bend */
+    /* Varying section (spec §4.2): when n_profile > 0, EJ(s) = modulus_Pa w(s) t(s)^3/12
+     * from the piecewise-linear profile (borrowed); the EJ argument then only scales
+     * the residuals. */
+    const core_profile_point *profile;
+    size_t n_profile;
+    double modulus_Pa;
+    /* Series wire (spec §4.1, §4.3): when n_segments > 0, one wire of tension
+     * wire_tension_N runs at the signed offset side * offset_m of the segment that
+     * holds s (borrowed; wire_offset_m is then unused), and the composite section
+     * cut is solved: th_s = (m~ + T h(s))/EJ(s) + u0 with n~ and m~ free of wire
+     * terms (the reported clamp force is then the composite reaction). */
+    const core_segment *segments;
+    size_t n_segments;
 } model_bvp_load;
+
+/* Width and thickness at arc length s of a piecewise-linear profile
+ * (ascending s; values held beyond the ends), spec §4.2. */
+void model_beam_profile_at(const core_profile_point *profile, size_t n, double s_m,
+                           double *width_m, double *thickness_m);
+/* The signed SMA offset side * offset_m of the series segment that holds s
+ * (segments laid end to end from the clamp; the last one extends to the tip). */
+double model_beam_segment_offset(const core_segment *segments, size_t n, double s_m);
 
 /* What the shooting found. */
 typedef struct model_bvp_solution {
@@ -455,12 +476,30 @@ typedef struct model_cosserat_params {
     double payload_kg;           /* point mass at the tip (0: none) */
     double alpha_B;              /* BDF-alpha parameter (seed -0.2; -0.5 is the
                                     trapezoidal rule, 0 is BDF2) */
+    /* Varying section (spec §4.2; borrowed, n_profile = 0: uniform): at every node
+     * K_k = modulus_Pa J(s), rho A(s), rho J(s) with density_kg_m3, and
+     * B_k(s) = damping_Nm2s J(s)/J(0). */
+    const core_profile_point *profile;
+    size_t n_profile;
+    double modulus_Pa, density_kg_m3;
+    /* Series wire groups (spec §4.1, §4.3; borrowed, n_segments = 0: none): the
+     * signed offset h(s) = side * offset_m of the segment holding s enters the
+     * constitutive law as the section-cut moment T h(s) of the wire tension T set
+     * by the coupled model (0 for the rod alone). */
+    const core_segment *segments;
+    size_t n_segments;
 } model_cosserat_params;
 
 /* From a unimorph actuator: l_b, E_b w t^3/12, rho_b w t, rho_b w t^3/12,
  * B_k, payload, gravity (+g along the clamp axis when a->gravity), nodes
  * 101, alpha_B -0.2, no rest curvature. */
 void model_cosserat_params_from_actuator(model_cosserat_params *p, const core_actuator *a);
+
+/* From an actuator with a varying profile or series segments: as
+ * model_cosserat_params_from_actuator, plus the borrowed profile/segments
+ * (the actuator must outlive the rod) and, for a profile, EJ, rho A, rho J
+ * at s = 0 in the scalar fields (the residual scales). */
+void model_cosserat_params_from_layout(model_cosserat_params *p, const core_actuator *a);
 
 /* A rod with its state and BDF-alpha histories (opaque). */
 typedef struct model_cosserat model_cosserat;
@@ -541,7 +580,9 @@ typedef struct model_unimorph_result {
 
 void model_unimorph_result_destroy(model_unimorph_result *r);
 
-/* Simulates the dynamic unimorph of actuator `a` (type unimorph) driven by
+/* Simulates the dynamic unimorph of actuator `a` (type unimorph, or series
+ * with one continuous wire along its segments, spec §4.3; a beam.profile_mm
+ * gives the varying section of §4.2) driven by
  * `drive` from options->t0_s to the last of the `n` ascending `times_s`.
  * One time step solves beam and SMA together (monolithic): KINSOL on
  * z = (n1(0), n2(0), m(0), sigma, T) with the free-tip BCs (3.46), the

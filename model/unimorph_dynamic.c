@@ -41,6 +41,9 @@ typedef struct unimorph {
     model_sma_params sp;
     double h, d0, lb, l0;
     int runs;
+    const core_segment *seg; /* series wire (spec §4.3): segments, or NULL */
+    double eps_step;         /* wire strain of the last committed step */
+    size_t n_seg;
     model_sma_mode mode;
     double xi0;
     scalar_hist hist[N_SCALARS];
@@ -62,6 +65,32 @@ static double wire_area(const unimorph *u, double eps)
     return M_PI * d * d / 4.0;
 }
 
+/* The run length of the wire (§2.13): l_b - h theta(L) for one group at
+ * constant offset; for a series wire l_b - sum_k h_k (theta(end_k) -
+ * theta(start_k)) (spec §4.3; the constant crossing length is left out, it
+ * only shifts l0). */
+static double wire_run_length(const unimorph *u, double tip_theta)
+{
+    if (!u->n_seg)
+        return u->lb - u->h * tip_theta;
+    double l = u->lb, s0 = 0.0, th0 = 0.0;
+    for (size_t i = 0; i < u->n_seg; i++) {
+        double s1 = i + 1 == u->n_seg ? u->lb : s0 + u->seg[i].length_m, th1;
+        model_cosserat_point(u->rod, s1, NULL, NULL, &th1);
+        l -= u->seg[i].side * u->seg[i].offset_m * (th1 - th0);
+        s0 = s1, th0 = th1;
+    }
+    return l;
+}
+
+/* The wire's tip moment: (3.46) for one group at constant offset; none
+ * for a series wire, whose section cut (§4.1) acts inside the rod through
+ * rod->wire_T (set before the shooting pass). */
+static double wire_tip_moment(const unimorph *u, double tension_N)
+{
+    return u->n_seg ? 0.0 : tension_N * u->h; /* (3.46) */
+}
+
 /* The coupled residual: the rod's free-tip BCs with the SMA moment (3.46),
  * the constitutive law (3.1) for sigma, and the heat balance (3.13). */
 static int coupled_residual(const double *zs, double *res, void *user)
@@ -73,9 +102,11 @@ static int coupled_residual(const double *zs, double *res, void *user)
     cosserat_unscale(r, zs, z);
     double sigma = zs[3] * SIGMA_SCALE, T = zs[4] * TEMP_SCALE;
     cosserat_tip tip;
+    if (u->n_seg) /* the section cut needs T before the pass: A at the last step's strain */
+        r->wire_T = u->runs * sigma * wire_area(u, u->eps_step);
     cosserat_shoot(r, z, &tip);
     /* §2.13: only the tip angle enters the wire strain. */
-    double l_run = u->lb - u->h * tip.theta;
+    double l_run = wire_run_length(u, tip.theta);
     double eps = (l_run - u->l0) / u->l0;
     double A = wire_area(u, eps);
     model_sma_fraction f;
@@ -85,7 +116,7 @@ static int coupled_residual(const double *zs, double *res, void *user)
     double elastic = eps - m->eps_tr * f.xi;
     double sigma_law = E * (elastic > 0 ? elastic : 0.0); /* (3.1); slack wire: sigma = 0 */
     double force[2] = {0.0, 0.0};
-    cosserat_tip_residual(r, &tip, force, u->runs * sigma * A * u->h, res); /* (3.46) */
+    cosserat_tip_residual(r, &tip, force, wire_tip_moment(u, u->runs * sigma * A), res);
     res[3] = (sigma - sigma_law) / SIGMA_SCALE;
     /* (3.13) per unit wire volume, with the Delta-l power term (spec §2.6). */
     double W = sigma * A * eps * u->l0;
@@ -186,6 +217,7 @@ static void commit(unimorph *u)
     memcpy(u->z_prev[1], u->z_prev[0], sizeof u->z_prev[0]);
     memcpy(u->z_prev[0], u->z_last, sizeof u->z_last);
     u->n_prev++;
+    u->eps_step = u->eps;
     hist_push(r, &u->hist[H_T], u->T);
     hist_push(r, &u->hist[H_SIGMA], u->sigma);
     hist_push(r, &u->hist[H_XI], u->xi);
@@ -447,12 +479,14 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
                               sigma0 * 1e-6);
     double eps0 = m->eps_tr * f.xi + sigma0 / model_sma_modulus(&u->sp, f.xi);
     double force[2] = {0, 0};
-    if (model_cosserat_solve_static(u->rod, force, u->runs * sigma0 * wire_area(u, eps0) * u->h,
-                                    err))
+    double tension = u->runs * sigma0 * wire_area(u, eps0);
+    u->rod->wire_T = u->n_seg ? tension : 0.0;
+    if (model_cosserat_solve_static(u->rod, force, wire_tip_moment(u, tension), err))
         return -1;
+    u->eps_step = eps0;
     double th;
     model_cosserat_tip(u->rod, &th, NULL);
-    u->l0 = (u->lb - u->h * th) / (1.0 + eps0);
+    u->l0 = wire_run_length(u, th) / (1.0 + eps0);
     u->eps = eps0, u->T = T0, u->sigma = sigma0, u->xi = f.xi;
     u->area = wire_area(u, eps0);
     u->W = sigma0 * u->area * eps0 * u->l0;
@@ -468,14 +502,18 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
 static int check_inputs(const core_actuator *a, const double *times, size_t n,
                         const model_unimorph_options *o, core_error *err)
 {
-    if (a->type != CORE_ACTUATOR_UNIMORPH)
+    const char *src = a->source_path[0] ? a->source_path : "actuator";
+    if (a->type != CORE_ACTUATOR_UNIMORPH && a->type != CORE_ACTUATOR_SERIES)
         return core_error_set(err, CORE_EXIT_USAGE,
-                              "%s: the dynamic unimorph model needs type unimorph",
-                              a->source_path[0] ? a->source_path : "actuator");
-    if (!(a->offset_m > 0) || a->sma.wires < 1 || !(a->sma.diameter_m > 0))
+                              "%s: the dynamic beam model needs type unimorph or series", src);
+    if (a->type == CORE_ACTUATOR_SERIES && !a->n_segments)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: a series actuator needs segments",
+                              src);
+    if ((a->type == CORE_ACTUATOR_UNIMORPH && !(a->offset_m > 0)) || a->sma.wires < 1 ||
+        !(a->sma.diameter_m > 0))
         return core_error_set(err, CORE_EXIT_USAGE,
                               "%s: unimorph needs offset_mm > 0, wires >= 1, diameter_mm > 0",
-                              a->source_path[0] ? a->source_path : "actuator");
+                              src);
     if (!(o->dt_s > 0) || o->nodes < 3)
         return core_error_set(err, CORE_EXIT_USAGE,
                               "unimorph: need dt > 0 and >= 3 nodes (got %g s, %zu)", o->dt_s,
@@ -514,9 +552,15 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     u.d0 = a->sma.diameter_m;
     u.lb = a->length_m;
     u.runs = a->sma.wires;
+    if (a->type == CORE_ACTUATOR_SERIES) {
+        u.seg = a->segments;
+        u.n_seg = a->n_segments;
+    }
     u.tol = 1e-9;
     model_cosserat_params cp;
-    model_cosserat_params_from_actuator(&cp, a);
+    model_cosserat_params_from_layout(&cp, a);
+    if (a->type != CORE_ACTUATOR_SERIES)
+        cp.n_segments = 0;
     cp.nodes = o.nodes;
     cp.alpha_B = o.alpha_B;
     cp.rest_curvature_per_m = o.moment_fab_Nm / cp.EJ_Nm2;

@@ -8,3 +8,11 @@ target_include_directories(test_tracking_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests
 target_link_libraries(test_tracking_cli PRIVATE smalab_capture smalab_core apriltag::apriltag
                       apriltag::apriltag-utils PkgConfig::CJSON ${MATH_LIBRARY})
 add_test(NAME tracking_cli COMMAND test_tracking_cli $<TARGET_FILE:smalab>)
+
+# On `smalab sample` recordings (needs the samples stage).
+if(EXISTS ${PROJECT_SOURCE_DIR}/samples/samples.h)
+  add_executable(test_tracking_samples test_tracking_samples.c)
+  target_include_directories(test_tracking_samples PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(test_tracking_samples PRIVATE smalab_core PkgConfig::CJSON ${MATH_LIBRARY})
+  add_test(NAME tracking_samples COMMAND test_tracking_samples $<TARGET_FILE:smalab>)
+endif()

@@ -1,0 +1,139 @@
+/* `smalab track` on `smalab sample` recordings against their truth.json:
+ * RMS and max centroid error, detection rate, identity swaps, mm/px,
+ * origin and axis, beam-frame error. argv[1]: the smalab program. */
+#include "check.h"
+#include "core.h"
+
+#include <cjson/cJSON.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+typedef struct eval {
+    const cJSON *frames; /* truth.json "frames" */
+    size_t n_markers;
+    double ss_px, max_px, ss_mm;
+    size_t found, rows, swaps;
+} eval;
+
+static double item(const cJSON *obj, const char *key, size_t j)
+{
+    const cJSON *a = cJSON_GetObjectItem(obj, key);
+    const cJSON *v = cJSON_GetArrayItem(a, (int)j);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+static int on_row(void *user, size_t line, size_t n_fields, const char *const *fields,
+                  core_error *err)
+{
+    (void)err;
+    eval *e = user;
+    if (line == 1 || n_fields != 8)
+        return 0;
+    e->rows++;
+    double x, y, xm, ym;
+    int f = atoi(fields[0]);
+    size_t j = (size_t)atoi(fields[2]);
+    if (core_parse_double(fields[3], &x) || core_parse_double(fields[4], &y))
+        return 0; /* NaN: not found */
+    core_parse_double(fields[5], &xm);
+    core_parse_double(fields[6], &ym);
+    const cJSON *fr = cJSON_GetArrayItem(e->frames, f);
+    double d = hypot(x - item(fr, "x_px", j), y - item(fr, "y_px", j));
+    if (!(d <= 3.0)) { /* another marker's position, or garbage */
+        e->swaps++;
+        return 0;
+    }
+    e->found++;
+    e->ss_px += d * d;
+    if (d > e->max_px)
+        e->max_px = d;
+    double dm = hypot(xm - item(fr, "x_mm", j), ym - item(fr, "y_mm", j));
+    e->ss_mm += dm * dm;
+    return 0;
+}
+
+static int run(const char *cmd)
+{
+    printf("$ %s\n", cmd);
+    fflush(stdout);
+    int st = system(cmd);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static void check_sample(const char *smalab, const char *name, const char *duration)
+{
+    char dir[256], cmd[1024], path[512], label[256];
+    snprintf(dir, sizeof dir, "%s/smalab_track_%s_%ld", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp",
+             name, (long)getpid());
+    snprintf(cmd, sizeof cmd, "%s sample %s --duration %s -o %s 2>/dev/null", smalab, name,
+             duration, dir);
+    snprintf(label, sizeof label, "%s: smalab sample", name);
+    if (!check_near(label, run(cmd), 0, 0))
+        return;
+    snprintf(cmd, sizeof cmd, "%s track %s 2>&1 | tail -1", smalab, dir);
+    run(cmd);
+    core_error err;
+    core_error_clear(&err);
+    snprintf(path, sizeof path, "%s/truth.json", dir);
+    cJSON *truth = core_json_read(path, &err);
+    snprintf(path, sizeof path, "%s/out/calibration.json", dir);
+    cJSON *cal = core_json_read(path, &err);
+    snprintf(label, sizeof label, "%s: truth.json and calibration.json read", name);
+    if (check_true(label, truth && cal)) {
+        eval e = {cJSON_GetObjectItem(truth, "frames"),
+                  (size_t)cJSON_GetArraySize(cJSON_GetObjectItem(truth, "markers_mm")), 0, 0, 0,
+                  0, 0, 0};
+        snprintf(path, sizeof path, "%s/out/markers.csv", dir);
+        core_csv_read(path, on_row, &e, &err);
+        double mm_per_px = cJSON_GetObjectItem(truth, "mm_per_px")->valuedouble;
+        size_t expected = (size_t)cJSON_GetArraySize(e.frames) * e.n_markers;
+        printf("-- %s: %zu detections of %zu, RMS %.4f px, max %.4f px, beam RMS %.4f mm\n",
+               name, e.found, expected, sqrt(e.ss_px / e.found), e.max_px,
+               sqrt(e.ss_mm / e.found));
+        snprintf(label, sizeof label, "%s: rows = frames x markers", name);
+        check_near(label, (double)e.rows, (double)expected, 0);
+        snprintf(label, sizeof label, "%s: missed detections (fraction)", name);
+        check_below(label, 1.0 - (double)e.found / expected, 0.01);
+        snprintf(label, sizeof label, "%s: identity swaps", name);
+        check_near(label, (double)e.swaps, 0, 0);
+        /* Marker 0 touches the lit clamp face: it sets the RMS limit. */
+        snprintf(label, sizeof label, "%s: RMS centroid error (px)", name);
+        check_below(label, sqrt(e.ss_px / e.found), 0.1);
+        snprintf(label, sizeof label, "%s: max centroid error (px)", name);
+        check_below(label, e.max_px, 0.5);
+        snprintf(label, sizeof label, "%s: mm/px (0.5%%)", name);
+        check_near(label, cJSON_GetObjectItem(cal, "mm_per_px")->valuedouble, mm_per_px,
+                   0.005 * mm_per_px);
+        const cJSON *o = cJSON_GetObjectItem(cal, "origin_px"), *ot =
+            cJSON_GetObjectItem(truth, "origin_px");
+        snprintf(label, sizeof label, "%s: beam-frame origin (px)", name);
+        check_below(label,
+                    hypot(cJSON_GetArrayItem(o, 0)->valuedouble - cJSON_GetArrayItem(ot, 0)->valuedouble,
+                          cJSON_GetArrayItem(o, 1)->valuedouble - cJSON_GetArrayItem(ot, 1)->valuedouble),
+                    0.5);
+        snprintf(label, sizeof label, "%s: beam-frame axis angle (rad)", name);
+        check_near(label, cJSON_GetObjectItem(cal, "axis_angle_rad")->valuedouble,
+                   cJSON_GetObjectItem(truth, "axis_angle_rad")->valuedouble, 2e-3);
+        snprintf(label, sizeof label, "%s: beam-frame RMS error (mm, <= 0.5 px)", name);
+        check_below(label, sqrt(e.ss_mm / e.found), 0.5 * mm_per_px);
+    }
+    cJSON_Delete(truth);
+    cJSON_Delete(cal);
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    if (system(cmd) != 0)
+        printf("could not remove %s\n", dir);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: test_tracking_samples SMALAB\n");
+        return 2;
+    }
+    check_sample(argv[1], "unimorph-step", "2");
+    check_sample(argv[1], "linear-step", "2");
+    return check_exit_status();
+}

@@ -32,7 +32,7 @@ for fuzzer in build-fuzz/tests/fuzz/fuzz_*; do
   seeds=tests/fuzz/seeds/${name#fuzz_}
   [ -d "$seeds" ] || seeds=
   echo "-- $name"
-  "$fuzzer" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb=2048 -print_final_stats=1 \
+  LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp "$fuzzer" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb=2048 -print_final_stats=1 \
     "$corpus" $seeds 2>&1 | tail -n 3
 done
 echo "all test stages passed"

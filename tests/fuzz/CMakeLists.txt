@@ -21,3 +21,13 @@ foreach(name dlog n6705_csv 14585a_csv)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
 # --- end sync ---
+
+# --- model: waveform specs and --current CSV files; plot: PNG reader (owner: lead) ---
+foreach(name model_inputs png)
+  add_executable(fuzz_${name} fuzz_${name}.c)
+  target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+endforeach()
+target_link_libraries(fuzz_model_inputs PRIVATE smalab_model)
+target_link_libraries(fuzz_png PRIVATE smalab_plot)
+# --- end model/plot ---

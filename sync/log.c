@@ -62,13 +62,21 @@ static void describe_column(sync_log_column *c, const char *name)
 int sync_log_find(const sync_log_info *info, const core_channel_ref *ref, sync_quantity quantity,
                   core_error *err)
 {
+    int partial = -1, n_partial = 0;
     for (size_t j = 0; j < info->n_columns; j++) {
         const sync_log_column *c = &info->columns[j];
         if (ref->name[0] ? strcasecmp(c->name, ref->name) == 0
                          : (c->output == ref->output && c->quantity == quantity &&
                             c->statistic == SYNC_STAT_AVG))
             return (int)j;
+        if (ref->name[0] && contains_word(c->name, ref->name)) {
+            partial = (int)j;
+            n_partial++;
+        }
     }
+    /* "Channel 1 Current Avg" names "File1 Instrument A Channel 1 Current Avg" */
+    if (n_partial == 1)
+        return partial;
     char list[600] = "";
     for (size_t j = 0; j < info->n_columns && strlen(list) < sizeof list - 140; j++)
         snprintf(list + strlen(list), sizeof list - strlen(list), "%s\"%s\"", j ? ", " : "",
@@ -188,7 +196,8 @@ static char *dlog_read_header(FILE *fp, const char *path, long long *header_end,
             cap *= 2;
         }
         buf[len++] = (char)c;
-        if (c == '\n' && len >= 8 && memcmp(buf + len - 8, "</dlog>\n", 8) == 0) {
+        if (c == '\n' && ((len >= 8 && memcmp(buf + len - 8, "</dlog>\n", 8) == 0) ||
+                          (len >= 9 && memcmp(buf + len - 9, "</dlog>\r\n", 9) == 0))) {
             buf[len] = '\0';
             *header_end = (long long)len;
             return buf;

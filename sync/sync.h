@@ -105,7 +105,9 @@ int sync_log_open(sync_log_info *info, const char *path, core_error *err);
 
 /* Index into info->columns of the channel `ref` (an output number or a
  * column name, core.h) carrying `quantity`; the average column is chosen for
- * an output number. -1 with `err` set (listing the columns) when absent. */
+ * an output number. A name matches a column exactly (case aside) or, failing
+ * that, as part of exactly one column's name. -1 with `err` set (listing the
+ * columns) when absent. */
 int sync_log_find(const sync_log_info *info, const core_channel_ref *ref, sync_quantity quantity,
                   core_error *err);
 

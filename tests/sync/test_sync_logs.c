@@ -107,6 +107,8 @@ static void test_14585a_csv(void)
                   "0.001,0.04\r\n");
     check_true("14585A without header opens", sync_log_open(&info, p, &err) == 0);
     check_near("14585A interval from Time", info.interval_s, 0.0005, 1e-15);
+    check_true("14585A column by a unique part of its name",
+               find(&info, 0, "channel 1 current avg", SYNC_QUANTITY_CURRENT) == 0);
     check_true("14585A column by name",
                find(&info, 0, "File1 Instrument A Channel 1 Current Avg",
                     SYNC_QUANTITY_CURRENT) == 0);

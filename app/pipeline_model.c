@@ -188,7 +188,10 @@ static int run_unimorph(const core_recording *rec, const char *out_dir, const ap
     model_unimorph_options opt;
     model_unimorph_options_default(&opt);
     opt.ambient_C = rec->ambient_C;
-    if (md->rest_frame != (size_t)-1 && isfinite(m->markers->time_s[md->rest_frame]) &&
+    /* A series actuator bends both ways: one rest moment does not describe
+     * its rest shape, so it starts straight. */
+    if (a->type == CORE_ACTUATOR_UNIMORPH && md->rest_frame != (size_t)-1 &&
+        isfinite(m->markers->time_s[md->rest_frame]) &&
         fit_rest_moment(a, m->markers, md->rest_frame, drive, &opt, &md->moment_fab_Nm, err))
         return -1;
     opt.moment_fab_Nm = md->moment_fab_Nm;
@@ -209,9 +212,10 @@ static int run_unimorph(const core_recording *rec, const char *out_dir, const ap
                      model_sma_trace_write_csv(r->sma, path, err)
                  ? -1
                  : 0;
-    snprintf(md->note, sizeof md->note, "dynamic Cosserat unimorph, %zu frames, %ld steps, %ld "
-             "mode switches, M_fab %.3g N m", md->n_samples, r->steps, r->mode_switches,
-             md->moment_fab_Nm);
+    snprintf(md->note, sizeof md->note,
+             "dynamic Cosserat %s, %zu frames, %ld steps, %ld mode switches, M_fab %.3g N m",
+             a->type == CORE_ACTUATOR_SERIES ? "series" : "unimorph", md->n_samples, r->steps,
+             r->mode_switches, md->moment_fab_Nm);
     model_unimorph_result_destroy(r);
     return rc;
 }
@@ -281,9 +285,6 @@ int app_model_run(const core_recording *rec, const char *out_dir, const app_meas
     md->wire_length_mm = a->wire_length_m * 1e3;
     md->is_linear = a->type == CORE_ACTUATOR_LINEAR;
     pick_frames(m->markers, md);
-    if (a->type == CORE_ACTUATOR_SERIES)
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: the series actuator model is not "
-                              "built yet", a->source_path);
     size_t n = md->n_frames * (md->is_linear ? 1 : md->n_markers);
     md->x_mm = nan_array(md->is_linear ? 0 : n);
     md->y_mm = nan_array(md->is_linear ? 0 : n);

@@ -66,11 +66,12 @@ static void write_inputs(FILE *fp, const core_recording *rec)
 
 static void write_stages(FILE *fp, const app_run_summary *sum)
 {
-    fprintf(fp, "## Stages\n\n| stage | result | time (s) | note |\n|---|---|---:|---|\n");
+    /* No wall times here: the same input must give a byte-identical report
+     * (the times go to stderr). */
+    fprintf(fp, "## Stages\n\n| stage | result | note |\n|---|---|---|\n");
     for (int s = 0; s < APP_STAGE_COUNT; s++) {
         const app_stage_record *r = &sum->stages[s];
-        fprintf(fp, "| %s | %s | %.2f | ", app_stage_name((app_stage)s),
-                app_stage_state_name(r->state), r->seconds);
+        fprintf(fp, "| %s | %s | ", app_stage_name((app_stage)s), app_stage_state_name(r->state));
         cell(fp, r->note);
         fprintf(fp, " |\n");
     }

@@ -4,6 +4,7 @@
 #include "app.h"
 #include "core.h"
 #include "model.h"
+#include "plot.h"
 
 #include <cJSON.h>
 #include <math.h>
@@ -29,15 +30,64 @@ static void usage(FILE *out)
             "  --static         the static (ch. 2) maximum-deformation configuration instead:\n"
             "                   prints it and writes model.csv (one frame) and static.json\n"
             "  --nodes N        spatial nodes (default 101); --dt S time step (default 0.025)\n"
-            "  --ambient C      environment temperature (default 21)\n");
+            "  --ambient C      environment temperature (default 21)\n"
+            "  --sweep KEY=LO:HI:STEP  design sweep (once or twice: a grid): simulates every\n"
+            "                   design and writes OUT/sweep.csv (tip position, tip angle and\n"
+            "                   maximum curvature at the maximum deformation) and\n"
+            "                   OUT/sweep.png (the swept configurations). KEY is one of\n"
+            "                   offset_mm width_mm thickness_mm modulus_GPa density_kg_m3\n"
+            "                   damping_bend prestrain diameter_mm wires payload_kg\n");
 }
+
+/* One swept key: values lo, lo + step, ... <= hi. */
+typedef struct sweep_axis {
+    char key[32];
+    double lo, hi, step;
+    size_t n;
+} sweep_axis;
 
 typedef struct options {
     const char *actuator, *current, *waveform, *out;
     double duration_s, dt_s, ambient_C;
     long nodes;
     int is_static;
+    sweep_axis sweep[2];
+    int n_sweep;
 } options;
+
+static const char *const SWEEP_KEYS[] = {"offset_mm", "width_mm", "thickness_mm", "modulus_GPa",
+                                         "density_kg_m3", "damping_bend", "prestrain",
+                                         "diameter_mm", "wires", "payload_kg"};
+
+/* "KEY=LO:HI:STEP" */
+static int parse_sweep(const char *text, sweep_axis *ax)
+{
+    const char *eq = strchr(text, '=');
+    size_t klen = eq ? (size_t)(eq - text) : 0;
+    int known = 0;
+    for (size_t i = 0; eq && i < sizeof SWEEP_KEYS / sizeof *SWEEP_KEYS; i++)
+        known |= strlen(SWEEP_KEYS[i]) == klen && !strncmp(SWEEP_KEYS[i], text, klen);
+    if (!known)
+        return app_usage_error(CMD, "--sweep '%s': expected KEY=LO:HI:STEP with KEY one of "
+                               "offset_mm width_mm thickness_mm modulus_GPa density_kg_m3 "
+                               "damping_bend prestrain diameter_mm wires payload_kg", text);
+    memcpy(ax->key, text, klen);
+    ax->key[klen] = 0;
+    char tail[128];
+    snprintf(tail, sizeof tail, "%s", eq + 1);
+    char *c1 = strchr(tail, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+    if (!c2)
+        return app_usage_error(CMD, "--sweep '%s': expected LO:HI:STEP after '='", text);
+    *c1 = *c2 = 0;
+    if (core_parse_double(tail, &ax->lo) || core_parse_double(c1 + 1, &ax->hi) ||
+        core_parse_double(c2 + 1, &ax->step) || !(ax->step > 0) || ax->hi < ax->lo)
+        return app_usage_error(CMD, "--sweep '%s': expected numbers LO <= HI and STEP > 0", text);
+    double n = floor((ax->hi - ax->lo) / ax->step + 1e-9) + 1;
+    if (n > 200)
+        return app_usage_error(CMD, "--sweep '%s': %g designs, at most 200 per key", text, n);
+    ax->n = (size_t)n;
+    return 0;
+}
 
 static int parse_number(const char *flag, const char *text, double *v)
 {
@@ -59,6 +109,14 @@ static int parse_options(int argc, char **argv, options *o)
         double v;
         if (!strcmp(arg, "--static")) {
             o->is_static = 1;
+        } else if (!strcmp(arg, "--sweep")) {
+            if (!has_value)
+                return app_usage_error(CMD, "%s needs a value", arg);
+            if (o->n_sweep == 2)
+                return app_usage_error(CMD, "--sweep: at most two keys at a time");
+            if (parse_sweep(argv[++i], &o->sweep[o->n_sweep]))
+                return CORE_EXIT_USAGE;
+            o->n_sweep++;
         } else if (!strcmp(arg, "--waveform") || !strcmp(arg, "--current") ||
                    !strcmp(arg, "-o") || !strcmp(arg, "--output") ||
                    !strcmp(arg, "--duration") || !strcmp(arg, "--dt") ||
@@ -92,6 +150,8 @@ static int parse_options(int argc, char **argv, options *o)
     }
     if (!o->actuator)
         return app_usage_error(CMD, "missing ACTUATOR.yaml (see smalab simulate --help)");
+    if (o->is_static && o->n_sweep)
+        return app_usage_error(CMD, "--sweep runs the dynamic model: drop --static");
     if (!o->is_static && !o->waveform == !o->current)
         return app_usage_error(CMD, "give exactly one of --waveform SPEC or --current FILE.csv");
     if (!(o->dt_s > 0 && o->dt_s <= 1))
@@ -224,35 +284,58 @@ static int run_static(const core_actuator *a, const char *out_dir, core_error *e
     return rc ? -1 : 0;
 }
 
+/* The drive, the 100 Hz sample times and the model options of a run. */
+typedef struct dynamic_setup {
+    model_drive drive;
+    core_series *series; /* --current: owned */
+    double duration_s;
+    size_t n;
+    double *times;
+    model_unimorph_options mo;
+} dynamic_setup;
+
+static void setup_free(dynamic_setup *d)
+{
+    core_series_destroy(d->series);
+    free(d->times);
+}
+
+static int setup_dynamic(const options *o, dynamic_setup *d, core_error *err)
+{
+    memset(d, 0, sizeof *d);
+    if (o->waveform) {
+        if (model_drive_parse(&d->drive, o->waveform, err))
+            return -1;
+    } else {
+        if (!(d->series = load_current(o->current, err)))
+            return -1;
+        model_drive_from_series(&d->drive, d->series);
+    }
+    d->duration_s = isfinite(o->duration_s) ? o->duration_s : model_drive_end_s(&d->drive) + 30.0;
+    d->n = (size_t)floor(d->duration_s * 100.0 + 1e-9) + 1; /* 100 Hz, frame = sample index */
+    if (!(d->times = malloc(d->n * sizeof *d->times)))
+        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+    for (size_t k = 0; k < d->n; k++)
+        d->times[k] = (double)k / 100.0;
+    model_unimorph_options_default(&d->mo);
+    d->mo.nodes = (size_t)o->nodes;
+    d->mo.dt_s = o->dt_s;
+    d->mo.ambient_C = o->ambient_C;
+    return 0;
+}
+
 static int run_dynamic(const core_actuator *a, const options *o, const char *out_dir,
                        core_error *err)
 {
-    model_drive drive;
-    core_series *series = NULL;
-    if (o->waveform) {
-        if (model_drive_parse(&drive, o->waveform, err))
-            return -1;
-    } else {
-        if (!(series = load_current(o->current, err)))
-            return -1;
-        model_drive_from_series(&drive, series);
-    }
-    double duration = isfinite(o->duration_s) ? o->duration_s : model_drive_end_s(&drive) + 30.0;
-    size_t n = (size_t)floor(duration * 100.0 + 1e-9) + 1; /* 100 Hz, frame = sample index */
-    double *times = malloc(n * sizeof *times);
+    dynamic_setup ds;
     int rc = -1;
     model_unimorph_result *res = NULL;
-    if (!times) {
-        core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+    if (setup_dynamic(o, &ds, err))
         goto done;
-    }
-    for (size_t k = 0; k < n; k++)
-        times[k] = (double)k / 100.0;
-    model_unimorph_options mo;
-    model_unimorph_options_default(&mo);
-    mo.nodes = (size_t)o->nodes;
-    mo.dt_s = o->dt_s;
-    mo.ambient_C = o->ambient_C;
+    model_drive drive = ds.drive;
+    size_t n = ds.n;
+    double *times = ds.times, duration = ds.duration_s;
+    model_unimorph_options mo = ds.mo;
     fprintf(stderr, "smalab simulate: %s, %.1f s at dt %g s, %zu nodes\n", o->actuator,
             duration, mo.dt_s, mo.nodes);
     if (model_unimorph_simulate(a, &drive, times, n, &mo, &res, err)) {
@@ -273,8 +356,182 @@ static int run_dynamic(const core_actuator *a, const options *o, const char *out
     rc = 0;
 done:
     model_unimorph_result_destroy(res);
-    free(times);
-    core_series_destroy(series);
+    setup_free(&ds);
+    return rc;
+}
+
+/* Sets swept key `key` to `v` (the manifest's units) in `a`. */
+static void apply_key(core_actuator *a, const char *key, double v)
+{
+    if (!strcmp(key, "offset_mm")) {
+        a->offset_m = v * 1e-3;
+        for (size_t i = 0; i < a->n_segments; i++)
+            a->segments[i].offset_m = v * 1e-3;
+    } else if (!strcmp(key, "width_mm")) {
+        a->width_m = v * 1e-3;
+    } else if (!strcmp(key, "thickness_mm")) {
+        a->thickness_m = v * 1e-3;
+    } else if (!strcmp(key, "modulus_GPa")) {
+        a->modulus_Pa = v * 1e9;
+    } else if (!strcmp(key, "density_kg_m3")) {
+        a->density_kg_m3 = v;
+    } else if (!strcmp(key, "damping_bend")) {
+        a->damping_bend_Nm2s = v;
+    } else if (!strcmp(key, "prestrain")) {
+        a->sma.prestrain = v;
+    } else if (!strcmp(key, "diameter_mm")) {
+        a->sma.diameter_m = v * 1e-3;
+    } else if (!strcmp(key, "wires")) {
+        a->sma.wires = (int)lround(v);
+    } else {
+        a->payload_kg = v;
+    }
+}
+
+/* One design's row of sweep.csv and its configuration at the maximum
+ * deformation (the largest tip displacement from the rest frame). */
+typedef struct design {
+    double value[2], tip_x_mm, tip_y_mm, tip_angle_deg, max_curvature_per_m, time_s;
+    double *x_mm, *y_mm; /* n_markers */
+} design;
+
+static int simulate_design(const core_actuator *base, const options *o,
+                           const dynamic_setup *ds, design *d, core_error *err)
+{
+    core_actuator a = *base;
+    core_segment seg[64];
+    if (a.n_segments > 64)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: more than 64 segments", o->actuator);
+    memcpy(seg, base->segments, a.n_segments * sizeof *seg);
+    a.segments = a.n_segments ? seg : NULL;
+    for (int k = 0; k < o->n_sweep; k++)
+        apply_key(&a, o->sweep[k].key, d->value[k]);
+    model_unimorph_result *res = NULL;
+    if (model_unimorph_simulate(&a, &ds->drive, ds->times, ds->n, &ds->mo, &res, err)) {
+        core_error_prefix(err, "%s with %s = %g%s%s: ", o->actuator, o->sweep[0].key, d->value[0],
+                          o->n_sweep > 1 ? ", " : "", o->n_sweep > 1 ? o->sweep[1].key : "");
+        return -1;
+    }
+    size_t best = 0;
+    double far = -1;
+    for (size_t k = 0; k < res->n_times; k++) {
+        double e = hypot(res->tip_x_mm[k] - res->tip_x_mm[0], res->tip_y_mm[k] - res->tip_y_mm[0]);
+        if (e > far)
+            far = e, best = k;
+    }
+    d->tip_x_mm = res->tip_x_mm[best];
+    d->tip_y_mm = res->tip_y_mm[best];
+    d->tip_angle_deg = res->tip_angle_rad[best] * 180 / M_PI;
+    d->max_curvature_per_m = res->max_curvature_per_m[best];
+    d->time_s = res->time_s[best];
+    for (size_t j = 0; j < res->n_markers; j++) {
+        d->x_mm[j] = res->x_mm[best * res->n_markers + j];
+        d->y_mm[j] = res->y_mm[best * res->n_markers + j];
+    }
+    model_unimorph_result_destroy(res);
+    return 0;
+}
+
+static int write_sweep(const options *o, const design *d, size_t n, const char *out_dir,
+                       core_error *err)
+{
+    const char *cols[7];
+    size_t nc = 0;
+    for (int k = 0; k < o->n_sweep; k++)
+        cols[nc++] = o->sweep[k].key;
+    static const char *const rest[] = {"tip_x_mm", "tip_y_mm", "tip_angle_deg",
+                                       "max_curvature_per_m", "time_s"};
+    for (size_t i = 0; i < 5; i++)
+        cols[nc++] = rest[i];
+    char path[4096];
+    core_csv_writer w;
+    if (app_path(path, sizeof path, out_dir, "sweep.csv", err) ||
+        core_csv_open(&w, path, cols, nc, err))
+        return -1;
+    for (size_t i = 0; i < n; i++) {
+        for (int k = 0; k < o->n_sweep; k++)
+            core_csv_number(&w, d[i].value[k]);
+        core_csv_number(&w, d[i].tip_x_mm);
+        core_csv_number(&w, d[i].tip_y_mm);
+        core_csv_number(&w, d[i].tip_angle_deg);
+        core_csv_number(&w, d[i].max_curvature_per_m);
+        core_csv_number(&w, d[i].time_s);
+        if (core_csv_end_row(&w, err)) {
+            core_csv_abort(&w);
+            return -1;
+        }
+    }
+    return core_csv_close(&w, err);
+}
+
+static int plot_sweep(const options *o, const design *d, size_t n, size_t n_markers,
+                      const char *out_dir, core_error *err)
+{
+    plot_figure *fig = plot_figure_create(640, 560, 1, 1, err);
+    if (!fig)
+        return -1;
+    plot_panel *p = plot_figure_panel(fig, 0, 0);
+    char title[160], path[4096];
+    snprintf(title, sizeof title, "Maximum deformation per design (%s%s%s)", o->sweep[0].key,
+             o->n_sweep > 1 ? " x " : "", o->n_sweep > 1 ? o->sweep[1].key : "");
+    int rc = plot_figure_set_title(fig, title) || plot_panel_set_xlabel(p, "x (mm)") ||
+             plot_panel_set_ylabel(p, "y (mm)");
+    plot_panel_set_equal_aspect(p, 1);
+    if (n > 12)
+        plot_panel_set_legend(p, PLOT_LEGEND_NONE);
+    for (size_t i = 0; i < n && !rc; i++) {
+        char label[96];
+        if (o->n_sweep > 1)
+            snprintf(label, sizeof label, "%s %g, %s %g", o->sweep[0].key, d[i].value[0],
+                     o->sweep[1].key, d[i].value[1]);
+        else
+            snprintf(label, sizeof label, "%s %g", o->sweep[0].key, d[i].value[0]);
+        plot_style st = plot_style_line((int)i);
+        rc = plot_panel_add_series(p, n_markers, d[i].x_mm, d[i].y_mm, label, &st, err);
+    }
+    if (!rc)
+        rc = app_path(path, sizeof path, out_dir, "sweep.png", err) ||
+             plot_figure_write_png(fig, path, err);
+    plot_figure_destroy(fig);
+    return rc ? -1 : 0;
+}
+
+static int run_sweep(const core_actuator *a, const options *o, const char *out_dir,
+                     core_error *err)
+{
+    dynamic_setup ds;
+    size_t n1 = o->sweep[0].n, n2 = o->n_sweep > 1 ? o->sweep[1].n : 1, n = n1 * n2;
+    size_t nm = a->n_markers;
+    design *d = calloc(n, sizeof *d);
+    double *xy = calloc(2 * n * (nm ? nm : 1), sizeof *xy);
+    int rc = -1;
+    if (setup_dynamic(o, &ds, err))
+        goto done;
+    if (!d || !xy) {
+        core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+        goto done;
+    }
+    core_progress prog;
+    core_progress_start(&prog, "sweep", (double)n);
+    for (size_t i = 0; i < n; i++) {
+        d[i].value[0] = o->sweep[0].lo + (double)(i / n2) * o->sweep[0].step;
+        if (o->n_sweep > 1)
+            d[i].value[1] = o->sweep[1].lo + (double)(i % n2) * o->sweep[1].step;
+        d[i].x_mm = xy + 2 * i * nm;
+        d[i].y_mm = xy + (2 * i + 1) * nm;
+        if (simulate_design(a, o, &ds, &d[i], err))
+            goto done;
+        core_progress_update(&prog, (double)(i + 1));
+    }
+    core_progress_finish(&prog);
+    if (write_sweep(o, d, n, out_dir, err) || plot_sweep(o, d, n, nm, out_dir, err))
+        goto done;
+    fprintf(stderr, "smalab simulate: %zu designs -> sweep.csv, sweep.png\n", n);
+    rc = 0;
+done:
+    setup_free(&ds);
+    free(d);
+    free(xy);
     return rc;
 }
 
@@ -307,7 +564,9 @@ int app_simulate_beam(int argc, char **argv)
         core_actuator_free(&a);
         return status;
     } else {
-        rc = o.is_static ? run_static(&a, out_dir, &err) : run_dynamic(&a, &o, out_dir, &err);
+        rc = o.is_static  ? run_static(&a, out_dir, &err)
+             : o.n_sweep ? run_sweep(&a, &o, out_dir, &err)
+                         : run_dynamic(&a, &o, out_dir, &err);
     }
     core_actuator_free(&a);
     return rc ? app_fail(CMD, &err) : CORE_EXIT_OK;

@@ -569,6 +569,7 @@ typedef struct model_unimorph_result {
     double *marker_s_m;       /* n_markers arc lengths */
     double *x_mm, *y_mm;      /* n_times x n_markers, beam frame (index t*n_markers + j) */
     double *tip_x_mm, *tip_y_mm, *tip_angle_rad; /* n_times */
+    double *max_curvature_per_m; /* n_times: max |u3| over the nodes */
     model_sma_trace *sma;     /* T, sigma, xi, mode at each time */
     long steps;               /* accepted time steps (substeps included) */
     long evaluations;         /* shooting passes (residual evaluations) */

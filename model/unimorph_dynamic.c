@@ -388,6 +388,7 @@ void model_unimorph_result_destroy(model_unimorph_result *r)
     free(r->tip_x_mm);
     free(r->tip_y_mm);
     free(r->tip_angle_rad);
+    free(r->max_curvature_per_m);
     model_sma_trace_destroy(r->sma);
     free(r);
 }
@@ -407,9 +408,10 @@ static model_unimorph_result *result_create(size_t n, size_t n_markers)
     r->tip_x_mm = calloc(n ? n : 1, sizeof *r->tip_x_mm);
     r->tip_y_mm = calloc(n ? n : 1, sizeof *r->tip_y_mm);
     r->tip_angle_rad = calloc(n ? n : 1, sizeof *r->tip_angle_rad);
+    r->max_curvature_per_m = calloc(n ? n : 1, sizeof *r->max_curvature_per_m);
     r->sma = model_sma_trace_create(n);
     if (!r->time_s || !r->marker_s_m || !r->x_mm || !r->y_mm || !r->tip_x_mm || !r->tip_y_mm ||
-        !r->tip_angle_rad || !r->sma) {
+        !r->tip_angle_rad || !r->max_curvature_per_m || !r->sma) {
         model_unimorph_result_destroy(r);
         return NULL;
     }
@@ -420,7 +422,7 @@ static model_unimorph_result *result_create(size_t n, size_t n_markers)
 typedef struct level {
     double t;
     double *xy; /* 2 * (n_markers + 1): markers then the tip */
-    double tip_angle, T, sigma, xi;
+    double tip_angle, max_curvature, T, sigma, xi;
     model_sma_mode mode;
 } level;
 
@@ -433,6 +435,9 @@ static void sample_level(const unimorph *u, const model_unimorph_result *res, do
         model_cosserat_point(u->rod, res->marker_s_m[j], &lv->xy[2 * j], &lv->xy[2 * j + 1],
                              NULL);
     model_cosserat_point(u->rod, u->lb, &lv->xy[2 * nm], &lv->xy[2 * nm + 1], &lv->tip_angle);
+    lv->max_curvature = 0.0;
+    for (size_t k = 0; k < u->rod->n; k++)
+        lv->max_curvature = fmax(lv->max_curvature, fabs(u->rod->u[k]));
     lv->T = u->hist[H_T].h1;
     lv->sigma = u->hist[H_SIGMA].h1;
     lv->xi = u->hist[H_XI].h1;
@@ -452,6 +457,7 @@ static void emit(model_unimorph_result *res, size_t k, double t, const level *a,
     res->tip_x_mm[k] = 1e3 * ((1 - w) * a->xy[2 * nm] + w * b->xy[2 * nm]);
     res->tip_y_mm[k] = 1e3 * ((1 - w) * a->xy[2 * nm + 1] + w * b->xy[2 * nm + 1]);
     res->tip_angle_rad[k] = (1 - w) * a->tip_angle + w * b->tip_angle;
+    res->max_curvature_per_m[k] = (1 - w) * a->max_curvature + w * b->max_curvature;
     model_sma_trace *tr = res->sma;
     tr->time_s[k] = t;
     tr->temperature_C[k] = (1 - w) * a->T + w * b->T;

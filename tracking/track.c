@@ -31,6 +31,7 @@ struct tracking_session {
     /* chain state */
     int initialised;
     long first_init_try, last_init_try;
+    long init_failures; /* consecutive frames the chain search failed */
     int most_blobs;
     double *pos, *vel;   /* N x 2: last position, velocity px/frame */
     long *last_seen;     /* frame index, -1 never */
@@ -491,8 +492,11 @@ static int try_initialise(tracking_session *s, const trk_image *im, size_t row, 
     size_t n = s->cfg.n_markers;
     int *chain = s->assigned;
     int found = find_chain_any_level(s, im, chain, err);
-    if (found <= 0)
+    if (found <= 0) {
+        s->init_failures++;
         return found;
+    }
+    s->init_failures = 0;
     /* When re-initialising, keep each marker's identity: take the chain's
      * direction nearest to the last known positions. */
     int have_prev = 0;
@@ -588,6 +592,16 @@ static int detect_windows(tracking_session *s, const trk_image *im, double *pred
                                    room, &s->work);
         if (got < 0)
             return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+        if (got == 0 && s->cfg.threshold_dn <= 0) {
+            /* Nothing at the chain's threshold: a marker dimmed by motion
+             * blur may still stand out at half of it. */
+            int low = (int)(s->bg + 0.5 * (s->threshold - s->bg));
+            got = trk_detect_blobs(im, (int)floor(px - h), (int)floor(py - h), (int)ceil(px + h),
+                                   (int)ceil(py + h), low, min_area(s), max_area(s), dst, room,
+                                   &s->work);
+            if (got < 0)
+                return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+        }
         int wx0 = (int)floor(px - h), wy0 = (int)floor(py - h);
         int wx1 = (int)ceil(px + h), wy1 = (int)ceil(py + h);
         int kept = 0;
@@ -839,7 +853,13 @@ int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int heigh
             trk_image_background(&im, &s->bg, &s->noise, &s->bright);
             s->have_threshold = 1;
         }
-        rc = s->initialised ? track_frame(s, &im, row, err) : try_initialise(s, &im, row, err);
+        /* The chain search is costly; once it has failed for a while,
+         * it is retried on every 10th frame only. */
+        int retry = s->init_failures < 50 || s->n_fed % 10 == 0;
+        if (s->initialised)
+            rc = track_frame(s, &im, row, err);
+        else if (retry)
+            rc = try_initialise(s, &im, row, err);
     }
     s->n_fed++;
     return rc;
@@ -860,7 +880,7 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
     if (s->first_init_try >= 0 && !s->initialised && s->last_seen[0] < 0)
         return core_error_set(err, CORE_EXIT_FAILURE,
                               "the chain of %zu markers (markers_mm) was never found in frames "
-                              "%ld-%ld: at most %d bright blob(s) per frame, none %zu forming a "
+                              "%ld-%ld (every 10th after the first 50): at most %d bright blob(s) per frame, none %zu forming a "
                               "chain with the expected spacing at %.4g px/mm (check markers_mm, "
                               "the calibration, the lighting)",
                               n, s->first_init_try, s->last_init_try, s->most_blobs, n,

@@ -10,6 +10,7 @@
 #define PRE 3            /* frames of history kept before a rise */
 #define POST 12          /* frames kept from a rise on */
 #define MIN_STEP 8.0     /* gray levels: smallest block step taken for a switch-on */
+#define MIN_STEP_BOX 1.0 /* in a given box, which may be much larger than the LED */
 #define MAX_LED_BLOCKS 64
 
 /* One watched region: a block (auto) or the given box. */
@@ -138,17 +139,17 @@ static double dark_sigma(const region *r)
     return v > 0 ? sqrt(v) : 0;
 }
 
-static double rise_threshold(const region *r)
+static double rise_threshold(const region *r, double min_step)
 {
     double step = 6 * dark_sigma(r);
-    return dark_mean(r) + (step > MIN_STEP ? step : MIN_STEP);
+    return dark_mean(r) + (step > min_step ? step : min_step);
 }
 
 static void region_update(sync_led_detector *d, size_t i, long frame, double v)
 {
     region *r = &d->regions[i];
     if (r->rise < 0) {
-        if (frame >= BASE_FRAMES && v > rise_threshold(r)) {
+        if (frame >= BASE_FRAMES && v > rise_threshold(r, d->opt.use_box ? MIN_STEP_BOX : MIN_STEP)) {
             r->rise = frame;
             for (int k = 0; k < PRE; k++)
                 r->pre[k] = d->ring[(size_t)((frame - PRE + k) % PRE) * d->n_regions + i];

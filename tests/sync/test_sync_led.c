@@ -61,10 +61,14 @@ static void render(const scene *sc, long k, uint8_t *img)
         }
 }
 
+static int box_margin = 2; /* px around the LED in box mode */
+
 static int run_scene(const scene *sc, int use_box, double fps, double shutter_s, long frames,
                      sync_led_onset *o, core_error *err)
 {
-    sync_led_options opt = {.use_box = use_box, .box = {sc->led_x - 2, sc->led_y - 2, 13, 11},
+    int m = box_margin;
+    sync_led_options opt = {.use_box = use_box,
+                            .box = {sc->led_x - m, sc->led_y - m, 9 + 2 * m, 7 + 2 * m},
                             .shutter_s = shutter_s, .capture_fps = fps};
     sync_led_detector *det = sync_led_create(&opt, err);
     uint8_t *img = malloc((size_t)sc->w * (size_t)sc->h);
@@ -136,6 +140,22 @@ static void test_rendered(void)
     }
 }
 
+/* A box much larger than the LED: its mean steps by a few gray levels only. */
+static void test_large_box(void)
+{
+    scene sc = {.w = 160, .h = 120, .x_true = 30.37, .s = 1, .noise = 2, .led_x = 100, .led_y = 40};
+    box_margin = 20; /* 49 x 47 px box: the LED is 3 % of it, a 5-level step */
+    sync_led_onset o;
+    core_error err;
+    core_error_clear(&err);
+    int rc = run_scene(&sc, 1, 100, 0.01, 60, &o, &err);
+    box_margin = 2;
+    if (rc)
+        printf("     %s\n", err.message);
+    check_below("LED onset error in a box 36 x the LED area (frames)",
+                rc ? INFINITY : fabs(o.led_on_frame - sc.x_true), 0.1);
+}
+
 static void test_bad_leds(void)
 {
     scene sc = {.w = 160, .h = 120, .x_true = 25.3, .s = 1, .noise = 2, .led_x = 131, .led_y = 13,
@@ -168,6 +188,7 @@ int main(void)
     test_place_step(1.0, 2.0, 0.1, "placement, full-period exposure, noise 2/180 (frames)");
     test_place_step(0.5, 1.0, 0.1, "placement beyond the gap, half-period exposure, noise 1/180 (frames)");
     test_rendered();
+    test_large_box();
     test_bad_leds();
     return check_exit_status();
 }

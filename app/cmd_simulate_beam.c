@@ -173,65 +173,6 @@ static void folder_of(const char *path, char *out, size_t cap)
         snprintf(out, cap, "%.*s", (int)(slash - path) ? (int)(slash - path) : 1, path);
 }
 
-/* --current FILE.csv: time_s,current_A with a header line. */
-typedef struct series_reader {
-    const char *path;
-    size_t n, cap;
-    double *t, *i;
-} series_reader;
-
-static int series_row(void *user, size_t line, size_t n_fields, const char *const *fields,
-                      core_error *err)
-{
-    series_reader *s = user;
-    if (line == 1) {
-        if (n_fields < 2 || strcmp(fields[0], "time_s") || strcmp(fields[1], "current_A"))
-            return core_error_set(err, CORE_EXIT_USAGE,
-                                  "%s:1: expected the header time_s,current_A", s->path);
-        return 0;
-    }
-    double t, i;
-    if (n_fields < 2 || core_parse_double(fields[0], &t) || core_parse_double(fields[1], &i))
-        return core_error_set(err, CORE_EXIT_USAGE,
-                              "%s:%zu: expected two numbers time_s,current_A", s->path, line);
-    if (s->n && !(t > s->t[s->n - 1]))
-        return core_error_set(err, CORE_EXIT_USAGE,
-                              "%s:%zu: time_s %g is not after the previous sample", s->path,
-                              line, t);
-    if (s->n == s->cap) {
-        size_t cap = s->cap ? 2 * s->cap : 1024;
-        double *nt = realloc(s->t, cap * sizeof *nt);
-        if (nt)
-            s->t = nt;
-        double *ni = nt ? realloc(s->i, cap * sizeof *ni) : NULL;
-        if (!ni)
-            return core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", s->path);
-        s->i = ni;
-        s->cap = cap;
-    }
-    s->t[s->n] = t;
-    s->i[s->n++] = i;
-    return 0;
-}
-
-static core_series *load_current(const char *path, core_error *err)
-{
-    series_reader s = {path, 0, 0, NULL, NULL};
-    core_series *out = NULL;
-    if (!core_csv_read(path, series_row, &s, err)) {
-        if (!s.n)
-            core_error_set(err, CORE_EXIT_USAGE, "%s: no current samples", path);
-        else if ((out = core_series_create(s.n))) {
-            memcpy(out->time_s, s.t, s.n * sizeof *s.t);
-            memcpy(out->value, s.i, s.n * sizeof *s.i);
-        } else
-            core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
-    }
-    free(s.t);
-    free(s.i);
-    return out;
-}
-
 static int run_static(const core_actuator *a, const char *out_dir, core_error *err)
 {
     model_static_unimorph st;
@@ -307,7 +248,7 @@ static int setup_dynamic(const options *o, dynamic_setup *d, core_error *err)
         if (model_drive_parse(&d->drive, o->waveform, err))
             return -1;
     } else {
-        if (!(d->series = load_current(o->current, err)))
+        if (!(d->series = model_drive_read_csv(o->current, err)))
             return -1;
         model_drive_from_series(&d->drive, d->series);
     }

@@ -585,6 +585,48 @@ static cJSON *truth_header(const plan *p, samples_scene *scene)
     return root;
 }
 
+/* The per-frame part of truth.json. Everything but the rendered centroids
+ * is recomputed here from the frame index, so the render loop keeps no
+ * allocations alive between frames. */
+static cJSON *truth_frames(const plan *p, const double *centroids, shape *mid)
+{
+    const size_t nm = p->act.n_markers;
+    cJSON *frames = cJSON_CreateArray();
+    double *v = malloc(4 * nm * sizeof *v);
+    if (!v)
+        return frames;
+    double *cx = v, *cy = v + nm, *xs = v + 2 * nm, *ys = v + 3 * nm;
+    for (long k = 0; k < p->n_frames; k++) {
+        double t_w = (double)k / p->o.fps - p->t_on_s;
+        samples_traj_at(&p->traj, t_w, &mid->st);
+        cJSON *fr = cJSON_CreateObject();
+        cJSON_AddNumberToObject(fr, "frame", (double)k);
+        cJSON_AddNumberToObject(fr, "time_s", t_w);
+        cJSON_AddNumberToObject(fr, "current_A", samples_wave_current(&p->wave, t_w));
+        cJSON_AddNumberToObject(fr, "led_lit_fraction", led_lit_fraction(p, k));
+        cJSON_AddNumberToObject(fr, "temperature_C", mid->st.temperature_C);
+        core_json_add_number(fr, "stress_MPa", mid->st.stress_Pa * 1e-6);
+        cJSON_AddNumberToObject(fr, "martensite_fraction", mid->st.xi);
+        if (p->def->linear)
+            cJSON_AddNumberToObject(fr, "strain", mid->st.strain);
+        else
+            cJSON_AddNumberToObject(fr, "tip_angle_deg", mid->st.tip_angle_rad * 180 / M_PI);
+        const double *c = centroids + (size_t)k * 2 * nm;
+        for (size_t j = 0; j < nm; j++) {
+            cx[j] = c[2 * j];
+            cy[j] = c[2 * j + 1];
+            samples_px_to_beam(&p->scene.geom, cx[j], cy[j], &xs[j], &ys[j]);
+        }
+        cJSON_AddItemToObject(fr, "x_px", number_array(cx, nm));
+        cJSON_AddItemToObject(fr, "y_px", number_array(cy, nm));
+        cJSON_AddItemToObject(fr, "x_mm", number_array(xs, nm));
+        cJSON_AddItemToObject(fr, "y_mm", number_array(ys, nm));
+        cJSON_AddItemToArray(frames, fr);
+    }
+    free(v);
+    return frames;
+}
+
 static int write_video_and_truth(const plan *p, const char *dir, core_error *err)
 {
     samples_scene *scene = samples_scene_create(&p->scene, err);
@@ -594,16 +636,14 @@ static int write_video_and_truth(const plan *p, const char *dir, core_error *err
     snprintf(path, sizeof path, "%s/%s", dir, p->video_name);
     capture_writer *w = capture_writer_open(path, p->o.width, p->o.height, 1, 30.0, err);
     uint8_t *img = malloc((size_t)p->o.width * p->o.height);
-    size_t nm = p->act.n_markers;
-    double *centroid = malloc(2 * nm * sizeof(double));
-    double *mm = malloc(2 * nm * sizeof(double));
+    const size_t nm = p->act.n_markers;
+    double *centroids = malloc((size_t)p->n_frames * 2 * nm * sizeof(double));
     shape sh[N_SUB_EXPOSURES], mid;
     memset(sh, 0, sizeof sh);
-    int ok = w && img && centroid && mm && shape_alloc(p, &mid) == 0;
+    memset(&mid, 0, sizeof mid);
+    int ok = w && img && centroids && shape_alloc(p, &mid) == 0;
     for (int k = 0; ok && k < N_SUB_EXPOSURES; k++)
         ok = shape_alloc(p, &sh[k]) == 0;
-    cJSON *root = truth_header(p, scene);
-    cJSON *frames = cJSON_AddArrayToObject(root, "frames");
     core_progress prog;
     if (p->o.progress)
         core_progress_start(&prog, "sample: rendering", (double)p->n_frames);
@@ -617,36 +657,9 @@ static int write_video_and_truth(const plan *p, const char *dir, core_error *err
             poses[i] = (samples_pose){sh[i].n, sh[i].x_mm, sh[i].y_mm, nm, sh[i].st.mx,
                                       sh[i].st.my, sh[i].mass_x_mm};
         }
-        double lit = led_lit_fraction(p, k);
-        samples_scene_render(scene, poses, N_SUB_EXPOSURES, lit, img, centroid);
+        samples_scene_render(scene, poses, N_SUB_EXPOSURES, led_lit_fraction(p, k), img,
+                             centroids + (size_t)k * 2 * nm);
         rc = capture_writer_write(w, img, (size_t)p->o.width, err);
-        /* truth of this frame, at its exposure centre */
-        double t_w = t_v - p->t_on_s;
-        samples_traj_at(&p->traj, t_w, &mid.st);
-        cJSON *fr = cJSON_CreateObject();
-        cJSON_AddNumberToObject(fr, "frame", (double)k);
-        cJSON_AddNumberToObject(fr, "time_s", t_w);
-        cJSON_AddNumberToObject(fr, "current_A", samples_wave_current(&p->wave, t_w));
-        cJSON_AddNumberToObject(fr, "led_lit_fraction", lit);
-        cJSON_AddNumberToObject(fr, "temperature_C", mid.st.temperature_C);
-        core_json_add_number(fr, "stress_MPa", mid.st.stress_Pa * 1e-6);
-        cJSON_AddNumberToObject(fr, "martensite_fraction", mid.st.xi);
-        if (p->def->linear)
-            cJSON_AddNumberToObject(fr, "strain", mid.st.strain);
-        else
-            cJSON_AddNumberToObject(fr, "tip_angle_deg", mid.st.tip_angle_rad * 180 / M_PI);
-        double *xs = mm, *ys = mm + nm, cx[64], cy[64];
-        size_t nm_out = nm < 64 ? nm : 64;
-        for (size_t j = 0; j < nm_out; j++) {
-            cx[j] = centroid[2 * j];
-            cy[j] = centroid[2 * j + 1];
-            samples_px_to_beam(&p->scene.geom, cx[j], cy[j], &xs[j], &ys[j]);
-        }
-        cJSON_AddItemToObject(fr, "x_px", number_array(cx, nm_out));
-        cJSON_AddItemToObject(fr, "y_px", number_array(cy, nm_out));
-        cJSON_AddItemToObject(fr, "x_mm", number_array(xs, nm_out));
-        cJSON_AddItemToObject(fr, "y_mm", number_array(ys, nm_out));
-        cJSON_AddItemToArray(frames, fr);
         if (p->o.progress)
             core_progress_update(&prog, (double)k + 1);
     }
@@ -657,16 +670,17 @@ static int write_video_and_truth(const plan *p, const char *dir, core_error *err
     else
         capture_writer_abort(w);
     if (!rc) {
+        cJSON *root = truth_header(p, scene);
+        cJSON_AddItemToObject(root, "frames", truth_frames(p, centroids, &mid));
         snprintf(path, sizeof path, "%s/truth.json", dir);
         rc = core_json_write(path, root, err);
+        cJSON_Delete(root);
     }
-    cJSON_Delete(root);
     for (int k = 0; k < N_SUB_EXPOSURES; k++)
         shape_free(&sh[k]);
     shape_free(&mid);
     free(img);
-    free(centroid);
-    free(mm);
+    free(centroids);
     samples_scene_destroy(scene);
     return rc;
 }

@@ -281,7 +281,8 @@ static void cover_polyline(samples_scene *s, const double *px, const double *py,
             for (int x = x0 < 0 ? 0 : x0; x <= x1 && x < W; x++) {
                 double t = len2 > 0 ? ((x - ax) * dx + (y - ay) * dy) / len2 : 0;
                 t = clamp01(t);
-                double d = hypot(x - ax - t * dx, y - ay - t * dy);
+                double ex = x - ax - t * dx, ey = y - ay - t * dy;
+                double d = sqrt(ex * ex + ey * ey);
                 double c = clamp01(hw + 0.5 - d);
                 if (c > 0)
                     cover_pixel(s, x, y, c);

@@ -42,8 +42,8 @@ typedef struct unimorph {
     double h, d0, lb, l0;
     int runs;
     const core_segment *seg; /* series wire (spec §4.3): segments, or NULL */
-    double eps_step;         /* wire strain of the last committed step */
     size_t n_seg;
+    double eps_step;         /* wire strain of the last committed step */
     model_sma_mode mode;
     double xi0;
     scalar_hist hist[N_SCALARS];
@@ -91,13 +91,26 @@ static double wire_tip_moment(const unimorph *u, double tension_N)
     return u->n_seg ? 0.0 : tension_N * u->h; /* (3.46) */
 }
 
+/* (3.13) solved for dT/dt, per unit wire volume, with the Delta-l power
+ * term W = sigma A eps l0 (spec §2.6); l = l_run, the lumped wire. */
+static double heat_rate(const unimorph *u, double T, double xi, double xi_t, double W_t,
+                        double eps, double A, double l_run)
+{
+    const core_sma_params *m = &u->sp.mat;
+    double d = u->d0 * (1.0 - m->nu_P * eps);
+    double joule = model_sma_resistivity(&u->sp, xi, T) * u->current_A * u->current_A / (A * A);
+    double convection = u->h_c * M_PI * d * (T - u->sp.ambient_C) / A;
+    double latent = m->rho_kg_m3 * m->latent_J_kg * xi_t;
+    double work = W_t / (A * l_run);
+    return (joule - convection + latent - work) / (m->rho_kg_m3 * m->c_p_J_kgK);
+}
+
 /* The coupled residual: the rod's free-tip BCs with the SMA moment (3.46),
  * the constitutive law (3.1) for sigma, and the heat balance (3.13). */
 static int coupled_residual(const double *zs, double *res, void *user)
 {
     unimorph *u = user;
     model_cosserat *r = u->rod;
-    const core_sma_params *m = &u->sp.mat;
     double z[3];
     cosserat_unscale(r, zs, z);
     double sigma = zs[3] * SIGMA_SCALE, T = zs[4] * TEMP_SCALE;
@@ -112,23 +125,16 @@ static int coupled_residual(const double *zs, double *res, void *user)
     model_sma_fraction f;
     if (model_sma_fraction_of(&u->sp, u->mode, u->xi0, T, sigma > 0 ? sigma : 0.0, &f))
         return 1;
-    double E = model_sma_modulus(&u->sp, f.xi);
-    double elastic = eps - m->eps_tr * f.xi;
-    double sigma_law = E * (elastic > 0 ? elastic : 0.0); /* (3.1); slack wire: sigma = 0 */
+    double sigma_law = fmax(0.0, model_sma_stress(&u->sp, eps, f.xi)); /* (3.1); slack: 0 */
     double force[2] = {0.0, 0.0};
     cosserat_tip_residual(r, &tip, force, wire_tip_moment(u, u->runs * sigma * A), res);
     res[3] = (sigma - sigma_law) / SIGMA_SCALE;
-    /* (3.13) per unit wire volume, with the Delta-l power term (spec §2.6). */
+    /* (3.13) by BDF-alpha: T_t, xi_t and the work rate from their histories. */
     double W = sigma * A * eps * u->l0;
     double T_t = hist_rate(r, &u->hist[H_T], T);
     double xi_t = hist_rate(r, &u->hist[H_XI], f.xi);
     double W_t = hist_rate(r, &u->hist[H_WORK], W);
-    double rho_e = model_sma_resistivity(&u->sp, f.xi, T);
-    double d = u->d0 * (1.0 - m->nu_P * eps);
-    double heat = rho_e * u->current_A * u->current_A / (A * A) -
-                  u->h_c * M_PI * d * (T - u->sp.ambient_C) / A +
-                  m->rho_kg_m3 * m->latent_J_kg * xi_t - W_t / (A * l_run);
-    res[4] = r->dt * (T_t - heat / (m->rho_kg_m3 * m->c_p_J_kgK)) / TEMP_SCALE;
+    res[4] = r->dt * (T_t - heat_rate(u, T, f.xi, xi_t, W_t, eps, A, l_run)) / TEMP_SCALE;
     u->eps = eps, u->area = A, u->xi = f.xi, u->T = T, u->sigma = sigma, u->W = W;
     memcpy(u->z_last, zs, sizeof u->z_last);
     for (int i = 0; i < 5; i++)
@@ -186,7 +192,8 @@ static void guess(const unimorph *u, double *zs)
     zs[4] = u->hist[H_T].h1 / TEMP_SCALE;
 }
 
-/* Solves one step of the current dt at time t; 0 on success. */
+/* Solves the current step (dt, drive current and coefficients already set):
+ * warm start, one retry with a fresh Jacobian; 0 on success. */
 static int solve_step(unimorph *u, long *iterations)
 {
     double zs[5];

@@ -153,6 +153,14 @@ int app_plot_run(const core_recording *rec, const char *out_dir, const app_measu
 
 void app_modelled_free(app_modelled *md);
 
+/* Sensing stage (app/pipeline_sensing.c): the trained model named by the
+ * manifest's sensing_model applied to OUT/signals.csv -> OUT/sensing.csv. */
+int app_sensing_run(const core_recording *rec, const char *out_dir, core_error *err);
+
+/* OUT/plots/sensing.png: the prediction in OUT/sensing.csv vs the tracked tip. */
+int app_plot_sensing(const core_recording *rec, const char *out_dir, const app_measured *m,
+                     core_error *err);
+
 /* ---- The `run` pipeline (app/pipeline*.c, app/report.c) ---------------- */
 
 /* The stages of `smalab run`, in the order they run. */

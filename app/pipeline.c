@@ -72,7 +72,7 @@ typedef struct pipeline {
     const char *out_dir;
     app_measured m;
     app_modelled md;
-    int tracked, synced, modelled, scored;
+    int tracked, synced, modelled, scored, sensed;
 } pipeline;
 
 static int stage_track(void *ctx, app_run_summary *sum, core_error *err)
@@ -126,7 +126,9 @@ static int stage_plot(void *ctx, app_run_summary *sum, core_error *err)
 {
     pipeline *p = ctx;
     (void)sum;
-    return app_plot_run(p->rec, p->out_dir, &p->m, p->modelled ? &p->md : NULL, err);
+    if (app_plot_run(p->rec, p->out_dir, &p->m, p->modelled ? &p->md : NULL, err))
+        return -1;
+    return p->sensed ? app_plot_sensing(p->rec, p->out_dir, &p->m, err) : 0;
 }
 
 static int stage_report(void *ctx, app_run_summary *sum, core_error *err)
@@ -149,12 +151,15 @@ static void maybe_run(app_stage s, int ready, const char *needs, stage_fn fn, pi
     set_state(sum, s, APP_STATE_PENDING, note);
 }
 
-static void sensing(const core_recording *rec, app_run_summary *sum)
+static int stage_sensing(void *ctx, app_run_summary *sum, core_error *err)
 {
-    if (rec->sensing_model_path[0])
-        set_state(sum, APP_STAGE_SENSING, APP_STATE_UNAVAILABLE, "the sensing stage is not built yet");
-    else
-        set_state(sum, APP_STAGE_SENSING, APP_STATE_SKIPPED, "no sensing_model in the manifest");
+    pipeline *p = ctx;
+    if (app_sensing_run(p->rec, p->out_dir, err))
+        return -1;
+    p->sensed = 1;
+    snprintf(sum->stages[APP_STAGE_SENSING].note, sizeof sum->stages[APP_STAGE_SENSING].note,
+             "sensing.csv from %.900s", p->rec->sensing_model_path);
+    return 0;
 }
 
 int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_summary *sum)
@@ -167,7 +172,10 @@ int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_sum
     run_stage(APP_STAGE_TRACK, stage_track, &p, sum);
     maybe_run(APP_STAGE_SYNC, p.tracked, "track", stage_sync, &p, sum);
     maybe_run(APP_STAGE_MODEL, p.synced, "sync", stage_model, &p, sum);
-    sensing(rec, sum);
+    if (rec->sensing_model_path[0])
+        maybe_run(APP_STAGE_SENSING, p.synced, "sync", stage_sensing, &p, sum);
+    else
+        set_state(sum, APP_STAGE_SENSING, APP_STATE_SKIPPED, "no sensing_model in the manifest");
     maybe_run(APP_STAGE_SCORE, p.modelled, "model", stage_score, &p, sum);
     maybe_run(APP_STAGE_PLOT, p.tracked, "track", stage_plot, &p, sum);
     int failed = run_stage(APP_STAGE_REPORT, stage_report, &p, sum) != 0;

@@ -7,3 +7,8 @@ target_include_directories(test_app_run_sample PRIVATE ${PROJECT_SOURCE_DIR}/tes
 target_link_libraries(test_app_run_sample PRIVATE smalab_core PkgConfig::CJSON)
 add_test(NAME app_run_sample COMMAND test_app_run_sample $<TARGET_FILE:smalab>)
 set_tests_properties(app_run_sample PROPERTIES TIMEOUT 120)
+add_executable(test_app_run_sensing test_app_run_sensing.c)
+target_include_directories(test_app_run_sensing PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_app_run_sensing PRIVATE smalab_core PkgConfig::CJSON)
+add_test(NAME app_run_sensing COMMAND test_app_run_sensing $<TARGET_FILE:smalab>)
+set_tests_properties(app_run_sensing PROPERTIES TIMEOUT 120)

@@ -102,9 +102,14 @@ static void combine_history(model_cosserat *r)
 {
     for (size_t i = 0; i < r->n * ROD_HIST; i++)
         r->yh[i] = r->c1 * r->h1[i] + r->c2 * r->h2[i] + r->d1 * r->hr[i];
+}
+
+/* The denominator of (3.44i) at every node, for the current c0. */
+static void update_denominators(model_cosserat *r)
+{
     for (size_t k = 0; k < r->n; k++) {
         double *np = r->node + k * ROD_PROPS;
-        np[NP_INV_KB] = 1.0 / (np[NP_K] + r->c0 * np[NP_B]); /* (3.44i) */
+        np[NP_INV_KB] = 1.0 / (np[NP_K] + r->c0 * np[NP_B]);
     }
 }
 
@@ -162,6 +167,7 @@ model_cosserat *model_cosserat_create(const model_cosserat_params *p, double dt_
     }
     node_properties(r);
     bdf_coefficients(r, dt_s);
+    update_denominators(r);
     for (size_t i = 0; i < n; i++) {
         r->Y[i * ROD_STATES + ROD_X] = r->ds * (double)i;
         r->u[i] = p->rest_curvature_per_m;
@@ -361,6 +367,7 @@ void cosserat_use_euler(model_cosserat *r, int on)
         r->c2 = 0.0;
         r->d1 = 0.0;
     }
+    update_denominators(r);
     combine_history(r);
 }
 
@@ -371,6 +378,7 @@ void cosserat_set_dt(model_cosserat *r, double dt_s)
     for (size_t i = 0; i < r->n * ROD_HIST; i++)
         r->h2[i] = r->h1[i] - dt_s * r->hr[i];
     bdf_coefficients(r, dt_s);
+    update_denominators(r);
     combine_history(r);
 }
 

@@ -443,8 +443,10 @@ static void sample_level(const unimorph *u, const model_unimorph_result *res, do
                              NULL);
     model_cosserat_point(u->rod, u->lb, &lv->xy[2 * nm], &lv->xy[2 * nm + 1], &lv->tip_angle);
     lv->max_curvature = 0.0;
-    for (size_t k = 0; k < u->rod->n; k++)
-        lv->max_curvature = fmax(lv->max_curvature, fabs(u->rod->u[k]));
+    for (size_t k = 0; k < u->rod->n; k++) {
+        double a = fabs(u->rod->u[k]);
+        lv->max_curvature = a > lv->max_curvature ? a : lv->max_curvature;
+    }
     lv->T = u->hist[H_T].h1;
     lv->sigma = u->hist[H_SIGMA].h1;
     lv->xi = u->hist[H_XI].h1;

@@ -373,15 +373,11 @@ static int csv_open(sync_log_info *info, core_error *err)
         return core_error_set(err, CORE_EXIT_FAILURE,
                               "%s: N6705 export without \"Sample interval: ...\" before line %zu",
                               info->path, pr.header_line);
-    if (!(info->interval_s > 0) && pr.data_rows == 0) {
-        if (info->format == SYNC_LOG_14585A_CSV)
-            return core_error_set(err, CORE_EXIT_FAILURE, "%s: no data row after line %zu",
-                                  info->path, pr.header_line);
-    }
     if (info->format == SYNC_LOG_14585A_CSV && !(info->interval_s > 0))
         return core_error_set(err, CORE_EXIT_FAILURE,
-                              "%s:%zu: Time does not increase over the first two rows",
-                              info->path, pr.header_line + 2);
+                              "%s: no \"Sampling Period:\" and no two increasing Time values "
+                              "after the header (line %zu) to tell the sample interval",
+                              info->path, pr.header_line);
     /* Both exports put the trigger at t = 0 (N6705: t = (Sample - trigger) * dt). */
     info->trigger_time_s = 0;
     info->header_count = -1;

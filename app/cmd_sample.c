@@ -4,6 +4,7 @@
 #include "core.h"
 #include "samples.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -59,6 +60,7 @@ int app_cmd_sample(int argc, char **argv)
     samples_options o;
     samples_options_default(&o, name);
     o.progress = 1;
+    int shutter_given = 0;
     for (int i = 1; i + 1 < argc; i++) {
         const char *flag = argv[i], *value = argv[i + 1];
         if (!strcmp(flag, "--seed")) {
@@ -93,11 +95,14 @@ int app_cmd_sample(int argc, char **argv)
                 return app_usage_error("sample", "--shutter: expected 1/N such as 1/500, found '%s'",
                                        value);
             o.shutter_s = 1.0 / den;
+            shutter_given = 1;
         } else {
             continue;
         }
         i++;
     }
+    if (!shutter_given && o.fps > 250) /* keep the default exposure within a frame */
+        o.shutter_s = 1.0 / (double)lround(2.0 * o.fps);
     core_error err;
     core_error_clear(&err);
     if (samples_generate(&o, args.out, &err))

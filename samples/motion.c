@@ -18,27 +18,7 @@
 
 double samples_wave_current(const samples_wave *w, double t)
 {
-    double amp = w->peak_A - w->floor_A;
-    if (t < 0)
-        return w->floor_A;
-    switch (w->kind) {
-    case 0:
-        return w->floor_A + (t < w->width_s ? amp : 0.0);
-    case 1:
-        if (t >= w->period_s * w->cycles)
-            return w->floor_A;
-        return w->floor_A + amp * 0.5 * (1.0 - cos(2.0 * M_PI * t / w->period_s));
-    default:
-        if (t < w->rise_s)
-            return w->floor_A + amp * t / w->rise_s;
-        t -= w->rise_s;
-        if (t < w->hold_s)
-            return w->peak_A;
-        t -= w->hold_s;
-        if (t < w->fall_s)
-            return w->peak_A - amp * t / w->fall_s;
-        return w->floor_A;
-    }
+    return model_drive_current(&w->drive, t);
 }
 
 /* Normalised Joule drive: 0 at the floor current, 1 at the peak. */

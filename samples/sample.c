@@ -127,23 +127,20 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
      * sine period 9.6 s, trapezoid 3 + 3 + 3 s). */
     const double D = o->duration_s;
     samples_wave *w = &p->wave;
-    w->kind = p->def->wave_kind;
     w->floor_A = 0.038;
     w->peak_A = 0.198;
-    w->width_s = 0.5 * D;
-    w->period_s = 0.8 * D;
-    w->cycles = 1;
-    w->rise_s = w->hold_s = w->fall_s = 0.25 * D;
-    if (w->kind == 0)
+    if (p->def->wave_kind == 0)
         snprintf(w->spec, sizeof w->spec, "step:floor=%g,peak=%g,start=0,width=%g", w->floor_A,
-                 w->peak_A, w->width_s);
-    else if (w->kind == 1)
-        snprintf(w->spec, sizeof w->spec, "sine:floor=%g,peak=%g,start=0,period=%g,cycles=%g",
-                 w->floor_A, w->peak_A, w->period_s, w->cycles);
+                 w->peak_A, 0.5 * D);
+    else if (p->def->wave_kind == 1)
+        snprintf(w->spec, sizeof w->spec, "sine:floor=%g,peak=%g,start=0,period=%g,cycles=1",
+                 w->floor_A, w->peak_A, 0.8 * D);
     else
         snprintf(w->spec, sizeof w->spec,
                  "trapezoid:floor=%g,peak=%g,start=0,rise=%g,hold=%g,fall=%g", w->floor_A,
-                 w->peak_A, w->rise_s, w->hold_s, w->fall_s);
+                 w->peak_A, 0.25 * D, 0.25 * D, 0.25 * D);
+    if (model_drive_parse(&w->drive, w->spec, err))
+        return -1;
 
     /* Timeline: the switch-on falls inside frame k0's exposure. */
     p->n_frames = lround(D * o->fps);

@@ -31,7 +31,11 @@
  * the motion model used.
  *
  * Everything random comes from one seeded generator (samples/rng.c), so a
- * given seed gives byte-identical files.
+ * given seed gives byte-identical files from one run of the program to the
+ * next. (Within one process, a second generation renders identical frames
+ * but libx264, as called by OpenCV, may then emit a slightly different
+ * bitstream: its output was seen to depend on heap contents, e.g. under
+ * MALLOC_PERTURB_. tests/samples checks byte identity across processes.)
  */
 #ifndef SMALAB_SAMPLES_H
 #define SMALAB_SAMPLES_H

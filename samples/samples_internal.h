@@ -2,6 +2,7 @@
 #ifndef SMALAB_SAMPLES_INTERNAL_H
 #define SMALAB_SAMPLES_INTERNAL_H
 
+#include "model.h"
 #include "samples.h"
 
 #include <stddef.h>
@@ -20,17 +21,16 @@ double samples_rng_gauss(samples_rng *r);                   /* N(0, 1), Box-Mull
 
 /* --- motion.c: the kinematic stand-in ------------------------------------ */
 
-/* The drive waveform (interfaces.md §2 kinds) on the waveform clock: t = 0
- * at the waveform start; the floor current before and after. */
+/* The drive waveform on the waveform clock (t = 0 at the waveform start,
+ * the floor current before and after): the model's drive (model.h) parsed
+ * from an interfaces.md §2 spec. */
 typedef struct samples_wave {
-    int kind; /* 0 step, 1 sine, 2 trapezoid */
     double floor_A, peak_A;
-    double width_s;          /* step */
-    double period_s, cycles; /* sine */
-    double rise_s, hold_s, fall_s;
-    char spec[160];          /* as interfaces.md §2 writes it, start=0 */
+    char spec[160];    /* "step:floor=0.038,peak=0.198,start=0,width=6" */
+    model_drive drive; /* model_drive_parse(spec) */
 } samples_wave;
 
+/* I(t), A (model_drive_current). */
 double samples_wave_current(const samples_wave *w, double t_s);
 
 /* The stand-in's state on a uniform time grid (waveform clock). */

@@ -19,7 +19,7 @@
 
 struct samples_scene {
     samples_scene_config c;
-    float *background, *frame, *cover, *patch;
+    float *background, *frame, *cover;
     int *touched;
     size_t n_touched;
     float *noise;
@@ -128,7 +128,6 @@ static int draw_tag(samples_scene *s, core_error *err)
         return core_error_set(err, CORE_EXIT_FAILURE, "sample: cannot create tag36h11");
     image_u8_t *img = apriltag_to_image(fam, s->c.tag_id);
     const int total = fam->total_width, border = fam->width_at_border;
-    const double start = (total - border) / 2.0;
     const double cell_px = s->c.tag_size_mm / border / s->c.geom.mm_per_px;
     const double card = total + 1.0; /* half a cell of card beyond the tag's white ring */
     const double ca = cos(s->c.tag_angle_rad), sa = sin(s->c.tag_angle_rad);
@@ -167,7 +166,6 @@ static int draw_tag(samples_scene *s, core_error *err)
             float *p = &s->background[(size_t)y * W + x];
             *p = (float)(*p * (1.0 - n_in / 16.0) + sum / 16.0);
         }
-    (void)start;
     image_u8_destroy(img);
     tag36h11_destroy(fam);
     return 0;
@@ -246,7 +244,6 @@ void samples_scene_destroy(samples_scene *s)
     free(s->cover);
     free(s->touched);
     free(s->noise);
-    free(s->patch);
     free(s);
 }
 

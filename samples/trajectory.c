@@ -153,9 +153,7 @@ int samples_traj_model(samples_traj *t, const core_actuator *a, const samples_wa
                        double kappa_fab_per_mm, double t0_s, double dt_s, size_t n,
                        core_error *err)
 {
-    model_drive drive;
-    if (model_drive_parse(&drive, w->spec, err))
-        return -1;
+    const model_drive drive = w->drive;
     double *times = malloc(n * sizeof *times);
     if (!times || samples_traj_alloc(t, n, a->n_markers, t0_s, dt_s)) {
         free(times);

@@ -80,22 +80,23 @@ static double at(const cJSON *frame, const char *key, int j)
 /* --- determinism ------------------------------------------------------------ */
 
 /* Runs `smalab sample` (a fresh process, as users run it). */
-static int run_cli(const char *smalab, const char *sub, const char *seed, char *dir, size_t size)
+static int run_cli(const char *smalab, const char *sub, const char *seed, const char *duration,
+                   char *dir, size_t size)
 {
     snprintf(dir, size, "%s/%s", root, sub);
     char cmd[8400];
     snprintf(cmd, sizeof cmd,
-             "'%s' sample unimorph-step -o '%s' --seed %s --size 320x256 --duration 2 2>/dev/null",
-             smalab, dir, seed);
+             "'%s' sample unimorph-step -o '%s' --seed %s --size 320x256 --duration %s 2>/dev/null",
+             smalab, dir, seed, duration);
     return system(cmd);
 }
 
 static void test_determinism(const char *smalab)
 {
     char a[4200], b[4200], c[4200];
-    check_true("smalab sample A", run_cli(smalab, "a", "7", a, sizeof a) == 0);
-    check_true("smalab sample B (same seed)", run_cli(smalab, "b", "7", b, sizeof b) == 0);
-    check_true("smalab sample C (other seed)", run_cli(smalab, "c", "8", c, sizeof c) == 0);
+    check_true("smalab sample A", run_cli(smalab, "a", "7", "1.5", a, sizeof a) == 0);
+    check_true("smalab sample B (same seed)", run_cli(smalab, "b", "7", "1.5", b, sizeof b) == 0);
+    check_true("smalab sample C (other seed)", run_cli(smalab, "c", "8", "1.5", c, sizeof c) == 0);
     DIR *d = opendir(a);
     int files = 0, identical = 1;
     struct dirent *e;

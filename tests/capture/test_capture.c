@@ -113,6 +113,18 @@ static void test_new_schema(void)
     check_near("zero-duration: t(25) at 250 fps", capture_clock_time(&clk, 25), 0.1, 1e-12);
     capture_sidecar_free(&sc);
 
+    /* Space-separated values with units, a heading line without a colon. */
+    const char spaced[] = "Metadata\nFrame Rate: 250 fps\nShutter: 500 us\nNotes: a b c\n";
+    check_true("space-separated parse",
+               capture_sidecar_parse(spaced, strlen(spaced), "sp.txt", &sc, &err) == 0);
+    check_true("space-separated clock", capture_clock_from_sidecar(&sc, &clk, &err) == 0);
+    check_near("space-separated rate", capture_clock_fps(&clk, 0), 250, 0);
+    check_near("shutter 500 us", clk.shutter_s, 500e-6, 1e-15);
+    const capture_sidecar_entry *notes = capture_sidecar_find(&sc, "Notes");
+    check_true("text value kept whole", notes && strcmp(notes->value, "a b c") == 0 && !notes->unit[0]);
+    check_true("heading kept as a label", capture_sidecar_find(&sc, "Metadata") != NULL);
+    capture_sidecar_free(&sc);
+
     const char none[] = "Camera:\tSC1\nShutter:\t1/500\n";
     capture_sidecar_parse(none, strlen(none), "none.txt", &sc, &err);
     check_true("no rate: error", capture_clock_from_sidecar(&sc, &clk, &err) != 0);

@@ -178,6 +178,34 @@ static void test_bad_input(double *times)
     core_actuator_free(&a);
 }
 
+/* A current that turns NaN at t > 1 s (a broken log): the step cannot
+ * converge at any dt; it is retried with smaller steps, then the failure
+ * names its time and leaves no result. */
+static void test_failure_reported(double *times)
+{
+    core_actuator a;
+    core_actuator_defaults(&a, CORE_ACTUATOR_UNIMORPH);
+    core_series *cur = core_series_create(3);
+    cur->time_s[0] = 0, cur->time_s[1] = 1, cur->time_s[2] = 2;
+    cur->value[0] = cur->value[1] = 0.038;
+    cur->value[2] = NAN;
+    model_drive d;
+    model_drive_from_series(&d, cur);
+    core_error err;
+    core_error_clear(&err);
+    model_unimorph_result *r = NULL;
+    int rc = model_unimorph_simulate(&a, &d, times, 30, NULL, &r, &err);
+    printf("     %s\n", err.message);
+    check_true("non-converging step is an error with no result", rc != 0 && !r &&
+                                                                     err.status == 1);
+    /* Retried down to dt/16 = 1.5625 ms: the first failing substep ends at
+     * 1 + 0.025/16 s. */
+    check_true("the error names the failing (sub)step's time",
+               strstr(err.message, "t = 1.00156 s") != NULL);
+    core_series_destroy(cur);
+    core_actuator_free(&a);
+}
+
 int main(void)
 {
     double *times = malloc(N_T * sizeof *times);
@@ -188,6 +216,7 @@ int main(void)
     test_convergence(times);
     test_csv(times);
     test_bad_input(times);
+    test_failure_reported(times);
     free(times);
     return check_exit_status();
 }

@@ -129,6 +129,8 @@ static int dlog_columns(sync_log_info *info, const char *hdr, const char *end, c
 {
     const char *p = hdr;
     while ((p = tag_value(p, end, "<channel")) != NULL) {
+        if (*p != ' ' && *p != '>')
+            continue; /* <channels>, <channel_name>...: not a channel block */
         const char *close = tag_value(p, end, "</channel>");
         if (!close)
             return core_error_set(err, CORE_EXIT_FAILURE, "%s: <channel> without </channel>",

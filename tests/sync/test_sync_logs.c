@@ -119,7 +119,7 @@ static void write_dlog(const char *p, int minmax, long long n, long long count, 
 {
     FILE *fp = fopen(p, "wb");
     fprintf(fp, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<dlog>\n<frame>\n<1ua>0</1ua>\n"
-                "<channel id=\"1\">\n<sense_volt>1</sense_volt>\n<sense_curr>1</sense_curr>\n"
+                "<channels>2</channels>\n<channel id=\"1\">\n<sense_volt>1</sense_volt>\n<sense_curr>1</sense_curr>\n"
                 "<sense_minmax>%d</sense_minmax>\n</channel>\n"
                 "<channel id=\"2\">\n<sense_volt>0</sense_volt>\n<sense_curr>1</sense_curr>\n"
                 "<sense_minmax>0</sense_minmax>\n</channel>\n"

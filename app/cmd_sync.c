@@ -115,6 +115,16 @@ int app_cmd_sync(int argc, char **argv)
     sync_outputs o;
     memset(&o, 0, sizeof o);
     long n_frames = 0;
+    /* A log that cannot be read fails before the video is decoded. */
+    sync_log_info log;
+    if (!status && !rec.power_log_path[0])
+        core_error_set(&err, CORE_EXIT_USAGE, "%s: no power_log: sync needs one",
+                       rec.manifest_path);
+    if (!status && !err.status && sync_log_open(&log, rec.power_log_path, &err) == 0 &&
+        sync_log_find(&log, &rec.current, SYNC_QUANTITY_CURRENT, &err) < 0)
+        err.status = CORE_EXIT_USAGE; /* the manifest names a channel the log lacks */
+    if (!status && err.status)
+        status = app_fail("sync", &err);
     if (!status &&
         (capture_clock_for_video(rec.video_path, rec.capture_fps, &clk, &err) ||
          find_led(&rec, &clk, &led, &n_frames, &err) ||

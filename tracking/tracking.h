@@ -25,8 +25,9 @@
  * What the tracker does, frame by frame:
  *   1. Calibration, first frames only: the AprilTag named by the config is
  *      searched on frames 0 .. tag_search_frames-1 (stopped once found);
- *      its four edges give the scale, or, when it is seen at an angle, its
- *      corners give the homography image px -> tag-plane mm.
+ *      its corners are refined on the image's edges (a line fitted to each
+ *      edge of the black square); its four edges give the scale or, when it
+ *      is seen at an angle, its corners give the homography px -> plane mm.
  *   2. Initialisation: a full-frame search for bright blobs, then the chain
  *      of n_markers blobs whose consecutive distances match the spacing of
  *      markers_mm (scale-free, and at the calibrated scale when known) and

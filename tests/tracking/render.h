@@ -158,3 +158,59 @@ static inline void beam_point(double cx, double cy, double phi, double kappa, do
 }
 
 #endif
+
+/* Plane mm (u, v) -> image px through the row-major homography H. */
+static inline void render_project(const double H[9], double u, double v, double *x, double *y)
+{
+    double w = H[6] * u + H[7] * v + H[8];
+    *x = (H[0] * u + H[1] * v + H[2]) / w;
+    *y = (H[3] * u + H[4] * v + H[5]) / w;
+}
+
+/* The tag36h11 tag `id` lying in the plane with its black square
+ * [u0, u0 + size_mm] x [v0, v0 + size_mm] (mm), seen through H (plane mm ->
+ * px, Hinv its inverse); 16x16 subsamples per pixel (edges placed to
+ * 1/16 px: the corner refinement resolves a coarser grid). */
+static inline void render_tag_plane(render_canvas *c, int id, const double H[9],
+                                    const double Hinv[9], double u0, double v0, double size_mm,
+                                    double white, double black)
+{
+    apriltag_family_t *tf = tag36h11_create();
+    image_u8_t *im = apriltag_to_image(tf, id);
+    int border = (im->width - tf->width_at_border) / 2;
+    double cell = size_mm / tf->width_at_border;
+    double ou = u0 - border * cell, ov = v0 - border * cell;
+    int n = im->width;
+    double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9;
+    for (int k = 0; k < 4; k++) {
+        double x, y;
+        render_project(H, ou + (k & 1) * n * cell, ov + (k >> 1) * n * cell, &x, &y);
+        xmin = fmin(xmin, x);
+        xmax = fmax(xmax, x);
+        ymin = fmin(ymin, y);
+        ymax = fmax(ymax, y);
+    }
+    for (int y = (int)floor(ymin) - 1; y <= (int)ceil(ymax) + 1; y++)
+        for (int x = (int)floor(xmin) - 1; x <= (int)ceil(xmax) + 1; x++) {
+            if (x < 0 || y < 0 || x >= c->w || y >= c->h)
+                continue;
+            double acc = 0;
+            int hits = 0;
+            for (int sy = 0; sy < 16; sy++)
+                for (int sx = 0; sx < 16; sx++) {
+                    double u, v;
+                    render_project(Hinv, x - 15.0 / 32 + sx / 16.0, y - 15.0 / 32 + sy / 16.0, &u,
+                                   &v);
+                    double cu = (u - ou) / cell, cv = (v - ov) / cell;
+                    if (cu < 0 || cv < 0 || cu >= n || cv >= n)
+                        continue;
+                    hits++;
+                    acc += im->buf[(int)cv * im->stride + (int)cu] ? white : black;
+                }
+            if (hits)
+                c->v[(size_t)y * c->w + x] =
+                    (float)((acc + (256 - hits) * c->v[(size_t)y * c->w + x]) / 256);
+        }
+    image_u8_destroy(im);
+    tag36h11_destroy(tf);
+}

@@ -231,6 +231,98 @@ static void report(const char *name, const scene *sc, const result *r, double rm
     check_below(label, r->max_beam_err_mm, 0.25);
 }
 
+/* The camera looks at the beam plane at an angle: the tag's homography
+ * must rectify it (a plain scale would be off by ~20 % across the view). */
+static void test_perspective(void)
+{
+    /* plane mm -> px: 5 px/mm at the clamp, perspective along u. */
+    const double Hc[9] = {5, 0, 60, 0, 5, 120, 0.002, 0, 1};
+    double Hi[9];
+    {
+        double a = Hc[0], b = Hc[1], c = Hc[2], d = Hc[3], e = Hc[4], f = Hc[5], g = Hc[6],
+               h = Hc[7], i = Hc[8];
+        double det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
+        double inv[9] = {(e * i - f * h) / det,  -(b * i - c * h) / det, (b * f - c * e) / det,
+                         -(d * i - f * g) / det, (a * i - c * g) / det,  -(a * f - c * d) / det,
+                         (d * h - e * g) / det,  -(a * h - b * g) / det, (a * e - b * d) / det};
+        memcpy(Hi, inv, sizeof inv);
+    }
+    tracking_config cfg;
+    tracking_config_defaults(&cfg);
+    cfg.n_markers = N_MARKERS;
+    cfg.markers_mm = MARKERS_MM;
+    cfg.tag_family = "tag36h11";
+    cfg.tag_id = 5;
+    cfg.tag_size_mm = 20;
+    core_error err;
+    core_error_clear(&err);
+    tracking_session *s = tracking_create(&cfg, &err);
+    render_canvas c = {W, H, malloc(sizeof(float) * W * H)};
+    uint8_t *frame = malloc(W * H);
+    render_rng rng = {31};
+    enum { FRAMES = 24 };
+    static double truth[FRAMES][N_MARKERS][2];
+    const double phi = 0.05;
+    int ok = 1;
+    float *still = malloc(sizeof(float) * W * H); /* background and tag, drawn once */
+    render_background(&c, 40);
+    render_tag_plane(&c, 5, Hc, Hi, 50, 45, 20, 200, 25);
+    memcpy(still, c.v, sizeof(float) * W * H);
+    for (int f = 0; f < FRAMES && ok; f++) {
+        memcpy(c.v, still, sizeof(float) * W * H);
+        double kappa = f < 6 ? 4e-4 : 4e-4 + 0.008 * (f - 6) / (FRAMES - 7);
+        for (int j = 0; j < N_MARKERS; j++) {
+            double X, Y, x, y, dummy;
+            beam_point(0, 0, 0, kappa, 1, MARKERS_MM[j], &X, &Y, &dummy, &dummy);
+            truth[f][j][0] = X;
+            truth[f][j][1] = Y;
+            render_project(Hc, X * cos(phi) - Y * sin(phi), X * sin(phi) + Y * cos(phi), &x, &y);
+            render_disc(&c, x, y, 3.5, 0.8, 150);
+        }
+        render_quantise(&c, frame, 2.0, &rng);
+        ok = tracking_feed(s, frame, W, H, W, f, &err) == 0;
+    }
+    core_marker_table *t = NULL;
+    tracking_calibration cal;
+    ok = ok && tracking_finish(s, &t, &cal, &err) == 0;
+    if (!ok)
+        printf("perspective: %s\n", err.message);
+    check_true("perspective: tracked", ok);
+    if (ok) {
+        check_true("perspective: the tag's homography is used", cal.perspective == 1);
+        if (getenv("TRACKING_TEST_VERBOSE"))
+            for (int k = 0; k < 4; k++) {
+                static const double cu[4] = {50, 70, 70, 50}, cv[4] = {65, 65, 45, 45};
+                double x, y;
+                render_project(Hc, cu[k], cv[k], &x, &y);
+                printf("   corner %d: detected (%.3f, %.3f), true (%.3f, %.3f)\n", k,
+                       cal.tag_corners_px[k][0], cal.tag_corners_px[k][1], x, y);
+            }
+        double ss = 0, mx = 0;
+        size_t n = 0;
+        for (int f = 0; f < FRAMES; f++)
+            for (int j = 0; j < N_MARKERS; j++) {
+                size_t i = (size_t)f * N_MARKERS + j;
+                double e = hypot(t->x_mm[i] - truth[f][j][0], t->y_mm[i] - truth[f][j][1]);
+                if (isnan(e))
+                    continue;
+                ss += e * e;
+                n++;
+                mx = fmax(mx, e);
+            }
+        printf("-- perspective: %zu detections, beam-frame RMS %.4f mm, max %.4f mm\n", n,
+               sqrt(ss / n), mx);
+        check_near("perspective: every marker found", (double)n, FRAMES * N_MARKERS, 0);
+        check_below("perspective: beam-frame RMS error (mm)", sqrt(ss / n), 0.1);
+        check_below("perspective: beam-frame max error (mm)", mx, 0.3);
+    }
+    core_marker_table_destroy(t);
+    tracking_destroy(s);
+    free(still);
+    free(c.v);
+    free(frame);
+}
+
 static void test_errors(void)
 {
     tracking_config cfg;
@@ -329,6 +421,7 @@ int main(void)
     r = run_scene(&coded, 14);
     report("moving beam through H.264 (CRF 23)", &coded, &r, 0.08, 0.25, 0);
 
+    test_perspective();
     test_errors();
     return check_exit_status();
 }

@@ -197,6 +197,7 @@ int sync_write_json(const char *path, const sync_result *r, const sync_waveform_
         core_json_add_number(l, "lit_level", led->lit_level);
         core_json_add_number(l, "noise", led->noise);
         core_json_add_number(l, "exposure_frames", led->exposure_frames);
+        core_json_add_number(l, "uncertainty_frames", led->uncertainty_frames);
     }
     if (ws) {
         cJSON *w = cJSON_AddObjectToObject(root, "waveform");

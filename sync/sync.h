@@ -179,8 +179,9 @@ typedef struct sync_hinge {
 /* Fits the hinge of `shape` to n samples (t strictly increasing, n >= 6) by
  * least squares over the knee position: for LINE and PARABOLA every split
  * between samples (O(1) each from running sums), for SMOOTH a grid around
- * the parabola's knee, for COSINE alternating searches over knee and rate
- * from the SMOOTH fit; then golden-section refinements. Returns 0, or -1
+ * the parabola's knee, for COSINE a search over the knee with the rate
+ * refitted at each (started from the SMOOTH fit; windows over 4000 samples
+ * are block-averaged first); then golden-section refinements. Returns 0, or -1
  * with `err` set. */
 int sync_hinge_fit(const double *t_s, const double *y, size_t n, sync_hinge_shape shape,
                    sync_hinge *fit, core_error *err);
@@ -260,9 +261,13 @@ typedef struct sync_led_onset {
  * sync_led_finish, then finish again (finishing only reads the state). */
 void sync_led_set_capture_fps(sync_led_detector *det, double capture_fps);
 
-/* Locates the switch-on from everything fed. Errors (status 1) say clearly
- * when no LED lights, when it lights twice (frames named), or when a frame
- * could not be used. */
+/* Locates the switch-on from everything fed. In auto mode the LED is the
+ * earliest clean step (dark, then at least 80 % lit one frame later) that
+ * stays lit to the end, in a connected group of at most 64 blocks (5 % of
+ * the image): markers that pass through leave a block dark again, a change
+ * of the lighting lights too many. Errors (status 1) say clearly when no LED
+ * lights, when it lights twice (frames named), or when a frame could not be
+ * used. */
 int sync_led_finish(sync_led_detector *det, sync_led_onset *onset, core_error *err);
 
 /* The placement itself, exposed for tests and re-use: brightness[i] is the

@@ -33,6 +33,10 @@ static void print_help(void)
            "  --duration S        length of the run (default: the waveform's end + 20 s,\n"
            "                      or the span of the current file)\n"
            "  --static            beams only: the static (chapter 2) maximum deformation\n"
+           "  --nodes N, --dt S   beams only: spatial nodes (default 101), time step (0.025 s)\n"
+           "  --ambient C         beams only: environment temperature (default 21)\n"
+           "  --sweep KEY=LO:HI:STEP  beams only: design sweep, once or twice (a grid);\n"
+           "                      writes sweep.csv and sweep.png (smalab simulate BEAM.yaml --help)\n"
            "  -o OUT              output folder (default: the actuator file's folder/out)\n"
            "\n"
            "The wire starts martensitic at the ambient 21 C with the bias mass hanging\n"
@@ -44,6 +48,22 @@ typedef struct sim_args {
     double duration_s;
     int is_static;
 } sim_args;
+
+/* The first argument that is neither an option nor an option's value. */
+static const char *actuator_argument(int argc, char **argv)
+{
+    static const char *const with_value[] = {"--current", "--waveform", "--duration", "-o",
+                                             "--output", "--sweep", "--dt", "--nodes",
+                                             "--ambient"};
+    for (int i = 1; i < argc; i++) {
+        if (argv[i][0] != '-')
+            return argv[i];
+        for (size_t k = 0; k < sizeof with_value / sizeof with_value[0]; k++)
+            if (!strcmp(argv[i], with_value[k]))
+                i++;
+    }
+    return NULL;
+}
 
 static int parse_args(int argc, char **argv, sim_args *a)
 {
@@ -148,20 +168,23 @@ int app_cmd_simulate(int argc, char **argv)
         print_help();
         return CORE_EXIT_OK;
     }
-    sim_args a;
-    int rc = parse_args(argc, argv, &a);
-    if (rc)
-        return rc;
+    /* The actuator's type decides whose options apply: beams have more. */
+    const char *path = actuator_argument(argc, argv);
+    if (!path)
+        return app_usage_error(CMD, "expected ACTUATOR.yaml");
     core_actuator act;
     core_error err;
     core_error_clear(&err);
-    if (core_actuator_load(&act, a.actuator, &err))
+    if (core_actuator_load(&act, path, &err))
         return app_fail(CMD, &err);
     if (act.type != CORE_ACTUATOR_LINEAR) {
         core_actuator_free(&act);
         return app_simulate_beam(argc, argv);
     }
-    rc = simulate_linear(&a, &act);
+    sim_args a;
+    int rc = parse_args(argc, argv, &a);
+    if (rc == 0)
+        rc = simulate_linear(&a, &act);
     core_actuator_free(&act);
     return rc;
 }

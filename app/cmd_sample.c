@@ -14,13 +14,15 @@ static void print_help(void)
 {
     printf("usage: smalab sample NAME -o DIR [--seed N] [--log dlog|n6705-csv|14585a-csv]\n"
            "                    [--fps F] [--duration S] [--size WxH] [--shutter 1/N]\n"
-           "                    [--motion model|standin]\n"
+           "                    [--motion model|standin] [--post-fps F2]\n"
            "Writes a synthetic recording folder as a lab has it: an H.264 .mov (container\n"
            "30 fps) with its Edgertronic .txt sidecar, a power log, recording.yaml,\n"
            "actuator.yaml, and truth.json (what the pipeline should recover; it never\n"
            "reads it). Same NAME and --seed give byte-identical files.\n"
            "Motion comes from the project's model (model_unimorph_simulate,\n"
            "model_linear_simulate); --motion standin uses the kinematic stand-in instead.\n"
+           "--post-fps F2 films the last 60 %% of the video at a second rate (newer Edgertronic\n"
+           "sidecar schema: Pre-trigger / Post-trigger 1 Frame Rate and Duration).\n"
            "Defaults: --seed 1 --log dlog --fps 100 --duration 12 --size 640x512 --shutter 1/500\n"
            "Samples:\n");
     for (const char *const *n = samples_names(); *n; n++)
@@ -44,7 +46,7 @@ int app_cmd_sample(int argc, char **argv)
         return CORE_EXIT_OK;
     }
     static const char *const own[] = {"--seed", "--log", "--fps", "--duration", "--size",
-                                      "--shutter", "--motion", NULL};
+                                      "--shutter", "--motion", "--post-fps", NULL};
     app_args args;
     int rc = app_parse_args("sample", argc, argv, own, 1, &args);
     if (rc)
@@ -77,6 +79,9 @@ int app_cmd_sample(int argc, char **argv)
         } else if (!strcmp(flag, "--fps")) {
             if ((rc = parse_number(flag, value, &o.fps)))
                 return rc;
+        } else if (!strcmp(flag, "--post-fps")) {
+            if ((rc = parse_number(flag, value, &o.post_fps)))
+                return rc;
         } else if (!strcmp(flag, "--duration")) {
             if ((rc = parse_number(flag, value, &o.duration_s)))
                 return rc;
@@ -101,8 +106,9 @@ int app_cmd_sample(int argc, char **argv)
         }
         i++;
     }
-    if (!shutter_given && o.fps > 250) /* keep the default exposure within a frame */
-        o.shutter_s = 1.0 / (double)lround(2.0 * o.fps);
+    double max_fps = o.fps > o.post_fps ? o.fps : o.post_fps;
+    if (!shutter_given && max_fps > 250) /* keep the default exposure within a frame */
+        o.shutter_s = 1.0 / (double)lround(2.0 * max_fps);
     core_error err;
     core_error_clear(&err);
     if (samples_generate(&o, args.out, &err))

@@ -79,6 +79,9 @@ typedef struct plan {
     samples_wave wave;
     samples_traj traj;
     samples_scene_config scene;
+    capture_sidecar sidecar; /* the camera's metadata, as written */
+    capture_clock clock;     /* frame index -> video time, from that sidecar */
+    double shutter_s;        /* exposure, as the sidecar states it */
     long n_frames;
     double t_on_s;       /* waveform start, video time */
     double lead_s;       /* log time of the waveform start */
@@ -88,6 +91,63 @@ typedef struct plan {
     char video_name[64];
     char log_name[32];
 } plan;
+
+/* The Edgertronic sidecar: one `Frame Rate:` (older firmware) or, with a
+ * second rate, the Pre-trigger / Post-trigger 1 rates with their durations
+ * (newer firmware). Sets p->n_frames. */
+static int make_sidecar(plan *p, core_error *err)
+{
+    const samples_options *o = &p->o;
+    capture_sidecar *sc = &p->sidecar;
+    capture_sidecar_init(sc);
+    char num[64];
+    int rc = 0;
+#define ADD(g, label, value, unit) rc = rc ? rc : capture_sidecar_add(sc, g, label, value, unit, err)
+    ADD(0, "Camera", "SC1", "");
+    ADD(0, "Serial number", "SC1-10463", "");
+    ADD(0, "Firmware", "2.4.1", "");
+    snprintf(num, sizeof num, "%d", o->width);
+    ADD(1, "Horizontal", num, "pixels");
+    snprintf(num, sizeof num, "%d", o->height);
+    ADD(1, "Vertical", num, "pixels");
+    if (o->post_fps > 0) {
+        /* the first 40 % of the video at --fps, the rest at --post-fps */
+        long pre = lround(0.4 * o->duration_s * o->fps);
+        long post = lround((o->duration_s - (double)pre / o->fps) * o->post_fps);
+        p->n_frames = pre + post;
+        snprintf(num, sizeof num, "%g", o->fps);
+        ADD(1, "Pre-trigger Frame Rate", num, "fps");
+        snprintf(num, sizeof num, "%.9g", (double)pre / o->fps);
+        ADD(1, "Pre-trigger Duration", num, "s");
+        snprintf(num, sizeof num, "%g", o->post_fps);
+        ADD(1, "Post-trigger 1 Frame Rate", num, "fps");
+        snprintf(num, sizeof num, "%.9g", (double)post / o->post_fps);
+        ADD(1, "Post-trigger 1 Duration", num, "s");
+    } else {
+        p->n_frames = lround(o->duration_s * o->fps);
+        snprintf(num, sizeof num, "%g", o->fps);
+        ADD(1, "Frame Rate", num, "fps");
+    }
+    snprintf(num, sizeof num, "1/%ld", lround(1.0 / o->shutter_s));
+    ADD(1, "Shutter", num, "");
+    snprintf(num, sizeof num, "%ld", p->n_frames);
+    ADD(1, "Frame count", num, "frames");
+    ADD(1, "Pre-trigger frames", "0", "frames");
+    ADD(1, "Trigger delay", "0", "us");
+    ADD(1, "Sensitivity", "ISO 3200", "");
+    ADD(2, "Date", "2020-09-01 16:19:49", "");
+#undef ADD
+    snprintf(sc->path, sizeof sc->path, "%s", p->video_name);
+    return rc;
+}
+
+static int write_sidecar(const plan *p, const char *dir, core_error *err)
+{
+    char video[4200], path[4300];
+    snprintf(video, sizeof video, "%s/%s", dir, p->video_name);
+    capture_sidecar_path(video, path, sizeof path);
+    return capture_sidecar_write(&p->sidecar, path, err);
+}
 
 /* --- The plan: geometry, timeline, waveform ------------------------------ */
 
@@ -102,14 +162,18 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
                               "unimorph-sine, unimorph-trapezoid, linear-step, linear-sine, "
                               "linear-trapezoid",
                               o->name);
-    if (!(o->fps >= 10 && o->fps <= 100000) || !(o->duration_s >= 0.5 && o->duration_s <= 600) ||
-        o->width < 160 || o->height < 128 || o->width > 4096 || o->height > 4096 ||
-        !(o->shutter_s > 0 && o->shutter_s <= 1.0 / o->fps))
+    const double max_fps = fmax(o->fps, o->post_fps);
+    if (!(o->fps >= 10 && o->fps <= 100000) || !(o->post_fps == 0 || (o->post_fps >= 10 && o->post_fps <= 100000)) ||
+        !(o->duration_s >= 0.5 && o->duration_s <= 600) || o->width < 160 || o->height < 128 ||
+        o->width > 4096 || o->height > 4096 || !(o->shutter_s > 0 && o->shutter_s <= 1.0 / max_fps))
         return core_error_set(err, CORE_EXIT_USAGE,
-                              "sample: expected --fps 10..100000, --duration 0.5..600 s, "
-                              "--size from 160x128 to 4096x4096 and a shutter no longer than "
-                              "one frame (got %g fps, %g s, %dx%d, %g s)",
-                              o->fps, o->duration_s, o->width, o->height, o->shutter_s);
+                              "sample: expected --fps and --post-fps 10..100000, --duration "
+                              "0.5..600 s, --size from 160x128 to 4096x4096 and a shutter no "
+                              "longer than one frame (got %g / %g fps, %g s, %dx%d, %g s)",
+                              o->fps, o->post_fps, o->duration_s, o->width, o->height,
+                              o->shutter_s);
+    snprintf(p->video_name, sizeof p->video_name, "slomo_%llu.mov",
+             (unsigned long long)(1671234567ULL + o->seed % 100000000ULL));
     samples_rng rng;
     samples_rng_seed(&rng, o->seed);
     const int linear = p->def->linear;
@@ -142,11 +206,13 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
     if (model_drive_parse(&w->drive, w->spec, err))
         return -1;
 
-    /* Timeline: the switch-on falls inside frame k0's exposure. */
-    p->n_frames = lround(D * o->fps);
+    /* Timeline: the camera's clock, then the switch-on inside frame k0's exposure. */
+    if (make_sidecar(p, err) || capture_clock_from_sidecar(&p->sidecar, &p->clock, err))
+        return -1;
+    p->shutter_s = p->clock.shutter_s;
     long k0 = lround(fmin(1.0, 0.15 * D) * o->fps) + (long)(samples_rng_uniform(&rng) * 8);
-    double phase = samples_rng_range(&rng, -0.4, 0.4) * o->shutter_s * o->fps;
-    p->t_on_s = ((double)k0 + phase) / o->fps;
+    double phase = samples_rng_range(&rng, -0.4, 0.4) * p->shutter_s;
+    p->t_on_s = capture_clock_time(&p->clock, (double)k0) + phase;
     p->lead_s = samples_rng_range(&rng, 1.0, 3.0);
     p->interval_s = (o->log == SAMPLES_LOG_14585A_CSV ? 50 : 49) * LOG_TICK_S;
 
@@ -191,8 +257,6 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
     double r = 4.5 * scale;
     c->marker_radius_px = r < 3 ? 3 : r > 6 ? 6 : r;
 
-    snprintf(p->video_name, sizeof p->video_name, "slomo_%llu.mov",
-             (unsigned long long)(1671234567ULL + o->seed % 100000000ULL));
     snprintf(p->log_name, sizeof p->log_name, "%s",
              o->log == SAMPLES_LOG_DLOG ? "default.dlog"
              : o->log == SAMPLES_LOG_N6705_CSV ? "datalog.csv" : "waveform.csv");
@@ -217,6 +281,7 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
 static void free_plan(plan *p)
 {
     samples_traj_free(&p->traj);
+    capture_sidecar_free(&p->sidecar);
     core_actuator_free(&p->act);
 }
 
@@ -477,47 +542,12 @@ static int write_recording_yaml(const plan *p, const char *dir, core_error *err)
     return core_atomic_commit(&f, err);
 }
 
-static int write_sidecar(const plan *p, const char *dir, core_error *err)
-{
-    capture_sidecar sc;
-    capture_sidecar_init(&sc);
-    char num[64], path[4200];
-    int rc = 0;
-#define ADD(g, label, value, unit) rc = rc ? rc : capture_sidecar_add(&sc, g, label, value, unit, err)
-    ADD(0, "Camera", "SC1", "");
-    ADD(0, "Serial number", "SC1-10463", "");
-    ADD(0, "Firmware", "2.4.1", "");
-    snprintf(num, sizeof num, "%d", p->o.width);
-    ADD(1, "Horizontal", num, "pixels");
-    snprintf(num, sizeof num, "%d", p->o.height);
-    ADD(1, "Vertical", num, "pixels");
-    snprintf(num, sizeof num, "%g", p->o.fps);
-    ADD(1, "Frame Rate", num, "fps");
-    snprintf(num, sizeof num, "1/%ld", lround(1.0 / p->o.shutter_s));
-    ADD(1, "Shutter", num, "");
-    snprintf(num, sizeof num, "%ld", p->n_frames);
-    ADD(1, "Frame count", num, "frames");
-    ADD(1, "Pre-trigger frames", "0", "frames");
-    ADD(1, "Trigger delay", "0", "us");
-    ADD(1, "Sensitivity", "ISO 3200", "");
-    ADD(2, "Date", "2020-09-01 16:19:49", "");
-#undef ADD
-    if (!rc) {
-        char video[4200];
-        snprintf(video, sizeof video, "%s/%s", dir, p->video_name);
-        capture_sidecar_path(video, path, sizeof path);
-        rc = capture_sidecar_write(&sc, path, err);
-    }
-    capture_sidecar_free(&sc);
-    return rc;
-}
-
 /* --- Video + truth ------------------------------------------------------- */
 
 static double led_lit_fraction(const plan *p, long k)
 {
-    double start = (double)k / p->o.fps - 0.5 * p->o.shutter_s;
-    double f = (start + p->o.shutter_s - p->t_on_s) / p->o.shutter_s;
+    double start = capture_clock_time(&p->clock, (double)k) - 0.5 * p->shutter_s;
+    double f = (start + p->shutter_s - p->t_on_s) / p->shutter_s;
     return f < 0 ? 0 : f > 1 ? 1 : f;
 }
 
@@ -540,7 +570,16 @@ static cJSON *truth_header(const plan *p, samples_scene *scene)
     cJSON_AddStringToObject(root, "power_log", p->log_name);
     cJSON_AddStringToObject(root, "power_log_format", samples_log_format_name(p->o.log));
     cJSON_AddNumberToObject(root, "capture_fps", p->o.fps);
-    cJSON_AddNumberToObject(root, "shutter_s", p->o.shutter_s);
+    cJSON_AddNumberToObject(root, "shutter_s", p->shutter_s);
+    cJSON *segs = cJSON_AddArrayToObject(root, "rate_segments");
+    for (size_t i = 0; i < p->clock.n_segments; i++) {
+        const capture_rate_segment *g = &p->clock.segments[i];
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddNumberToObject(o, "first_frame", (double)g->first_frame);
+        cJSON_AddNumberToObject(o, "fps", g->fps);
+        cJSON_AddNumberToObject(o, "start_video_s", g->start_time_s);
+        cJSON_AddItemToArray(segs, o);
+    }
     cJSON_AddNumberToObject(root, "container_fps", 30);
     cJSON_AddNumberToObject(root, "n_frames", (double)p->n_frames);
     cJSON_AddNumberToObject(root, "width", p->o.width);
@@ -573,7 +612,7 @@ static cJSON *truth_header(const plan *p, samples_scene *scene)
     cJSON *led = cJSON_AddObjectToObject(root, "led");
     cJSON_AddItemToObject(led, "center_px", number_array(p->scene.led_px, 2));
     cJSON_AddNumberToObject(led, "on_video_s", p->t_on_s);
-    cJSON_AddNumberToObject(root, "led_on_frame", p->t_on_s * p->o.fps);
+    cJSON_AddNumberToObject(root, "led_on_frame", capture_clock_frame(&p->clock, p->t_on_s));
     cJSON_AddStringToObject(root, "waveform", p->wave.spec);
     cJSON_AddNumberToObject(root, "waveform_start_video_s", p->t_on_s);
     cJSON_AddNumberToObject(root, "waveform_start_log_s", p->lead_s);
@@ -594,7 +633,7 @@ static cJSON *truth_frames(const plan *p, const double *centroids, shape *mid)
         return frames;
     double *cx = v, *cy = v + nm, *xs = v + 2 * nm, *ys = v + 3 * nm;
     for (long k = 0; k < p->n_frames; k++) {
-        double t_w = (double)k / p->o.fps - p->t_on_s;
+        double t_w = capture_clock_time(&p->clock, (double)k) - p->t_on_s;
         samples_traj_at(&p->traj, t_w, &mid->st);
         cJSON *fr = cJSON_CreateObject();
         cJSON_AddNumberToObject(fr, "frame", (double)k);
@@ -647,9 +686,9 @@ static int write_video_and_truth(const plan *p, const char *dir, core_error *err
     int rc = ok ? 0 : core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot start writing", path);
     for (long k = 0; !rc && k < p->n_frames; k++) {
         samples_pose poses[N_SUB_EXPOSURES];
-        double t_v = (double)k / p->o.fps;
+        double t_v = capture_clock_time(&p->clock, (double)k);
         for (int i = 0; i < N_SUB_EXPOSURES; i++) {
-            double t = t_v + p->o.shutter_s * ((i + 0.5) / N_SUB_EXPOSURES - 0.5) - p->t_on_s;
+            double t = t_v + p->shutter_s * ((i + 0.5) / N_SUB_EXPOSURES - 0.5) - p->t_on_s;
             shape_at(p, t, &sh[i]);
             poses[i] = (samples_pose){sh[i].n, sh[i].x_mm, sh[i].y_mm, nm, sh[i].st.mx,
                                       sh[i].st.my, sh[i].mass_x_mm};

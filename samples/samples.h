@@ -3,8 +3,10 @@
  * samples_generate writes one recording folder exactly as it comes off the
  * bench (interfaces.md §1):
  *   slomo_<n>.mov      H.264, container 30 fps (a playback value)
- *   slomo_<n>.txt      Edgertronic sidecar: true `Frame Rate:`, `Shutter:`,
- *                      `Frame count:`, `Horizontal:`, `Vertical:`
+ *   slomo_<n>.txt      Edgertronic sidecar: true `Frame Rate:` (or, with
+ *                      post_fps, `Pre-trigger / Post-trigger 1 Frame Rate:` and
+ *                      `... Duration:`), `Shutter:`, `Frame count:`,
+ *                      `Horizontal:`, `Vertical:`
  *   power log          default.dlog | datalog.csv (N6705) | waveform.csv (14585A)
  *   recording.yaml, actuator.yaml
  *   truth.json         what the pipeline must recover; never read by it
@@ -64,6 +66,8 @@ typedef struct samples_options {
     uint64_t seed;              /* every random choice; default 1 */
     samples_log_format log;     /* default dlog */
     double fps;                 /* capture rate, frames/s (default 100) */
+    double post_fps;            /* > 0: a second rate from 40 % of the video on, written in the
+                                   newer sidecar schema (Pre-trigger / Post-trigger 1); 0: one rate */
     double duration_s;          /* video length, s (default 12) */
     int width, height;          /* px (default 640 x 512) */
     double shutter_s;           /* exposure (default 1/500 s) */

@@ -4,7 +4,7 @@
  * truth checked against independent references (the arc geometry, the
  * exposure window, the resistivity law).
  *
- * usage: test_samples determinism SMALAB | formats | truth | linear */
+ * usage: test_samples determinism SMALAB | formats | truth | linear | multirate */
 #include "capture.h"
 #include "check.h"
 #include "samples.h"
@@ -21,11 +21,14 @@
 
 static char root[4096];
 
-static int generate(const char *name, const char *sub, uint64_t seed, samples_log_format log,
-                    int standin, char *dir, size_t dir_size)
+static int generate_at(const char *name, const char *sub, uint64_t seed, samples_log_format log,
+                       int standin, double post_fps, char *dir, size_t dir_size)
 {
     samples_options o;
     samples_options_default(&o, name);
+    o.post_fps = post_fps;
+    if (post_fps > 0)
+        o.shutter_s = 1.0 / 800;
     o.seed = seed;
     o.log = log;
     o.width = 320;
@@ -39,6 +42,12 @@ static int generate(const char *name, const char *sub, uint64_t seed, samples_lo
     if (rc)
         printf("generate %s: %s\n", name, err.message);
     return rc;
+}
+
+static int generate(const char *name, const char *sub, uint64_t seed, samples_log_format log,
+                    int standin, char *dir, size_t dir_size)
+{
+    return generate_at(name, sub, seed, log, standin, 0, dir, dir_size);
 }
 
 static long read_file(const char *path, unsigned char **out)
@@ -416,6 +425,43 @@ static void test_truth(void)
     cJSON_Delete(t);
 }
 
+/* --- two capture rates (newer sidecar schema) --------------------------- */
+
+static void test_multirate(void)
+{
+    char dir[4200];
+    if (generate_at("unimorph-sine", "multirate", 4, SAMPLES_LOG_DLOG, 1, 400, dir, sizeof dir)) {
+        check_true("generate", 0);
+        return;
+    }
+    cJSON *t = truth_of(dir);
+    char video[8400];
+    snprintf(video, sizeof video, "%s/%s", dir, cJSON_GetObjectItem(t, "video")->valuestring);
+    capture_clock clk;
+    core_error err;
+    core_error_clear(&err);
+    check_true("sidecar clock", capture_clock_for_video(video, 0, &clk, &err) == 0);
+    check_near("two rate segments", (double)clk.n_segments, 2, 0);
+    /* 40 % of 2 s at 100 fps, the remaining 1.2 s at 400 fps */
+    check_near("segment 2 starts at frame 80", (double)clk.segments[1].first_frame, 80, 0);
+    check_near("frame count 80 + 480", (double)clk.frame_count, 560, 0);
+    capture_reader *r = capture_open(video, &err);
+    capture_frame f;
+    while (r && capture_read(r, &f, &err) == 1)
+        ;
+    check_near("decoded frames", r ? (double)capture_frames_read(r) : -1, 560, 0);
+    capture_close(r);
+    const cJSON *frames = cJSON_GetObjectItem(t, "frames");
+    double t_on = num(t, "waveform_start_video_s"), worst = 0;
+    for (int k = 0; k < cJSON_GetArraySize(frames); k++)
+        worst = fmax(worst, fabs(num(cJSON_GetArrayItem(frames, k), "time_s") + t_on -
+                                 capture_clock_time(&clk, k)));
+    check_below("truth frame times follow the sidecar's clock (s)", worst, 1e-12);
+    check_near("led_on_frame on the multi-rate axis", num(t, "led_on_frame"),
+               capture_clock_frame(&clk, t_on), 1e-9);
+    cJSON_Delete(t);
+}
+
 /* --- linear rig and the voltage law --------------------------------------- */
 
 typedef struct {
@@ -505,6 +551,8 @@ int main(int argc, char **argv)
         test_truth();
     else if (!strcmp(part, "linear"))
         test_linear();
+    else if (!strcmp(part, "multirate"))
+        test_multirate();
     else
         check_true("known test part", 0);
     char cmd[4200];

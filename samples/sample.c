@@ -1,6 +1,7 @@
 /* sample.c — samples_generate: the recording folder of one synthetic
  * experiment (samples.h). The timeline, in seconds:
- *   video time  t_v: frame k is exposed over one shutter time centred on k/fps;
+ *   video time  t_v: frame k is exposed over one shutter time centred on the
+ *               sidecar's frame clock, capture_clock_time(k) (k/fps per segment);
  *   wave time   t_w = t_v - t_on: the waveform (and the LED) start at t_w = 0;
  *   log time    t_l = t_v + offset_s: the logger started `lead` s before the
  *               waveform, so offset_s = lead - t_on. */

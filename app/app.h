@@ -128,7 +128,7 @@ typedef struct app_modelled {
     double wire_length_mm;     /* linear: l0 */
     double moment_fab_Nm;      /* beam: fabrication bend fitted to the rest frame (2.26) */
     size_t rest_frame;         /* last complete frame before the sync zero ((size_t)-1: none) */
-    size_t max_frame;          /* complete frame of maximum tip displacement */
+    size_t max_frame;          /* frame of maximum deformation (score_max_deformation_frame) */
     size_t n_samples;          /* frames the model ran at */
     size_t *frame_of_sample;   /* their frame indices */
     struct score_result *score;/* after app_score_run */
@@ -179,7 +179,6 @@ typedef enum app_stage_state {
     APP_STATE_PENDING = 0, /* not reached (an earlier stage failed) */
     APP_STATE_DONE,        /* ran and wrote its outputs */
     APP_STATE_SKIPPED,     /* not asked for by this recording (e.g. no sensing_model) */
-    APP_STATE_UNAVAILABLE, /* needed but its stage is not built: the run fails */
     APP_STATE_FAILED       /* ran and failed: the run fails */
 } app_stage_state;
 
@@ -206,8 +205,7 @@ const char *app_stage_state_name(app_stage_state s);
 /* Runs every stage on the loaded recording `rec`, writing into `out_dir`
  * (which exists). Fills `sum` and returns the exit status: 0 when every
  * needed stage ran; else the status of the first failure (2 for a
- * manifest-level error such as a missing capture_fps), 1 when a stage
- * failed or is not built. */
+ * manifest-level error such as a missing capture_fps, else 1). */
 int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_summary *sum);
 
 /* Writes OUT/report.md: the inputs, the stages and what they said, the sync

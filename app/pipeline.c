@@ -1,10 +1,9 @@
 /* pipeline.c — one recording through every stage of `smalab run`.
  *
  * The stages do the work; this file only wires them in order, times them
- * and records what each did. A stage whose library is not built yet is
- * recorded as "unavailable" (the run then fails with status 1, never a
- * silent success); a stage the recording does not ask for (sensing without a
- * trained model) is "skipped".
+ * and records what each did. A stage that needs a failed one is "not
+ * reached"; a stage the recording does not ask for (sensing without a
+ * trained model) is "skipped". The report is written in every case.
  */
 #include "app.h"
 #include "core.h"
@@ -23,7 +22,7 @@ const char *app_stage_name(app_stage s)
 
 const char *app_stage_state_name(app_stage_state s)
 {
-    static const char *const names[] = {"not reached", "done", "skipped", "not built", "failed"};
+    static const char *const names[] = {"not reached", "done", "skipped", "failed"};
     return s <= APP_STATE_FAILED ? names[s] : "?";
 }
 
@@ -72,7 +71,7 @@ typedef struct pipeline {
     const char *out_dir;
     app_measured m;
     app_modelled md;
-    int tracked, synced, modelled, scored, sensed;
+    int tracked, synced, modelled, sensed;
 } pipeline;
 
 static int stage_track(void *ctx, app_run_summary *sum, core_error *err)
@@ -116,7 +115,6 @@ static int stage_score(void *ctx, app_run_summary *sum, core_error *err)
     pipeline *p = ctx;
     if (app_score_run(p->rec, p->out_dir, &p->m, &p->md, err))
         return -1;
-    p->scored = 1;
     snprintf(sum->stages[APP_STAGE_SCORE].note, sizeof sum->stages[APP_STAGE_SCORE].note, "%s",
              p->md.note);
     return 0;
@@ -179,13 +177,9 @@ int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_sum
     maybe_run(APP_STAGE_SCORE, p.modelled, "model", stage_score, &p, sum);
     maybe_run(APP_STAGE_PLOT, p.tracked, "track", stage_plot, &p, sum);
     int failed = run_stage(APP_STAGE_REPORT, stage_report, &p, sum) != 0;
-    for (int s = 0; s < APP_STAGE_COUNT; s++) {
-        app_stage_state st = sum->stages[s].state;
-        if (st == APP_STATE_UNAVAILABLE)
-            fprintf(stderr, "smalab run: %s: stage %s skipped: %s\n", sum->recording,
-                    app_stage_name((app_stage)s), sum->stages[s].note);
-        failed |= st == APP_STATE_UNAVAILABLE || st == APP_STATE_FAILED || st == APP_STATE_PENDING;
-    }
+    for (int s = 0; s < APP_STAGE_COUNT; s++)
+        failed |= sum->stages[s].state == APP_STATE_FAILED ||
+                  sum->stages[s].state == APP_STATE_PENDING;
     app_modelled_free(&p.md);
     app_measured_free(&p.m);
     if (!failed)

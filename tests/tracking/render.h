@@ -77,40 +77,6 @@ static inline void render_square(render_canvas *c, int x0, int y0, int size, dou
                 c->v[(size_t)y * c->w + x] += (float)amp;
 }
 
-/* The tag36h11 tag `id` with its black square's top-left corner at
- * (x0, y0) px, `cell` px per cell, axis-aligned; the white border cell
- * around it is drawn too. Paper white = `white`, black = `black`. */
-static inline void render_tag(render_canvas *c, int id, double x0, double y0, double cell,
-                              double white, double black)
-{
-    apriltag_family_t *tf = tag36h11_create();
-    image_u8_t *im = apriltag_to_image(tf, id);
-    int border = (im->width - tf->width_at_border) / 2; /* white cells outside */
-    double ox = x0 - border * cell, oy = y0 - border * cell;
-    int n = im->width;
-    for (int y = (int)floor(oy); y <= (int)ceil(oy + n * cell); y++)
-        for (int x = (int)floor(ox); x <= (int)ceil(ox + n * cell); x++) {
-            if (x < 0 || y < 0 || x >= c->w || y >= c->h)
-                continue;
-            double acc = 0;
-            int hits = 0;
-            for (int sy = 0; sy < 4; sy++)
-                for (int sx = 0; sx < 4; sx++) {
-                    double u = (x - 0.375 + 0.25 * sx - ox) / cell;
-                    double v = (y - 0.375 + 0.25 * sy - oy) / cell;
-                    if (u < 0 || v < 0 || u >= n || v >= n)
-                        continue;
-                    hits++;
-                    acc += im->buf[(int)v * im->stride + (int)u] ? white : black;
-                }
-            if (hits)
-                c->v[(size_t)y * c->w + x] =
-                    (float)((acc + (16 - hits) * c->v[(size_t)y * c->w + x]) / 16);
-        }
-    image_u8_destroy(im);
-    tag36h11_destroy(tf);
-}
-
 /* Adds Gaussian read noise of `noise_sigma` DN and rounds to 8 bits. The
  * normal deviates come from a table of 2^20 (drawn once from the seeded
  * generator) read from a random offset each frame: the same statistics at
@@ -157,7 +123,6 @@ static inline void beam_point(double cx, double cy, double phi, double kappa, do
     *by = Y;
 }
 
-#endif
 
 /* Plane mm (u, v) -> image px through the row-major homography H. */
 static inline void render_project(const double H[9], double u, double v, double *x, double *y)
@@ -214,3 +179,14 @@ static inline void render_tag_plane(render_canvas *c, int id, const double H[9],
     image_u8_destroy(im);
     tag36h11_destroy(tf);
 }
+
+/* The tag square-on: black square's top-left corner at (x0, y0) px,
+ * `cell` px per cell. */
+static inline void render_tag(render_canvas *c, int id, double x0, double y0, double cell,
+                              double white, double black)
+{
+    const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    render_tag_plane(c, id, I, I, x0, y0, 8 * cell, white, black);
+}
+
+#endif

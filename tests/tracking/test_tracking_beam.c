@@ -109,10 +109,13 @@ static result run_scene(const scene *sc, uint64_t seed)
         printf("writer: %s\n", err.message);
         res.status = -1;
     }
+    float *still = malloc(sizeof(float) * W * H); /* background and tag, drawn once */
+    render_background(&c, 40);
+    if (sc->with_tag)
+        render_tag(&c, 3, 40, 380, 20.0 / (8 * sc->mm_per_px), 200, 25);
+    memcpy(still, c.v, sizeof(float) * W * H);
     for (int f = 0; f < sc->n_frames && res.status == 0; f++) {
-        render_background(&c, 40);
-        if (sc->with_tag)
-            render_tag(&c, 3, 40, 380, 20.0 / (8 * sc->mm_per_px), 200, 25);
+        memcpy(c.v, still, sizeof(float) * W * H);
         if (sc->with_led && f >= 10 && f < 25)
             render_square(&c, 600, 20, 10, 215);
         if (sc->with_glint && f % 3 != 0) /* stationary, flickering, on the clamp */
@@ -192,6 +195,7 @@ static result run_scene(const scene *sc, uint64_t seed)
     }
     core_marker_table_destroy(t);
     tracking_destroy(s);
+    free(still);
     free(c.v);
     free(frame);
     free(truth);

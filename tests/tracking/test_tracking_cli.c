@@ -44,9 +44,12 @@ static int write_video(const char *path)
     uint8_t *frame = malloc(W * H);
     render_rng rng = {21};
     int rc = 0;
+    float *still = malloc(sizeof(float) * W * H); /* background and tag, drawn once */
+    render_background(&c, 40);
+    render_tag(&c, 0, 450, 360, 20.0 / (8 * MM_PER_PX), 200, 25);
+    memcpy(still, c.v, sizeof(float) * W * H);
     for (int f = 0; f < N_FRAMES && rc == 0; f++) {
-        render_background(&c, 40);
-        render_tag(&c, 0, 450, 360, 20.0 / (8 * MM_PER_PX), 200, 25);
+        memcpy(c.v, still, sizeof(float) * W * H);
         double kappa = f < 8 ? 0 : 0.01 * (f - 8) / (N_FRAMES - 9);
         for (int j = 0; j < N_MARKERS; j++) {
             double bx, by;
@@ -57,6 +60,7 @@ static int write_video(const char *path)
         render_quantise(&c, frame, 2.0, &rng);
         rc = capture_writer_write(w, frame, W, &err);
     }
+    free(still);
     free(c.v);
     free(frame);
     if (rc) {

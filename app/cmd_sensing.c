@@ -105,6 +105,25 @@ static int own_options(const char *cmd, int argc, char **argv, sensing_train_opt
     return 0;
 }
 
+/* The length theory on each linear recording with taps: the physics
+ * baseline the regressors are compared with. */
+static void print_linear_baselines(const core_recording *recs, const char (*outs)[4096], int n)
+{
+    for (int i = 0; i < n; i++) {
+        const core_actuator *act = &recs[i].actuator;
+        if (act->type != CORE_ACTUATOR_LINEAR || act->n_taps < 2)
+            continue;
+        sensing_scores s;
+        core_error err;
+        core_error_clear(&err);
+        if (sensing_linear_baseline(outs[i], act->taps_mm, act->n_taps, &s, &err))
+            printf("length theory on %s: not available (%s)\n", recs[i].name, err.message);
+        else
+            printf("length theory (physics baseline, probe spans from taps_mm) on %s: tip RMSE "
+                   "%.3f mm over %zu frames\n", recs[i].name, s.tip_rmse_mm, s.frames);
+    }
+}
+
 static int train(int argc, char **argv)
 {
     const char *cmd = "sensing train";
@@ -153,6 +172,7 @@ static int train(int argc, char **argv)
     }
     if (rc == 0) {
         sensing_cv_table_print(stdout, rows, n_rows);
+        print_linear_baselines(recs, outs, n);
         char table[8200];
         snprintf(table, sizeof table, "%s/sensing_cv.csv", a.out);
         if (sensing_model_save(m, a.out, &err) || sensing_cv_table_write(table, rows, n_rows, &err))

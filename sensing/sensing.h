@@ -243,6 +243,20 @@ typedef struct sensing_scores {
     size_t frames;         /* frames scored */
 } sensing_scores;
 
+/* The physics baseline for a linear recording: from signals.csv and
+ * markers.csv in `out_dir`, the length theory per frame, l^(t) from the
+ * voltages `tapK` (K = 1 .. n_taps-1) over the probe spans taps_mm[K-1] ..
+ * taps_mm[K] (the convention of `smalab sample`: voltages total, tap1,
+ * tap2...) and `total`, weighted for a fixed voltage resolution (w ∝ V_p^2);
+ * the predicted tip is the first usable frame's tracked tip moved along x by
+ * l^(t) - l^(first frame) (x points from the clamp along the wire). The spans
+ * are taken as known, deformation-independent lengths, as with probes fixed in
+ * space; taps crimped to the wire stretch with it, and then l^ stays constant
+ * and the baseline scores the whole motion as error (§4.4). Writes the
+ * scores (angle NaN, config = tip). */
+int sensing_linear_baseline(const char *out_dir, const double *taps_mm, size_t n_taps,
+                            sensing_scores *out, core_error *err);
+
 /* ------------------------------------------------------------------------ */
 /* Sensing model: train, save, load, predict                                */
 /* ------------------------------------------------------------------------ */

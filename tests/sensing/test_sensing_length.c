@@ -3,6 +3,10 @@
 #include "sensing.h"
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 /* Voltage over a wire length `l` of a uniform wire: V = I rho_e l / A_cs. */
 static double wire_voltage(double current_A, double rho_Ohm_m, double area_m2, double l_m)
@@ -10,8 +14,49 @@ static double wire_voltage(double current_A, double rho_Ohm_m, double area_m2, d
     return current_A * rho_Ohm_m * l_m / area_m2;
 }
 
+/* A linear recording whose wire slides through probes fixed in space
+ * (spans 0-100 mm and 100-200 mm of wire), shortening by up to 12 mm while its
+ * resistivity changes: the baseline must follow the tracked tip exactly. */
+static void test_linear_baseline(void)
+{
+    char dir[128], path[256];
+    snprintf(dir, sizeof dir, "/tmp/smalab_test_sensing_length_%d", (int)getpid());
+    mkdir(dir, 0755);
+    snprintf(path, sizeof path, "%s/signals.csv", dir);
+    FILE *s = fopen(path, "w");
+    snprintf(path, sizeof path, "%s/markers.csv", dir);
+    FILE *m = fopen(path, "w");
+    fprintf(s, "frame,time_s,current_A,total,tap1,tap2\n");
+    fprintf(m, "frame,time_s,marker,x_px,y_px,x_mm,y_mm,quality\n");
+    const double area = M_PI * 1e-8 / 4.0;
+    for (int k = 0; k < 200; k++) {
+        double t = 0.05 * k, I = 0.1 + 0.05 * sin(t);
+        double l = 0.2836 - 0.012 * (1.0 - cos(0.5 * t)) / 2.0; /* m */
+        double rho = 76.9e-8 - 6e-8 * (1.0 - cos(0.5 * t)) / 2.0;
+        fprintf(s, "%d,%.10g,%.10g,%.12g,%.12g,%.12g\n", k, t, I,
+                wire_voltage(I, rho, area, l), wire_voltage(I, rho, area, 0.1),
+                wire_voltage(I, rho, area, 0.1));
+        fprintf(m, "%d,%.10g,0,0,0,0,0,0.1\n%d,%.10g,1,0,0,%.12g,0,0.1\n", k, t, k, t,
+                l * 1e3 + 15.0);
+    }
+    fclose(s);
+    fclose(m);
+    const double taps_mm[3] = {0.0, 100.0, 200.0};
+    sensing_scores sc;
+    core_error err;
+    core_error_clear(&err);
+    check_true("linear baseline runs", sensing_linear_baseline(dir, taps_mm, 3, &sc, &err) == 0);
+    check_near("linear baseline tip RMSE on sliding probes (mm)", sc.tip_rmse_mm, 0.0, 1e-6);
+    check_true("linear baseline scored every frame", sc.frames == 200);
+    char cmd[200];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0)
+        printf("     could not remove %s\n", dir);
+}
+
 int main(void)
 {
+    test_linear_baseline();
     const double l0 = 0.272, d = 1e-4;
     /* A stretched, hot, austenitic wire and a cold martensitic one: the length
      * follows whatever the resistivity, area and current. */

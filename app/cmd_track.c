@@ -165,6 +165,11 @@ static int run_track(const track_args *a, core_error *err)
         core_error_prefix(err, "%s: ", rec.video_path);
         goto done;
     }
+    if (rec.tag_family[0] && !cal.has_tag)
+        fprintf(stderr,
+                "smalab track: warning: AprilTag %s id %d not found in the first frames; using "
+                "calibration.mm_per_px = %g\n",
+                rec.tag_family, rec.tag_id, rec.mm_per_px);
     for (size_t f = 0; f < t->n_frames; f++)
         t->time_s[f] = capture_clock_time(&clk, (double)f);
     char out_dir[4200];

@@ -77,9 +77,9 @@ void tracking_destroy(tracking_session *s)
 
 tracking_session *tracking_create(const tracking_config *cfg, core_error *err)
 {
-    if (cfg->n_markers < 2 || !cfg->markers_mm) {
+    if (cfg->n_markers < 2 || cfg->n_markers > 256 || !cfg->markers_mm) {
         core_error_set(err, CORE_EXIT_USAGE,
-                       "tracking needs at least 2 markers (markers_mm in the actuator), got %zu",
+                       "tracking needs 2 to 256 markers (markers_mm in the actuator), got %zu",
                        cfg->n_markers);
         return NULL;
     }
@@ -238,7 +238,7 @@ static int inside_tag(const tracking_session *s, double x, double y)
 /* Detection helpers                                                        */
 /* ------------------------------------------------------------------------ */
 
-static void set_threshold(tracking_session *s, const trk_image *im, double level)
+static void set_threshold(tracking_session *s, double level)
 {
     double t;
     if (s->cfg.threshold_dn > 0)
@@ -246,7 +246,6 @@ static void set_threshold(tracking_session *s, const trk_image *im, double level
     else
         t = fmax(level * (s->bright - s->bg), fmax(6 * s->noise, 15.0));
     s->threshold = (int)fmin(s->bg + t, 250);
-    (void)im;
 }
 
 static double min_area(const tracking_session *s)
@@ -288,7 +287,7 @@ static double blob_window_radius(const tracking_session *s, const trk_blob *b)
 /* Refines the position of marker j from coarse position (x, y). The other
  * markers' positions in `pts` (2 x n, NaN when unknown) are excluded
  * centres, so that a close neighbour does not pull the centroid; other
- * bright things are handled by the sector background. */
+ * bright things touching it are handled in trk_refine_centroid. */
 static trk_centroid refine_marker(tracking_session *s, const trk_image *im, size_t j, double x,
                                   double y, const double *pts)
 {
@@ -462,7 +461,7 @@ static int find_chain_any_level(tracking_session *s, const trk_image *im, int *c
     double best = INFINITY;
     int best_level = -1;
     for (int k = 0; k < n_levels; k++) {
-        set_threshold(s, im, LEVELS[k]);
+        set_threshold(s, LEVELS[k]);
         if (detect_full(s, im, err))
             return -1;
         if (s->n_blobs > s->most_blobs)
@@ -476,7 +475,7 @@ static int find_chain_any_level(tracking_session *s, const trk_image *im, int *c
     if (best_level < 0)
         return 0;
     if (best_level != n_levels - 1) { /* detect again at the chosen level */
-        set_threshold(s, im, LEVELS[best_level]);
+        set_threshold(s, LEVELS[best_level]);
         if (detect_full(s, im, err))
             return -1;
         find_chain(s, chain);

@@ -43,8 +43,11 @@
  *   4. Sub-pixel centroid of every detection: local background (median of
  *      a ring around the blob) subtracted, intensity-weighted centroid in a
  *      soft-edged circular window re-centred until it moves < 0.005 px
- *      (Crocker & Grier 1996; trackpy's refinement). `quality` is the 1σ
- *      per-axis uncertainty propagated from the ring's noise (MAD).
+ *      (Crocker & Grier 1996; trackpy's refinement). When growing the window
+ *      by a pixel moves the centroid (a lit clamp face or a motion tail
+ *      touching the marker), only the spot's upper 70 % is weighed.
+ *      `quality` is the 1σ per-axis uncertainty: the ring's noise (MAD)
+ *      propagated, plus that window-growth shift.
  *   5. tracking_finish: marker 0 is the chain end that moves least (the
  *      clamp end); the rest shape (mean of the first rest_frames frames in
  *      which every marker was found) is fitted by x(s), y(s) quadratic in
@@ -67,7 +70,7 @@ extern "C" {
 /* What the tracker needs to know. Pointers are borrowed: they must stay
  * valid until tracking_create returns (the session copies them). */
 typedef struct tracking_config {
-    size_t n_markers;          /* markers on the beam (actuator markers_mm); >= 2 */
+    size_t n_markers;          /* markers on the beam (actuator markers_mm); 2 to 256 */
     const double *markers_mm;  /* arc-length position of each marker from the clamp, mm,
                                   strictly increasing */
     /* Calibration: an AprilTag in the beam plane, else the fallback scale. */

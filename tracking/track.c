@@ -586,23 +586,19 @@ static int detect_windows(tracking_session *s, const trk_image *im, double *pred
         if (room <= 0)
             break;
         trk_blob *dst = s->blobs + s->n_blobs;
-        int got = trk_detect_blobs(im, (int)floor(px - h), (int)floor(py - h), (int)ceil(px + h),
-                                   (int)ceil(py + h), s->threshold, min_area(s), max_area(s), dst,
-                                   room, &s->work);
-        if (got < 0)
-            return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+        int wx0 = (int)floor(px - h), wy0 = (int)floor(py - h);
+        int wx1 = (int)ceil(px + h), wy1 = (int)ceil(py + h);
+        int got = trk_detect_blobs(im, wx0, wy0, wx1, wy1, s->threshold, min_area(s),
+                                   max_area(s), dst, room, &s->work);
         if (got == 0 && s->cfg.threshold_dn <= 0) {
             /* Nothing at the chain's threshold: a marker dimmed by motion
              * blur may still stand out at half of it. */
             int low = (int)(s->bg + 0.5 * (s->threshold - s->bg));
-            got = trk_detect_blobs(im, (int)floor(px - h), (int)floor(py - h), (int)ceil(px + h),
-                                   (int)ceil(py + h), low, min_area(s), max_area(s), dst, room,
-                                   &s->work);
-            if (got < 0)
-                return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+            got = trk_detect_blobs(im, wx0, wy0, wx1, wy1, low, min_area(s), max_area(s), dst,
+                                   room, &s->work);
         }
-        int wx0 = (int)floor(px - h), wy0 = (int)floor(py - h);
-        int wx1 = (int)ceil(px + h), wy1 = (int)ceil(py + h);
+        if (got < 0)
+            return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
         int kept = 0;
         for (int i = 0; i < got; i++) {
             trk_blob b = dst[i];
@@ -718,24 +714,18 @@ static int reacquire(tracking_session *s, const trk_image *im, size_t row, doubl
     return 0;
 }
 
-static int track_frame(tracking_session *s, const trk_image *im, size_t row, core_error *err)
+/* Matches window blobs to predictions one to one, nearest first (relative
+ * to each window's size), keeping only matches consistent with the chain.
+ * Sets s->assigned[] and the coarse positions in now[] (NaN: none). */
+static int assign_blobs(tracking_session *s, const double *pred, double *now, core_error *err)
 {
     size_t n = s->cfg.n_markers;
-    double *pred = malloc(3 * n * sizeof(double));
-    double *now = malloc(2 * n * sizeof(double));
-    trk_centroid *refined = malloc(n * sizeof(trk_centroid));
-    pair_cost *pairs = NULL;
-    int rc = -1;
-    if (!pred || !now || !refined) {
-        core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
-        goto done;
-    }
-    if (detect_windows(s, im, pred, err))
-        goto done;
-    pairs = malloc((size_t)(s->n_blobs + 1) * n * sizeof(pair_cost));
-    if (!pairs) {
-        core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
-        goto done;
+    pair_cost *pairs = malloc((size_t)(s->n_blobs + 1) * n * sizeof(pair_cost));
+    int *blob_used = calloc((size_t)s->n_blobs + 1, sizeof(int));
+    if (!pairs || !blob_used) {
+        free(pairs);
+        free(blob_used);
+        return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
     }
     size_t np = 0;
     for (size_t j = 0; j < n; j++)
@@ -751,11 +741,6 @@ static int track_frame(tracking_session *s, const trk_image *im, size_t row, cor
         s->assigned[j] = -1;
         now[2 * j] = now[2 * j + 1] = NAN;
     }
-    int *blob_used = calloc((size_t)s->n_blobs + 1, sizeof(int));
-    if (!blob_used) {
-        core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
-        goto done;
-    }
     for (size_t p = 0; p < np; p++) {
         const pair_cost *pc = &pairs[p];
         if (s->assigned[pc->marker] >= 0 || blob_used[pc->blob])
@@ -768,29 +753,15 @@ static int track_frame(tracking_session *s, const trk_image *im, size_t row, cor
         now[2 * pc->marker] = b->x;
         now[2 * pc->marker + 1] = b->y;
     }
+    free(pairs);
     free(blob_used);
-    int missing = 0;
-    for (size_t j = 0; j < n; j++) {
-        if (s->assigned[j] < 0) {
-            missing++;
-            continue;
-        }
-        refined[j] = refine_marker(s, im, j, now[2 * j], now[2 * j + 1], now);
-    }
-    for (size_t j = 0; j < n; j++) {
-        if (s->assigned[j] < 0)
-            continue;
-        if (!refined[j].ok) {
-            now[2 * j] = now[2 * j + 1] = NAN;
-            missing++;
-            continue;
-        }
-        now[2 * j] = refined[j].x;
-        now[2 * j + 1] = refined[j].y;
-        record(s, row, j, &refined[j]);
-    }
-    if (missing && missing < (int)n && reacquire(s, im, row, now, err))
-        goto done;
+    return 0;
+}
+
+/* New positions become the state; velocity from the last sighting. */
+static void update_state(tracking_session *s, const double *now)
+{
+    size_t n = s->cfg.n_markers;
     int found = 0;
     for (size_t j = 0; j < n; j++) {
         if (isnan(now[2 * j]))
@@ -811,12 +782,44 @@ static int track_frame(tracking_session *s, const trk_image *im, size_t row, cor
         if (s->n_fed - newest >= s->cfg.lost_frames_max)
             s->initialised = 0; /* the whole chain is gone: search afresh */
     }
+}
+
+static int track_frame(tracking_session *s, const trk_image *im, size_t row, core_error *err)
+{
+    size_t n = s->cfg.n_markers;
+    double *pred = malloc(3 * n * sizeof(double));
+    double *now = malloc(2 * n * sizeof(double));
+    trk_centroid *refined = malloc(n * sizeof(trk_centroid));
+    int rc = -1;
+    if (!pred || !now || !refined) {
+        core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+        goto done;
+    }
+    if (detect_windows(s, im, pred, err) || assign_blobs(s, pred, now, err))
+        goto done;
+    /* Refine every match against the others' coarse positions, then keep. */
+    for (size_t j = 0; j < n; j++)
+        if (s->assigned[j] >= 0)
+            refined[j] = refine_marker(s, im, j, now[2 * j], now[2 * j + 1], now);
+    int missing = 0;
+    for (size_t j = 0; j < n; j++) {
+        if (s->assigned[j] < 0 || !refined[j].ok) {
+            now[2 * j] = now[2 * j + 1] = NAN;
+            missing++;
+            continue;
+        }
+        now[2 * j] = refined[j].x;
+        now[2 * j + 1] = refined[j].y;
+        record(s, row, j, &refined[j]);
+    }
+    if (missing && missing < (int)n && reacquire(s, im, row, now, err))
+        goto done;
+    update_state(s, now);
     rc = 0;
 done:
     free(pred);
     free(now);
     free(refined);
-    free(pairs);
     return rc;
 }
 

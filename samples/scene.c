@@ -10,6 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Read noise: a table of 2^20 Gaussian values drawn once from the seeded
+ * generator, read from a fresh random offset on every row of every frame
+ * (one draw per row instead of one per pixel keeps rendering fast). */
 #define NOISE_TABLE_BITS 20
 #define NOISE_SIGMA_DN 2.0
 #define MARKER_DN 205.0   /* plateau of a marker above nothing, DN */

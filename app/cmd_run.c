@@ -24,31 +24,45 @@ static const char USAGE[] =
     "plots -> report.md. Outputs: docs/outputs.md.\n"
     "\n"
     "  -o OUT   output folder (default DIR/out); with several recordings each\n"
-    "           writes into OUT/<name of its folder>\n"
+    "           writes into OUT/<name of its folder> (-<position> added when two\n"
+    "           folders have the same name)\n"
     "  -j N     recordings processed in parallel (default 1)\n"
     "\n"
     "Exit status: 0 all done; 2 bad usage or manifest (one recording);\n"
     "1 any other failure, or any failed recording among several.\n";
 
-/* Where recording `dir` writes: OUT, OUT/<folder name>, or DIR/out. */
-static int output_for(const char *dir, const char *out_opt, int several, char *out, size_t cap)
+/* The last path component of `dir` (trailing slashes ignored). */
+static void folder_name(const char *dir, char *out, size_t cap)
 {
-    if (!out_opt || !several)
-        return app_output_dir("run", dir, out_opt, out, cap);
-    char base[1024];
     size_t len = strlen(dir);
     while (len > 1 && dir[len - 1] == '/')
         len--;
     size_t start = len;
     while (start > 0 && dir[start - 1] != '/')
         start--;
-    snprintf(base, sizeof base, "%s/%.*s", out_opt, (int)(len - start), dir + start);
-    return app_output_dir("run", dir, base, out, cap);
+    snprintf(out, cap, "%.*s", (int)(len - start), dir + start);
 }
 
-/* One recording, start to end; returns its exit status. */
-static int run_one(const char *dir, const char *out_opt, int several)
+/* Where recording `i` of a batch writes under OUT: its folder name, with
+ * "-<i+1>" added when an earlier recording has the same folder name. */
+static void batch_subdir(const app_args *a, int i, char *out, size_t cap)
 {
+    char mine[1024], other[1024];
+    folder_name(a->positional[i], mine, sizeof mine);
+    for (int j = 0; j < i; j++) {
+        folder_name(a->positional[j], other, sizeof other);
+        if (!strcmp(mine, other)) {
+            snprintf(out, cap, "%s/%s-%d", a->out, mine, i + 1);
+            return;
+        }
+    }
+    snprintf(out, cap, "%s/%s", a->out, mine);
+}
+
+/* Recording `i` of `a`, start to end; returns its exit status. */
+static int run_one(const app_args *a, int i)
+{
+    const char *dir = a->positional[i];
     core_recording rec;
     int status = app_load_recording("run", dir, &rec);
     if (status)
@@ -56,8 +70,11 @@ static int run_one(const char *dir, const char *out_opt, int several)
     static app_run_summary sum; /* large: not on the stack */
     memset(&sum, 0, sizeof sum);
     snprintf(sum.recording, sizeof sum.recording, "%s", dir);
-    char out[4096];
-    status = output_for(rec.dir, out_opt, several, out, sizeof out);
+    char out[4096], sub[2100];
+    if (a->out && a->n_positional > 1)
+        batch_subdir(a, i, sub, sizeof sub);
+    status = app_output_dir("run", rec.dir, a->out && a->n_positional > 1 ? sub : a->out, out,
+                            sizeof out);
     if (status == 0)
         status = app_pipeline_run(&rec, out, &sum);
     core_recording_free(&rec);
@@ -85,7 +102,7 @@ int app_cmd_run(int argc, char **argv)
         return app_usage_error("run", "expected at least one recording folder");
     int n = args.n_positional, several = n > 1;
     if (!several)
-        return run_one(args.positional[0], args.out, 0);
+        return run_one(&args, 0);
 
     pid_t pids[APP_MAX_INPUTS];
     int status[APP_MAX_INPUTS];
@@ -95,7 +112,7 @@ int app_cmd_run(int argc, char **argv)
             fflush(NULL);
             pid_t pid = fork();
             if (pid == 0)
-                exit(run_one(args.positional[next], args.out, 1));
+                exit(run_one(&args, next));
             if (pid < 0) {
                 perror("smalab run: fork");
                 status[next] = CORE_EXIT_FAILURE;

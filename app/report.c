@@ -89,20 +89,29 @@ static void number_row(FILE *fp, const cJSON *obj, const char *key, const char *
         fprintf(fp, "| %s | — |\n", label);
 }
 
-static void write_sync(FILE *fp, const char *out_dir)
+/* Starts the report section `title` from OUT/`name`: NULL (no section)
+ * when the stage wrote no such file; a section saying so when it cannot be
+ * read. The caller deletes the result. */
+static cJSON *section_json(FILE *fp, const char *out_dir, const char *name, const char *title)
 {
     char path[4200];
-    snprintf(path, sizeof path, "%s/sync.json", out_dir);
+    snprintf(path, sizeof path, "%s/%s", out_dir, name);
     if (!file_exists(path))
-        return;
+        return NULL;
     core_error err;
     core_error_clear(&err);
     cJSON *j = core_json_read(path, &err);
-    fprintf(fp, "## Sync\n\n");
-    if (!j) {
-        fprintf(fp, "sync.json could not be read: %s\n\n", err.message);
+    fprintf(fp, "## %s\n\n", title);
+    if (!j)
+        fprintf(fp, "%s could not be read: %s\n\n", name, err.message);
+    return j;
+}
+
+static void write_sync(FILE *fp, const char *out_dir)
+{
+    cJSON *j = section_json(fp, out_dir, "sync.json", "Sync");
+    if (!j)
         return;
-    }
     fprintf(fp, "| | |\n|---|---|\n");
     number_row(fp, j, "led_on_frame", "LED switch-on (frame)", "");
     number_row(fp, j, "capture_fps", "capture rate", "fps");
@@ -113,20 +122,28 @@ static void write_sync(FILE *fp, const char *out_dir)
     cJSON_Delete(j);
 }
 
+static void write_marker_rmse(FILE *fp, const cJSON *markers)
+{
+    if (!cJSON_IsArray(markers) || cJSON_GetArraySize(markers) == 0)
+        return;
+    fprintf(fp, "\n| marker | RMSE (mm) |\n|---:|---:|\n");
+    int k = 0;
+    const cJSON *m;
+    cJSON_ArrayForEach(m, markers)
+    {
+        if (cJSON_IsNumber(m))
+            fprintf(fp, "| %d | %.4g |\n", k, m->valuedouble);
+        else
+            fprintf(fp, "| %d | — |\n", k);
+        k++;
+    }
+}
+
 static void write_scores(FILE *fp, const char *out_dir)
 {
-    char path[4200];
-    snprintf(path, sizeof path, "%s/scores.json", out_dir);
-    if (!file_exists(path))
+    cJSON *j = section_json(fp, out_dir, "scores.json", "Scores");
+    if (!j)
         return;
-    core_error err;
-    core_error_clear(&err);
-    cJSON *j = core_json_read(path, &err);
-    fprintf(fp, "## Scores\n\n");
-    if (!j) {
-        fprintf(fp, "scores.json could not be read: %s\n\n", err.message);
-        return;
-    }
     fprintf(fp, "| score | value |\n|---|---|\n");
     number_row(fp, j, "frames_scored", "frames scored", "");
     if (cJSON_GetObjectItemCaseSensitive(j, "strain_rmse")) {
@@ -142,20 +159,7 @@ static void write_scores(FILE *fp, const char *out_dir)
         number_row(fp, st, "initial_rms_mm", "static: rest frame vs fitted bend (Table 2.2)", "mm");
         number_row(fp, st, "deformed_rms_mm", "static: max. deformation vs ch. 2 model", "mm");
     }
-    const cJSON *markers = cJSON_GetObjectItemCaseSensitive(j, "marker_rmse_mm");
-    if (cJSON_IsArray(markers) && cJSON_GetArraySize(markers) > 0) {
-        fprintf(fp, "\n| marker | RMSE (mm) |\n|---:|---:|\n");
-        int k = 0;
-        const cJSON *m;
-        cJSON_ArrayForEach(m, markers)
-        {
-            if (cJSON_IsNumber(m))
-                fprintf(fp, "| %d | %.4g |\n", k, m->valuedouble);
-            else
-                fprintf(fp, "| %d | — |\n", k);
-            k++;
-        }
-    }
+    write_marker_rmse(fp, cJSON_GetObjectItemCaseSensitive(j, "marker_rmse_mm"));
     fprintf(fp, "\n");
     cJSON_Delete(j);
 }

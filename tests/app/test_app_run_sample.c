@@ -183,18 +183,30 @@ static void check_common(const char *out)
     check_true("no temporary file left", no_temporaries(out));
 }
 
+/* Writes sample `name` into base/`sub` with `options`, runs it, and checks
+ * what every run writes; 0 when the sample could be written. */
+static int sample_and_run(const char *name, const char *sub, const char *options, char *rec,
+                          char *out)
+{
+    snprintf(rec, 512, "%s/%s", base, sub);
+    snprintf(out, 600, "%s/out", rec);
+    char args[2048], label[128];
+    snprintf(args, sizeof args, "sample %s -o %s %s", name, rec, options);
+    snprintf(label, sizeof label, "smalab sample %s", name);
+    if (!check_true(label, smalab_run(args) == 0))
+        return -1;
+    snprintf(args, sizeof args, "run %s", rec);
+    snprintf(label, sizeof label, "smalab run (%s) exits 0", name);
+    check_true(label, smalab_run(args) == 0);
+    check_common(out);
+    return 0;
+}
+
 static void test_unimorph(void)
 {
-    char rec[512], out[600];
-    snprintf(rec, sizeof rec, "%s/uni", base);
-    snprintf(out, sizeof out, "%s/out", rec);
-    char args[2048];
-    snprintf(args, sizeof args, "sample unimorph-step -o %s --duration 4 --size 320x256 --fps 50", rec);
-    if (!check_true("smalab sample unimorph-step", smalab_run(args) == 0))
+    char rec[512], out[600], args[2048];
+    if (sample_and_run("unimorph-step", "uni", "--duration 4 --size 320x256 --fps 50", rec, out))
         return;
-    snprintf(args, sizeof args, "run %s", rec);
-    check_true("smalab run (unimorph) exits 0", smalab_run(args) == 0);
-    check_common(out);
     check_header(out, "model.csv", "frame,time_s,marker,x_mm,y_mm");
     check_header(out, "errors.csv", "frame,time_s,config_rmse_mm,end_effector_error_mm");
     check_png(out, "plots/tip.png", 640, 880);
@@ -241,15 +253,8 @@ static void test_unimorph(void)
 static void test_linear(void)
 {
     char rec[512], out[600];
-    snprintf(rec, sizeof rec, "%s/lin", base);
-    snprintf(out, sizeof out, "%s/out", rec);
-    char args[2048];
-    snprintf(args, sizeof args, "sample linear-step -o %s --duration 3 --fps 50", rec);
-    if (!check_true("smalab sample linear-step", smalab_run(args) == 0))
+    if (sample_and_run("linear-step", "lin", "--duration 3 --fps 50", rec, out))
         return;
-    snprintf(args, sizeof args, "run %s", rec);
-    check_true("smalab run (linear) exits 0", smalab_run(args) == 0);
-    check_common(out);
     check_header(out, "model.csv", "frame,time_s,strain");
     check_header(out, "errors.csv", "frame,time_s,strain_error");
     check_png(out, "plots/strain.png", 640, 640);

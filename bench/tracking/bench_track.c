@@ -16,7 +16,8 @@
  *             operations as cv::threshold + cv::connectedComponentsWithStats
  *             (two-pass labelling with union-find into an int32 label image,
  *             then per-label area / bounding box / centroid).
- * Goals (issue 3): track >= 0.8 x decode, track >= 2.5 x baseline.
+ * Each pass runs 3 times, in turn with the others, and its best round is
+ * kept. Goals (issue 3): track >= 0.8 x decode, track >= 2.5 x baseline.
  *
  * usage: bench_track [N_FRAMES] */
 #include "capture.h"
@@ -34,6 +35,7 @@
 #define H 1024
 #define N_MARKERS 11
 #define MM_PER_PX 0.1
+#define ROUNDS 3
 
 static const double MARKERS_MM[N_MARKERS] = {0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100};
 
@@ -338,24 +340,37 @@ int main(int argc, char **argv)
             return 1;
         printf("written in %.1f s\n", now_s() - t0);
     }
+    /* Rounds of the three passes in turn; each pass's best round is kept:
+     * on a shared machine the slow rounds measure the neighbours. */
     long nd = 0, nt = 0, nb = 0;
-    double err_px = NAN, work_d, work_t, work_b;
+    double err_px = NAN, work_d, work_t = 0, work_b = 0;
+    double fps_decode = 0, fps_track = 0, fps_base = 0;
     run_pass(path, PASS_DECODE, &nd, &err_px, &work_d); /* warm the file cache */
-    double fps_decode = run_pass(path, PASS_DECODE, &nd, &err_px, &work_d);
-    double fps_track = run_pass(path, PASS_TRACK, &nt, &err_px, &work_t);
-    double fps_base = run_pass(path, PASS_BASELINE, &nb, &err_px, &work_b);
-    double fps_decode2 = run_pass(path, PASS_DECODE, &nd, &err_px, &work_d);
-    if (fps_decode <= 0 || fps_track <= 0 || fps_base <= 0 || fps_decode2 <= 0)
-        return 1;
-    fps_decode = 0.5 * (fps_decode + fps_decode2); /* before and after: drift on a shared machine */
+    for (int round = 0; round < ROUNDS; round++) {
+        double w, f = run_pass(path, PASS_DECODE, &nd, &err_px, &w);
+        if (f > fps_decode)
+            fps_decode = f;
+        f = run_pass(path, PASS_TRACK, &nt, &err_px, &w);
+        if (f > fps_track) {
+            fps_track = f;
+            work_t = w;
+        }
+        f = run_pass(path, PASS_BASELINE, &nb, &err_px, &w);
+        if (f > fps_base) {
+            fps_base = f;
+            work_b = w;
+        }
+        if (fps_decode <= 0 || fps_track <= 0 || fps_base <= 0)
+            return 1;
+    }
     /* The straightforward baseline decodes and then labels, one after the
      * other: its time per frame is the decode time plus the labelling time. */
     double fps_base_serial = 1.0 / (1.0 / fps_decode + work_b / (double)nb);
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     printf("video: %s, %dx%d, %ld frames\n", path, W, H, nd);
-    printf("decode only:                    %8.1f frames/s (mean of a pass before and after)\n",
-           fps_decode);
+    printf("best of %d rounds of each pass:\n", ROUNDS);
+    printf("decode only:                    %8.1f frames/s\n", fps_decode);
     printf("decode + tracking:              %8.1f frames/s (tracking %.3f ms/frame)\n", fps_track,
            1e3 * work_t / (double)nt);
     printf("decode + full-frame CC, serial: %8.1f frames/s (labelling %.3f ms/frame)\n",

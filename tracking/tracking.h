@@ -28,11 +28,14 @@
  *      its corners are refined on the image's edges (a line fitted to each
  *      edge of the black square); its four edges give the scale or, when it
  *      is seen at an angle, its corners give the homography px -> plane mm.
- *   2. Initialisation: a full-frame search for bright blobs, then the chain
- *      of n_markers blobs whose consecutive distances match the spacing of
- *      markers_mm (scale-free, and at the calibrated scale when known) and
- *      that turns smoothly. Blobs inside the tag, the LED and stationary
- *      glints do not form such a chain and are ignored.
+ *   2. Initialisation (once the scale is known; earlier frames are NaN):
+ *      full-frame bright-blob searches at a few thresholds between the
+ *      background and the brightest things, each looking for the chain of
+ *      n_markers blobs whose consecutive distances match markers_mm at the
+ *      calibrated scale (-30 %/+15 %), that turns smoothly and whose blobs
+ *      are alike and round; the best chain over the thresholds wins. Blobs
+ *      inside the tag, the LED and stationary glints do not form such a
+ *      chain and are ignored.
  *   3. Steady state: each marker's position is predicted from its previous
  *      frames (constant velocity), blobs are searched only in a window
  *      around the prediction, and predictions and blobs are matched one to
@@ -49,7 +52,8 @@
  *      `quality` is the 1σ per-axis uncertainty: the ring's noise (MAD)
  *      propagated, plus that window-growth shift.
  *   5. tracking_finish: marker 0 is the chain end that moves least (the
- *      clamp end); the rest shape (mean of the first rest_frames frames in
+ *      clamp end; in a video without motion, the end nearer the image
+ *      border; with uneven spacing, the spacing decides); the rest shape (mean of the first rest_frames frames in
  *      which every marker was found) is fitted by x(s), y(s) quadratic in
  *      the arc length s of markers_mm (a constant-curvature arc to second
  *      order); the origin is that fit at s = 0 and the x axis its tangent at

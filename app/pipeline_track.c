@@ -55,13 +55,15 @@ static tracking_session *open_tracker(const core_recording *rec, core_error *err
 }
 
 /* The decoding loop: every frame goes to the tracker and the LED detector. */
-static int decode_pass(capture_reader *rd, tracking_session *trk, sync_led_detector *led,
-                       const char *name, const char *video, core_error *err)
+static int decode_pass(capture_reader *rd, const capture_clock *clk, tracking_session *trk,
+                       sync_led_detector *led, const char *name, const char *video,
+                       core_error *err)
 {
     char label[64]; /* recordings in parallel each say which they are */
     snprintf(label, sizeof label, "track %.50s", name);
+    long expected = clk->frame_count > 0 ? clk->frame_count : capture_container_frame_count(rd);
     core_progress prog;
-    core_progress_start(&prog, label, (double)capture_container_frame_count(rd));
+    core_progress_start(&prog, label, expected > 0 ? (double)expected : 0);
     capture_frame f;
     int rc;
     while ((rc = capture_read(rd, &f, err)) == 1) {
@@ -95,7 +97,7 @@ int app_measure_video(const core_recording *rec, const char *out_dir, app_measur
     if (capture_clock_for_video(rec->video_path, rec->capture_fps, m->clock, err) ||
         open_led_detector(rec, m->clock, &m->led, err) || !(trk = open_tracker(rec, err)))
         goto done;
-    if (decode_pass(rd, trk, m->led, rec->name, rec->video_path, err))
+    if (decode_pass(rd, m->clock, trk, m->led, rec->name, rec->video_path, err))
         goto done;
     char warning[1024];
     if (capture_clock_check_count(m->clock, capture_frames_read(rd), rec->video_path, warning,

@@ -17,7 +17,9 @@
 #define SMALAB_VERSION "unknown"
 #endif
 
-enum { MAX_COMPONENTS = 6, NAME_SIZE = 64 };
+enum { MAX_COMPONENTS = 6, NAME_SIZE = 64, N_REQUIRED = 3 };
+/* The signals.csv columns every model needs before its voltages. */
+static const char *const REQUIRED[N_REQUIRED] = {"frame", "time_s", "current_A"};
 static const double COMPONENT_VARIANCE = 0.999; /* share of configuration variance kept */
 
 struct sensing_model {
@@ -803,12 +805,11 @@ sensing_model *sensing_model_load(const char *path, core_error *err)
 size_t sensing_model_missing_columns(const sensing_model *m, const sensing_table *signals,
                                      char *missing, size_t size)
 {
-    static const char *const REQUIRED[] = {"frame", "time_s", "current_A"};
     size_t n = 0, used = 0;
     if (size)
         missing[0] = '\0';
-    for (size_t i = 0; i < 3 + m->n_voltages; i++) {
-        const char *name = i < 3 ? REQUIRED[i] : m->voltages[i - 3];
+    for (size_t i = 0; i < N_REQUIRED + m->n_voltages; i++) {
+        const char *name = i < N_REQUIRED ? REQUIRED[i] : m->voltages[i - N_REQUIRED];
         if (sensing_table_column(signals, name) >= 0)
             continue;
         if (used < size)
@@ -823,7 +824,7 @@ static int select_columns(const sensing_model *m, const sensing_table *s, sensin
                           core_error *err)
 {
     memset(out, 0, sizeof *out);
-    size_t nc = 3 + m->n_voltages;
+    size_t nc = N_REQUIRED + m->n_voltages;
     long *src = malloc(nc * sizeof *src);
     out->names = calloc(nc, sizeof *out->names);
     out->values = malloc((s->n_rows ? s->n_rows : 1) * nc * sizeof *out->values);
@@ -834,9 +835,8 @@ static int select_columns(const sensing_model *m, const sensing_table *s, sensin
     }
     out->n_cols = nc;
     out->n_rows = s->n_rows;
-    static const char *const REQUIRED[] = {"frame", "time_s", "current_A"};
     for (size_t i = 0; i < nc; i++) {
-        const char *name = i < 3 ? REQUIRED[i] : m->voltages[i - 3];
+        const char *name = i < N_REQUIRED ? REQUIRED[i] : m->voltages[i - N_REQUIRED];
         out->names[i] = strdup(name);
         src[i] = sensing_table_column(s, name);
     }

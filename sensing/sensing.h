@@ -291,9 +291,16 @@ typedef struct sensing_model sensing_model;
 
 /* Reads the recordings, runs leave-one-waveform-out cross-validation for every
  * selected algorithm (at least two waveforms are needed), picks the algorithm of
- * lowest mean tip RMSE, refits it on all recordings and returns the model. The
- * table rows (fold rows then the "all" rows, per algorithm) are returned in
- * *rows (caller frees) and *n_rows. */
+ * lowest tip RMSE pooled over every held-out frame, refits it on all recordings
+ * and returns the model. The table rows (per algorithm: one per held-out
+ * waveform, then "all", pooled) are returned in *rows (caller frees), *n_rows.
+ * Rows used: frames with finite features and every marker tracked; training
+ * takes them at most at train_rate_hz, scoring takes all.
+ * Outputs regressed (one multi-output fit): tip x, tip y, tip angle, and the
+ * leading principal components (at most 6, 99.9 % of the variance, fitted on
+ * the training rows of each fold) of the whole marker configuration
+ * (x0, y0, x1, y1, ...), from which every marker's position is rebuilt for
+ * RMSE_cfg; this keeps tree models small (one forest per output). */
 sensing_model *sensing_train(const sensing_recording_ref *recordings, size_t n_recordings,
                              const sensing_train_options *o, sensing_cv_row **rows,
                              size_t *n_rows, core_error *err);

@@ -3,7 +3,12 @@
  * forest with tree_method hist; and, where python3 can import scikit-learn,
  * sklearn's RandomForestRegressor on the same data, side by side.
  * Goals (issue 9): training <= 5 s, prediction >= 1e5 rows/s, RMSE within 5 %
- * of scikit-learn's. Usage: bench_forest [ROWS] */
+ * of scikit-learn's. Usage: bench_forest [ROWS] [--hist]
+ *
+ * OpenMP threads spin while they wait; on two cores shared with other jobs
+ * that made XGBoost 10-20x slower than one thread, so the bench re-executes
+ * itself with OMP_WAIT_POLICY=PASSIVE unless the variable is already set
+ * (libgomp reads it when it loads, before main). */
 #include "sensing.h"
 
 #include <math.h>
@@ -153,29 +158,39 @@ static int run_sklearn(const double *X, const double *y, size_t n, const double 
 
 int main(int argc, char **argv)
 {
+    if (!getenv("OMP_WAIT_POLICY")) {
+        setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+        execv("/proc/self/exe", argv);
+    }
+    int with_hist = argc > 2 && !strcmp(argv[2], "--hist");
     size_t n = argc > 1 ? (size_t)atol(argv[1]) : 100000;
     double *X = malloc(n * P * sizeof *X), *y = malloc(n * sizeof *y);
     double *Xt = malloc(N_TEST * P * sizeof *Xt), *yt = malloc(N_TEST * sizeof *yt);
     make_rows(X, y, n, 1);
     make_rows(Xt, yt, N_TEST, 0); /* noise-free test targets: RMSE = model error */
-    printf("bench_forest: %zu rows x %d features, test %d rows, 100 trees, 2 threads\n", n, P,
-           N_TEST);
-    result exact, hist, sk;
-    if (run_forest("exact", X, y, n, Xt, yt, &exact) || run_forest("hist", X, y, n, Xt, yt, &hist))
+    printf("bench_forest: %zu rows x %d features, test %d rows, 100 trees, 2 threads, "
+           "OMP_WAIT_POLICY=%s\n", n, P, N_TEST, getenv("OMP_WAIT_POLICY"));
+    result exact, hist = {NAN, NAN, NAN}, sk;
+    if (run_forest("exact", X, y, n, Xt, yt, &exact) ||
+        (with_hist && run_forest("hist", X, y, n, Xt, yt, &hist)))
         return 1;
     printf("%-26s %10s %16s %10s\n", "forest", "train s", "predict rows/s", "test RMSE");
     printf("%-26s %10.2f %16.0f %10.4f\n", "smalab (XGBoost exact)", exact.train_s,
            exact.predict_rows_s, exact.rmse);
-    printf("%-26s %10.2f %16.0f %10.4f\n", "smalab (XGBoost hist)", hist.train_s,
-           hist.predict_rows_s, hist.rmse);
+    if (with_hist)
+        printf("%-26s %10.2f %16.0f %10.4f\n", "smalab (XGBoost hist)", hist.train_s,
+               hist.predict_rows_s, hist.rmse);
     int sk_rc = run_sklearn(X, y, n, Xt, yt, &sk);
     if (sk_rc == 0) {
         printf("%-26s %10.2f %16.0f %10.4f\n", "scikit-learn RF", sk.train_s, sk.predict_rows_s,
                sk.rmse);
-        printf("ratios (smalab exact / sklearn): train time %.2f, RMSE %.3f; "
-               "(hist / sklearn): train time %.2f, RMSE %.3f\n",
-               exact.train_s / sk.train_s, exact.rmse / sk.rmse, hist.train_s / sk.train_s,
-               hist.rmse / sk.rmse);
+        printf("ratios (smalab exact / sklearn): train time %.2f, predict rate %.2f, RMSE %.3f "
+               "(goal <= 1.05: %s)\n",
+               exact.train_s / sk.train_s, exact.predict_rows_s / sk.predict_rows_s,
+               exact.rmse / sk.rmse, exact.rmse <= 1.05 * sk.rmse ? "met" : "NOT met");
+        if (with_hist)
+            printf("ratios (smalab hist / sklearn): train time %.2f, RMSE %.3f\n",
+                   hist.train_s / sk.train_s, hist.rmse / sk.rmse);
     } else {
         printf("scikit-learn: %s\n", sk_rc > 0 ? "not importable (python3-sklearn not installed)"
                                               : "run failed");

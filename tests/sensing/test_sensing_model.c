@@ -157,7 +157,7 @@ int main(void)
 
     sensing_train_options o;
     sensing_train_defaults(&o);
-    o.train_rate_hz = 12.5;
+    o.train_rate_hz = 5.0;
     o.quiet = 1;
     sensing_cv_row *rows;
     size_t n_rows;

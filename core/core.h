@@ -275,7 +275,7 @@ typedef enum core_log_zero_mode {
 
 /* A logger channel: an output number (1-4) or a column name. */
 typedef struct core_channel_ref {
-    int output;     /* > 0 when given as a number, else 0 */
+    int output;     /* > 0 when given as a number, else 0 (channels.current: 1 by default) */
     char name[128]; /* column name when given as text, else "" */
 } core_channel_ref;
 

@@ -822,6 +822,7 @@ int core_recording_load(core_recording *r, const char *path, core_error *err)
     r->ambient_C = 21.0;
     r->led_mode = CORE_LED_AUTO;
     r->log_zero_mode = CORE_LOG_ZERO_WAVEFORM;
+    r->current.output = 1; /* the logger's first output, as on the seed's bench */
     if (recording_locate(r, path, err))
         return -1;
     default_name(r);

@@ -259,6 +259,7 @@ static void test_recording(void)
     check_near("capture fps", r.capture_fps, 500, 0);
     check_true("led auto, trigger", r.led_mode == CORE_LED_AUTO && r.log_zero_mode == CORE_LOG_ZERO_TRIGGER);
     check_near("ambient default", r.ambient_C, 21, 0);
+    check_true("current defaults to output 1", r.current.output == 1 && !r.current.name[0]);
     check_true("name defaults to the folder", !strcmp(r.name, strrchr(dir, '/') + 1));
     core_recording_free(&r);
 }

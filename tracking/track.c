@@ -8,6 +8,7 @@
 
 #define MAX_BLOBS 512
 #define MAX_CHAIN_CANDIDATES 160
+#define MAX_WINDOW_GAP 3 /* frames a window keeps following an unseen marker */
 
 struct tracking_session {
     tracking_config cfg;
@@ -496,24 +497,24 @@ static int try_initialise(tracking_session *s, const trk_image *im, size_t row, 
         return found;
     }
     s->init_failures = 0;
-    /* When re-initialising, keep each marker's identity: take the chain's
-     * direction nearest to the last known positions. */
-    int have_prev = 0;
-    double fwd = 0, rev = 0;
-    for (size_t j = 0; j < n; j++) {
-        if (s->last_seen[j] < 0)
-            continue;
-        have_prev = 1;
-        const trk_blob *bf = &s->blobs[chain[j]], *br = &s->blobs[chain[n - 1 - j]];
-        fwd += dist2(bf->x, bf->y, s->pos[2 * j], s->pos[2 * j + 1]);
-        rev += dist2(br->x, br->y, s->pos[2 * j], s->pos[2 * j + 1]);
+    /* When re-initialising, keep each marker's identity: the chain end
+     * nearer to the last position of the stiller end marker (the clamp,
+     * which does not move while the rest of the beam may have) takes that
+     * marker's number. */
+    if (s->last_seen[0] >= 0 && s->last_seen[n - 1] >= 0) {
+        double v0 = hypot(s->vel[0], s->vel[1]);
+        double v1 = hypot(s->vel[2 * (n - 1)], s->vel[2 * (n - 1) + 1]);
+        size_t anchor = v0 <= v1 ? 0 : n - 1;
+        const trk_blob *first = &s->blobs[chain[0]], *last = &s->blobs[chain[n - 1]];
+        double ax = s->pos[2 * anchor], ay = s->pos[2 * anchor + 1];
+        int first_is_anchor = dist2(first->x, first->y, ax, ay) <= dist2(last->x, last->y, ax, ay);
+        if (first_is_anchor != (anchor == 0))
+            for (size_t j = 0; j < n / 2; j++) {
+                int t = chain[j];
+                chain[j] = chain[n - 1 - j];
+                chain[n - 1 - j] = t;
+            }
     }
-    if (have_prev && rev < fwd)
-        for (size_t j = 0; j < n / 2; j++) {
-            int t = chain[j];
-            chain[j] = chain[n - 1 - j];
-            chain[n - 1 - j] = t;
-        }
     double *coarse = s->others + 2 * MAX_BLOBS; /* n x 2 after the exclusion list */
     for (size_t j = 0; j < n; j++) {
         coarse[2 * j] = s->blobs[chain[j]].x;
@@ -568,7 +569,10 @@ static void predict(const tracking_session *s, size_t j, double *px, double *py,
     *py = s->pos[2 * j + 1] + vy * gap;
     double speed = sqrt(vx * vx + vy * vy);
     double h = s->cfg.search_margin_px + s->radius[j] + speed * (0.5 + 0.25 * gap) + 2 * (gap - 1);
-    *half = fmin(h, 150);
+    /* A marker unseen for more than a few frames has no trustworthy
+     * prediction: it comes back through the chain (reacquire) or a new
+     * chain search, never through a window grown onto a glint. */
+    *half = gap > MAX_WINDOW_GAP ? 0 : fmin(h, 150);
 }
 
 /* Windows around the predictions; blobs seen by several windows kept once. */
@@ -585,6 +589,8 @@ static int detect_windows(tracking_session *s, const trk_image *im, double *pred
         int room = MAX_BLOBS - s->n_blobs;
         if (room <= 0)
             break;
+        if (h <= 0)
+            continue;
         trk_blob *dst = s->blobs + s->n_blobs;
         int wx0 = (int)floor(px - h), wy0 = (int)floor(py - h);
         int wx1 = (int)ceil(px + h), wy1 = (int)ceil(py + h);
@@ -714,6 +720,24 @@ static int reacquire(tracking_session *s, const trk_image *im, size_t row, doubl
     return 0;
 }
 
+static int has_placed_neighbour(const tracking_session *s, size_t j, const double *now)
+{
+    return (j > 0 && !isnan(now[2 * (j - 1)])) ||
+           (j + 1 < s->cfg.n_markers && !isnan(now[2 * (j + 1)]));
+}
+
+/* Within the marker's radius plus its recent motion of the prediction: what
+ * a match needs when no neighbour vouches for it (a glint next to the
+ * clamp marker is inside the window, but not this close). */
+static int near_prediction(const tracking_session *s, size_t j, const trk_blob *b,
+                           const double *pred)
+{
+    double gap = (double)(s->n_fed - s->last_seen[j]);
+    double speed = hypot(s->vel[2 * j], s->vel[2 * j + 1]);
+    double r = s->radius[j] + 2 + speed * gap;
+    return dist2(b->x, b->y, pred[3 * j], pred[3 * j + 1]) <= r * r;
+}
+
 /* Matches window blobs to predictions one to one, nearest first (relative
  * to each window's size), keeping only matches consistent with the chain.
  * Sets s->assigned[] and the coarse positions in now[] (NaN: none). */
@@ -732,7 +756,7 @@ static int assign_blobs(tracking_session *s, const double *pred, double *now, co
         for (int i = 0; i < s->n_blobs; i++) {
             const trk_blob *b = &s->blobs[i];
             double dx = b->x - pred[3 * j], dy = b->y - pred[3 * j + 1], h = pred[3 * j + 2];
-            if (fabs(dx) > h || fabs(dy) > h)
+            if (h <= 0 || fabs(dx) > h || fabs(dy) > h)
                 continue;
             pairs[np++] = (pair_cost){(dx * dx + dy * dy) / (h * h), (int)j, i};
         }
@@ -748,6 +772,9 @@ static int assign_blobs(tracking_session *s, const double *pred, double *now, co
         const trk_blob *b = &s->blobs[pc->blob];
         if (!chain_consistent(s, (size_t)pc->marker, b->x, b->y, now))
             continue;
+        if (!has_placed_neighbour(s, (size_t)pc->marker, now) &&
+            !near_prediction(s, (size_t)pc->marker, b, pred))
+            continue;
         s->assigned[pc->marker] = pc->blob;
         blob_used[pc->blob] = 1;
         now[2 * pc->marker] = b->x;
@@ -762,11 +789,9 @@ static int assign_blobs(tracking_session *s, const double *pred, double *now, co
 static void update_state(tracking_session *s, const double *now)
 {
     size_t n = s->cfg.n_markers;
-    int found = 0;
     for (size_t j = 0; j < n; j++) {
         if (isnan(now[2 * j]))
             continue;
-        found++;
         double gap = (double)(s->n_fed - s->last_seen[j]);
         s->vel[2 * j] = (now[2 * j] - s->pos[2 * j]) / gap;
         s->vel[2 * j + 1] = (now[2 * j + 1] - s->pos[2 * j + 1]) / gap;
@@ -774,14 +799,12 @@ static void update_state(tracking_session *s, const double *now)
         s->pos[2 * j + 1] = now[2 * j + 1];
         s->last_seen[j] = s->n_fed;
     }
-    if (!found) {
-        long newest = -1;
-        for (size_t j = 0; j < n; j++)
-            if (s->last_seen[j] > newest)
-                newest = s->last_seen[j];
-        if (s->n_fed - newest >= s->cfg.lost_frames_max)
-            s->initialised = 0; /* the whole chain is gone: search afresh */
-    }
+    /* Most of the chain gone for long: search for it afresh. */
+    size_t long_lost = 0;
+    for (size_t j = 0; j < n; j++)
+        long_lost += s->n_fed - s->last_seen[j] >= s->cfg.lost_frames_max;
+    if (2 * long_lost > n)
+        s->initialised = 0;
 }
 
 static int track_frame(tracking_session *s, const trk_image *im, size_t row, core_error *err)

@@ -22,6 +22,7 @@ typedef struct scene {
     int n_frames, rest_frames;
     int with_tag, with_led, with_glint;
     int hidden_marker, hidden_from, hidden_to; /* frames [from, to) */
+    int blackout_from, blackout_to;            /* no marker visible in [from, to) */
     double noise;
     const char *h264_path; /* non-NULL: frames go through an H.264 file first */
 } scene;
@@ -34,6 +35,12 @@ static double scene_kappa(const scene *sc, int f)
     double ramp = u < 0.7 ? u / 0.7 : 1.0; /* ramp, then hold */
     ramp = 0.5 - 0.5 * cos(M_PI * ramp);
     return sc->kappa_rest + (sc->kappa_max - sc->kappa_rest) * ramp;
+}
+
+static int scene_hidden(const scene *sc, int f, int j)
+{
+    return (j == sc->hidden_marker && f >= sc->hidden_from && f < sc->hidden_to) ||
+           (f >= sc->blackout_from && f < sc->blackout_to);
 }
 
 static const double MARKERS_MM[N_MARKERS] = {0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100};
@@ -125,7 +132,7 @@ static result run_scene(const scene *sc, uint64_t seed)
             double *t = truth + 4 * ((size_t)f * N_MARKERS + j);
             beam_point(sc->clamp_x, sc->clamp_y, sc->phi, kappa, sc->mm_per_px, MARKERS_MM[j],
                        &t[0], &t[1], &t[2], &t[3]);
-            if (j == sc->hidden_marker && f >= sc->hidden_from && f < sc->hidden_to)
+            if (scene_hidden(sc, f, j))
                 continue;
             render_disc(&c, t[0], t[1], 3.0 + 0.3 * j, 0.8, 150);
         }
@@ -156,7 +163,7 @@ static result run_scene(const scene *sc, uint64_t seed)
             for (int j = 0; j < N_MARKERS; j++) {
                 size_t i = (size_t)f * N_MARKERS + j;
                 const double *tr = truth + 4 * i;
-                int hidden = j == sc->hidden_marker && f >= sc->hidden_from && f < sc->hidden_to;
+                int hidden = scene_hidden(sc, f, j);
                 if (hidden) {
                     res.hidden_nan_ok &= isnan(t->x_px[i]);
                     continue;
@@ -405,6 +412,17 @@ int main(void)
     curl.n_frames = 50;
     r = run_scene(&curl, 12);
     report("curl to 170 deg, fallback scale", &curl, &r, 0.05, 0.2, 1);
+
+    /* Every marker gone for longer than lost_frames_max (30) while the beam
+     * keeps bending: the chain is searched afresh and each marker gets its
+     * own identity back. */
+    scene dark = curl;
+    dark.hidden_marker = -1;
+    dark.n_frames = 60;
+    dark.blackout_from = 14;
+    dark.blackout_to = 48;
+    r = run_scene(&dark, 15);
+    report("blackout of 34 frames during a curl", &dark, &r, 0.05, 0.2, 1);
 
     /* Through H.264 (capture's writer: x264 at CRF 23, the quality OpenCV
      * 4.6 fixes) and back. Still markers keep the goal of 0.05 px; moving

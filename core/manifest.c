@@ -808,11 +808,13 @@ static int recording_locate(core_recording *r, const char *path, core_error *err
     return 0;
 }
 
-/* The folder's own name, the default recording name. */
+/* The folder's own name, the default recording name ("." resolved). */
 static void default_name(core_recording *r)
 {
-    const char *base = strrchr(r->dir, '/');
-    base = base && base[1] ? base + 1 : r->dir;
+    char abs[4096];
+    const char *dir = realpath(r->dir, abs) ? abs : r->dir;
+    const char *base = strrchr(dir, '/');
+    base = base && base[1] ? base + 1 : dir;
     snprintf(r->name, sizeof r->name, "%.*s", (int)sizeof r->name - 1, base);
 }
 

@@ -262,6 +262,17 @@ static void test_recording(void)
     check_true("current defaults to output 1", r.current.output == 1 && !r.current.name[0]);
     check_true("name defaults to the folder", !strcmp(r.name, strrchr(dir, '/') + 1));
     core_recording_free(&r);
+
+    char cwd[4096];
+    core_error_clear(&err);
+    rc = getcwd(cwd, sizeof cwd) && chdir(dir) == 0 ? core_recording_load(&r, ".", &err) : -1;
+    check_true("'.' loads, names the folder, keeps paths relative",
+               rc == 0 && !strcmp(r.name, strrchr(dir, '/') + 1) &&
+                   !strcmp(r.video_path, "./frames/%05d.tif"));
+    if (rc == 0)
+        core_recording_free(&r);
+    if (chdir(cwd) != 0)
+        return;
 }
 
 static void test_recording_errors(void)

@@ -646,7 +646,8 @@ static int chain_consistent(const tracking_session *s, size_t j, double x, doubl
 }
 
 /* Where the chain puts a missing marker j from its found neighbours: the
- * direction of the last found segment turned by the last turn. */
+ * direction of the last found segment turned by the last turn; with a
+ * single found neighbour, the marker's last direction from it. */
 static int chain_prediction(const tracking_session *s, size_t j, const double *now, double *ex,
                             double *ey)
 {
@@ -668,6 +669,21 @@ static int chain_prediction(const tracking_session *s, size_t j, const double *n
         double ct = cos(turn), st = sin(turn);
         *ex = now[2 * a] + seg * (ct * dx - st * dy) / L;
         *ey = now[2 * a + 1] + seg * (st * dx + ct * dy) / L;
+        return 1;
+    }
+    /* One found neighbour only (a two-marker actuator): the direction the
+     * marker last had from it. */
+    for (int side = -1; side <= 1; side += 2) {
+        long a = (long)j + side;
+        if (a < 0 || a >= (long)n || isnan(now[2 * a]))
+            continue;
+        double dx = s->pos[2 * j] - s->pos[2 * a], dy = s->pos[2 * j + 1] - s->pos[2 * a + 1];
+        double L = sqrt(dx * dx + dy * dy);
+        if (L <= 0)
+            continue;
+        double seg = s->seg_px[side < 0 ? j - 1 : j];
+        *ex = now[2 * a] + seg * dx / L;
+        *ey = now[2 * a + 1] + seg * dy / L;
         return 1;
     }
     return 0;

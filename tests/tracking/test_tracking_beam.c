@@ -334,6 +334,68 @@ static void test_perspective(void)
     free(frame);
 }
 
+/* A linear actuator: two markers, the moving one hidden for 6 frames
+ * (longer than a window follows it) while it keeps moving. */
+static void test_two_markers(void)
+{
+    static const double mm[2] = {0, 80};
+    tracking_config cfg;
+    tracking_config_defaults(&cfg);
+    cfg.n_markers = 2;
+    cfg.markers_mm = mm;
+    cfg.mm_per_px = 0.25;
+    core_error err;
+    core_error_clear(&err);
+    tracking_session *s = tracking_create(&cfg, &err);
+    render_canvas c = {W, H, malloc(sizeof(float) * W * H)};
+    uint8_t *frame = malloc(W * H);
+    render_rng rng = {41};
+    enum { FRAMES = 30 };
+    double truth[FRAMES][2][2];
+    int ok = 1;
+    for (int f = 0; f < FRAMES && ok; f++) {
+        render_background(&c, 40);
+        double stretch = f < 5 ? 0 : 0.6 * (f - 5); /* px per frame, downwards */
+        truth[f][0][0] = 300;
+        truth[f][0][1] = 60;
+        truth[f][1][0] = 301.3;
+        truth[f][1][1] = 60 + 80 / 0.25 + stretch;
+        for (int j = 0; j < 2; j++)
+            if (!(j == 1 && f >= 12 && f < 18))
+                render_disc(&c, truth[f][j][0], truth[f][j][1], 4.0, 0.8, 150);
+        render_quantise(&c, frame, 2.0, &rng);
+        ok = tracking_feed(s, frame, W, H, W, f, &err) == 0;
+    }
+    core_marker_table *t = NULL;
+    tracking_calibration cal;
+    ok = ok && tracking_finish(s, &t, &cal, &err) == 0;
+    check_true("two markers: tracked", ok);
+    if (ok) {
+        int nan_ok = 1, back = 0, wrong = 0;
+        for (int f = 0; f < FRAMES; f++)
+            for (int j = 0; j < 2; j++) {
+                size_t i = (size_t)f * 2 + j;
+                int hidden = j == 1 && f >= 12 && f < 18;
+                if (hidden) {
+                    nan_ok &= isnan(t->x_px[i]);
+                    continue;
+                }
+                if (isnan(t->x_px[i]))
+                    continue;
+                double e = hypot(t->x_px[i] - truth[f][j][0], t->y_px[i] - truth[f][j][1]);
+                wrong += e > 1.0;
+                back += j == 1 && f >= 18;
+            }
+        check_true("two markers: hidden frames are NaN", nan_ok);
+        check_near("two markers: moving marker back in every later frame", back, FRAMES - 18, 0);
+        check_near("two markers: identity swaps", wrong, 0, 0);
+    }
+    core_marker_table_destroy(t);
+    tracking_destroy(s);
+    free(c.v);
+    free(frame);
+}
+
 static void test_errors(void)
 {
     tracking_config cfg;
@@ -444,6 +506,7 @@ int main(void)
     report("moving beam through H.264 (CRF 23)", &coded, &r, 0.08, 0.25, 0);
 
     test_perspective();
+    test_two_markers();
     test_errors();
     return check_exit_status();
 }

@@ -169,13 +169,13 @@ typedef struct sensing_regressor_params {
     int knn_k;              /* neighbours averaged (5) */
     /* trees */
     int n_trees;            /* forest: num_parallel_tree (100) */
-    int rounds;             /* boosting rounds (forest: 1) */
+    int rounds;             /* boosting rounds (boosting 300, forest 1) */
     double eta;             /* learning rate (forest 1, boosting 0.1) */
     int max_depth;          /* forest 20 (effectively full depth), boosting 6 */
     double min_child_weight;/* min rows per leaf for squared error (1) */
-    double subsample;       /* rows per tree without replacement (forest 0.632) */
+    double subsample;       /* rows per tree without replacement (forest 0.632, boosting 0.8) */
     double colsample_bynode;/* features tried per split (forest 1.0, as sklearn) */
-    double reg_lambda;      /* L2 on leaf values (forest 0: leaf = mean, as sklearn) */
+    double reg_lambda;      /* L2 on leaf values (forest 0: leaf = mean, as sklearn; boosting 1) */
     int max_bin;            /* histogram bins when tree_method is "hist" (256) */
     char tree_method[16];   /* "exact" (default) or "hist" (see below) */
 } sensing_regressor_params;

@@ -22,7 +22,8 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/test
 
 echo "== libFuzzer targets (${FUZZ_SECONDS} s each)"
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSMALAB_FUZZ=ON >/dev/null
-cmake --build build-fuzz -j"$JOBS"
+fuzzers=$(cmake --build build-fuzz --target help | sed -n 's/^\.\.\. \(fuzz_[a-z0-9_]*\).*/\1/p')
+cmake --build build-fuzz -j"$JOBS" --target $fuzzers
 shopt -s nullglob
 for fuzzer in build-fuzz/tests/fuzz/fuzz_*; do
   [ -x "$fuzzer" ] || continue

@@ -31,3 +31,10 @@ endforeach()
 target_link_libraries(fuzz_model_inputs PRIVATE smalab_model)
 target_link_libraries(fuzz_png PRIVATE smalab_plot)
 # --- end model/plot ---
+
+# --- sensing: tables and saved-model JSON (owner: lead) ---
+add_executable(fuzz_sensing fuzz_sensing.c)
+target_compile_options(fuzz_sensing PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_sensing PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_sensing PRIVATE smalab_sensing)
+# --- end sensing ---

@@ -78,14 +78,25 @@ double model_convection_inclined(const model_sma_params *p, double T_C, double p
     return Nu * air.k_W_mK / d;                                      /* (3.17) */
 }
 
-double model_convection(const model_sma_params *p, double T_C, double phi_rad, double length_m,
-                        double diameter_m)
+double model_convection_blend(const model_sma_params *p, double T_C, double phi_rad,
+                              double h_vertical_W_m2K, double diameter_m)
 {
     const double deg = M_PI / 180.0;
     double phi = fabs(phi_rad);
     if (phi > 95.0 * deg)
         phi = M_PI - phi; /* spec §2.7 [PROPOSAL]: |cos phi| */
-    if (phi > 85.0 * deg)
-        return model_convection_vertical(p, T_C, length_m, diameter_m);
-    return model_convection_inclined(p, T_C, phi < 0.0 ? 0.0 : phi, diameter_m);
+    if (phi >= 90.0 * deg)
+        return h_vertical_W_m2K;
+    if (phi <= 80.0 * deg)
+        return model_convection_inclined(p, T_C, phi < 0.0 ? 0.0 : phi, diameter_m);
+    double w = (phi - 80.0 * deg) / (10.0 * deg);
+    double h_inclined = model_convection_inclined(p, T_C, fmin(phi, 85.0 * deg), diameter_m);
+    return (1.0 - w) * h_inclined + w * h_vertical_W_m2K;
+}
+
+double model_convection(const model_sma_params *p, double T_C, double phi_rad, double length_m,
+                        double diameter_m)
+{
+    double h_vertical = model_convection_vertical(p, T_C, length_m, diameter_m);
+    return model_convection_blend(p, T_C, phi_rad, h_vertical, diameter_m);
 }

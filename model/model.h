@@ -131,7 +131,15 @@ double model_convection_vertical(const model_sma_params *p, double T_C, double l
 double model_convection_inclined(const model_sma_params *p, double T_C, double phi_rad,
                                  double diameter_m);
 /* The law chosen by inclination (spec §2.7): phi in [0, pi] is first folded
- * to 180° - phi above 95°; then vertical above 85°, inclined otherwise. */
+ * to 180° - phi above 95°; then the vertical law from 90°, the inclined law
+ * up to 80°, and a linear blend between (the spec's optional blend: the two
+ * laws differ by ~20 % at the 85° switch, and a jump in h_c in time costs a
+ * stepper its order). `h_vertical_W_m2K` is model_convection_vertical at the
+ * same T (passed in so that a caller averaging over a bent wire computes it
+ * once). */
+double model_convection_blend(const model_sma_params *p, double T_C, double phi_rad,
+                              double h_vertical_W_m2K, double diameter_m);
+/* model_convection_blend with the vertical law for a wire of length l. */
 double model_convection(const model_sma_params *p, double T_C, double phi_rad, double length_m,
                         double diameter_m);
 

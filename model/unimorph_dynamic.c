@@ -143,23 +143,9 @@ static int coupled_residual(const double *zs, double *res, void *user)
     return 0;
 }
 
-/* Spec §2.7 proposals: the length-average of the local law over the
- * beam's shape, for a beam hanging from its clamp (local inclination
- * phi = asin|cos theta| from the horizontal), sampled at 11 points; and the
- * linear blend from the inclined law (3.21) at 80° to the vertical law
- * (3.18) at 90°, so that h_c does not jump by ~20 % when the beam passes
- * the 85° switch: a jump in time would cost the stepper its order. */
-static double local_convection(const unimorph *u, double T, double phi, double h_vertical,
-                               double d)
-{
-    const double deg = M_PI / 180.0;
-    if (phi <= 80.0 * deg)
-        return model_convection_inclined(&u->sp, T, phi, d);
-    double w = (phi - 80.0 * deg) / (10.0 * deg);
-    double h_inclined = model_convection_inclined(&u->sp, T, fmin(phi, 85.0 * deg), d);
-    return (1.0 - w) * h_inclined + w * h_vertical;
-}
-
+/* Spec §2.7 proposal: the length-average of the local law over the beam's
+ * shape, for a beam hanging from its clamp (local inclination
+ * phi = asin|cos theta| from the horizontal), sampled at 11 points. */
 static double mean_convection(const unimorph *u, double T)
 {
     double sum = 0.0;
@@ -169,7 +155,7 @@ static double mean_convection(const unimorph *u, double T)
         double th;
         model_cosserat_point(u->rod, u->lb * j / 10.0, NULL, NULL, &th);
         double phi = asin(fmin(1.0, fabs(cos(th))));
-        sum += local_convection(u, T, phi, h_vertical, d) * (j == 0 || j == 10 ? 0.5 : 1.0);
+        sum += model_convection_blend(&u->sp, T, phi, h_vertical, d) * (j == 0 || j == 10 ? 0.5 : 1.0);
     }
     return sum / 10.0;
 }

@@ -98,8 +98,20 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
     return 0;
 }
 
-/* g0 crosses 0 upward where AM->MA may become due, g1 downward where
- * MA->AM may; neither depends on the mode (see model_sma_rates). */
+/* Every sign the switching rule reads (model_sma_switch): g0 crosses 0
+ * upward where AM->MA may become due, g1 downward where MA->AM may, and g2,
+ * g3 where the rule's blocking conditions (guard_A > 0, guard_M < 0) end.
+ * Without g2/g3 a switch whose block lifts last is missed: when the bias
+ * mass rings, |dsigma/dt|/C dominates both guards, guard_M passes -delta
+ * while guard_A is still positive, and the wire cools in the heating mode.
+ * None depends on the mode (see model_sma_rates). */
+enum { N_GUARDS = 4 };
+
+/* Guards change at up to ~1e5 °C/s² while the bias mass rings and CVODE
+ * places a root within ~1e-12 s: 1e-6 °C/s covers the placement and is
+ * physically nil next to the 1e-3 °C/s dead band. */
+static const double ROOT_NUDGE_C_PER_S = 1e-6;
+
 static int guards(sunrealtype t, N_Vector y, sunrealtype *g, void *user)
 {
     solver *S = user;
@@ -109,6 +121,8 @@ static int guards(sunrealtype t, N_Vector y, sunrealtype *g, void *user)
         return -1;
     g[0] = r.guard_A - S->dead_band;
     g[1] = r.guard_M + S->dead_band;
+    g[2] = r.guard_A;
+    g[3] = r.guard_M;
     return 0;
 }
 
@@ -128,7 +142,8 @@ static int state_error(solver *S, double t, const char *what, core_error *err)
 /* Applies the switching rule at (t, y) until no jump is due (the rule's
  * two conditions exclude each other, so this ends after one jump; the
  * bound is a guard). */
-static int apply_rule(solver *S, sunrealtype t, double dead_band, int *jumped, core_error *err)
+static int apply_rule(solver *S, sunrealtype t, double dead_band, double nudge, int *jumped,
+                      core_error *err)
 {
     *jumped = 0;
     for (int k = 0; k < 3; k++) {
@@ -136,8 +151,11 @@ static int apply_rule(solver *S, sunrealtype t, double dead_band, int *jumped, c
         double dx, dv;
         if (eval(S, t, S->y, &r, &dx, &dv))
             return state_error(S, t, "physics failure while testing the switch", err);
-        model_sma_mode to = model_sma_switch(&S->p->sma, S->s.sma.mode, r.guard_A, r.guard_M,
-                                             dead_band);
+        /* At a root both guards move by `nudge` toward leaving the mode, so
+         * that a guard CVODE located at (not yet past) zero reads as crossed. */
+        double shift = S->s.sma.mode == MODEL_SMA_MA ? -nudge : nudge;
+        model_sma_mode to = model_sma_switch(&S->p->sma, S->s.sma.mode, r.guard_A + shift,
+                                             r.guard_M + shift, dead_band);
         if (to == S->s.sma.mode)
             return 0;
         model_linear_state st;
@@ -212,7 +230,7 @@ static int solver_setup(solver *S, double t0, const model_linear_options *o, cor
     AT[3] = o->rtol * 0.2;
     if (!S->LS || CVodeInit(S->cvode, rhs, t0, S->y) || CVodeSVtolerances(S->cvode, o->rtol, atol)
         || CVodeSetUserData(S->cvode, S) || CVodeSetLinearSolver(S->cvode, S->LS, S->A)
-        || CVodeRootInit(S->cvode, 2, guards) || CVodeSetMaxNumSteps(S->cvode, o->max_steps)
+        || CVodeRootInit(S->cvode, N_GUARDS, guards) || CVodeSetMaxNumSteps(S->cvode, o->max_steps)
         || CVodeSetMaxErrTestFails(S->cvode, 20) || CVodeSetMaxConvFails(S->cvode, 20)
         || CVodeSetMaxOrd(S->cvode, 2) || CVodeSetErrHandlerFn(S->cvode, quiet, NULL))
         goto fail;
@@ -293,7 +311,7 @@ static int advance(solver *S, sunrealtype *t, double target, double t_final, con
          * missed. */
         int jumped;
         double band = at_root ? S->dead_band * (1.0 - 1e-9) : S->dead_band;
-        if (apply_rule(S, tret, band, &jumped, err))
+        if (apply_rule(S, tret, band, at_root ? ROOT_NUDGE_C_PER_S : 0.0, &jumped, err))
             return -1;
         if ((jumped || restart_here) && restart(S, tret))
             return state_error(S, tret, "CVodeReInit failed", err);
@@ -347,7 +365,7 @@ int model_linear_simulate(const model_linear_params *p, const model_drive *drive
     sunrealtype t = t0;
     int jumped;
     if (!rc)
-        rc = apply_rule(&S, t, o.dead_band, &jumped, err);
+        rc = apply_rule(&S, t, o.dead_band, 0.0, &jumped, err);
     if (!rc && jumped && restart(&S, t))
         rc = state_error(&S, t, "CVodeReInit failed", err);
     for (size_t i = 0; !rc && i < n; i++) {

@@ -3,7 +3,7 @@
 # tests that use it receive the folder and skip when it is absent.
 set(SMALAB_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data)
 foreach(t test_sma_partials test_sma_jump test_heat_convection test_waveform_drive
-          test_linear_step test_linear_energy test_sma_flexinol)
+          test_linear_step test_linear_energy test_sma_flexinol test_linear_recorded)
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${t} PRIVATE smalab_model)

@@ -30,22 +30,25 @@ static void print_help(void)
            "                        sine:floor=0.038,peak=0.198,start=2,period=40,cycles=0.8\n"
            "                        trapezoid:floor=0.038,peak=0.198,start=2,rise=8,hold=10,fall=8\n"
            "                      (the run starts at t = 0 s)\n"
-           "  --duration S        length of the run (default: the waveform's end + 20 s,\n"
-           "                      or the span of the current file)\n"
+           "  --duration S        length of the run (default: linear, the waveform's end + 20 s\n"
+           "                      or the span of the current file; beams, the waveform's end\n"
+           "                      or the current file's last time + 30 s)\n"
+           "  --ambient C         environment temperature (default 21)\n"
            "  --static            beams only: the static (chapter 2) maximum deformation\n"
            "  --nodes N, --dt S   beams only: spatial nodes (default 101), time step (0.025 s)\n"
-           "  --ambient C         beams only: environment temperature (default 21)\n"
+
            "  --sweep KEY=LO:HI:STEP  beams only: design sweep, once or twice (a grid);\n"
            "                      writes sweep.csv and sweep.png (smalab simulate BEAM.yaml --help)\n"
            "  -o OUT              output folder (default: the actuator file's folder/out)\n"
            "\n"
-           "The wire starts martensitic at the ambient 21 C with the bias mass hanging\n"
+           "The wire starts martensitic at the ambient temperature with the bias mass hanging\n"
            "(model-equations.md §3.3). Exit status: 0 ok, 2 usage or actuator file, 1 otherwise.\n");
 }
 
 typedef struct sim_args {
     const char *actuator, *current, *waveform, *out;
     double duration_s;
+    double ambient_C;
     int is_static;
 } sim_args;
 
@@ -69,10 +72,12 @@ static int parse_args(int argc, char **argv, sim_args *a)
 {
     memset(a, 0, sizeof *a);
     a->duration_s = NAN;
+    a->ambient_C = 21.0;
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i];
         int takes = !strcmp(arg, "--current") || !strcmp(arg, "--waveform")
-                    || !strcmp(arg, "--duration") || !strcmp(arg, "-o") || !strcmp(arg, "--output");
+                    || !strcmp(arg, "--duration") || !strcmp(arg, "-o") || !strcmp(arg, "--output")
+                    || !strcmp(arg, "--ambient");
         if (takes && i + 1 >= argc)
             return app_usage_error(CMD, "%s needs a value", arg);
         if (!strcmp(arg, "--current"))
@@ -84,6 +89,10 @@ static int parse_args(int argc, char **argv, sim_args *a)
         else if (!strcmp(arg, "--duration")) {
             if (core_parse_double(argv[++i], &a->duration_s) || !(a->duration_s > 0.0))
                 return app_usage_error(CMD, "--duration: expected a positive number of seconds, got '%s'", argv[i]);
+        } else if (!strcmp(arg, "--ambient")) {
+            if (core_parse_double(argv[++i], &a->ambient_C) || a->ambient_C < -50.0
+                || a->ambient_C > 60.0)
+                return app_usage_error(CMD, "--ambient: expected a temperature in C (-50..60), got '%s'", argv[i]);
         } else if (!strcmp(arg, "--static"))
             a->is_static = 1;
         else if (arg[0] == '-')
@@ -137,7 +146,7 @@ static int simulate_linear(const sim_args *a, const core_actuator *act)
         goto done_quiet;
     status = CORE_EXIT_FAILURE;
     model_linear_params p;
-    model_linear_params_init(&p, act, 21.0);
+    model_linear_params_init(&p, act, a->ambient_C);
     model_linear_options o;
     model_linear_options_default(&o);
     core_progress prog;
@@ -164,18 +173,22 @@ done_quiet:
 
 int app_cmd_simulate(int argc, char **argv)
 {
-    if (app_wants_help(argc, argv)) {
-        print_help();
-        return CORE_EXIT_OK;
-    }
-    /* The actuator's type decides whose options apply: beams have more. */
+    /* The actuator's type decides whose options (and help) apply: beams
+     * have more. Without a loadable actuator the general help is shown. */
     const char *path = actuator_argument(argc, argv);
-    if (!path)
-        return app_usage_error(CMD, "expected ACTUATOR.yaml");
     core_actuator act;
     core_error err;
     core_error_clear(&err);
-    if (core_actuator_load(&act, path, &err))
+    int loaded = path && core_actuator_load(&act, path, &err) == 0;
+    if (app_wants_help(argc, argv) && !(loaded && act.type != CORE_ACTUATOR_LINEAR)) {
+        if (loaded)
+            core_actuator_free(&act);
+        print_help();
+        return CORE_EXIT_OK;
+    }
+    if (!path)
+        return app_usage_error(CMD, "expected ACTUATOR.yaml");
+    if (!loaded)
         return app_fail(CMD, &err);
     if (act.type != CORE_ACTUATOR_LINEAR) {
         core_actuator_free(&act);

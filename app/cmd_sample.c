@@ -12,7 +12,7 @@
 
 static void print_help(void)
 {
-    printf("usage: smalab sample NAME -o DIR [--seed N] [--log dlog|n6705-csv|14585a-csv]\n"
+    printf("usage: smalab sample [NAME] -o DIR [--seed N] [--log dlog|n6705-csv|14585a-csv]\n"
            "                    [--fps F] [--duration S] [--size WxH] [--shutter 1/N]\n"
            "                    [--motion model|standin] [--post-fps F2]\n"
            "Writes a synthetic recording folder as a lab has it: an H.264 .mov (container\n"
@@ -51,11 +51,12 @@ int app_cmd_sample(int argc, char **argv)
     int rc = app_parse_args("sample", argc, argv, own, 1, &args);
     if (rc)
         return rc;
-    if (args.n_positional != 1)
-        return app_usage_error("sample", "expected one sample NAME, found %d", args.n_positional);
+    if (args.n_positional > 1)
+        return app_usage_error("sample", "expected at most one sample NAME, found %d",
+                               args.n_positional);
     if (!args.out)
         return app_usage_error("sample", "-o DIR is required");
-    const char *name = args.positional[0];
+    const char *name = args.n_positional ? args.positional[0] : "unimorph-step";
     if (!samples_describe(name))
         return app_usage_error("sample", "unknown sample '%s' (smalab sample --help lists them)",
                                name);

@@ -168,7 +168,7 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
         !(o->duration_s >= 0.5 && o->duration_s <= 600) || o->width < 160 || o->height < 128 ||
         o->width > 4096 || o->height > 4096 || !(o->shutter_s > 0 && o->shutter_s <= 1.0 / max_fps))
         return core_error_set(err, CORE_EXIT_USAGE,
-                              "sample: expected --fps and --post-fps 10..100000, --duration "
+                              "expected --fps and --post-fps 10..100000, --duration "
                               "0.5..600 s, --size from 160x128 to 4096x4096 and a shutter no "
                               "longer than one frame (got %g / %g fps, %g s, %dx%d, %g s)",
                               o->fps, o->post_fps, o->duration_s, o->width, o->height,

@@ -8,6 +8,7 @@
  */
 #include "app.h"
 #include "core.h"
+#include "pipeline_overlay.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,7 +17,7 @@
 #include <unistd.h>
 
 static const char USAGE[] =
-    "usage: smalab run DIR... [-o OUT] [-j N]\n"
+    "usage: smalab run DIR... [-o OUT] [-j N] [--overlay]\n"
     "\n"
     "Runs the whole job on each recording folder DIR (or manifest file):\n"
     "track + sync (one decoding pass over the video) -> model driven by the synced\n"
@@ -27,6 +28,15 @@ static const char USAGE[] =
     "           writes into OUT/<name of its folder> (-<position> added when two\n"
     "           folders have the same name)\n"
     "  -j N     recordings processed in parallel (default 1)\n"
+    "  --overlay  also write OUT/overlay.mp4: the video with the tracked markers\n"
+    "           (sky-blue rings) and the model's beam (vermillion line: the clamp,\n"
+    "           then the model at each marker's arc length) on every frame;\n"
+    "           frames outside the power log, and linear actuators, show the\n"
+    "           markers only. H.264 at the capture rate (of the first segment\n"
+    "           for a multi-rate video), so it plays in real time. It costs a\n"
+    "           SECOND decoding pass after the model: the beam needs the sync\n"
+    "           result of the whole first pass, and drawing in that pass would\n"
+    "           mean holding every frame in memory until the sync is known.\n"
     "\n"
     "Exit status: 0 all done; 2 bad usage or manifest (one recording);\n"
     "1 any other failure, or any failed recording among several.\n";
@@ -60,7 +70,7 @@ static void batch_subdir(const app_args *a, int i, char *out, size_t cap)
 }
 
 /* Recording `i` of `a`, start to end; returns its exit status. */
-static int run_one(const app_args *a, int i)
+static int run_one(const app_args *a, const app_run_options *opt, int i)
 {
     const char *dir = a->positional[i];
     core_recording rec;
@@ -76,7 +86,7 @@ static int run_one(const app_args *a, int i)
     status = app_output_dir("run", rec.dir, a->out && a->n_positional > 1 ? sub : a->out, out,
                             sizeof out);
     if (status == 0)
-        status = app_pipeline_run(&rec, out, &sum);
+        status = app_pipeline_run_with(&rec, out, opt, &sum);
     core_recording_free(&rec);
     return status;
 }
@@ -89,20 +99,35 @@ static int child_status(int wstatus)
     return CORE_EXIT_FAILURE;
 }
 
+/* --overlay anywhere among the options (not as the value of -o or -j). */
+static int wants_overlay(int argc, char **argv)
+{
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output") || !strcmp(argv[i], "-j") ||
+            !strcmp(argv[i], "--jobs"))
+            i++;
+        else if (!strcmp(argv[i], "--overlay"))
+            return 1;
+    }
+    return 0;
+}
+
 int app_cmd_run(int argc, char **argv)
 {
     if (app_wants_help(argc, argv)) {
         fputs(USAGE, stdout);
         return CORE_EXIT_OK;
     }
+    static const char *const own_flags[] = {"--overlay", NULL};
     app_args args;
-    if (app_parse_args("run", argc, argv, NULL, 0, &args))
+    if (app_parse_args("run", argc, argv, own_flags, 0, &args))
         return CORE_EXIT_USAGE;
     if (args.n_positional == 0)
         return app_usage_error("run", "expected at least one recording folder");
+    app_run_options opt = {.overlay = wants_overlay(argc, argv)};
     int n = args.n_positional, several = n > 1;
     if (!several)
-        return run_one(&args, 0);
+        return run_one(&args, &opt, 0);
 
     pid_t pids[APP_MAX_INPUTS];
     int status[APP_MAX_INPUTS];
@@ -112,7 +137,7 @@ int app_cmd_run(int argc, char **argv)
             fflush(NULL);
             pid_t pid = fork();
             if (pid == 0)
-                exit(run_one(&args, next));
+                exit(run_one(&args, &opt, next));
             if (pid < 0) {
                 perror("smalab run: fork");
                 status[next] = CORE_EXIT_FAILURE;

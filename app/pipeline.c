@@ -7,6 +7,7 @@
  */
 #include "app.h"
 #include "core.h"
+#include "pipeline_overlay.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -72,6 +73,7 @@ typedef struct pipeline {
     app_measured m;
     app_modelled md;
     int tracked, synced, modelled, sensed;
+    int overlay; /* --overlay: a second decoding pass after the figures */
 } pipeline;
 
 static int stage_track(void *ctx, app_run_summary *sum, core_error *err)
@@ -123,10 +125,19 @@ static int stage_score(void *ctx, app_run_summary *sum, core_error *err)
 static int stage_plot(void *ctx, app_run_summary *sum, core_error *err)
 {
     pipeline *p = ctx;
-    (void)sum;
     if (app_plot_run(p->rec, p->out_dir, &p->m, p->modelled ? &p->md : NULL, err))
         return -1;
-    return p->sensed ? app_plot_sensing(p->rec, p->out_dir, &p->m, err) : 0;
+    if (p->sensed && app_plot_sensing(p->rec, p->out_dir, &p->m, err))
+        return -1;
+    if (!p->overlay)
+        return 0;
+    app_overlay_stats st;
+    if (app_overlay_write(p->rec, p->out_dir, &p->m, p->modelled ? &p->md : NULL, &st, err))
+        return -1;
+    snprintf(sum->stages[APP_STAGE_PLOT].note, sizeof sum->stages[APP_STAGE_PLOT].note,
+             "overlay.mp4: %ld frames at %g fps, the model's beam on %ld (second decoding pass)",
+             st.frames, st.fps, st.frames_modelled);
+    return 0;
 }
 
 static int stage_report(void *ctx, app_run_summary *sum, core_error *err)
@@ -162,11 +173,18 @@ static int stage_sensing(void *ctx, app_run_summary *sum, core_error *err)
 
 int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_summary *sum)
 {
+    return app_pipeline_run_with(rec, out_dir, NULL, sum);
+}
+
+int app_pipeline_run_with(const core_recording *rec, const char *out_dir,
+                          const app_run_options *opt, app_run_summary *sum)
+{
     snprintf(sum->out_dir, sizeof sum->out_dir, "%s", out_dir);
     static pipeline p; /* large; one recording per process */
     memset(&p, 0, sizeof p);
     p.rec = rec;
     p.out_dir = out_dir;
+    p.overlay = opt && opt->overlay;
     run_stage(APP_STAGE_TRACK, stage_track, &p, sum);
     maybe_run(APP_STAGE_SYNC, p.tracked, "track", stage_sync, &p, sum);
     maybe_run(APP_STAGE_MODEL, p.synced, "sync", stage_model, &p, sum);

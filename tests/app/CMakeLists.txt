@@ -12,3 +12,8 @@ target_include_directories(test_app_run_sensing PRIVATE ${PROJECT_SOURCE_DIR}/te
 target_link_libraries(test_app_run_sensing PRIVATE smalab_core PkgConfig::CJSON)
 add_test(NAME app_run_sensing COMMAND test_app_run_sensing $<TARGET_FILE:smalab>)
 set_tests_properties(app_run_sensing PROPERTIES TIMEOUT 120)
+add_executable(test_app_overlay test_app_overlay.c)
+target_include_directories(test_app_overlay PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_app_overlay PRIVATE smalab_core smalab_capture PkgConfig::CJSON)
+add_test(NAME app_overlay COMMAND test_app_overlay $<TARGET_FILE:smalab>)
+set_tests_properties(app_overlay PROPERTIES TIMEOUT 60)

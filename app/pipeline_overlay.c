@@ -1,0 +1,195 @@
+/* pipeline_overlay.c — OUT/overlay.mp4: the video with the tracked markers
+ * and the model's beam drawn on every frame (`smalab run --overlay`).
+ *
+ * A second decoding pass after the model (why: pipeline_overlay.h). The
+ * drawing itself is plot_overlay's; this file maps the model's beam-frame
+ * mm back to image px and streams frames from the reader to the writer.
+ */
+#include "pipeline_overlay.h"
+
+#include "capture.h"
+#include "plot.h"
+#include "tracking.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The inverse of tracking_px_to_beam: beam frame mm -> image px. */
+typedef struct beam_to_px {
+    double h_inv[9]; /* plane mm -> image px (inverse of the calibration's homography) */
+    double origin_mm[2], cos_a, sin_a;
+    int y_sign;
+} beam_to_px;
+
+/* 3x3 inverse by the adjugate; -1 when singular. */
+static int invert3(const double h[9], double out[9])
+{
+    double c00 = h[4] * h[8] - h[5] * h[7], c01 = h[5] * h[6] - h[3] * h[8],
+           c02 = h[3] * h[7] - h[4] * h[6];
+    double det = h[0] * c00 + h[1] * c01 + h[2] * c02;
+    if (!(fabs(det) > 1e-300))
+        return -1;
+    double adj[9] = {c00, h[2] * h[7] - h[1] * h[8], h[1] * h[5] - h[2] * h[4],
+                     c01, h[0] * h[8] - h[2] * h[6], h[2] * h[3] - h[0] * h[5],
+                     c02, h[1] * h[6] - h[0] * h[7], h[0] * h[4] - h[1] * h[3]};
+    for (int i = 0; i < 9; i++)
+        out[i] = adj[i] / det;
+    return 0;
+}
+
+static int beam_to_px_init(beam_to_px *t, const struct tracking_calibration *cal,
+                           core_error *err)
+{
+    if (invert3(cal->homography, t->h_inv))
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "overlay: the calibration's homography is singular");
+    t->origin_mm[0] = cal->origin_plane_mm[0];
+    t->origin_mm[1] = cal->origin_plane_mm[1];
+    t->cos_a = cos(cal->axis_plane_rad);
+    t->sin_a = sin(cal->axis_plane_rad);
+    t->y_sign = cal->plane_y_sign;
+    return 0;
+}
+
+/* tracking_px_to_beam rotates plane mm about the origin into the beam frame
+ * and flips y by y_sign; undo that, then the homography. */
+static void beam_point_to_px(const beam_to_px *t, double x_mm, double y_mm, double *x_px,
+                             double *y_px)
+{
+    double yr = t->y_sign * y_mm;
+    double u = t->origin_mm[0] + t->cos_a * x_mm - t->sin_a * yr;
+    double v = t->origin_mm[1] + t->sin_a * x_mm + t->cos_a * yr;
+    const double *h = t->h_inv;
+    double w = h[6] * u + h[7] * v + h[8];
+    *x_px = (h[0] * u + h[1] * v + h[2]) / w;
+    *y_px = (h[3] * u + h[4] * v + h[5]) / w;
+}
+
+/* The model's centre line at frame k in image px: the clamp (beam-frame
+ * origin), then the model at each marker's arc length. Returns the number
+ * of points (0 when the frame is not modelled). */
+static size_t beam_line_px(const app_modelled *md, const beam_to_px *t, size_t k, double *bx,
+                           double *by)
+{
+    if (!md || md->is_linear || !md->x_mm || k >= md->n_frames)
+        return 0;
+    size_t nm = md->n_markers;
+    const double *x = md->x_mm + k * nm, *y = md->y_mm + k * nm;
+    for (size_t j = 0; j < nm; j++)
+        if (!isfinite(x[j]) || !isfinite(y[j]))
+            return 0;
+    beam_point_to_px(t, 0, 0, &bx[0], &by[0]);
+    for (size_t j = 0; j < nm; j++)
+        beam_point_to_px(t, x[j], y[j], &bx[j + 1], &by[j + 1]);
+    return nm + 1;
+}
+
+typedef struct overlay_pass {
+    capture_reader *rd;
+    capture_writer *wr;
+    plot_overlay *ov;
+    unsigned char *rgb;
+    double *mx, *my, *bx, *by;
+} overlay_pass;
+
+static void overlay_pass_free(overlay_pass *p)
+{
+    capture_writer_abort(p->wr); /* NULL after a successful close */
+    capture_close(p->rd);
+    plot_overlay_destroy(p->ov);
+    free(p->rgb);
+    free(p->mx);
+    free(p->my);
+    free(p->bx);
+    free(p->by);
+}
+
+/* Opens the reader, the drawing and the buffers; the writer comes last. */
+static int overlay_pass_open(overlay_pass *p, const core_recording *rec, const app_measured *m,
+                             const char *path, double fps, core_error *err)
+{
+    p->rd = capture_open(rec->video_path, err);
+    if (!p->rd)
+        return -1;
+    int w = capture_width(p->rd), h = capture_height(p->rd);
+    if (w != m->width_px || h != m->height_px)
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "%s: frames are %dx%d px on the second pass, %dx%d on the first",
+                              rec->video_path, w, h, m->width_px, m->height_px);
+    size_t nm = m->markers->n_markers;
+    p->ov = plot_overlay_create(w, h, err);
+    if (!p->ov)
+        return -1;
+    p->rgb = malloc((size_t)w * h * 3);
+    p->mx = malloc(nm * sizeof *p->mx);
+    p->my = malloc(nm * sizeof *p->my);
+    p->bx = malloc((nm + 1) * sizeof *p->bx);
+    p->by = malloc((nm + 1) * sizeof *p->by);
+    if (!p->rgb || !p->mx || !p->my || !p->bx || !p->by)
+        return core_error_set(err, CORE_EXIT_FAILURE, "overlay: out of memory");
+    p->wr = capture_writer_open(path, w, h, 3, fps, err);
+    return p->wr ? 0 : -1;
+}
+
+/* Draws and writes frame f. */
+static int overlay_frame(overlay_pass *p, const capture_frame *f, const app_measured *m,
+                         const app_modelled *md, const beam_to_px *t, app_overlay_stats *st,
+                         core_error *err)
+{
+    const core_marker_table *mt = m->markers;
+    size_t k = (size_t)f->index, nm = mt->n_markers, n_marks = 0;
+    if (k < mt->n_frames) { /* a frame the first pass did not see has no markers */
+        memcpy(p->mx, mt->x_px + k * nm, nm * sizeof *p->mx);
+        memcpy(p->my, mt->y_px + k * nm, nm * sizeof *p->my);
+        n_marks = nm;
+    }
+    size_t n_beam = beam_line_px(md, t, k, p->bx, p->by);
+    st->frames_modelled += n_beam > 0;
+    if (plot_overlay_draw(p->ov, f->gray, f->stride, n_marks, p->mx, p->my, n_beam, p->bx,
+                          p->by, p->rgb, err) ||
+        capture_writer_write(p->wr, p->rgb, (size_t)f->width * 3, err))
+        return -1;
+    st->frames++;
+    return 0;
+}
+
+int app_overlay_write(const core_recording *rec, const char *out_dir, const app_measured *m,
+                      const app_modelled *md, app_overlay_stats *stats, core_error *err)
+{
+    memset(stats, 0, sizeof *stats);
+    char path[4200];
+    if (app_path(path, sizeof path, out_dir, "overlay.mp4", err))
+        return -1;
+    beam_to_px t;
+    if (beam_to_px_init(&t, m->calibration, err))
+        return -1;
+    /* Real-time playback: the capture rate (of the first segment when the
+     * camera changed rate during the recording). */
+    stats->fps = capture_clock_fps(m->clock, 0);
+    overlay_pass p;
+    memset(&p, 0, sizeof p);
+    int rc = overlay_pass_open(&p, rec, m, path, stats->fps, err);
+    char label[64];
+    snprintf(label, sizeof label, "overlay %.50s", rec->name);
+    core_progress prog;
+    core_progress_start(&prog, label, (double)m->n_frames);
+    capture_frame f;
+    int got = 0;
+    while (rc == 0 && (got = capture_read(p.rd, &f, err)) == 1) {
+        rc = overlay_frame(&p, &f, m, md, &t, stats, err);
+        core_progress_update(&prog, (double)(f.index + 1));
+    }
+    core_progress_finish(&prog);
+    if (rc == 0 && got < 0)
+        rc = -1;
+    if (rc == 0) {
+        rc = capture_writer_close(p.wr, err);
+        p.wr = NULL;
+    }
+    if (rc)
+        core_error_prefix(err, "overlay.mp4: ");
+    overlay_pass_free(&p);
+    return rc;
+}

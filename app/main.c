@@ -2,6 +2,7 @@
 #include "app.h"
 #include "core.h"
 
+#include <malloc.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -30,6 +31,13 @@ static void usage(FILE *out)
 
 int main(int argc, char **argv)
 {
+    /* Byte-identical videos: libx264's AVX-512 code reads a little of its
+     * own uninitialised frame buffers (~450 KB blocks). glibc serves such
+     * blocks from fresh zeroed mmap pages only while its mmap threshold
+     * stays put; pinning it keeps a second encoder in this process from
+     * getting recycled heap memory (measured: 3 of 3 identical files
+     * instead of 3 different ones). */
+    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
     if (argc < 2) {
         usage(stderr);
         return CORE_EXIT_USAGE;

@@ -34,10 +34,12 @@
  *
  * Everything random comes from one seeded generator (samples/rng.c), so a
  * given seed gives byte-identical files from one run of the program to the
- * next. (Within one process, a second generation renders identical frames
- * but libx264, as called by OpenCV, may then emit a slightly different
- * bitstream: its output was seen to depend on heap contents, e.g. under
- * MALLOC_PERTURB_. tests/samples checks byte identity across processes.)
+ * next. (libx264's AVX-512 macroblock-tree code reads a little of its own
+ * uninitialised per-frame buffer, so its bitstream can follow recycled heap
+ * contents. The `smalab` program pins glibc's mmap threshold (app/main.c)
+ * so that those large buffers always come from fresh, zeroed pages; a
+ * caller embedding this library in another program should do the same.
+ * tests/samples checks byte identity across processes.)
  */
 #ifndef SMALAB_SAMPLES_H
 #define SMALAB_SAMPLES_H

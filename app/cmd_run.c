@@ -36,7 +36,8 @@ static const char USAGE[] =
     "           for a multi-rate video), so it plays in real time. It costs a\n"
     "           SECOND decoding pass after the model: the beam needs the sync\n"
     "           result of the whole first pass, and drawing in that pass would\n"
-    "           mean holding every frame in memory until the sync is known.\n"
+    "           mean holding every frame in memory until the sync is known\n"
+    "           (docs/overlay.md).\n"
     "\n"
     "Exit status: 0 all done; 2 bad usage or manifest (one recording);\n"
     "1 any other failure, or any failed recording among several.\n";

@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* The inverse of tracking_px_to_beam: beam frame mm -> image px. */
 typedef struct beam_to_px {
@@ -155,10 +156,18 @@ static int overlay_frame(overlay_pass *p, const capture_frame *f, const app_meas
     return 0;
 }
 
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 int app_overlay_write(const core_recording *rec, const char *out_dir, const app_measured *m,
                       const app_modelled *md, app_overlay_stats *stats, core_error *err)
 {
     memset(stats, 0, sizeof *stats);
+    double t0 = now_s();
     char path[4200];
     if (app_path(path, sizeof path, out_dir, "overlay.mp4", err))
         return -1;
@@ -188,8 +197,13 @@ int app_overlay_write(const core_recording *rec, const char *out_dir, const app_
         rc = capture_writer_close(p.wr, err);
         p.wr = NULL;
     }
-    if (rc)
-        core_error_prefix(err, "overlay.mp4: ");
     overlay_pass_free(&p);
-    return rc;
+    if (rc) {
+        core_error_prefix(err, "overlay.mp4: ");
+        return rc;
+    }
+    double seconds = now_s() - t0; /* stderr only: report.md stays byte-identical */
+    fprintf(stderr, "%s: overlay.mp4: %ld frames in %.2f s (%.2f ms per frame)\n", rec->name,
+            stats->frames, seconds, stats->frames ? 1e3 * seconds / stats->frames : 0.0);
+    return 0;
 }

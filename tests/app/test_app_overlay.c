@@ -1,8 +1,9 @@
 /* `smalab run --overlay` on a rendered unimorph sample: OUT/overlay.mp4
  * has every frame of the video at its size; at the rendered (true) marker
  * positions of a mid frame the marker rings are drawn; far from the beam
- * the video's pixels are unchanged; report.md names the file; a run
- * without --overlay writes none.
+ * the video's pixels are unchanged; the same input gives the same bytes;
+ * report.md names the file; a run without --overlay writes none; frames
+ * past the end of the power log show the markers but no beam.
  *
  * capture_read returns 8-bit gray (OpenCV's BGR -> gray luma), so the
  * drawing is seen through its luma: the sky-blue ring (#56B4E9) has luma
@@ -149,28 +150,42 @@ static void check_rings(const unsigned char *ov, const unsigned char *video, int
 }
 
 /* Halfway between neighbouring true markers (outside their rings) the
- * overlay shows the model's beam line, brighter than the gray beam strip
- * of the video there (at most ~98). The model is within ~1 mm (2 px here)
- * of the truth: a 5x5 block. */
-static void check_beam(const unsigned char *ov, const unsigned char *video, int w, int h,
-                       const double *mx, const double *my, size_t n)
+ * model's beam line, where drawn, is brighter than the gray beam strip of
+ * the video there (at most ~98). The model is within ~1 mm (2 px here) of
+ * the truth: a 5x5 block. Returns the midpoints showing the line; `*samples`
+ * the midpoints inside the frame. */
+static int beam_midpoints_drawn(const unsigned char *ov, const unsigned char *video, int w,
+                                int h, const double *mx, const double *my, size_t n,
+                                int *samples, double *worst)
 {
-    int drawn = 0, samples = 0;
-    double worst = 0;
+    int drawn = 0;
+    *samples = 0;
+    *worst = 0;
     for (size_t j = 0; j + 1 < n; j++) {
         double x = (mx[j] + mx[j + 1]) / 2, y = (my[j] + my[j + 1]) / 2;
         double o = luma_near(ov, w, h, x, y, 2), v = luma_near(video, w, h, x, y, 2);
         if (isnan(o))
             continue;
-        samples++;
-        worst = fmax(worst, fabs(o - BEAM_LUMA));
+        (*samples)++;
+        *worst = fmax(*worst, fabs(o - BEAM_LUMA));
         drawn += fabs(o - BEAM_LUMA) < 15 && o - v > 15;
     }
+    return drawn;
+}
+
+static void check_beam(const unsigned char *ov, const unsigned char *video, int w, int h,
+                       const double *mx, const double *my, size_t n, int want_drawn,
+                       const char *which)
+{
+    int samples;
+    double worst;
+    int drawn = beam_midpoints_drawn(ov, video, w, h, mx, my, n, &samples, &worst);
     char label[256];
     snprintf(label, sizeof label,
-             "beam luma ~%.0f on %d of %d midpoints between true markers (worst off by %.0f)",
-             BEAM_LUMA, drawn, samples, worst);
-    check_true(label, samples == (int)n - 1 && drawn == samples);
+             "%s: beam luma ~%.0f on %d of %d midpoints between true markers (want %s; worst "
+             "off by %.0f)",
+             which, BEAM_LUMA, drawn, samples, want_drawn ? "all" : "none", worst);
+    check_true(label, samples == (int)n - 1 && drawn == (want_drawn ? samples : 0));
 }
 
 /* Over the pixels more than 15 px from the beam: the mean |a - b| and the
@@ -279,6 +294,76 @@ static int file_contains(const char *path, const char *needle)
     return found;
 }
 
+/* Keeps the header and the first `n_keep` samples of an N6705 CSV log. */
+static int truncate_csv_log(const char *path, long n_keep)
+{
+    char tmp[4300];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *in = fopen(path, "r"), *out = fopen(tmp, "w");
+    int in_data = 0;
+    long kept = 0;
+    char line[4096];
+    while (in && out && fgets(line, sizeof line, in)) {
+        if (in_data && kept++ >= n_keep)
+            break;
+        fputs(line, out);
+        in_data |= !strncmp(line, "Sample,", 7);
+    }
+    int ok = in && out && in_data;
+    if (in)
+        fclose(in);
+    if (out)
+        ok &= fclose(out) == 0;
+    return ok && rename(tmp, path) == 0 ? 0 : -1;
+}
+
+/* The power log ends 3 s into the 4 s video: a frame past its end shows the
+ * markers and no beam; a frame inside still shows the beam. */
+static void check_log_ends_early(void)
+{
+    char args[4096], path[4200], video[4200];
+    snprintf(args, sizeof args,
+             "sample unimorph-step --size 320x256 --fps 50 --duration 4 --log n6705-csv -o "
+             "%s/short",
+             base);
+    check_true("smalab sample --log n6705-csv writes the recording", sh(args) == 0);
+    core_error err;
+    core_error_clear(&err);
+    snprintf(path, sizeof path, "%s/short/truth.json", base);
+    cJSON *truth = core_json_read(path, &err);
+    if (!check_true("short: truth.json reads", truth != NULL))
+        return;
+    double offset_s = cJSON_GetObjectItemCaseSensitive(truth, "offset_s")->valuedouble;
+    double dt = cJSON_GetObjectItemCaseSensitive(truth, "log_sample_interval_s")->valuedouble;
+    snprintf(path, sizeof path, "%s/short/datalog.csv", base);
+    check_true("the log is cut at video time 3 s",
+               truncate_csv_log(path, lround((offset_s + 3.0) / dt)) == 0);
+    snprintf(args, sizeof args, "run %s/short --overlay -o %s/short-out", base, base);
+    check_true("short: smalab run --overlay exits 0", sh(args) == 0);
+    snprintf(video, sizeof video, "%s/short/%s", base,
+             cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(truth, "video")));
+    snprintf(path, sizeof path, "%s/short-out/overlay.mp4", base);
+    unsigned char *ov = NULL, *vid = NULL;
+    int ow = 0, oh = 0, vw = 0, vh = 0;
+    long n_ov = read_all(path, &ov, &ow, &oh), n_vid = read_all(video, &vid, &vw, &vh);
+    check_true("short: overlay frames = video frames", n_vid == 200 && n_ov == n_vid);
+    if (n_ov == 200 && n_vid == 200 && ow == vw && oh == vh) {
+        size_t size = (size_t)vw * vh;
+        const int frames[2] = {100, 175}; /* video time 2.0 s (in the log), 3.5 s (past it) */
+        for (int i = 0; i < 2; i++) {
+            double mx[64], my[64];
+            size_t n = truth_markers(truth, frames[i], mx, my, 64);
+            const unsigned char *o = ov + frames[i] * size, *v = vid + frames[i] * size;
+            check_rings(o, v, vw, vh, mx, my, n);
+            check_beam(o, v, vw, vh, mx, my, n, i == 0,
+                       i == 0 ? "frame 100 (in the log)" : "frame 175 (past the log)");
+        }
+    }
+    free(ov);
+    free(vid);
+    cJSON_Delete(truth);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) {
@@ -326,7 +411,7 @@ int main(int argc, char **argv)
         check_true("the re-encoded reference decodes", n_plain == n_vid && pw == vw && ph == vh);
         if (n >= 2) {
             check_rings(ov + k * size, vid + k * size, vw, vh, mx, my, n);
-            check_beam(ov + k * size, vid + k * size, vw, vh, mx, my, n);
+            check_beam(ov + k * size, vid + k * size, vw, vh, mx, my, n, 1, "mid frame");
             if (n_plain == n_vid)
                 check_untouched(ov + k * size, vid + k * size, plain + k * size, vw, vh, mx,
                                 my, n);
@@ -351,6 +436,8 @@ int main(int argc, char **argv)
     check_true("without --overlay no overlay.mp4", !exists(path));
     snprintf(path, sizeof path, "%s/plain/report.md", base);
     check_true("without --overlay report.md does not name it", !file_contains(path, "overlay.mp4"));
+
+    check_log_ends_early();
 
     snprintf(args, sizeof args, "rm -rf %s", base);
     if (system(args) != 0)

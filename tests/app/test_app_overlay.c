@@ -317,21 +317,94 @@ static int truncate_csv_log(const char *path, long n_keep)
     return ok && rename(tmp, path) == 0 ? 0 : -1;
 }
 
+/* A recording's video and its overlay, every frame decoded. */
+typedef struct decoded_pair {
+    unsigned char *ov, *vid;
+    long n_ov, n_vid; /* frames; -1 when unreadable */
+    int ow, oh, vw, vh;
+} decoded_pair;
+
+/* BASE/rec/truth.json (NULL with a failed check when unreadable). */
+static cJSON *read_truth(const char *rec)
+{
+    char path[4200];
+    core_error err;
+    core_error_clear(&err);
+    snprintf(path, sizeof path, "%s/%s/truth.json", base, rec);
+    cJSON *truth = core_json_read(path, &err);
+    check_true("truth.json reads", truth != NULL);
+    return truth;
+}
+
+/* Decodes BASE/rec's video and BASE/out/overlay.mp4; 1 when both have the
+ * same frame count (> 0) and size. */
+static int read_pair(const char *rec, const char *out, const cJSON *truth, decoded_pair *p)
+{
+    char path[4200], video[4200];
+    snprintf(video, sizeof video, "%s/%s/%s", base, rec,
+             cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(truth, "video")));
+    snprintf(path, sizeof path, "%s/%s/overlay.mp4", base, out);
+    memset(p, 0, sizeof *p);
+    p->n_ov = read_all(path, &p->ov, &p->ow, &p->oh);
+    p->n_vid = read_all(video, &p->vid, &p->vw, &p->vh);
+    check_true("the video decodes", p->n_vid > 0);
+    check_near("overlay frames = video frames", (double)p->n_ov, (double)p->n_vid, 0);
+    check_near("overlay width, px", p->ow, p->vw, 0);
+    check_near("overlay height, px", p->oh, p->vh, 0);
+    return p->n_vid > 0 && p->n_ov == p->n_vid && p->ow == p->vw && p->oh == p->vh;
+}
+
+static void pair_free(decoded_pair *p)
+{
+    free(p->ov);
+    free(p->vid);
+}
+
+/* The whole video inside the power log: at the mid frame the rings and the
+ * beam are drawn and the rest is the video. */
+static void check_mid_frame(void)
+{
+    cJSON *truth = read_truth("rec");
+    decoded_pair p = {0};
+    if (!truth || !read_pair("rec", "out", truth, &p)) {
+        pair_free(&p);
+        cJSON_Delete(truth);
+        return;
+    }
+    int k = (int)(p.n_vid / 2), w = p.vw, h = p.vh;
+    size_t size = (size_t)w * h;
+    const unsigned char *o = p.ov + k * size, *v = p.vid + k * size;
+    double mx[64], my[64];
+    size_t n = truth_markers(truth, k, mx, my, 64);
+    unsigned char *plain = NULL;
+    int pw = 0, ph = 0;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/plain.mp4", base);
+    long n_plain = reencode(path, p.vid, p.n_vid, w, h, &plain, &pw, &ph);
+    check_true("the re-encoded reference decodes", n_plain == p.n_vid && pw == w && ph == h);
+    if (check_true("truth has markers at the mid frame", n >= 2)) {
+        check_rings(o, v, w, h, mx, my, n);
+        check_beam(o, v, w, h, mx, my, n, 1, "mid frame");
+        if (n_plain == p.n_vid)
+            check_untouched(o, v, plain + k * size, w, h, mx, my, n);
+    }
+    free(plain);
+    pair_free(&p);
+    cJSON_Delete(truth);
+}
+
 /* The power log ends 3 s into the 4 s video: a frame past its end shows the
  * markers and no beam; a frame inside still shows the beam. */
 static void check_log_ends_early(void)
 {
-    char args[4096], path[4200], video[4200];
+    char args[4096], path[4200];
     snprintf(args, sizeof args,
              "sample unimorph-step --size 320x256 --fps 50 --duration 4 --log n6705-csv -o "
              "%s/short",
              base);
     check_true("smalab sample --log n6705-csv writes the recording", sh(args) == 0);
-    core_error err;
-    core_error_clear(&err);
-    snprintf(path, sizeof path, "%s/short/truth.json", base);
-    cJSON *truth = core_json_read(path, &err);
-    if (!check_true("short: truth.json reads", truth != NULL))
+    cJSON *truth = read_truth("short");
+    if (!truth)
         return;
     double offset_s = cJSON_GetObjectItemCaseSensitive(truth, "offset_s")->valuedouble;
     double dt = cJSON_GetObjectItemCaseSensitive(truth, "log_sample_interval_s")->valuedouble;
@@ -340,27 +413,20 @@ static void check_log_ends_early(void)
                truncate_csv_log(path, lround((offset_s + 3.0) / dt)) == 0);
     snprintf(args, sizeof args, "run %s/short --overlay -o %s/short-out", base, base);
     check_true("short: smalab run --overlay exits 0", sh(args) == 0);
-    snprintf(video, sizeof video, "%s/short/%s", base,
-             cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(truth, "video")));
-    snprintf(path, sizeof path, "%s/short-out/overlay.mp4", base);
-    unsigned char *ov = NULL, *vid = NULL;
-    int ow = 0, oh = 0, vw = 0, vh = 0;
-    long n_ov = read_all(path, &ov, &ow, &oh), n_vid = read_all(video, &vid, &vw, &vh);
-    check_true("short: overlay frames = video frames", n_vid == 200 && n_ov == n_vid);
-    if (n_ov == 200 && n_vid == 200 && ow == vw && oh == vh) {
-        size_t size = (size_t)vw * vh;
+    decoded_pair p = {0};
+    if (read_pair("short", "short-out", truth, &p) && p.n_vid == 200) {
+        size_t size = (size_t)p.vw * p.vh;
         const int frames[2] = {100, 175}; /* video time 2.0 s (in the log), 3.5 s (past it) */
         for (int i = 0; i < 2; i++) {
             double mx[64], my[64];
             size_t n = truth_markers(truth, frames[i], mx, my, 64);
-            const unsigned char *o = ov + frames[i] * size, *v = vid + frames[i] * size;
-            check_rings(o, v, vw, vh, mx, my, n);
-            check_beam(o, v, vw, vh, mx, my, n, i == 0,
+            const unsigned char *o = p.ov + frames[i] * size, *v = p.vid + frames[i] * size;
+            check_rings(o, v, p.vw, p.vh, mx, my, n);
+            check_beam(o, v, p.vw, p.vh, mx, my, n, i == 0,
                        i == 0 ? "frame 100 (in the log)" : "frame 175 (past the log)");
         }
     }
-    free(ov);
-    free(vid);
+    pair_free(&p);
     cJSON_Delete(truth);
 }
 
@@ -373,60 +439,18 @@ int main(int argc, char **argv)
     smalab = argv[1];
     if (!mkdtemp(base))
         return 1;
-    char args[4096], path[4200], video[4200];
+    char args[4096], path[4200], again[4200];
     snprintf(args, sizeof args,
              "sample unimorph-step --size 320x256 --fps 50 --duration 4 -o %s/rec", base);
     check_true("smalab sample writes the recording", sh(args) == 0);
     snprintf(args, sizeof args, "run %s/rec --overlay -o %s/out", base, base);
     check_true("smalab run --overlay exits 0", sh(args) == 0);
-
-    core_error err;
-    core_error_clear(&err);
-    snprintf(path, sizeof path, "%s/rec/truth.json", base);
-    cJSON *truth = core_json_read(path, &err);
-    check_true("truth.json reads", truth != NULL);
-    if (!truth)
-        return check_exit_status();
-    snprintf(video, sizeof video, "%s/rec/%s", base,
-             cJSON_GetStringValue(cJSON_GetObjectItemCaseSensitive(truth, "video")));
-    snprintf(path, sizeof path, "%s/out/overlay.mp4", base);
-
-    unsigned char *ov = NULL, *vid = NULL;
-    int ow = 0, oh = 0, vw = 0, vh = 0;
-    long n_ov = read_all(path, &ov, &ow, &oh), n_vid = read_all(video, &vid, &vw, &vh);
-    check_true("the video decodes", n_vid > 0);
-    check_near("overlay frames = video frames", (double)n_ov, (double)n_vid, 0);
-    check_near("overlay width, px", ow, vw, 0);
-    check_near("overlay height, px", oh, vh, 0);
-    if (n_ov == n_vid && n_vid > 0 && ow == vw && oh == vh) {
-        int k = (int)(n_vid / 2);
-        double mx[64], my[64];
-        size_t n = truth_markers(truth, k, mx, my, 64);
-        check_true("truth has markers at the mid frame", n >= 2);
-        size_t size = (size_t)vw * vh;
-        unsigned char *plain = NULL;
-        int pw = 0, ph = 0;
-        snprintf(path, sizeof path, "%s/plain.mp4", base);
-        long n_plain = reencode(path, vid, n_vid, vw, vh, &plain, &pw, &ph);
-        check_true("the re-encoded reference decodes", n_plain == n_vid && pw == vw && ph == vh);
-        if (n >= 2) {
-            check_rings(ov + k * size, vid + k * size, vw, vh, mx, my, n);
-            check_beam(ov + k * size, vid + k * size, vw, vh, mx, my, n, 1, "mid frame");
-            if (n_plain == n_vid)
-                check_untouched(ov + k * size, vid + k * size, plain + k * size, vw, vh, mx,
-                                my, n);
-        }
-        free(plain);
-    }
-    free(ov);
-    free(vid);
-    cJSON_Delete(truth);
+    check_mid_frame();
 
     snprintf(path, sizeof path, "%s/out/report.md", base);
     check_true("report.md names overlay.mp4", file_contains(path, "overlay.mp4"));
     snprintf(args, sizeof args, "run %s/rec --overlay -o %s/again", base, base);
     check_true("a second smalab run --overlay exits 0", sh(args) == 0);
-    char again[4200];
     snprintf(path, sizeof path, "%s/out/overlay.mp4", base);
     snprintf(again, sizeof again, "%s/again/overlay.mp4", base);
     check_true("same input -> byte-identical overlay.mp4", same_bytes(path, again));

@@ -156,6 +156,33 @@ static int overlay_frame(overlay_pass *p, const capture_frame *f, const app_meas
     return 0;
 }
 
+/* Every frame of the second pass, drawn and written. */
+static int draw_all(overlay_pass *p, const core_recording *rec, const app_measured *m,
+                    const app_modelled *md, const beam_to_px *t, app_overlay_stats *st,
+                    core_error *err)
+{
+    char label[64];
+    snprintf(label, sizeof label, "overlay %.50s", rec->name);
+    core_progress prog;
+    core_progress_start(&prog, label, (double)m->n_frames);
+    capture_frame f;
+    int got;
+    while ((got = capture_read(p->rd, &f, err)) == 1) {
+        if (overlay_frame(p, &f, m, md, t, st, err))
+            return -1;
+        core_progress_update(&prog, (double)(f.index + 1));
+    }
+    core_progress_finish(&prog);
+    if (got < 0)
+        return -1;
+    if ((size_t)st->frames != m->n_frames) /* the decoder disagrees with itself */
+        fprintf(stderr,
+                "smalab run: warning: %s: %ld frames decoded for the overlay, %zu when "
+                "tracking; frames past %zu have no markers\n",
+                rec->video_path, st->frames, m->n_frames, m->n_frames);
+    return 0;
+}
+
 static double now_s(void)
 {
     struct timespec ts;
@@ -180,19 +207,8 @@ int app_overlay_write(const core_recording *rec, const char *out_dir, const app_
     overlay_pass p;
     memset(&p, 0, sizeof p);
     int rc = overlay_pass_open(&p, rec, m, path, stats->fps, err);
-    char label[64];
-    snprintf(label, sizeof label, "overlay %.50s", rec->name);
-    core_progress prog;
-    core_progress_start(&prog, label, (double)m->n_frames);
-    capture_frame f;
-    int got = 0;
-    while (rc == 0 && (got = capture_read(p.rd, &f, err)) == 1) {
-        rc = overlay_frame(&p, &f, m, md, &t, stats, err);
-        core_progress_update(&prog, (double)(f.index + 1));
-    }
-    core_progress_finish(&prog);
-    if (rc == 0 && got < 0)
-        rc = -1;
+    if (rc == 0)
+        rc = draw_all(&p, rec, m, md, &t, stats, err);
     if (rc == 0) {
         rc = capture_writer_close(p.wr, err);
         p.wr = NULL;

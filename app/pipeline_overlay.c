@@ -69,12 +69,13 @@ static void beam_point_to_px(const beam_to_px *t, double x_mm, double y_mm, doub
 }
 
 /* The model's centre line at frame k in image px: the clamp (beam-frame
- * origin), then the model at each marker's arc length. Returns the number
- * of points (0 when the frame is not modelled). */
+ * origin), then the model at each marker's arc length, into bx/by (room
+ * for `cap` points). Returns the number of points (0 when the frame is not
+ * modelled). */
 static size_t beam_line_px(const app_modelled *md, const beam_to_px *t, size_t k, double *bx,
-                           double *by)
+                           double *by, size_t cap)
 {
-    if (!md || md->is_linear || !md->x_mm || k >= md->n_frames)
+    if (!md || md->is_linear || !md->x_mm || k >= md->n_frames || md->n_markers + 1 > cap)
         return 0;
     size_t nm = md->n_markers;
     const double *x = md->x_mm + k * nm, *y = md->y_mm + k * nm;
@@ -146,7 +147,7 @@ static int overlay_frame(overlay_pass *p, const capture_frame *f, const app_meas
         memcpy(p->my, mt->y_px + k * nm, nm * sizeof *p->my);
         n_marks = nm;
     }
-    size_t n_beam = beam_line_px(md, t, k, p->bx, p->by);
+    size_t n_beam = beam_line_px(md, t, k, p->bx, p->by, nm + 1);
     st->frames_modelled += n_beam > 0;
     if (plot_overlay_draw(p->ov, f->gray, f->stride, n_marks, p->mx, p->my, n_beam, p->bx,
                           p->by, p->rgb, err) ||

@@ -34,14 +34,19 @@ static void usage(FILE *out)
             "  --sweep KEY=LO:HI:STEP  design sweep (once or twice: a grid): simulates every\n"
             "                   design and writes OUT/sweep.csv (tip position, tip angle and\n"
             "                   maximum curvature at the maximum deformation) and\n"
-            "                   OUT/sweep.png (the swept configurations). KEY is one of\n"
-            "                   offset_mm width_mm thickness_mm modulus_GPa density_kg_m3\n"
-            "                   damping_bend prestrain diameter_mm wires payload_kg\n");
+            "                   OUT/sweep.png (the swept configurations). KEY is any numeric\n"
+            "                   key of actuator.yaml, in its units, nested keys with dots:\n"
+            "                   offset_mm, payload_kg, beam.thickness_mm, beam.modulus_GPa,\n"
+            "                   sma.prestrain, sma.wires, segments.0.offset_mm, ... (all are\n"
+            "                   listed in docs/manifest.md); offset_mm also sets the offset\n"
+            "                   of every segment. The short names width_mm thickness_mm\n"
+            "                   modulus_GPa density_kg_m3 damping_bend (beam.) and prestrain\n"
+            "                   diameter_mm wires (sma.) are kept.\n");
 }
 
 /* One swept key: values lo, lo + step, ... <= hi. */
 typedef struct sweep_axis {
-    char key[32];
+    char key[64]; /* as the user wrote it */
     double lo, hi, step;
     size_t n;
 } sweep_axis;
@@ -55,22 +60,31 @@ typedef struct options {
     int n_sweep;
 } options;
 
-static const char *const SWEEP_KEYS[] = {"offset_mm", "width_mm", "thickness_mm", "modulus_GPa",
-                                         "density_kg_m3", "damping_bend", "prestrain",
-                                         "diameter_mm", "wires", "payload_kg"};
+/* The short names --sweep took before it took any key of actuator.yaml. */
+static const char *const SHORT_KEYS[][2] = {
+    {"width_mm", "beam.width_mm"},       {"thickness_mm", "beam.thickness_mm"},
+    {"modulus_GPa", "beam.modulus_GPa"}, {"density_kg_m3", "beam.density_kg_m3"},
+    {"damping_bend", "beam.damping_bend"}, {"prestrain", "sma.prestrain"},
+    {"diameter_mm", "sma.diameter_mm"},  {"wires", "sma.wires"},
+};
 
-/* "KEY=LO:HI:STEP" */
+/* The actuator.yaml key `key` stands for. */
+static const char *full_key(const char *key)
+{
+    for (size_t i = 0; i < sizeof SHORT_KEYS / sizeof *SHORT_KEYS; i++)
+        if (!strcmp(key, SHORT_KEYS[i][0]))
+            return SHORT_KEYS[i][1];
+    return key;
+}
+
+/* "KEY=LO:HI:STEP"; KEY is checked against the actuator once it is loaded. */
 static int parse_sweep(const char *text, sweep_axis *ax)
 {
     const char *eq = strchr(text, '=');
     size_t klen = eq ? (size_t)(eq - text) : 0;
-    int known = 0;
-    for (size_t i = 0; eq && i < sizeof SWEEP_KEYS / sizeof *SWEEP_KEYS; i++)
-        known |= strlen(SWEEP_KEYS[i]) == klen && !strncmp(SWEEP_KEYS[i], text, klen);
-    if (!known)
-        return app_usage_error(CMD, "--sweep '%s': expected KEY=LO:HI:STEP with KEY one of "
-                               "offset_mm width_mm thickness_mm modulus_GPa density_kg_m3 "
-                               "damping_bend prestrain diameter_mm wires payload_kg", text);
+    if (!klen || klen >= sizeof ax->key)
+        return app_usage_error(CMD, "--sweep '%s': expected KEY=LO:HI:STEP with KEY a numeric "
+                               "key of actuator.yaml (docs/manifest.md)", text);
     memcpy(ax->key, text, klen);
     ax->key[klen] = 0;
     char tail[128];
@@ -301,59 +315,65 @@ done:
     return rc;
 }
 
-/* Sets swept key `key` to `v` (the manifest's units) in `a`. */
-static void apply_key(core_actuator *a, const char *key, double v)
+/* Sets swept key `key` to `v` (actuator.yaml's units) in `a`. As documented
+ * (docs/simulate.md), offset_mm sets the offset of every segment and wires
+ * is rounded. */
+static int apply_key(core_actuator *a, const char *key, double v, core_error *err)
 {
-    if (!strcmp(key, "offset_mm")) {
-        a->offset_m = v * 1e-3;
-        for (size_t i = 0; i < a->n_segments; i++)
-            a->segments[i].offset_m = v * 1e-3;
-    } else if (!strcmp(key, "width_mm")) {
-        a->width_m = v * 1e-3;
-    } else if (!strcmp(key, "thickness_mm")) {
-        a->thickness_m = v * 1e-3;
-    } else if (!strcmp(key, "modulus_GPa")) {
-        a->modulus_Pa = v * 1e9;
-    } else if (!strcmp(key, "density_kg_m3")) {
-        a->density_kg_m3 = v;
-    } else if (!strcmp(key, "damping_bend")) {
-        a->damping_bend_Nm2s = v;
-    } else if (!strcmp(key, "prestrain")) {
-        a->sma.prestrain = v;
-    } else if (!strcmp(key, "diameter_mm")) {
-        a->sma.diameter_m = v * 1e-3;
-    } else if (!strcmp(key, "wires")) {
-        a->sma.wires = (int)lround(v);
-    } else {
-        a->payload_kg = v;
+    const char *full = full_key(key);
+    if (!strcmp(full, "sma.wires"))
+        v = round(v);
+    if (core_actuator_set_number(a, full, v, err))
+        return -1;
+    for (size_t i = 0; !strcmp(full, "offset_mm") && i < a->n_segments; i++) {
+        char seg[64];
+        snprintf(seg, sizeof seg, "segments.%zu.offset_mm", i);
+        if (core_actuator_set_number(a, seg, v, err))
+            return -1;
     }
+    return 0;
+}
+
+/* The actuator of one design: loaded afresh (so that keys whose derived
+ * values follow them, such as beam.length_mm's markers, own their arrays)
+ * with the swept keys set. */
+static int design_actuator(const options *o, const double *value, core_actuator *a,
+                           core_error *err)
+{
+    if (core_actuator_load(a, o->actuator, err))
+        return -1;
+    for (int k = 0; k < o->n_sweep; k++) {
+        if (apply_key(a, o->sweep[k].key, value[k], err)) {
+            core_error_prefix(err, "%s: --sweep: ", o->actuator);
+            core_actuator_free(a);
+            return -1;
+        }
+    }
+    return 0;
 }
 
 /* One design's row of sweep.csv and its configuration at the maximum
  * deformation (the largest tip displacement from the rest frame). */
 typedef struct design {
     double value[2], tip_x_mm, tip_y_mm, tip_angle_deg, max_curvature_per_m, time_s;
-    double *x_mm, *y_mm; /* n_markers */
+    size_t n_markers;
+    double *xy_mm; /* x of the n_markers, then y; owned */
 } design;
 
-static int simulate_design(const core_actuator *base, const options *o,
-                           const dynamic_setup *ds, design *d, core_error *err)
+static int simulate_design(const options *o, const dynamic_setup *ds, design *d, core_error *err)
 {
-    core_actuator a = *base;
-    core_segment seg[64];
-    if (a.n_segments > 64)
-        return core_error_set(err, CORE_EXIT_USAGE, "%s: more than 64 segments", o->actuator);
-    memcpy(seg, base->segments, a.n_segments * sizeof *seg);
-    a.segments = a.n_segments ? seg : NULL;
-    for (int k = 0; k < o->n_sweep; k++)
-        apply_key(&a, o->sweep[k].key, d->value[k]);
+    core_actuator a;
+    if (design_actuator(o, d->value, &a, err))
+        return -1;
     model_unimorph_result *res = NULL;
     if (model_unimorph_simulate(&a, &ds->drive, ds->times, ds->n, &ds->mo, &res, err)) {
         core_error_prefix(err, "%s with %s = %g%s%s: ", o->actuator, o->sweep[0].key, d->value[0],
                           o->n_sweep > 1 ? ", " : "", o->n_sweep > 1 ? o->sweep[1].key : "");
+        core_actuator_free(&a);
         return -1;
     }
-    size_t best = 0;
+    core_actuator_free(&a);
+    size_t best = 0, nm = res->n_markers;
     double far = -1;
     for (size_t k = 0; k < res->n_times; k++) {
         double e = hypot(res->tip_x_mm[k] - res->tip_x_mm[0], res->tip_y_mm[k] - res->tip_y_mm[0]);
@@ -365,12 +385,14 @@ static int simulate_design(const core_actuator *base, const options *o,
     d->tip_angle_deg = res->tip_angle_rad[best] * 180 / M_PI;
     d->max_curvature_per_m = res->max_curvature_per_m[best];
     d->time_s = res->time_s[best];
-    for (size_t j = 0; j < res->n_markers; j++) {
-        d->x_mm[j] = res->x_mm[best * res->n_markers + j];
-        d->y_mm[j] = res->y_mm[best * res->n_markers + j];
+    d->xy_mm = malloc(2 * (nm ? nm : 1) * sizeof *d->xy_mm);
+    d->n_markers = d->xy_mm ? nm : 0;
+    for (size_t j = 0; j < d->n_markers; j++) {
+        d->xy_mm[j] = res->x_mm[best * nm + j];
+        d->xy_mm[nm + j] = res->y_mm[best * nm + j];
     }
     model_unimorph_result_destroy(res);
-    return 0;
+    return d->xy_mm ? 0 : core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
 }
 
 static int write_sweep(const options *o, const design *d, size_t n, const char *out_dir,
@@ -405,14 +427,14 @@ static int write_sweep(const options *o, const design *d, size_t n, const char *
     return core_csv_close(&w, err);
 }
 
-static int plot_sweep(const options *o, const design *d, size_t n, size_t n_markers,
-                      const char *out_dir, core_error *err)
+static int plot_sweep(const options *o, const design *d, size_t n, const char *out_dir,
+                      core_error *err)
 {
     plot_figure *fig = plot_figure_create(640, 560, 1, 1, err);
     if (!fig)
         return -1;
     plot_panel *p = plot_figure_panel(fig, 0, 0);
-    char title[160], path[4096];
+    char title[256], path[4096];
     snprintf(title, sizeof title, "Maximum deformation per design (%s%s%s)", o->sweep[0].key,
              o->n_sweep > 1 ? " x " : "", o->n_sweep > 1 ? o->sweep[1].key : "");
     int rc = plot_figure_set_title(fig, title) || plot_panel_set_xlabel(p, "x (mm)") ||
@@ -421,14 +443,15 @@ static int plot_sweep(const options *o, const design *d, size_t n, size_t n_mark
     if (n > 12)
         plot_panel_set_legend(p, PLOT_LEGEND_NONE);
     for (size_t i = 0; i < n && !rc; i++) {
-        char label[96];
+        char label[192];
         if (o->n_sweep > 1)
             snprintf(label, sizeof label, "%s %g, %s %g", o->sweep[0].key, d[i].value[0],
                      o->sweep[1].key, d[i].value[1]);
         else
             snprintf(label, sizeof label, "%s %g", o->sweep[0].key, d[i].value[0]);
         plot_style st = plot_style_line((int)i);
-        rc = plot_panel_add_series(p, n_markers, d[i].x_mm, d[i].y_mm, label, &st, err);
+        rc = plot_panel_add_series(p, d[i].n_markers, d[i].xy_mm, d[i].xy_mm + d[i].n_markers,
+                                   label, &st, err);
     }
     if (!rc)
         rc = app_path(path, sizeof path, out_dir, "sweep.png", err) ||
@@ -437,18 +460,34 @@ static int plot_sweep(const options *o, const design *d, size_t n, size_t n_mark
     return rc ? -1 : 0;
 }
 
-static int run_sweep(const core_actuator *a, const options *o, const char *out_dir,
-                     core_error *err)
+/* Every key at its first and last value before any run: a bad key or value
+ * is a usage error (status 2) up front, not after minutes of designs. */
+static int check_sweep_keys(const options *o, core_error *err)
+{
+    for (int k = 0; k < o->n_sweep; k++) {
+        const sweep_axis *ax = &o->sweep[k];
+        double ends[2] = {ax->lo, ax->lo + (double)(ax->n - 1) * ax->step};
+        for (int e = 0; e < 2; e++) {
+            double value[2] = {o->sweep[0].lo, o->n_sweep > 1 ? o->sweep[1].lo : 0};
+            value[k] = ends[e];
+            core_actuator a;
+            if (design_actuator(o, value, &a, err))
+                return -1;
+            core_actuator_free(&a);
+        }
+    }
+    return 0;
+}
+
+static int run_sweep(const options *o, const char *out_dir, core_error *err)
 {
     dynamic_setup ds;
     size_t n1 = o->sweep[0].n, n2 = o->n_sweep > 1 ? o->sweep[1].n : 1, n = n1 * n2;
-    size_t nm = a->n_markers;
     design *d = calloc(n, sizeof *d);
-    double *xy = calloc(2 * n * (nm ? nm : 1), sizeof *xy);
     int rc = -1;
     if (setup_dynamic(o, &ds, err))
         goto done;
-    if (!d || !xy) {
+    if (!d) {
         core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
         goto done;
     }
@@ -458,21 +497,20 @@ static int run_sweep(const core_actuator *a, const options *o, const char *out_d
         d[i].value[0] = o->sweep[0].lo + (double)(i / n2) * o->sweep[0].step;
         if (o->n_sweep > 1)
             d[i].value[1] = o->sweep[1].lo + (double)(i % n2) * o->sweep[1].step;
-        d[i].x_mm = xy + 2 * i * nm;
-        d[i].y_mm = xy + (2 * i + 1) * nm;
-        if (simulate_design(a, o, &ds, &d[i], err))
+        if (simulate_design(o, &ds, &d[i], err))
             goto done;
         core_progress_update(&prog, (double)(i + 1));
     }
     core_progress_finish(&prog);
-    if (write_sweep(o, d, n, out_dir, err) || plot_sweep(o, d, n, nm, out_dir, err))
+    if (write_sweep(o, d, n, out_dir, err) || plot_sweep(o, d, n, out_dir, err))
         goto done;
     fprintf(stderr, "smalab simulate: %zu designs -> sweep.csv, sweep.png\n", n);
     rc = 0;
 done:
     setup_free(&ds);
+    for (size_t i = 0; d && i < n; i++)
+        free(d[i].xy_mm);
     free(d);
-    free(xy);
     return rc;
 }
 
@@ -501,12 +539,14 @@ int app_simulate_beam(int argc, char **argv)
         core_error_set(&err, CORE_EXIT_USAGE,
                        "%s: --static is the ch. 2 closed form of a uniform unimorph; simulate "
                        "series or profiled beams with --waveform or --current", o.actuator);
+    } else if (o.n_sweep && check_sweep_keys(&o, &err)) {
+        /* reported below, before any output folder is made */
     } else if ((status = app_output_dir(CMD, dir, o.out, out_dir, sizeof out_dir))) {
         core_actuator_free(&a);
         return status;
     } else {
         rc = o.is_static  ? run_static(&a, out_dir, &err)
-             : o.n_sweep ? run_sweep(&a, &o, out_dir, &err)
+             : o.n_sweep ? run_sweep(&o, out_dir, &err)
                          : run_dynamic(&a, &o, out_dir, &err);
     }
     core_actuator_free(&a);

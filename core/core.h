@@ -261,6 +261,17 @@ void core_actuator_defaults(core_actuator *a, core_actuator_type type);
 int core_actuator_load(core_actuator *a, const char *path, core_error *err);
 /* Frees the arrays inside `a` (not `a` itself). */
 void core_actuator_free(core_actuator *a);
+/* Sets one number of a loaded actuator as if actuator.yaml had given it:
+ * `key` is written as in the file with dots for nesting (offset_mm,
+ * payload_kg, beam.thickness_mm, beam.modulus_GPa, sma.prestrain,
+ * sma.C_As_MPa_per_C, sma.wires, segments.0.offset_mm; docs/manifest.md lists
+ * them all), `value` in the file's units; the loader's conversion to SI and
+ * range check apply. Values the loader derives from this one when they are
+ * not given (C_As from C_A, segment offsets from offset_mm, the default
+ * markers from beam.length_mm or wire_length_mm) follow it while they still
+ * equal what they were derived from. Unknown or non-numeric key, or a value
+ * out of range: status 2 naming the key, `a` unchanged. */
+int core_actuator_set_number(core_actuator *a, const char *key, double value, core_error *err);
 
 /* ------------------------------------------------------------------------ */
 /* Recording manifest (recording.yaml)                                      */

@@ -138,6 +138,12 @@ static const char *range_text(range r)
     }
 }
 
+static int in_range(range r, double v)
+{
+    return !((r == POSITIVE && !(v > 0)) || (r == NONNEG && !(v >= 0)) ||
+             (r == FRACTION && !(v >= 0 && v < 1)));
+}
+
 static int get_number(doc *d, yaml_node_t *n, const char *key, range r, double *out)
 {
     const char *text = scalar_text(n);
@@ -146,9 +152,7 @@ static int get_number(doc *d, yaml_node_t *n, const char *key, range r, double *
     if (!text || core_parse_double(text, &v))
         return fail(d, n, "%s: expected %s, found %s%s%s", key, range_text(r),
                     text ? "'" : node_kind(n), text ? text : "", text ? "'" : "");
-    int bad = (r == POSITIVE && !(v > 0)) || (r == NONNEG && !(v >= 0)) ||
-              (r == FRACTION && !(v >= 0 && v < 1));
-    if (bad)
+    if (!in_range(r, v))
         return fail(d, n, "%s: expected %s, found %s", key, range_text(r), text);
     *out = v;
     return 0;
@@ -294,23 +298,29 @@ static const number_key TOP_KEYS[] = {
 };
 #undef ACT
 
+static const number_key *find_number_key(const number_key *keys, size_t n_keys, const char *key)
+{
+    for (size_t i = 0; i < n_keys; i++)
+        if (!strcmp(key, keys[i].key))
+            return &keys[i];
+    return NULL;
+}
+
 /* Sets the double at `base + key->offset` when `key` is one of `keys`.
  * Returns 1 when handled, 0 when the key is not in the table, -1 on error. */
 static int set_number_key(doc *d, const number_key *keys, size_t n_keys, void *base,
                           const char *key, yaml_node_t *v, const char *prefix)
 {
-    for (size_t i = 0; i < n_keys; i++) {
-        if (strcmp(key, keys[i].key))
-            continue;
-        char full[128];
-        snprintf(full, sizeof full, "%s%s", prefix, key);
-        double x;
-        if (get_number(d, v, full, keys[i].r, &x))
-            return -1;
-        *(double *)((char *)base + keys[i].offset) = x * keys[i].to_si;
-        return 1;
-    }
-    return 0;
+    const number_key *k = find_number_key(keys, n_keys, key);
+    if (!k)
+        return 0;
+    char full[128];
+    snprintf(full, sizeof full, "%s%s", prefix, key);
+    double x;
+    if (get_number(d, v, full, k->r, &x))
+        return -1;
+    *(double *)((char *)base + k->offset) = x * k->to_si;
+    return 1;
 }
 
 static void list_keys(char *buf, size_t cap, const number_key *keys, size_t n, const char *extra)
@@ -489,17 +499,30 @@ static int actuator_pair(doc *d, void *user, const char *key, yaml_node_t *k, ya
 
 /* Markers every 10 mm from the clamp to the tip (the seed's layout), for a
  * beam whose markers are not listed. */
-static int default_beam_markers(doc *d, core_actuator *a)
+static size_t default_marker_count(double length_m)
 {
-    size_t n = (size_t)floor(a->length_m * 1e3 / 10.0 + 1e-9) + 1;
+    return (size_t)floor(length_m * 1e3 / 10.0 + 1e-9) + 1;
+}
+
+/* Replaces the markers of `a` by the default layout; -1 when out of memory. */
+static int set_default_markers(core_actuator *a)
+{
+    size_t n = default_marker_count(a->length_m);
     double *m = malloc(n * sizeof *m);
     if (!m)
-        return core_error_set(d->err, CORE_EXIT_FAILURE, "%s: out of memory", d->file);
+        return -1;
     for (size_t j = 0; j < n; j++)
         m[j] = 10.0 * (double)j;
     free(a->markers_mm);
     a->markers_mm = m;
     a->n_markers = n;
+    return 0;
+}
+
+static int default_beam_markers(doc *d, core_actuator *a)
+{
+    if (set_default_markers(a))
+        return core_error_set(d->err, CORE_EXIT_FAILURE, "%s: out of memory", d->file);
     return 0;
 }
 
@@ -584,6 +607,110 @@ int core_actuator_load(core_actuator *a, const char *path, core_error *err)
     if (rc == 0)
         snprintf(a->source_path, sizeof a->source_path, "%s", path);
     return rc;
+}
+
+/* ------------------------------------------------------------------------ */
+/* One number of a loaded actuator (design sweeps)                          */
+/* ------------------------------------------------------------------------ */
+
+static int unknown_number_key(const char *key, core_error *err)
+{
+    return core_error_set(err, CORE_EXIT_USAGE,
+                          "unknown numeric actuator key '%s' (the numeric keys of actuator.yaml, "
+                          "written as offset_mm, beam.thickness_mm, sma.prestrain, "
+                          "segments.0.offset_mm, are listed in docs/manifest.md)", key);
+}
+
+/* "segments.N.offset_mm" (the only per-segment number that can be set alone:
+ * a length changes the beam's length and side is not a number to sweep). */
+static int set_segment_number(core_actuator *a, const char *key, double value, core_error *err)
+{
+    const char *text = key + strlen("segments.");
+    char *end = NULL;
+    unsigned long i = strtoul(text, &end, 10);
+    if (end == text || *text == '-' || strcmp(end, ".offset_mm"))
+        return unknown_number_key(key, err);
+    if (i >= a->n_segments)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: the actuator has %zu segment(s)", key,
+                              a->n_segments);
+    if (!in_range(POSITIVE, value))
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: expected %s, found %g", key,
+                              range_text(POSITIVE), value);
+    a->segments[i].offset_m = value * 1e-3;
+    return 0;
+}
+
+/* The loader derives some values from others when they are not given (spec
+ * §3.2 C_As = C_A, segment offsets = offset_mm, default markers); a value that
+ * still equals what it was derived from is taken as derived and follows. */
+static int follow_derived(core_actuator *a, const double *field, double old, double si,
+                          const char *key, core_error *err)
+{
+    for (size_t i = 0; field == &a->offset_m && i < a->n_segments; i++)
+        if (a->segments[i].offset_m == old)
+            a->segments[i].offset_m = si;
+    if (field == &a->sma.C_A_Pa_per_C && a->sma.C_As_Pa_per_C == old)
+        a->sma.C_As_Pa_per_C = si;
+    if (field == &a->wire_length_m && a->type == CORE_ACTUATOR_LINEAR && a->n_markers == 2 &&
+        a->markers_mm[1] == old * 1e3)
+        a->markers_mm[1] = si * 1e3;
+    if (field != &a->length_m || a->type == CORE_ACTUATOR_LINEAR)
+        return 0;
+    if (a->type == CORE_ACTUATOR_SERIES)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: a series actuator's length is the sum "
+                              "of its segments' length_mm", key);
+    int is_default = a->n_markers == default_marker_count(old);
+    for (size_t j = 0; is_default && j < a->n_markers; j++)
+        is_default = a->markers_mm[j] == 10.0 * (double)j;
+    if (!is_default && a->n_markers && a->markers_mm[a->n_markers - 1] > si * 1e3 + 1e-9)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: marker at %g mm lies beyond a %g mm beam",
+                              key, a->markers_mm[a->n_markers - 1], si * 1e3);
+    if (a->n_profile && a->profile[a->n_profile - 1].s_m > si + 1e-12)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: beam.profile_mm reaches %g mm, beyond a "
+                              "%g mm beam", key, a->profile[a->n_profile - 1].s_m * 1e3, si * 1e3);
+    if (!is_default)
+        return 0;
+    double kept = a->length_m;
+    a->length_m = si;
+    int rc = set_default_markers(a);
+    a->length_m = kept;
+    return rc ? core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", key) : 0;
+}
+
+int core_actuator_set_number(core_actuator *a, const char *key, double value, core_error *err)
+{
+    if (!isfinite(value))
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: expected a finite number, found %g", key,
+                              value);
+    if (!strcmp(key, "sma.wires")) {
+        if (!(value >= 1 && value <= 1000 && value == floor(value)))
+            return core_error_set(err, CORE_EXIT_USAGE, "sma.wires: expected a whole number from "
+                                  "1 to 1000, found %g", value);
+        a->sma.wires = (int)value;
+        return 0;
+    }
+    if (!strncmp(key, "segments.", strlen("segments.")))
+        return set_segment_number(a, key, value, err);
+    void *base = a;
+    const number_key *k;
+    if (!strncmp(key, "sma.", 4)) {
+        base = &a->sma;
+        k = find_number_key(SMA_KEYS, COUNT(SMA_KEYS), key + 4);
+    } else if (!strncmp(key, "beam.", 5)) {
+        k = find_number_key(BEAM_KEYS, COUNT(BEAM_KEYS), key + 5);
+    } else {
+        k = find_number_key(TOP_KEYS, COUNT(TOP_KEYS), key);
+    }
+    if (!k)
+        return unknown_number_key(key, err);
+    if (!in_range(k->r, value))
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: expected %s, found %g", key,
+                              range_text(k->r), value);
+    double *field = (double *)((char *)base + k->offset), si = value * k->to_si;
+    if (follow_derived(a, field, *field, si, key, err))
+        return -1;
+    *field = si;
+    return 0;
 }
 
 /* ------------------------------------------------------------------------ */

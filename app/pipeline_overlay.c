@@ -17,63 +17,12 @@
 #include <string.h>
 #include <time.h>
 
-/* The inverse of tracking_px_to_beam: beam frame mm -> image px. */
-typedef struct beam_to_px {
-    double h_inv[9]; /* plane mm -> image px (inverse of the calibration's homography) */
-    double origin_mm[2], cos_a, sin_a;
-    int y_sign;
-} beam_to_px;
-
-/* 3x3 inverse by the adjugate; -1 when singular. */
-static int invert3(const double h[9], double out[9])
-{
-    double c00 = h[4] * h[8] - h[5] * h[7], c01 = h[5] * h[6] - h[3] * h[8],
-           c02 = h[3] * h[7] - h[4] * h[6];
-    double det = h[0] * c00 + h[1] * c01 + h[2] * c02;
-    if (!(fabs(det) > 1e-300))
-        return -1;
-    double adj[9] = {c00, h[2] * h[7] - h[1] * h[8], h[1] * h[5] - h[2] * h[4],
-                     c01, h[0] * h[8] - h[2] * h[6], h[2] * h[3] - h[0] * h[5],
-                     c02, h[1] * h[6] - h[0] * h[7], h[0] * h[4] - h[1] * h[3]};
-    for (int i = 0; i < 9; i++)
-        out[i] = adj[i] / det;
-    return 0;
-}
-
-static int beam_to_px_init(beam_to_px *t, const struct tracking_calibration *cal,
-                           core_error *err)
-{
-    if (invert3(cal->homography, t->h_inv))
-        return core_error_set(err, CORE_EXIT_FAILURE,
-                              "overlay: the calibration's homography is singular");
-    t->origin_mm[0] = cal->origin_plane_mm[0];
-    t->origin_mm[1] = cal->origin_plane_mm[1];
-    t->cos_a = cos(cal->axis_plane_rad);
-    t->sin_a = sin(cal->axis_plane_rad);
-    t->y_sign = cal->plane_y_sign;
-    return 0;
-}
-
-/* tracking_px_to_beam rotates plane mm about the origin into the beam frame
- * and flips y by y_sign; undo that, then the homography. */
-static void beam_point_to_px(const beam_to_px *t, double x_mm, double y_mm, double *x_px,
-                             double *y_px)
-{
-    double yr = t->y_sign * y_mm;
-    double u = t->origin_mm[0] + t->cos_a * x_mm - t->sin_a * yr;
-    double v = t->origin_mm[1] + t->sin_a * x_mm + t->cos_a * yr;
-    const double *h = t->h_inv;
-    double w = h[6] * u + h[7] * v + h[8];
-    *x_px = (h[0] * u + h[1] * v + h[2]) / w;
-    *y_px = (h[3] * u + h[4] * v + h[5]) / w;
-}
-
 /* The model's centre line at frame k in image px: the clamp (beam-frame
  * origin), then the model at each marker's arc length, into bx/by (room
  * for `cap` points). Returns the number of points (0 when the frame is not
  * modelled). */
-static size_t beam_line_px(const app_modelled *md, const beam_to_px *t, size_t k, double *bx,
-                           double *by, size_t cap)
+static size_t beam_line_px(const app_modelled *md, const tracking_calibration *cal, size_t k,
+                           double *bx, double *by, size_t cap)
 {
     if (!md || md->is_linear || !md->x_mm || k >= md->n_frames || md->n_markers + 1 > cap)
         return 0;
@@ -82,9 +31,9 @@ static size_t beam_line_px(const app_modelled *md, const beam_to_px *t, size_t k
     for (size_t j = 0; j < nm; j++)
         if (!isfinite(x[j]) || !isfinite(y[j]))
             return 0;
-    beam_point_to_px(t, 0, 0, &bx[0], &by[0]);
+    tracking_beam_to_px(cal, 0, 0, &bx[0], &by[0]);
     for (size_t j = 0; j < nm; j++)
-        beam_point_to_px(t, x[j], y[j], &bx[j + 1], &by[j + 1]);
+        tracking_beam_to_px(cal, x[j], y[j], &bx[j + 1], &by[j + 1]);
     return nm + 1;
 }
 
@@ -137,7 +86,7 @@ static int overlay_pass_open(overlay_pass *p, const core_recording *rec, const a
 
 /* Draws and writes frame f. */
 static int overlay_frame(overlay_pass *p, const capture_frame *f, const app_measured *m,
-                         const app_modelled *md, const beam_to_px *t, app_overlay_stats *st,
+                         const app_modelled *md, const tracking_calibration *cal, app_overlay_stats *st,
                          core_error *err)
 {
     const core_marker_table *mt = m->markers;
@@ -147,7 +96,7 @@ static int overlay_frame(overlay_pass *p, const capture_frame *f, const app_meas
         memcpy(p->my, mt->y_px + k * nm, nm * sizeof *p->my);
         n_marks = nm;
     }
-    size_t n_beam = beam_line_px(md, t, k, p->bx, p->by, nm + 1);
+    size_t n_beam = beam_line_px(md, cal, k, p->bx, p->by, nm + 1);
     st->frames_modelled += n_beam > 0;
     if (plot_overlay_draw(p->ov, f->gray, f->stride, n_marks, p->mx, p->my, n_beam, p->bx,
                           p->by, p->rgb, err) ||
@@ -159,7 +108,7 @@ static int overlay_frame(overlay_pass *p, const capture_frame *f, const app_meas
 
 /* Every frame of the second pass, drawn and written. */
 static int draw_all(overlay_pass *p, const core_recording *rec, const app_measured *m,
-                    const app_modelled *md, const beam_to_px *t, app_overlay_stats *st,
+                    const app_modelled *md, const tracking_calibration *cal, app_overlay_stats *st,
                     core_error *err)
 {
     char label[64];
@@ -169,7 +118,7 @@ static int draw_all(overlay_pass *p, const core_recording *rec, const app_measur
     capture_frame f;
     int got;
     while ((got = capture_read(p->rd, &f, err)) == 1) {
-        if (overlay_frame(p, &f, m, md, t, st, err))
+        if (overlay_frame(p, &f, m, md, cal, st, err))
             return -1;
         core_progress_update(&prog, (double)(f.index + 1));
     }
@@ -199,9 +148,10 @@ int app_overlay_write(const core_recording *rec, const char *out_dir, const app_
     char path[4200];
     if (app_path(path, sizeof path, out_dir, "overlay.mp4", err))
         return -1;
-    beam_to_px t;
-    if (beam_to_px_init(&t, m->calibration, err))
-        return -1;
+    double x0, y0;
+    if (tracking_beam_to_px(m->calibration, 0, 0, &x0, &y0))
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "overlay: the calibration's homography is singular");
     /* Real-time playback: the capture rate (of the first segment when the
      * camera changed rate during the recording). */
     stats->fps = capture_clock_fps(m->clock, 0);
@@ -209,7 +159,7 @@ int app_overlay_write(const core_recording *rec, const char *out_dir, const app_
     memset(&p, 0, sizeof p);
     int rc = overlay_pass_open(&p, rec, m, path, stats->fps, err);
     if (rc == 0)
-        rc = draw_all(&p, rec, m, md, &t, stats, err);
+        rc = draw_all(&p, rec, m, md, m->calibration, stats, err);
     if (rc == 0) {
         rc = capture_writer_close(p.wr, err);
         p.wr = NULL;

@@ -18,6 +18,20 @@ void tracking_px_to_beam(const tracking_calibration *cal, double x_px, double y_
     *y_mm = cal->plane_y_sign * (-s * dx + c * dy);
 }
 
+int tracking_beam_to_px(const tracking_calibration *cal, double x_mm, double y_mm,
+                        double *x_px, double *y_px)
+{
+    double Hi[9];
+    if (trk_homography_invert(cal->homography, Hi))
+        return -1;
+    double c = cos(cal->axis_plane_rad), s = sin(cal->axis_plane_rad);
+    double yr = cal->plane_y_sign * y_mm;
+    double u = cal->origin_plane_mm[0] + c * x_mm - s * yr;
+    double v = cal->origin_plane_mm[1] + s * x_mm + c * yr;
+    trk_homography_apply(Hi, u, v, x_px, y_px);
+    return 0;
+}
+
 /* RMS distance of one marker's track from its mean position, px. */
 static double marker_motion(const core_marker_table *t, size_t j)
 {

@@ -160,6 +160,11 @@ size_t tracking_complete_frames(const tracking_session *s);
 /* Image px -> beam frame mm with `cal`. */
 void tracking_px_to_beam(const tracking_calibration *cal, double x_px, double y_px,
                          double *x_mm, double *y_mm);
+/* Beam frame mm -> image px, the inverse of tracking_px_to_beam (for
+ * drawing model shapes over the video). Returns -1 when the calibration's
+ * homography is singular. */
+int tracking_beam_to_px(const tracking_calibration *cal, double x_mm, double y_mm,
+                        double *x_px, double *y_px);
 
 /* Writers (atomic: nothing is left behind on failure). */
 

@@ -326,6 +326,18 @@ static void test_perspective(void)
         check_near("perspective: every marker found", (double)n, FRAMES * N_MARKERS, 0);
         check_below("perspective: beam-frame RMS error (mm)", sqrt(ss / n), 0.1);
         check_below("perspective: beam-frame max error (mm)", mx, 0.3);
+        /* tracking_beam_to_px inverts tracking_px_to_beam under a homography. */
+        double worst = 0;
+        for (size_t i = 0; i < (size_t)FRAMES * N_MARKERS; i++) {
+            double bx, by, px, py;
+            if (isnan(t->x_px[i]))
+                continue;
+            tracking_px_to_beam(&cal, t->x_px[i], t->y_px[i], &bx, &by);
+            if (tracking_beam_to_px(&cal, bx, by, &px, &py))
+                worst = INFINITY;
+            worst = fmax(worst, hypot(px - t->x_px[i], py - t->y_px[i]));
+        }
+        check_below("perspective: beam -> px -> beam round trip (px)", worst, 1e-9);
     }
     core_marker_table_destroy(t);
     tracking_destroy(s);

@@ -298,6 +298,13 @@ static const number_key TOP_KEYS[] = {
 };
 #undef ACT
 
+#define SEG(field) offsetof(core_segment, field)
+static const number_key SEGMENT_KEYS[] = {
+    {"length_mm", SEG(length_m), 1e-3, POSITIVE},
+    {"offset_mm", SEG(offset_m), 1e-3, POSITIVE},
+};
+#undef SEG
+
 static const number_key *find_number_key(const number_key *keys, size_t n_keys, const char *key)
 {
     for (size_t i = 0; i < n_keys; i++)
@@ -414,21 +421,8 @@ typedef struct segment_parse {
 static int segment_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
 {
     segment_parse *p = user;
-    double x;
-    if (!strcmp(key, "length_mm")) {
-        if (get_number(d, v, "segments.length_mm", POSITIVE, &x))
-            return -1;
-        p->s->length_m = x * 1e-3;
-        p->has_length = 1;
-        return 0;
-    }
-    if (!strcmp(key, "offset_mm")) {
-        if (get_number(d, v, "segments.offset_mm", POSITIVE, &x))
-            return -1;
-        p->s->offset_m = x * 1e-3;
-        return 0;
-    }
     if (!strcmp(key, "side")) {
+        double x;
         if (get_number(d, v, "segments.side", ANY, &x))
             return -1;
         if (x != 1 && x != -1)
@@ -436,7 +430,12 @@ static int segment_pair(doc *d, void *user, const char *key, yaml_node_t *k, yam
         p->s->side = (int)x;
         return 0;
     }
-    return fail(d, k, "unknown key 'segments.%s' (expected one of: length_mm, offset_mm, side)", key);
+    int r = set_number_key(d, SEGMENT_KEYS, COUNT(SEGMENT_KEYS), p->s, key, v, "segments.");
+    if (r == 0)
+        return fail(d, k, "unknown key 'segments.%s' (expected one of: length_mm, offset_mm, side)",
+                    key);
+    p->has_length |= !strcmp(key, "length_mm");
+    return r < 0 ? -1 : 0;
 }
 
 static int get_segments(doc *d, core_actuator *a, yaml_node_t *n)
@@ -621,22 +620,32 @@ static int unknown_number_key(const char *key, core_error *err)
                           "segments.0.offset_mm, are listed in docs/manifest.md)", key);
 }
 
-/* "segments.N.offset_mm" (the only per-segment number that can be set alone:
- * a length changes the beam's length and side is not a number to sweep). */
+static int out_of_range(const number_key *k, const char *key, double value, core_error *err)
+{
+    if (in_range(k->r, value))
+        return 0;
+    return core_error_set(err, CORE_EXIT_USAGE, "%s: expected %s, found %g", key, range_text(k->r),
+                          value);
+}
+
+/* "segments.N.offset_mm": a segment's length_mm is not set alone (it is part
+ * of the beam's length) and side is not a number to sweep. */
 static int set_segment_number(core_actuator *a, const char *key, double value, core_error *err)
 {
     const char *text = key + strlen("segments.");
     char *end = NULL;
     unsigned long i = strtoul(text, &end, 10);
-    if (end == text || *text == '-' || strcmp(end, ".offset_mm"))
+    const number_key *k = end != text && *text != '-' && *end == '.'
+                              ? find_number_key(SEGMENT_KEYS, COUNT(SEGMENT_KEYS), end + 1)
+                              : NULL;
+    if (!k || strcmp(k->key, "offset_mm"))
         return unknown_number_key(key, err);
     if (i >= a->n_segments)
         return core_error_set(err, CORE_EXIT_USAGE, "%s: the actuator has %zu segment(s)", key,
                               a->n_segments);
-    if (!in_range(POSITIVE, value))
-        return core_error_set(err, CORE_EXIT_USAGE, "%s: expected %s, found %g", key,
-                              range_text(POSITIVE), value);
-    a->segments[i].offset_m = value * 1e-3;
+    if (out_of_range(k, key, value, err))
+        return -1;
+    *(double *)((char *)&a->segments[i] + k->offset) = value * k->to_si;
     return 0;
 }
 
@@ -703,9 +712,8 @@ int core_actuator_set_number(core_actuator *a, const char *key, double value, co
     }
     if (!k)
         return unknown_number_key(key, err);
-    if (!in_range(k->r, value))
-        return core_error_set(err, CORE_EXIT_USAGE, "%s: expected %s, found %g", key,
-                              range_text(k->r), value);
+    if (out_of_range(k, key, value, err))
+        return -1;
     double *field = (double *)((char *)base + k->offset), si = value * k->to_si;
     if (follow_derived(a, field, *field, si, key, err))
         return -1;

@@ -10,6 +10,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 static int check_failures;
 
@@ -37,6 +38,19 @@ static inline int check_true(const char *name, int cond)
     printf("%s %s\n", cond ? "ok  " : "FAIL", name);
     check_failures += !cond;
     return cond;
+}
+
+/* Writes `text` to DIR/NAME for a test's input files; a failure to write
+ * ends the test (exit 1), since nothing after it would mean anything. */
+static inline void check_write_file(const char *dir, const char *name, const char *text)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *fp = fopen(path, "w");
+    if (!fp || fputs(text, fp) < 0 || fclose(fp) != 0) {
+        perror(path);
+        exit(1);
+    }
 }
 
 static inline int check_exit_status(void)

@@ -15,15 +15,7 @@ static char dir[] = "/tmp/smalab-app-errors-XXXXXX";
 
 static void write_file(const char *rel, const char *text)
 {
-    char path[512];
-    snprintf(path, sizeof path, "%s/%s", dir, rel);
-    FILE *fp = fopen(path, "w");
-    if (!fp) {
-        perror(path);
-        exit(1);
-    }
-    fputs(text, fp);
-    fclose(fp);
+    check_write_file(dir, rel, text);
 }
 
 /* Runs `smalab ARGS` in `dir`, stderr to dir/stderr.txt; the exit status. */

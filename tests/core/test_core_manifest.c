@@ -13,15 +13,7 @@ static char dir[] = "/tmp/smalab-manifest-XXXXXX";
 
 static void write_file(const char *name, const char *text)
 {
-    char path[512];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
-    FILE *fp = fopen(path, "w");
-    if (!fp) {
-        perror(path);
-        exit(1);
-    }
-    fputs(text, fp);
-    fclose(fp);
+    check_write_file(dir, name, text);
 }
 
 /* Loads an actuator from `text`; returns the status and keeps the message. */

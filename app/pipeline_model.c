@@ -128,58 +128,6 @@ static int write_strain_csv(const char *path, const app_measured *m, const app_m
  * constants of a 0.1 mm wire. */
 #define PREROLL_S 5.0
 
-/* The model's tip angle at rest (at `t_s`, after the pre-roll) for the
- * fabrication moment `moment_Nm`. */
-static int rest_tip_angle(const core_actuator *a, const model_drive *drive,
-                          const model_unimorph_options *base, double t_s, double moment_Nm,
-                          double *theta_rad, core_error *err)
-{
-    model_unimorph_options opt = *base;
-    opt.moment_fab_Nm = moment_Nm;
-    opt.t0_s = t_s - PREROLL_S;
-    model_unimorph_result *r = NULL;
-    if (model_unimorph_simulate(a, drive, &t_s, 1, &opt, &r, err))
-        return -1;
-    *theta_rad = r->tip_angle_rad[0];
-    model_unimorph_result_destroy(r);
-    return 0;
-}
-
-/* The fabrication moment M_fab (rest curvature M_fab/EJ) that makes the
- * model's rest shape match the tracked rest frame. (2.26) fits the whole
- * rest bend as M_fab, but at rest the prestrained wire already bends the
- * strip; counting that bend twice would put the model's rest shape off by
- * the wire's moment. So the fitted arc's tip angle is the target and M_fab
- * is found by the secant method on the model's own rest state. */
-static int fit_rest_moment(const core_actuator *a, const core_marker_table *t, size_t rest,
-                           const model_drive *drive, const model_unimorph_options *opt,
-                           double *moment_Nm, core_error *err)
-{
-    double fitted;
-    if (model_static_fit_fab(a, t->x_mm + rest * t->n_markers, t->y_mm + rest * t->n_markers,
-                             &fitted, err))
-        return -1;
-    double EJ = model_beam_EJ(a->modulus_Pa, a->width_m, a->thickness_m);
-    double target = fitted * a->length_m / EJ, t_rest = t->time_s[rest];
-    double m0 = 0, m1 = fitted, g0, g1;
-    if (rest_tip_angle(a, drive, opt, t_rest, m0, &g0, err) ||
-        rest_tip_angle(a, drive, opt, t_rest, m1, &g1, err))
-        return -1;
-    g0 -= target;
-    g1 -= target;
-    for (int i = 0; i < 12 && fabs(g1) > 1e-6 && g1 != g0; i++) {
-        double m2 = m1 - g1 * (m1 - m0) / (g1 - g0), g2;
-        if (rest_tip_angle(a, drive, opt, t_rest, m2, &g2, err))
-            return -1;
-        m0 = m1;
-        g0 = g1;
-        m1 = m2;
-        g1 = g2 - target;
-    }
-    *moment_Nm = m1;
-    return 0;
-}
-
 static int run_unimorph(const core_recording *rec, const char *out_dir, const app_measured *m,
                         app_modelled *md, const model_drive *drive, const double *times,
                         core_error *err)
@@ -192,7 +140,10 @@ static int run_unimorph(const core_recording *rec, const char *out_dir, const ap
      * its rest shape, so it starts straight. */
     if (a->type == CORE_ACTUATOR_UNIMORPH && md->rest_frame != (size_t)-1 &&
         isfinite(m->markers->time_s[md->rest_frame]) &&
-        fit_rest_moment(a, m->markers, md->rest_frame, drive, &opt, &md->moment_fab_Nm, err))
+        model_unimorph_fit_rest_moment(
+            a, m->markers->x_mm + md->rest_frame * m->markers->n_markers,
+            m->markers->y_mm + md->rest_frame * m->markers->n_markers, drive,
+            m->markers->time_s[md->rest_frame], PREROLL_S, &opt, &md->moment_fab_Nm, err))
         return -1;
     opt.moment_fab_Nm = md->moment_fab_Nm;
     opt.t0_s = times[0] - PREROLL_S;

@@ -614,6 +614,21 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
  * index), one row per time per marker, written atomically. */
 int model_unimorph_write_csv(const model_unimorph_result *r, const char *path, core_error *err);
 
+/* The fabrication moment M_fab (rest curvature M_fab/EJ) that makes the
+ * dynamic model's settled rest state match a tracked rest frame (markers
+ * x_mm, y_mm at a->markers_mm, beam frame). (2.26) fits the whole rest bend
+ * as M_fab, but at rest the prestrained wire already bends the strip, so
+ * counting that bend twice would put the model's rest shape off by the
+ * wire's moment: the (2.26) arc's tip angle is the target, and M_fab is
+ * found by the secant method on the model's tip angle at `t_rest_s` after
+ * `preroll_s` of simulation under `drive` (spec §3.3: pre-roll at the
+ * recorded initial current). `options` as for model_unimorph_simulate
+ * (its moment_fab_Nm and t0_s are replaced). */
+int model_unimorph_fit_rest_moment(const core_actuator *a, const double *x_mm, const double *y_mm,
+                                   const model_drive *drive, double t_rest_s, double preroll_s,
+                                   const model_unimorph_options *options, double *moment_Nm,
+                                   core_error *err);
+
 /* (end of part 2) */
 
 #ifdef __cplusplus

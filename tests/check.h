@@ -53,6 +53,24 @@ static inline void check_write_file(const char *dir, const char *name, const cha
     }
 }
 
+/* 1 when the files at `a` and `b` both open and hold the same bytes. */
+static inline int check_same_bytes(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    int same = fa && fb;
+    while (same) {
+        int ca = fgetc(fa), cb = fgetc(fb);
+        same = ca == cb;
+        if (ca == EOF || cb == EOF)
+            break;
+    }
+    if (fa)
+        fclose(fa);
+    if (fb)
+        fclose(fb);
+    return same;
+}
+
 static inline int check_exit_status(void)
 {
     printf("%d check(s) failed\n", check_failures);

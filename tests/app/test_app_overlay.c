@@ -263,24 +263,6 @@ static void check_untouched(const unsigned char *ov, const unsigned char *video,
                 1e-4);
 }
 
-/* The two files have the same bytes. */
-static int same_bytes(const char *a, const char *b)
-{
-    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
-    int same = fa && fb;
-    while (same) {
-        int ca = fgetc(fa), cb = fgetc(fb);
-        same = ca == cb;
-        if (ca == EOF)
-            break;
-    }
-    if (fa)
-        fclose(fa);
-    if (fb)
-        fclose(fb);
-    return same;
-}
-
 static int file_contains(const char *path, const char *needle)
 {
     FILE *fp = fopen(path, "r");
@@ -453,7 +435,7 @@ int main(int argc, char **argv)
     check_true("a second smalab run --overlay exits 0", sh(args) == 0);
     snprintf(path, sizeof path, "%s/out/overlay.mp4", base);
     snprintf(again, sizeof again, "%s/again/overlay.mp4", base);
-    check_true("same input -> byte-identical overlay.mp4", same_bytes(path, again));
+    check_true("same input -> byte-identical overlay.mp4", check_same_bytes(path, again));
     snprintf(args, sizeof args, "run %s/rec -o %s/plain", base, base);
     check_true("smalab run without --overlay exits 0", sh(args) == 0);
     snprintf(path, sizeof path, "%s/plain/overlay.mp4", base);

@@ -80,11 +80,6 @@ static void check_png(const char *dir, const char *name, unsigned want_w, unsign
     check_true(label, size > 20000);
 }
 
-static int same_bytes(const char *a, const char *b)
-{
-    return sh("cmp -s %s %s", a, b) == 0;
-}
-
 static int no_temporaries(const char *dir)
 {
     return sh("test -z \"$(find %s -name '*.tmp.*' %s)\"", dir, "") == 0;
@@ -244,7 +239,7 @@ static void test_unimorph(void)
         snprintf(b, sizeof b, "%s/uni/%s", batch, same[i]);
         char label[900];
         snprintf(label, sizeof label, "the good recording finished; %s byte-identical", same[i]);
-        check_true(label, same_bytes(a, b));
+        check_true(label, check_same_bytes(a, b));
     }
     snprintf(b, sizeof b, "%s/broken", batch);
     check_true("the broken recording left no temporary file", no_temporaries(b));

@@ -104,23 +104,6 @@ static void check_png(const char *name, const char *path, int want_w, int want_h
     free(rgb);
 }
 
-static int same_bytes(const char *a, const char *b)
-{
-    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
-    int same = fa && fb;
-    while (same) {
-        int ca = fgetc(fa), cb = fgetc(fb);
-        same = ca == cb;
-        if (ca == EOF || cb == EOF)
-            break;
-    }
-    if (fa)
-        fclose(fa);
-    if (fb)
-        fclose(fb);
-    return same;
-}
-
 static int build_and_write(const char *path, core_error *err)
 {
     plot_figure *fig = plot_figure_create(640, 480, 1, 1, err);
@@ -159,7 +142,7 @@ static void check_figure(void)
     check_true("basic figure written again", build_and_write(b, &err) == 0);
     int colours[2] = {PLOT_BLUE, PLOT_VERMILLION};
     check_png("basic", a, 640, 480, colours, 2);
-    check_true("same input -> byte-identical PNG", same_bytes(a, b));
+    check_true("same input -> byte-identical PNG", check_same_bytes(a, b));
 
     check_true("figure of 10x10 px rejected", plot_figure_create(10, 10, 1, 1, &err) == NULL &&
                                                   err.status == CORE_EXIT_FAILURE);

@@ -78,6 +78,9 @@ void core_actuator_free(core_actuator *a)
     free(a->segments);
     free(a->markers_mm);
     free(a->taps_mm);
+    free(a->holders_mm);
+    a->holders_mm = NULL;
+    a->n_holders = 0;
     a->profile = NULL;
     a->segments = NULL;
     a->markers_mm = NULL;

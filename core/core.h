@@ -223,6 +223,13 @@ typedef struct core_segment {
     int side;        /* +1: SMA on the +y side, -1: opposite */
 } core_segment;
 
+/* How a series actuator's SMA is wired (wiring:, spec §4.3). */
+typedef enum core_wiring {
+    CORE_WIRING_CONTINUOUS = 0, /* one wire along all segments, one SMA state (default) */
+    CORE_WIRING_PER_SEGMENT = 1 /* one wire group anchored per segment, its own SMA state;
+                                   the groups in series electrically (same current) */
+} core_wiring;
+
 typedef struct core_actuator {
     core_actuator_type type;
     core_sma_params sma;
@@ -235,6 +242,15 @@ typedef struct core_actuator {
     double density_kg_m3;     /* rho_b (beam.density_kg_m3: 7850) */
     double damping_bend_Nm2s; /* B_k (beam.damping_bend: 1e-5) */
     double offset_m;          /* SMA offset h from the midline (offset_mm) */
+    int has_holder_height;    /* 1 when holder_height_mm is given: the offset then follows
+                                 the section, h(s) = t(s)/2 + holder_height_m (spec §4.2
+                                 "Offset"), and offset_m / segments' offset_m are unused */
+    double holder_height_m;   /* holders glued to the surface: their height (holder_height_mm) */
+    size_t n_holders;         /* 0: the wire is held continuously along the beam */
+    double *holders_mm;       /* discrete holders (holders_mm): arc lengths from the clamp, mm,
+                                 increasing, in (0, length]; the wire is straight between them
+                                 and anchored at the tip (spec §4.2 last bullet) */
+    core_wiring wiring;       /* series: one continuous wire (default) or one per segment */
     size_t n_profile;         /* 0 for a uniform beam */
     core_profile_point *profile;
     size_t n_segments;        /* 0 unless type == SERIES */

@@ -295,6 +295,7 @@ static const number_key TOP_KEYS[] = {
     {"wire_length_mm", ACT(wire_length_m), 1e-3, POSITIVE},
     {"bias_mass_kg", ACT(bias_mass_kg), 1, NONNEG},
     {"damping_Ns_m", ACT(damping_Ns_m), 1, NONNEG},
+    {"holder_height_mm", ACT(holder_height_m), 1e-3, NONNEG},
 };
 #undef ACT
 
@@ -464,6 +465,21 @@ static int get_segments(doc *d, core_actuator *a, yaml_node_t *n)
     return 0;
 }
 
+/* wiring: continuous | per_segment (spec §4.3). */
+static int get_wiring(doc *d, yaml_node_t *n, core_wiring *out)
+{
+    char text[32];
+    if (get_text(d, n, "wiring", text, sizeof text))
+        return -1;
+    if (!strcmp(text, "continuous"))
+        *out = CORE_WIRING_CONTINUOUS;
+    else if (!strcmp(text, "per_segment"))
+        *out = CORE_WIRING_PER_SEGMENT;
+    else
+        return fail(d, n, "wiring: expected continuous or per_segment, found '%s'", text);
+    return 0;
+}
+
 static int actuator_pair(doc *d, void *user, const char *key, yaml_node_t *k, yaml_node_t *v)
 {
     actuator_parse *p = user;
@@ -486,13 +502,21 @@ static int actuator_pair(doc *d, void *user, const char *key, yaml_node_t *k, ya
     }
     if (!strcmp(key, "taps_mm"))
         return get_number_list(d, v, "taps_mm", NONNEG, 1, &a->taps_mm, &a->n_taps);
+    if (!strcmp(key, "holders_mm")) {
+        if (get_number_list(d, v, "holders_mm", POSITIVE, 1, &a->holders_mm, &a->n_holders))
+            return -1;
+        return a->n_holders ? 0 : fail(d, v, "holders_mm: expected at least one holder");
+    }
+    if (!strcmp(key, "wiring"))
+        return get_wiring(d, v, &a->wiring);
     int r = set_number_key(d, TOP_KEYS, COUNT(TOP_KEYS), a, key, v, "");
     if (r == 0) {
         char known[512];
         list_keys(known, sizeof known, TOP_KEYS, COUNT(TOP_KEYS),
-                  "type, sma, beam, segments, gravity, markers_mm, taps_mm");
+                  "type, sma, beam, segments, wiring, gravity, markers_mm, taps_mm, holders_mm");
         return fail(d, k, "unknown key '%s' (expected one of: %s)", key, known);
     }
+    a->has_holder_height |= r > 0 && !strcmp(key, "holder_height_mm");
     return r < 0 ? -1 : 0;
 }
 
@@ -564,6 +588,13 @@ static int actuator_finish(doc *d, actuator_parse *p, yaml_node_t *map)
         return fail(d, find_key(d, find_key(d, map, "beam"), "profile_mm"),
                     "beam.profile_mm: s reaches %g mm, beyond the beam's %g mm length",
                     a->profile[a->n_profile - 1].s_m * 1e3, len_mm);
+    if (a->n_holders && a->holders_mm[a->n_holders - 1] > len_mm + 1e-9)
+        return fail(d, find_key(d, map, "holders_mm"),
+                    "holders_mm: holder at %g mm lies beyond the beam's %g mm length",
+                    a->holders_mm[a->n_holders - 1], len_mm);
+    if (a->wiring == CORE_WIRING_PER_SEGMENT && a->type != CORE_ACTUATOR_SERIES)
+        return fail(d, find_key(d, map, "wiring"),
+                    "wiring: per_segment needs type series (one wire group per segment)");
     return 0;
 }
 
@@ -677,6 +708,9 @@ static int follow_derived(core_actuator *a, const double *field, double old, dou
     if (a->n_profile && a->profile[a->n_profile - 1].s_m > si + 1e-12)
         return core_error_set(err, CORE_EXIT_USAGE, "%s: beam.profile_mm reaches %g mm, beyond a "
                               "%g mm beam", key, a->profile[a->n_profile - 1].s_m * 1e3, si * 1e3);
+    if (a->n_holders && a->holders_mm[a->n_holders - 1] > si * 1e3 + 1e-9)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: holders_mm reaches %g mm, beyond a %g mm "
+                              "beam", key, a->holders_mm[a->n_holders - 1], si * 1e3);
     if (!is_default)
         return 0;
     double kept = a->length_m;
@@ -718,6 +752,7 @@ int core_actuator_set_number(core_actuator *a, const char *key, double value, co
     if (follow_derived(a, field, *field, si, key, err))
         return -1;
     *field = si;
+    a->has_holder_height |= field == &a->holder_height_m;
     return 0;
 }
 

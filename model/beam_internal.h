@@ -49,8 +49,8 @@ enum { ROD_U, ROD_W, ROD_Q1, ROD_Q2, ROD_HIST };
 /* States integrated in s at every node: (3.44a-h) plus theta_s = u3. */
 enum { ROD_X, ROD_Y, ROD_TH, ROD_N1, ROD_N2, ROD_M, ROD_OM, ROD_V1, ROD_V2, ROD_STATES };
 /* Per-node section properties: K_k, 1/K_k, 1/(K_k + c0 B_k), K_k u3^0, B_k,
- * rho A, rho J, signed wire offset h(s). */
-enum { NP_K, NP_INV_K, NP_INV_KB, NP_KU0, NP_B, NP_RHOA, NP_RHOJ, NP_ARM, ROD_PROPS };
+ * rho A, rho J, signed wire offset h(s) and its slope h_s (glued holders). */
+enum { NP_K, NP_INV_K, NP_INV_KB, NP_KU0, NP_B, NP_RHOA, NP_RHOJ, NP_ARM, NP_ARM_S, ROD_PROPS };
 
 /* What one shooting pass leaves at the tip. */
 typedef struct cosserat_tip {

@@ -57,7 +57,8 @@ void model_static_unimorph_solve(const core_actuator *a, double moment_fab_Nm,
 {
     const core_sma_params *sma = &a->sma;
     double EJ = model_beam_EJ(a->modulus_Pa, a->width_m, a->thickness_m);
-    double d = a->offset_m;
+    /* glued holders on the uniform strip: the constant h = t/2 + holder height (§4.2) */
+    double d = a->has_holder_height ? 0.5 * a->thickness_m + a->holder_height_m : a->offset_m;
     double F = model_beam_sma_force(sma->E_sma_ch2_Pa, sma->diameter_m, sma->wires, d,
                                     sma->prestrain, EJ);
     out->EJ_Nm2 = EJ;

@@ -34,6 +34,7 @@ void model_cosserat_params_from_layout(model_cosserat_params *p, const core_actu
     p->density_kg_m3 = a->density_kg_m3;
     p->segments = a->segments;
     p->n_segments = a->n_segments;
+    model_wire_holders_from_actuator(&p->holders, a);
     if (a->n_profile) {
         double w, t;
         model_beam_profile_at(a->profile, a->n_profile, 0.0, &w, &t);
@@ -43,18 +44,26 @@ void model_cosserat_params_from_layout(model_cosserat_params *p, const core_actu
     }
 }
 
-/* The series wire's signed offset at a node; at a node on a segment
- * junction the mean of both sides, which makes the node-to-node trapezoid
- * of the jump exact. */
-static double node_arm(const model_cosserat_params *p, double s, double ds)
+/* The wire's signed offset at a node (series segments, or glued holders,
+ * §4.1-4.2) and its slope; at a node on a segment junction the mean of both
+ * sides, which makes the node-to-node trapezoid of the jump exact. */
+static double node_arm(const model_cosserat_params *p, double s, double ds, double *slope)
 {
+    const model_wire_holders *w = &p->holders;
     double end = 0.0;
+    *slope = 0.0;
     for (size_t i = 0; i + 1 < p->n_segments; i++) {
         end += p->segments[i].length_m;
+        if (fabs(s - end) < 1e-9 * ds && w->glued)
+            return 0.5 * (p->segments[i].side + p->segments[i + 1].side) *
+                   model_beam_wire_offset(w, p->profile, p->n_profile, NULL, 0, 0.0, s, NULL);
         if (fabs(s - end) < 1e-9 * ds)
             return 0.5 * (p->segments[i].side * p->segments[i].offset_m +
                           p->segments[i + 1].side * p->segments[i + 1].offset_m);
     }
+    if (w->glued)
+        return model_beam_wire_offset(w, p->profile, p->n_profile, p->segments, p->n_segments,
+                                      0.0, s, slope);
     return model_beam_segment_offset(p->segments, p->n_segments, s);
 }
 
@@ -83,7 +92,9 @@ static void node_properties(model_cosserat *r)
         np[NP_B] = B;
         np[NP_RHOA] = rhoA;
         np[NP_RHOJ] = rhoJ;
-        np[NP_ARM] = p->n_segments ? node_arm(p, s, r->ds) : 0.0;
+        np[NP_ARM] = np[NP_ARM_S] = 0.0;
+        if (p->n_segments || p->holders.glued)
+            np[NP_ARM] = node_arm(p, s, r->ds, &np[NP_ARM_S]);
     }
 }
 
@@ -221,6 +232,13 @@ static inline double rod_rhs(const rod_consts *k, const double *Y, double c, dou
     double c0 = k->c0;
     double m_beam = Y[ROD_M] + k->T * P[NP_ARM];
     double u = (m_beam + P[NP_KU0] - P[NP_B] * H[ROD_U]) * P[k->inv]; /* (3.44i) */
+    for (int i = 0; i < 3 && P[NP_ARM_S] != 0.0; i++) {
+        /* §4.1: m_beam = m~ + T h tau_a with tau_a from p_s = R [1 - h u3, h_s]; a
+         * fixed point, contraction T h^2 h_s^2/K_k */
+        double c = 1.0 - P[NP_ARM] * u;
+        m_beam = Y[ROD_M] + k->T * P[NP_ARM] * c / sqrt(c * c + P[NP_ARM_S] * P[NP_ARM_S]);
+        u = (m_beam + P[NP_KU0] - P[NP_B] * H[ROD_U]) * P[k->inv];
+    }
     double u_t = c0 * u + H[ROD_U];
     double w = Y[ROD_OM], q1 = Y[ROD_V1], q2 = Y[ROD_V2];
     double w_t = c0 * w + H[ROD_W];

@@ -357,7 +357,8 @@ double model_beam_wire_strain(double wire_length_m, double length_m, double pres
 double model_beam_transf_strain(double force_total_N, double offset_m, double EJ_Nm2);
 
 /* The ch. 2 unimorph in closed form (2.17)-(2.25) for an actuator
- * description (E_sma_ch2_Pa, diameter, wires, prestrain, offset, beam). */
+ * description (E_sma_ch2_Pa, diameter, wires, prestrain, offset, beam; the
+ * offset is t/2 + holder_height_mm when the holders are glued, §4.2). */
 typedef struct model_static_unimorph {
     double EJ_Nm2;         /* E J of the beam */
     double force_total_N;  /* F_sma of all runs (2.25) */
@@ -375,6 +376,34 @@ typedef struct model_static_unimorph {
  * (0 for none). */
 void model_static_unimorph_solve(const core_actuator *a, double moment_fab_Nm,
                                  model_static_unimorph *out);
+
+/* How the SMA wire is held on the beam (spec §4.1, §4.2). All zero: the
+ * wire runs continuously at the constant offsets (offset_m of a unimorph,
+ * side * offset_m of each series segment). */
+typedef struct model_wire_holders {
+    int glued;               /* 1: holders glued to the surface, the offset follows the
+                                section: h(s) = side (t(s)/2 + holder_height_m) (§4.2
+                                "Offset"), with t(s) from the profile or thickness_m */
+    double holder_height_m;  /* glued: the holders' height above the surface */
+    double thickness_m;      /* glued, uniform beam (no profile): its thickness */
+    const double *at_mm;     /* discrete holders (borrowed): arc lengths, increasing, in
+                                (0, L], mm; the wire is straight between holder points
+                                and anchored at the tip (§4.2 last bullet). NULL: a
+                                continuous wire */
+    size_t n;
+} model_wire_holders;
+
+/* From actuator.yaml's holder_height_mm, beam.thickness_mm and holders_mm
+ * (borrowed: `a` must outlive `w`). */
+void model_wire_holders_from_actuator(model_wire_holders *w, const core_actuator *a);
+
+/* The signed wire offset h(s) at arc length s (spec §4.1-4.2): glued,
+ * side (t(s)/2 + holder_height_m); else side * offset of the segment that
+ * holds s, or `offset_m` without segments (side = +1). `slope` (may be
+ * NULL) receives h_s, the right-hand derivative (0 unless glued). */
+double model_beam_wire_offset(const model_wire_holders *w, const core_profile_point *profile,
+                              size_t n_profile, const core_segment *segments, size_t n_segments,
+                              double offset_m, double s_m, double *slope);
 
 /* Loads of the full continuous-force boundary-value problem (2.5)-(2.7),
  * generalised: any tip load and the SMA wire as a continuous force. */
@@ -401,6 +430,16 @@ typedef struct model_bvp_load {
      * terms (the reported clamp force is then the composite reaction). */
     const core_segment *segments;
     size_t n_segments;
+    /* How the wire is held (all zero: continuously at the constant offsets above).
+     * holders.glued: the offset follows the section, h(s) = t(s)/2 + holder height,
+     * and the composite section cut of §4.1 is solved with the wire tangent
+     * tau = p_s/|p_s|, p = r + h b: th_s = (m~ + T h tau_a)/EJ + u0 (wire_offset_m is then
+     * unused). holders.n > 0: discrete holders (§4.2 last bullet): the wire runs
+     * straight from the clamp anchor (0, h(0)) through P_j = r(s_j) + h(s_j) b(s_j) to
+     * the tip anchor at s = L; the beam takes the point loads F_j = T (e_j - e_{j-1})
+     * at P_j, n and m are its own resultants, and the chord directions e_j are extra
+     * shooting unknowns. */
+    model_wire_holders holders;
 } model_bvp_load;
 
 /* Width and thickness at arc length s of a piecewise-linear profile
@@ -418,6 +457,10 @@ typedef struct model_bvp_solution {
     double tip_x_m, tip_y_m, tip_theta_rad;
     long newton_iterations;   /* summed over continuation steps */
     int continuation_steps;   /* 1 when solved directly */
+    double wire_length_m;     /* one run of the wire along the beam: int |p_s| ds (2.21a,
+                                 §4.1; the crossing at a series junction left out), or
+                                 sum |P_{j+1} - P_j| from the clamp anchor with discrete
+                                 holders (§4.2) */
 } model_bvp_solution;
 
 /* Solves the planar inextensible elastica x_s = cos th, y_s = sin th,
@@ -496,6 +539,11 @@ typedef struct model_cosserat_params {
      * by the coupled model (0 for the rod alone). */
     const core_segment *segments;
     size_t n_segments;
+    /* holders.glued (borrowed profile/thickness as in model_bvp_load): the signed offset
+     * follows the section, h(s) = side (t(s)/2 + holder height), and enters as the
+     * section-cut moment T h tau_a with tau_a = tau . a from h_s (§4.1). Discrete
+     * holders (holders.n) are not modelled by the rod. */
+    model_wire_holders holders;
 } model_cosserat_params;
 
 /* From a unimorph actuator: l_b, E_b w t^3/12, rho_b w t, rho_b w t^3/12,

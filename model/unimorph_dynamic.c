@@ -43,6 +43,12 @@ typedef struct unimorph {
     int runs;
     const core_segment *seg; /* series wire (spec §4.3): segments, or NULL */
     size_t n_seg;
+    int cut;                 /* the wire acts through the section cut of §4.1 inside the
+                                rod (series, or glued holders), not as a tip moment */
+    /* glued holders (§4.2 "Offset"): the wire path in pieces between the nodes and the
+     * segment junctions, [piece_s[i], piece_s[i+1]] with h and h_s at the midpoint */
+    size_t n_piece;
+    double *piece_s, *piece_h, *piece_hs;
     double eps_step;         /* wire strain of the last committed step */
     model_sma_mode mode;
     double xi0;
@@ -65,12 +71,59 @@ static double wire_area(const unimorph *u, double eps)
     return M_PI * d * d / 4.0;
 }
 
+/* The run length along glued holders (§4.1): l_run = int |p_s| ds with
+ * p_s = R [1 - h u3, h_s], piece by piece as sqrt((ds - h d theta)^2 + (h_s ds)^2),
+ * the midpoint rule in h of int h d theta (exact for a constant h). */
+static double glued_run_length(const unimorph *u)
+{
+    double l = 0.0, th0 = 0.0;
+    for (size_t i = 0; i < u->n_piece; i++) {
+        double ds = u->piece_s[i + 1] - u->piece_s[i], th1;
+        model_cosserat_point(u->rod, u->piece_s[i + 1], NULL, NULL, &th1);
+        l += hypot(ds - u->piece_h[i] * (th1 - th0), u->piece_hs[i] * ds);
+        th0 = th1;
+    }
+    return l;
+}
+
+/* The pieces of glued_run_length: the nodes and the segment junctions. */
+static int glued_pieces(unimorph *u, const model_cosserat_params *cp)
+{
+    size_t nodes = cp->nodes, cap = nodes + u->n_seg + 1;
+    u->piece_s = malloc(cap * sizeof *u->piece_s);
+    u->piece_h = malloc(cap * sizeof *u->piece_h);
+    u->piece_hs = malloc(cap * sizeof *u->piece_hs);
+    if (!u->piece_s || !u->piece_h || !u->piece_hs)
+        return -1;
+    double ds = u->lb / (double)(nodes - 1), end = 0.0;
+    size_t n = 0, k = 0;
+    for (size_t i = 0; i + 1 < u->n_seg; i++) {
+        end += u->seg[i].length_m;
+        for (; k < nodes && ds * (double)k < end - 1e-9 * ds; k++)
+            u->piece_s[n++] = ds * (double)k;
+        if (!(k < nodes && fabs(ds * (double)k - end) <= 1e-9 * ds))
+            u->piece_s[n++] = end; /* a junction between nodes */
+    }
+    for (; k < nodes; k++)
+        u->piece_s[n++] = ds * (double)k;
+    u->piece_s[n - 1] = u->lb;
+    u->n_piece = n - 1;
+    for (size_t i = 0; i < u->n_piece; i++) {
+        double mid = 0.5 * (u->piece_s[i] + u->piece_s[i + 1]);
+        u->piece_h[i] = model_beam_wire_offset(&cp->holders, cp->profile, cp->n_profile,
+                                               u->seg, u->n_seg, u->h, mid, &u->piece_hs[i]);
+    }
+    return 0;
+}
+
 /* The run length of the wire (§2.13): l_b - h theta(L) for one group at
  * constant offset; for a series wire l_b - sum_k h_k (theta(end_k) -
  * theta(start_k)) (spec §4.3; the constant crossing length is left out, it
  * only shifts l0). */
 static double wire_run_length(const unimorph *u, double tip_theta)
 {
+    if (u->n_piece)
+        return glued_run_length(u);
     if (!u->n_seg)
         return u->lb - u->h * tip_theta;
     double l = u->lb, s0 = 0.0, th0 = 0.0;
@@ -88,7 +141,7 @@ static double wire_run_length(const unimorph *u, double tip_theta)
  * rod->wire_T (set before the shooting pass). */
 static double wire_tip_moment(const unimorph *u, double tension_N)
 {
-    return u->n_seg ? 0.0 : tension_N * u->h; /* (3.46) */
+    return u->cut ? 0.0 : tension_N * u->h; /* (3.46) */
 }
 
 /* (3.13) solved for dT/dt, per unit wire volume, with the Delta-l power
@@ -115,7 +168,7 @@ static int coupled_residual(const double *zs, double *res, void *user)
     cosserat_unscale(r, zs, z);
     double sigma = zs[3] * SIGMA_SCALE, T = zs[4] * TEMP_SCALE;
     cosserat_tip tip;
-    if (u->n_seg) /* the section cut needs T before the pass: A at the last step's strain */
+    if (u->cut) /* the section cut needs T before the pass: A at the last step's strain */
         r->wire_T = u->runs * sigma * wire_area(u, u->eps_step);
     cosserat_shoot(r, z, &tip);
     /* §2.13: only the tip angle enters the wire strain. */
@@ -481,7 +534,7 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
     double eps0 = m->eps_tr * f.xi + sigma0 / model_sma_modulus(&u->sp, f.xi);
     double force[2] = {0, 0};
     double tension = u->runs * sigma0 * wire_area(u, eps0);
-    u->rod->wire_T = u->n_seg ? tension : 0.0;
+    u->rod->wire_T = u->cut ? tension : 0.0;
     if (model_cosserat_solve_static(u->rod, force, wire_tip_moment(u, tension), err))
         return -1;
     u->eps_step = eps0;
@@ -515,6 +568,13 @@ static int check_inputs(const core_actuator *a, const double *times, size_t n,
         return core_error_set(err, CORE_EXIT_USAGE,
                               "%s: unimorph needs offset_mm > 0, wires >= 1, diameter_mm > 0",
                               src);
+    if (a->wiring == CORE_WIRING_PER_SEGMENT)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: wiring: per_segment is not modelled by "
+                              "the dynamic model yet (use continuous)", src);
+    if (a->n_holders)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: holders_mm (discrete holders) is "
+                              "modelled by the static BVP only; the dynamic model needs the "
+                              "continuous wire (drop holders_mm)", src);
     if (!(o->dt_s > 0) || o->nodes < 3)
         return core_error_set(err, CORE_EXIT_USAGE,
                               "unimorph: need dt > 0 and >= 3 nodes (got %g s, %zu)", o->dt_s,
@@ -562,6 +622,7 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     model_cosserat_params_from_layout(&cp, a);
     if (a->type != CORE_ACTUATOR_SERIES)
         cp.n_segments = 0;
+    u.cut = u.n_seg || cp.holders.glued;
     cp.nodes = o.nodes;
     cp.alpha_B = o.alpha_B;
     cp.rest_curvature_per_m = o.moment_fab_Nm / cp.EJ_Nm2;
@@ -570,7 +631,8 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     double *levels = malloc(4 * (nm + 1) * sizeof *levels);
     u.rod = res && levels ? model_cosserat_create(&cp, o.dt_s, err) : NULL;
     int rc = -1;
-    if (!res || !levels || !u.rod || beam_newton_create(&u.nw, 5, coupled_residual, &u, 1)) {
+    if (!res || !levels || !u.rod || beam_newton_create(&u.nw, 5, coupled_residual, &u, 1) ||
+        (cp.holders.glued && glued_pieces(&u, &cp))) {
         core_error_set(err, CORE_EXIT_FAILURE, "unimorph: out of memory");
         goto done;
     }
@@ -630,6 +692,9 @@ done:
     model_cosserat_destroy(u.rod);
     model_unimorph_result_destroy(res);
     free(levels);
+    free(u.piece_s);
+    free(u.piece_h);
+    free(u.piece_hs);
     return rc;
 }
 

@@ -39,7 +39,7 @@ static model_bvp_load glued_load(const core_profile_point *prof, size_t n_prof, 
 /* EJ(s), h(s), h_s(s) of a load, evaluated independently of the solver. */
 static void section(const model_bvp_load *l, double s, double *EJ, double *h, double *h_s)
 {
-    double w = W0, t = l->holders.thickness_m, t_s = 0;
+    double w = W0, t = l->holders.thickness_m > 0 ? l->holders.thickness_m : T0, t_s = 0;
     if (l->n_profile) {
         const core_profile_point *a = &l->profile[0], *b = &l->profile[1];
         double f = (s - a->s_m) / (b->s_m - a->s_m);
@@ -52,47 +52,73 @@ static void section(const model_bvp_load *l, double s, double *EJ, double *h, do
     *h_s = t_s / 2;
 }
 
-/* Total potential of a configuration theta_i (GRID + 1 samples on [0, L]) under a
- * constant wire tension T (spec §4.1: the wire's potential is T l_run) and a dead
- * tip force F: int EJ/2 th_s^2 + T int |p_s| - F . r(L), midpoint rule. */
-static double potential(const model_bvp_load *l, const double *th, const double *F)
+/* The wire offset of a load at s, evaluated independently of the solver. */
+static double offset_at(const model_bvp_load *l, double s)
 {
-    double d = L_M / GRID, U = 0, lw = 0, x = 0, y = 0;
+    double EJ, h, h_s;
+    section(l, s, &EJ, &h, &h_s);
+    return l->holders.glued ? h : l->wire_offset_m;
+}
+
+/* Total potential of a configuration theta_i (GRID + 1 samples on [0, L]) under a
+ * constant wire tension T (the wire's potential is T l_run) and a dead tip force
+ * F: int EJ/2 th_s^2 + T l_run - F . r(L), midpoint rule. l_run = int |p_s| ds for
+ * a continuous wire (§4.1), sum |P_{j+1} - P_j| from the clamp anchor through the
+ * holder points P_j = r(s_j) + h b(s_j) for discrete holders (§4.2; holders on
+ * grid points, the last at L). */
+static void potential(const model_bvp_load *l, const double *th, const double *F, double *part)
+{
+    double d = L_M / GRID, U = 0, lw = 0, chords = 0, x = 0, y = 0;
+    double px = 0, py = offset_at(l, 0); /* the clamp anchor P_0 */
+    size_t j = 0;
     for (int i = 0; i < GRID; i++) {
         double EJ, h, h_s, u = (th[i + 1] - th[i]) / d, tm = 0.5 * (th[i] + th[i + 1]);
         section(l, (i + 0.5) * d, &EJ, &h, &h_s);
+        if (!l->holders.glued)
+            h = l->wire_offset_m, h_s = 0;
         U += 0.5 * EJ * u * u * d;
         lw += hypot(1 - h * u, h_s) * d;
         x += cos(tm) * d;
         y += sin(tm) * d;
+        if (j < l->holders.n && i + 1 == (int)lround(l->holders.at_mm[j] * 1e-3 / d)) {
+            double hj = offset_at(l, (i + 1) * d);
+            double qx = x - hj * sin(th[i + 1]), qy = y + hj * cos(th[i + 1]);
+            chords += hypot(qx - px, qy - py);
+            px = qx, py = qy;
+            j++;
+        }
     }
-    return U + l->wire_tension_N * lw - F[0] * x - F[1] * y;
+    part[0] = U;
+    part[1] = l->wire_tension_N * (l->holders.n ? chords : lw);
+    part[2] = -F[0] * x - F[1] * y;
 }
 
 /* Stationarity of the potential at the BVP's configuration: dPi/de along
- * theta + e phi by central differences, relative to the bending term alone
- * int EJ th_s phi_s. Returns the worst ratio over two shapes phi. */
+ * theta + e phi by central differences, relative to the sum of the magnitudes
+ * of its three terms (bending, wire, tip force). Returns the worst ratio over
+ * two shapes phi. */
 static double stationarity(const model_bvp_load *l, const double *th, const double *F)
 {
     double *tp = malloc((GRID + 1) * sizeof *tp), worst = 0, e = 1e-5, d = L_M / GRID;
     for (int shape = 0; shape < 2; shape++) {
-        double phi[GRID + 1], Pp, Pm, S = 0;
+        double phi[GRID + 1], Pp[3], Pm[3];
         for (int i = 0; i <= GRID; i++) {
             double s = i * d / L_M;
             phi[i] = shape ? sin(1.5 * M_PI * s) : s * s;
         }
-        for (int i = 0; i < GRID; i++) {
-            double EJ, h, h_s;
-            section(l, (i + 0.5) * d, &EJ, &h, &h_s);
-            S += EJ * (th[i + 1] - th[i]) * (phi[i + 1] - phi[i]) / d;
-        }
         for (int i = 0; i <= GRID; i++)
             tp[i] = th[i] + e * phi[i];
-        Pp = potential(l, tp, F);
+        potential(l, tp, F, Pp);
         for (int i = 0; i <= GRID; i++)
             tp[i] = th[i] - e * phi[i];
-        Pm = potential(l, tp, F);
-        worst = fmax(worst, fabs((Pp - Pm) / (2 * e) / S));
+        potential(l, tp, F, Pm);
+        double sum = 0, mag = 0;
+        for (int k = 0; k < 3; k++) {
+            double dk = (Pp[k] - Pm[k]) / (2 * e);
+            sum += dk;
+            mag += fabs(dk);
+        }
+        worst = fmax(worst, fabs(sum) / mag);
     }
     free(tp);
     return worst;
@@ -385,6 +411,149 @@ static void test_loader(void)
     rmdir(dir);
 }
 
+/* A uniform strip with the seed's constant offset and discrete holders every L/n
+ * (the last at the tip, the anchor). */
+static model_bvp_load holders_load(double *at_mm, int n, double T)
+{
+    model_bvp_load l;
+    memset(&l, 0, sizeof l);
+    l.wire_tension_N = T;
+    l.wire_offset_m = T0 / 2 + HOLDER;
+    for (int j = 0; j < n; j++)
+        at_mm[j] = 100.0 * (j + 1) / n;
+    l.holders.at_mm = at_mm;
+    l.holders.n = (size_t)n;
+    return l;
+}
+
+/* One holder at the tip: the wire is the straight chord from the clamp anchor
+ * (0, h) to P = r(L) + h b(L), and the beam a column loaded by F = -T e at P (T
+ * below the cantilever's buckling load pi^2 EJ/4L^2 = 0.055 N, a transverse tip
+ * force for a large deflection). The clamp takes -T e + F_tip, the wire length
+ * is |P - P_0|, and the configuration is a stationary point of
+ * int EJ/2 th_s^2 + T |P - P_0| - F_tip . r(L) (finite differences). */
+static void test_tip_holder(void)
+{
+    double at[1], T = 0.04, h = T0 / 2 + HOLDER, EJ = model_beam_EJ(E_B, W0, T0);
+    model_bvp_load l = holders_load(at, 1, T);
+    l.tip_force_N[1] = 0.02;
+    static double s[GRID + 1], x[GRID + 1], y[GRID + 1], th[GRID + 1];
+    for (int i = 0; i <= GRID; i++)
+        s[i] = L_M * i / GRID;
+    model_bvp_solution sol, cont;
+    if (solve(&l, EJ, GRID + 1, s, x, y, th, &sol))
+        return (void)check_true("tip holder solved", 0);
+    double px = sol.tip_x_m - h * sin(sol.tip_theta_rad), py = sol.tip_y_m + h * cos(sol.tip_theta_rad);
+    double chord = hypot(px, py - h), ex = px / chord, ey = (py - h) / chord;
+    double r = stationarity(&l, th, l.tip_force_N);
+    model_bvp_load c = l;
+    memset(&c.holders, 0, sizeof c.holders);
+    double tip;
+    solve(&c, EJ, 1, &s[GRID], &tip, &tip, &tip, &cont);
+    printf("     tip holder: tip angle %.5f rad (continuous wire %.5f), tip (%.3f, %.3f) mm, "
+           "chord %.6f m, stationarity %.2e\n", sol.tip_theta_rad, cont.tip_theta_rad,
+           sol.tip_x_m * 1e3, sol.tip_y_m * 1e3, sol.wire_length_m, r);
+    check_near("tip holder: clamp force x = -T e_x (N)", sol.clamp_force_N[0], -T * ex, 1e-9);
+    check_near("tip holder: clamp force y = -T e_y + F (N)", sol.clamp_force_N[1], -T * ey + 0.02,
+               1e-9);
+    check_near("tip holder: wire length = |P - P_0| (m)", sol.wire_length_m, chord, 1e-12);
+    check_below("tip holder: potential stationary (relative)", r, 1e-6);
+    /* the same beam as a plain elastica under the dead tip load -T e + F and its
+     * moment (h b(L) x -T e) . k (the path checked against Mattiasson and the
+     * elliptic integrals in test_beam_static) */
+    model_bvp_load dead;
+    memset(&dead, 0, sizeof dead);
+    double ct = cos(sol.tip_theta_rad), sn = sin(sol.tip_theta_rad);
+    dead.tip_force_N[0] = -T * ex;
+    dead.tip_force_N[1] = -T * ey + 0.02;
+    dead.tip_moment_Nm = h * (-sn * (-T * ey) - ct * (-T * ex));
+    model_bvp_solution ds;
+    double xd, yd, thd;
+    solve(&dead, EJ, 1, &s[GRID], &xd, &yd, &thd, &ds);
+    check_below("tip holder = elastica under its dead tip load (|dr|/L)",
+                hypot(xd - sol.tip_x_m, yd - sol.tip_y_m) / L_M, 1e-10);
+}
+
+/* n holders every L/n converge to the continuous wire at the constant offset;
+ * the rate is measured between successive doublings. */
+static void test_holder_convergence(void)
+{
+    double EJ = model_beam_EJ(E_B, W0, T0), T = 3.0, s = L_M, x, y, th;
+    model_bvp_load c = holders_load((double[1]){0}, 1, T);
+    memset(&c.holders, 0, sizeof c.holders);
+    model_bvp_solution cont, sol;
+    solve(&c, EJ, 1, &s, &x, &y, &th, &cont);
+    static double at[160];
+    double err[6], lw[6];
+    int ns[6] = {5, 10, 20, 40, 80, 160};
+    for (int k = 0; k < 6; k++) {
+        model_bvp_load l = holders_load(at, ns[k], T);
+        if (solve(&l, EJ, 1, &s, &x, &y, &th, &sol))
+            return (void)check_true("holders solved", 0);
+        err[k] = hypot(sol.tip_x_m - cont.tip_x_m, sol.tip_y_m - cont.tip_y_m);
+        lw[k] = fabs(sol.wire_length_m - cont.wire_length_m);
+        printf("     %3d holders: tip (%.4f, %.4f) mm, angle %.3f deg (continuous %.3f), |dtip| "
+               "%.3e mm, |dl_wire| %.2e mm%s\n", ns[k], sol.tip_x_m * 1e3, sol.tip_y_m * 1e3,
+               sol.tip_theta_rad * 180 / M_PI, cont.tip_theta_rad * 180 / M_PI, err[k] * 1e3,
+               lw[k] * 1e3, k ? "" : "");
+    }
+    for (int k = 3; k < 6; k++) { /* 5 -> 10 -> 20 are pre-asymptotic (2.8, 2.15) */
+        char name[96];
+        snprintf(name, sizeof name, "holders %d -> %d: tip error rate log2(e_n/e_2n)", ns[k - 1],
+                 ns[k]);
+        check_near(name, log2(err[k - 1] / err[k]), 2.0, 0.05);
+        snprintf(name, sizeof name, "holders %d -> %d: wire length error rate", ns[k - 1], ns[k]);
+        check_near(name, log2(lw[k - 1] / lw[k]), 2.0, 0.05);
+    }
+    check_below("160 holders: tip within 2.5e-4 L of the continuous wire", err[5] / L_M, 2.5e-4);
+    /* The SMA sets the wire's length rather than its tension: at the continuous
+     * wire's length, 10 holders (the seed's 10 mm) bend the strip less. */
+    model_bvp_load l = holders_load(at, 10, T);
+    double Ta = T, Tb = 0.8 * T, fa = 0, fb = 0;
+    for (int it = 0; it < 30; it++) {
+        l.wire_tension_N = it ? Tb : Ta;
+        solve(&l, EJ, 1, &s, &x, &y, &th, &sol);
+        double f = sol.wire_length_m - cont.wire_length_m;
+        if (!it) {
+            fa = f;
+            continue;
+        }
+        fb = f;
+        if (fabs(fb) < 1e-13)
+            break;
+        double Tn = Tb - fb * (Tb - Ta) / (fb - fa);
+        Ta = Tb, fa = fb, Tb = Tn;
+    }
+    printf("     10 holders at the continuous wire's length %.6f m: T %.4f N (continuous %.1f), "
+           "tip angle %.3f deg (continuous %.3f)\n", sol.wire_length_m, l.wire_tension_N, T,
+           sol.tip_theta_rad * 180 / M_PI, cont.tip_theta_rad * 180 / M_PI);
+    check_true("10 holders at equal wire length bend less", sol.tip_theta_rad < cont.tip_theta_rad);
+}
+
+/* Holders every 10 mm on the glued thickness taper with a tip force: stationary
+ * potential with the chords as the wire. */
+static void test_holders_energy(void)
+{
+    model_bvp_load l = glued_load(TAPER, 2, 6.0);
+    double at[10];
+    for (int j = 0; j < 10; j++)
+        at[j] = 10.0 * (j + 1);
+    l.holders.at_mm = at;
+    l.holders.n = 10;
+    l.tip_force_N[1] = -0.05;
+    l.tip_force_N[0] = 0.02;
+    static double s[GRID + 1], x[GRID + 1], y[GRID + 1], th[GRID + 1];
+    for (int i = 0; i <= GRID; i++)
+        s[i] = L_M * i / GRID;
+    model_bvp_solution sol;
+    if (solve(&l, model_beam_EJ(E_B, W0, 0.1e-3), GRID + 1, s, x, y, th, &sol))
+        return (void)check_true("holders energy case solved", 0);
+    double r = stationarity(&l, th, l.tip_force_N);
+    printf("     10 glued holders + tip force: tip angle %.5f rad, stationarity %.2e\n",
+           sol.tip_theta_rad, r);
+    check_below("10 glued holders, taper + tip force: potential stationary (relative)", r, 1e-6);
+}
+
 int main(void)
 {
     test_loader();
@@ -392,6 +561,9 @@ int main(void)
     test_glued_width_taper();
     test_glued_thickness_taper();
     test_glued_energy();
+    test_tip_holder();
+    test_holder_convergence();
+    test_holders_energy();
     test_dynamic_glued_uniform();
     test_dynamic_glued_taper();
     return check_exit_status();

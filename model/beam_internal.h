@@ -49,8 +49,13 @@ enum { ROD_U, ROD_W, ROD_Q1, ROD_Q2, ROD_HIST };
 /* States integrated in s at every node: (3.44a-h) plus theta_s = u3. */
 enum { ROD_X, ROD_Y, ROD_TH, ROD_N1, ROD_N2, ROD_M, ROD_OM, ROD_V1, ROD_V2, ROD_STATES };
 /* Per-node section properties: K_k, 1/K_k, 1/(K_k + c0 B_k), K_k u3^0, B_k,
- * rho A, rho J, signed wire offset h(s) and its slope h_s (glued holders). */
-enum { NP_K, NP_INV_K, NP_INV_KB, NP_KU0, NP_B, NP_RHOA, NP_RHOJ, NP_ARM, NP_ARM_S, ROD_PROPS };
+ * rho A, rho J, signed wire offset h(s) and its slope h_s (glued holders);
+ * with one wire group per segment the node's group g and, on a junction node,
+ * the next group's half offset (NP_ARM then holds this group's half). */
+enum {
+    NP_K, NP_INV_K, NP_INV_KB, NP_KU0, NP_B, NP_RHOA, NP_RHOJ, NP_ARM, NP_ARM_S, NP_GROUP,
+    NP_ARM_NEXT, ROD_PROPS
+};
 
 /* What one shooting pass leaves at the tip. */
 typedef struct cosserat_tip {
@@ -71,6 +76,7 @@ struct model_cosserat {
     int quasi_static;   /* 1: time derivatives off (static solve) */
     double *node;       /* n x ROD_PROPS: section properties per node (rod_node_props) */
     double wire_T;      /* wire tension for the series section cut (0: none) */
+    double *group_T;    /* wire_groups_per_segment: each segment group's tension (else NULL) */
     double tip_force[2], tip_moment; /* external tip loads of the current solve */
     beam_newton nw;     /* rod-only solves (3 unknowns) */
     long evaluations;
@@ -83,6 +89,11 @@ void cosserat_shoot(struct model_cosserat *r, const double *z, cosserat_tip *tip
  * the payload's inertia and weight, scaled by L^2/EJ and L/EJ. */
 void cosserat_tip_residual(const struct model_cosserat *r, const cosserat_tip *tip,
                            const double *force, double moment, double *res);
+/* theta at arc length s (model_cosserat_point), except on a junction node of
+ * per-segment wire groups: there u3 jumps and the node-to-node trapezoid
+ * takes the mean, which leaves the node's theta off by ds/4 (u3- - u3+); the
+ * one-sided curvatures are taken from the neighbouring nodes (second order). */
+double cosserat_theta_at(const struct model_cosserat *r, double s_m);
 /* Scales between the shooting unknowns (SI) and KINSOL's (dimensionless). */
 void cosserat_unscale(const struct model_cosserat *r, const double *zs, double *z);
 void cosserat_scale(const struct model_cosserat *r, const double *z, double *zs);

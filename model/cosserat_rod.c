@@ -35,6 +35,7 @@ void model_cosserat_params_from_layout(model_cosserat_params *p, const core_actu
     p->segments = a->segments;
     p->n_segments = a->n_segments;
     model_wire_holders_from_actuator(&p->holders, a);
+    p->wire_groups_per_segment = a->n_segments && a->wiring == CORE_WIRING_PER_SEGMENT;
     if (a->n_profile) {
         double w, t;
         model_beam_profile_at(a->profile, a->n_profile, 0.0, &w, &t);
@@ -67,6 +68,32 @@ static double node_arm(const model_cosserat_params *p, double s, double ds, doub
     return model_beam_segment_offset(p->segments, p->n_segments, s);
 }
 
+/* One wire group per segment (spec §4.3 alternative): the node's group and
+ * offset; on a junction node half of each side's offset, each with its own
+ * group's tension (the trapezoid of the jump, as node_arm). */
+static void group_arm(const model_cosserat_params *p, double s, double ds, double *np)
+{
+    const model_wire_holders *w = &p->holders;
+    double end = 0.0;
+    for (size_t i = 0; i < p->n_segments; i++) {
+        end += p->segments[i].length_m;
+        if (i + 1 < p->n_segments && fabs(s - end) < 1e-9 * ds) {
+            double mag = model_beam_wire_offset(w, p->profile, p->n_profile, NULL, 0, 0.0, s, NULL);
+            double h0 = p->segments[i].side * (w->glued ? mag : p->segments[i].offset_m);
+            double h1 = p->segments[i + 1].side * (w->glued ? mag : p->segments[i + 1].offset_m);
+            np[NP_GROUP] = (double)i;
+            np[NP_ARM] = 0.5 * h0;
+            np[NP_ARM_NEXT] = 0.5 * h1;
+            np[NP_ARM_S] = 0.0;
+            return;
+        }
+        if (s < end || i + 1 == p->n_segments) {
+            np[NP_GROUP] = (double)i;
+            return; /* NP_ARM from node_arm */
+        }
+    }
+}
+
 /* Section properties at every node (spec §4.2): uniform from the scalar
  * fields, or from the profile. */
 static void node_properties(model_cosserat *r)
@@ -92,9 +119,11 @@ static void node_properties(model_cosserat *r)
         np[NP_B] = B;
         np[NP_RHOA] = rhoA;
         np[NP_RHOJ] = rhoJ;
-        np[NP_ARM] = np[NP_ARM_S] = 0.0;
+        np[NP_ARM] = np[NP_ARM_S] = np[NP_GROUP] = np[NP_ARM_NEXT] = 0.0;
         if (p->n_segments || p->holders.glued)
             np[NP_ARM] = node_arm(p, s, r->ds, &np[NP_ARM_S]);
+        if (p->wire_groups_per_segment)
+            group_arm(p, s, r->ds, np);
     }
 }
 
@@ -169,8 +198,11 @@ model_cosserat *model_cosserat_create(const model_cosserat_params *p, double dt_
         r->hr = calloc(n * ROD_HIST, sizeof *r->hr);
         r->yh = calloc(n * ROD_HIST, sizeof *r->yh);
         r->node = calloc(n * ROD_PROPS, sizeof *r->node);
+        if (p->wire_groups_per_segment && p->n_segments)
+            r->group_T = calloc(p->n_segments, sizeof *r->group_T);
     }
     if (!r || !r->Y || !r->u || !r->h1 || !r->h2 || !r->hr || !r->yh || !r->node ||
+        (p->wire_groups_per_segment && p->n_segments && !r->group_T) ||
         beam_newton_create(&r->nw, 3, rod_residual, r, 1)) {
         model_cosserat_destroy(r);
         core_error_set(err, CORE_EXIT_FAILURE, "Cosserat rod: out of memory");
@@ -201,12 +233,14 @@ void model_cosserat_destroy(model_cosserat *r)
     free(r->hr);
     free(r->yh);
     free(r->node);
+    free(r->group_T);
     free(r);
 }
 
 /* The constants of one shooting pass. */
 typedef struct rod_consts {
     double c0, T, g1, g2;
+    const double *Tg; /* per-segment group tensions, or NULL */
     int inv; /* NP_INV_K (static) or NP_INV_KB */
 } rod_consts;
 
@@ -217,6 +251,7 @@ static rod_consts rod_constants(const model_cosserat *r)
     k.c0 = r->quasi_static ? 0.0 : r->c0;
     k.inv = r->quasi_static ? NP_INV_K : NP_INV_KB;
     k.T = r->wire_T;
+    k.Tg = r->group_T;
     k.g1 = p->gravity_m_s2[0];
     k.g2 = p->gravity_m_s2[1];
     return k;
@@ -230,13 +265,18 @@ static inline double rod_rhs(const rod_consts *k, const double *Y, double c, dou
                              const double *H, const double *P, double *dY, double *accel)
 {
     double c0 = k->c0;
-    double m_beam = Y[ROD_M] + k->T * P[NP_ARM];
+    double Th = k->T * P[NP_ARM]; /* the section cut T h of §4.1 */
+    if (k->Tg) {
+        size_t g = (size_t)P[NP_GROUP];
+        Th = k->Tg[g] * P[NP_ARM] + (P[NP_ARM_NEXT] != 0.0 ? k->Tg[g + 1] * P[NP_ARM_NEXT] : 0.0);
+    }
+    double m_beam = Y[ROD_M] + Th;
     double u = (m_beam + P[NP_KU0] - P[NP_B] * H[ROD_U]) * P[k->inv]; /* (3.44i) */
     for (int i = 0; i < 3 && P[NP_ARM_S] != 0.0; i++) {
         /* §4.1: m_beam = m~ + T h tau_a with tau_a from p_s = R [1 - h u3, h_s]; a
          * fixed point, contraction T h^2 h_s^2/K_k */
         double c = 1.0 - P[NP_ARM] * u;
-        m_beam = Y[ROD_M] + k->T * P[NP_ARM] * c / sqrt(c * c + P[NP_ARM_S] * P[NP_ARM_S]);
+        m_beam = Y[ROD_M] + Th * c / sqrt(c * c + P[NP_ARM_S] * P[NP_ARM_S]);
         u = (m_beam + P[NP_KU0] - P[NP_B] * H[ROD_U]) * P[k->inv];
     }
     double u_t = c0 * u + H[ROD_U];
@@ -482,6 +522,17 @@ void model_cosserat_point(const model_cosserat *r, double s_m, double *x_m, doub
         *y_m = Y[ROD_Y] + h * sin(th_mid);
     if (theta_rad)
         *theta_rad = th;
+}
+
+double cosserat_theta_at(const model_cosserat *r, double s_m)
+{
+    double f = s_m / r->ds, th;
+    size_t k = (size_t)lround(f);
+    model_cosserat_point(r, s_m, NULL, NULL, &th);
+    if (k == 0 || k + 1 >= r->n || fabs(f - (double)k) > 1e-9 ||
+        r->node[k * ROD_PROPS + NP_ARM_NEXT] == 0.0)
+        return th;
+    return r->Y[k * ROD_STATES + ROD_TH] + 0.25 * r->ds * (r->u[k - 1] - r->u[k + 1]);
 }
 
 void model_cosserat_tip(const model_cosserat *r, double *theta_rad, double *omega_rad_s)

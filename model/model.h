@@ -544,6 +544,9 @@ typedef struct model_cosserat_params {
      * section-cut moment T h tau_a with tau_a = tau . a from h_s (§4.1). Discrete
      * holders (holders.n) are not modelled by the rod. */
     model_wire_holders holders;
+    int wire_groups_per_segment; /* 1: each segment's wire group has its own tension
+                                    (wiring: per_segment, spec §4.3), set by the coupled
+                                    model; 0: one tension along all segments */
 } model_cosserat_params;
 
 /* From a unimorph actuator: l_b, E_b w t^3/12, rho_b w t, rho_b w t^3/12,
@@ -626,7 +629,11 @@ typedef struct model_unimorph_result {
     double *x_mm, *y_mm;      /* n_times x n_markers, beam frame (index t*n_markers + j) */
     double *tip_x_mm, *tip_y_mm, *tip_angle_rad; /* n_times */
     double *max_curvature_per_m; /* n_times: max |u3| over the nodes */
-    model_sma_trace *sma;     /* T, sigma, xi, mode at each time */
+    model_sma_trace *sma;     /* T, sigma, xi, mode at each time (the first wire group) */
+    size_t n_groups;          /* wire groups: 1, or one per segment (wiring: per_segment) */
+    model_sma_trace **group_sma; /* n_groups traces, clamp first; group_sma[0] is sma */
+    double *resistance_ohm;   /* n_times: R_total = sum over the groups of n_w rho_e l_run/A_cs
+                                 (the groups and runs in series, spec §4.3) */
     long steps;               /* accepted time steps (substeps included) */
     long evaluations;         /* shooting passes (residual evaluations) */
     long newton_iterations;   /* summed over steps */
@@ -638,11 +645,15 @@ typedef struct model_unimorph_result {
 void model_unimorph_result_destroy(model_unimorph_result *r);
 
 /* Simulates the dynamic unimorph of actuator `a` (type unimorph, or series
- * with one continuous wire along its segments, spec §4.3; a beam.profile_mm
- * gives the varying section of §4.2) driven by
+ * with one continuous wire along its segments, spec §4.3, or with wiring:
+ * per_segment one wire group per segment, each anchored at its segment's ends
+ * with its own hybrid SMA state (T, sigma, xi0, mode), convection averaged over
+ * its segment and the same current (electrically in series), at most 16; a
+ * beam.profile_mm gives the varying section of §4.2, holder_height_mm the
+ * offset following it) driven by
  * `drive` from options->t0_s to the last of the `n` ascending `times_s`.
  * One time step solves beam and SMA together (monolithic): KINSOL on
- * z = (n1(0), n2(0), m(0), sigma, T) with the free-tip BCs (3.46), the
+ * z = (n1(0), n2(0), m(0), then sigma, T of each wire group) with the free-tip BCs (3.46), the
  * algebraic constitutive law (3.1) for sigma (no stress drift, spec §2.14)
  * with the wire strain from the tip angle (§2.13), and the heat balance
  * (3.13) (Delta-l power term) discretised by BDF-alpha; h_c is the

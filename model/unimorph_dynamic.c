@@ -32,37 +32,53 @@ static void hist_rest(scalar_hist *h, double y)
     h->hr = 0.0;
 }
 
-enum { H_T, H_SIGMA, H_XI, H_WORK, H_TIP, N_SCALARS }; /* H_TIP: tip angle */
+enum { H_T, H_SIGMA, H_XI, H_WORK, N_HIST }; /* per wire group */
 #define SIGMA_SCALE 1e8 /* Pa: KINSOL's unknowns are O(1) */
 #define TEMP_SCALE 10.0 /* °C */
+#define MAX_GROUPS 16   /* wire groups (wiring: per_segment) */
+#define MAX_Z (3 + 2 * MAX_GROUPS)
+
+/* One wire group with its own hybrid SMA state: the whole wire (unimorph, or
+ * one continuous series wire), or one segment's group (wiring: per_segment,
+ * spec §4.3 alternative), anchored at both ends of its span. */
+typedef struct wire_group {
+    double s0, s1;           /* span along the beam */
+    double h;                /* constant signed offset (per-segment groups, unimorph) */
+    double l0;               /* unstrained length of one run */
+    double eps_step;         /* wire strain of the last committed step */
+    model_sma_mode mode;
+    double xi0;
+    scalar_hist hist[N_HIST];
+    double h_c;              /* convection coefficient over the span (lagged one step) */
+    double eps, area, xi, T, sigma, W; /* the last residual evaluation */
+} wire_group;
 
 typedef struct unimorph {
     model_cosserat *rod;
     model_sma_params sp;
-    double h, d0, lb, l0;
+    double h, d0, lb;
     int runs;
     const core_segment *seg; /* series wire (spec §4.3): segments, or NULL */
     size_t n_seg;
     int cut;                 /* the wire acts through the section cut of §4.1 inside the
                                 rod (series, or glued holders), not as a tip moment */
+    int per_segment;         /* one wire group per segment (wiring: per_segment) */
     /* glued holders (§4.2 "Offset"): the wire path in pieces between the nodes and the
      * segment junctions, [piece_s[i], piece_s[i+1]] with h and h_s at the midpoint */
     size_t n_piece;
     double *piece_s, *piece_h, *piece_hs;
-    double eps_step;         /* wire strain of the last committed step */
-    model_sma_mode mode;
-    double xi0;
-    scalar_hist hist[N_SCALARS];
-    double current_A, h_c;
-    /* the last residual evaluation */
-    double eps, area, xi, T, sigma, W;
+    size_t n_groups;
+    wire_group g[MAX_GROUPS];
+    scalar_hist tip;         /* tip angle history (local error control) */
+    double current_A;        /* the same current through every group (in series) */
     beam_newton nw;
+    size_t nz;               /* unknowns: n1(0), n2(0), m(0), then (sigma, T) per group */
     double tol;
     int naive;        /* baseline: cold start, fresh Jacobian */
-    double z_last[5]; /* unknowns of the last residual evaluation */
-    double z_prev[2][5]; /* solutions of the last two steps (predictor) */
+    double z_last[MAX_Z]; /* unknowns of the last residual evaluation */
+    double z_prev[2][MAX_Z]; /* solutions of the last two steps (predictor) */
     int n_prev;
-    double z_init[5]; /* the initial state's unknowns (cold start) */
+    double z_init[MAX_Z]; /* the initial state's unknowns (cold start) */
 } unimorph;
 
 static double wire_area(const unimorph *u, double eps)
@@ -73,13 +89,19 @@ static double wire_area(const unimorph *u, double eps)
 
 /* The run length along glued holders (§4.1): l_run = int |p_s| ds with
  * p_s = R [1 - h u3, h_s], piece by piece as sqrt((ds - h d theta)^2 + (h_s ds)^2),
- * the midpoint rule in h of int h d theta (exact for a constant h). */
-static double glued_run_length(const unimorph *u)
+ * the midpoint rule in h of int h d theta (exact for a constant h), over the
+ * pieces inside [s0, s1]. */
+static double glued_run_length(const unimorph *u, double s0, double s1)
 {
     double l = 0.0, th0 = 0.0;
-    for (size_t i = 0; i < u->n_piece; i++) {
-        double ds = u->piece_s[i + 1] - u->piece_s[i], th1;
-        model_cosserat_point(u->rod, u->piece_s[i + 1], NULL, NULL, &th1);
+    size_t i = 0;
+    while (i < u->n_piece && u->piece_s[i + 1] <= s0 + 1e-12)
+        i++;
+    if (i < u->n_piece)
+        th0 = cosserat_theta_at(u->rod, u->piece_s[i]);
+    for (; i < u->n_piece && u->piece_s[i] < s1 - 1e-12; i++) {
+        double ds = u->piece_s[i + 1] - u->piece_s[i];
+        double th1 = cosserat_theta_at(u->rod, u->piece_s[i + 1]);
         l += hypot(ds - u->piece_h[i] * (th1 - th0), u->piece_hs[i] * ds);
         th0 = th1;
     }
@@ -116,14 +138,19 @@ static int glued_pieces(unimorph *u, const model_cosserat_params *cp)
     return 0;
 }
 
-/* The run length of the wire (§2.13): l_b - h theta(L) for one group at
- * constant offset; for a series wire l_b - sum_k h_k (theta(end_k) -
+/* The run length of wire group g (§2.13): l_b - h theta(L) for one group at
+ * constant offset; for a continuous series wire l_b - sum_k h_k (theta(end_k) -
  * theta(start_k)) (spec §4.3; the constant crossing length is left out, it
- * only shifts l0). */
-static double wire_run_length(const unimorph *u, double tip_theta)
+ * only shifts l0); a per-segment group (s1 - s0) - h (theta(s1) - theta(s0));
+ * along glued holders glued_run_length. */
+static double wire_run_length(const unimorph *u, const wire_group *g, double tip_theta)
 {
     if (u->n_piece)
-        return glued_run_length(u);
+        return glued_run_length(u, g->s0, g->s1);
+    if (u->per_segment) {
+        double th0 = cosserat_theta_at(u->rod, g->s0), th1 = cosserat_theta_at(u->rod, g->s1);
+        return (g->s1 - g->s0) - g->h * (th1 - th0);
+    }
     if (!u->n_seg)
         return u->lb - u->h * tip_theta;
     double l = u->lb, s0 = 0.0, th0 = 0.0;
@@ -144,69 +171,99 @@ static double wire_tip_moment(const unimorph *u, double tension_N)
     return u->cut ? 0.0 : tension_N * u->h; /* (3.46) */
 }
 
+/* Hands the groups' tensions to the rod's section cut (§4.1) before a pass;
+ * `eps` of each group gives its area. */
+static void set_cut_tensions(unimorph *u, const double *sigma, const double *eps)
+{
+    if (u->per_segment) {
+        for (size_t k = 0; k < u->n_groups; k++)
+            u->rod->group_T[k] = u->runs * sigma[k] * wire_area(u, eps[k]);
+    } else if (u->cut) {
+        u->rod->wire_T = u->runs * sigma[0] * wire_area(u, eps[0]);
+    }
+}
+
 /* (3.13) solved for dT/dt, per unit wire volume, with the Delta-l power
  * term W = sigma A eps l0 (spec §2.6); l = l_run, the lumped wire. */
-static double heat_rate(const unimorph *u, double T, double xi, double xi_t, double W_t,
-                        double eps, double A, double l_run)
+static double heat_rate(const unimorph *u, const wire_group *g, double T, double xi, double xi_t,
+                        double W_t, double eps, double A, double l_run)
 {
     const core_sma_params *m = &u->sp.mat;
     double d = u->d0 * (1.0 - m->nu_P * eps);
     double joule = model_sma_resistivity(&u->sp, xi, T) * u->current_A * u->current_A / (A * A);
-    double convection = u->h_c * M_PI * d * (T - u->sp.ambient_C) / A;
+    double convection = g->h_c * M_PI * d * (T - u->sp.ambient_C) / A;
     double latent = m->rho_kg_m3 * m->latent_J_kg * xi_t;
     double work = W_t / (A * l_run);
     return (joule - convection + latent - work) / (m->rho_kg_m3 * m->c_p_J_kgK);
 }
 
-/* The coupled residual: the rod's free-tip BCs with the SMA moment (3.46),
- * the constitutive law (3.1) for sigma, and the heat balance (3.13). */
+/* The constitutive law (3.1) and the heat balance (3.13) of group g at its
+ * unknowns (sigma, T), after the shooting pass: the residuals res[0..1]. */
+static int group_residual(unimorph *u, wire_group *g, double sigma, double T, double tip_theta,
+                          double *res)
+{
+    model_cosserat *r = u->rod;
+    /* §2.13: only the tip angle (the span's end angles) enters the wire strain. */
+    double l_run = wire_run_length(u, g, tip_theta);
+    double eps = (l_run - g->l0) / g->l0;
+    double A = wire_area(u, eps);
+    model_sma_fraction f;
+    if (model_sma_fraction_of(&u->sp, g->mode, g->xi0, T, sigma > 0 ? sigma : 0.0, &f))
+        return 1;
+    double sigma_law = fmax(0.0, model_sma_stress(&u->sp, eps, f.xi)); /* (3.1); slack: 0 */
+    res[0] = (sigma - sigma_law) / SIGMA_SCALE;
+    /* (3.13) by BDF-alpha: T_t, xi_t and the work rate from their histories. */
+    double W = sigma * A * eps * g->l0;
+    double T_t = hist_rate(r, &g->hist[H_T], T);
+    double xi_t = hist_rate(r, &g->hist[H_XI], f.xi);
+    double W_t = hist_rate(r, &g->hist[H_WORK], W);
+    res[1] = r->dt * (T_t - heat_rate(u, g, T, f.xi, xi_t, W_t, eps, A, l_run)) / TEMP_SCALE;
+    g->eps = eps, g->area = A, g->xi = f.xi, g->T = T, g->sigma = sigma, g->W = W;
+    return 0;
+}
+
+/* The coupled residual: the rod's free-tip BCs with the SMA moment (3.46)
+ * (or the section cut inside the rod), then per wire group the constitutive
+ * law (3.1) for sigma and the heat balance (3.13). */
 static int coupled_residual(const double *zs, double *res, void *user)
 {
     unimorph *u = user;
     model_cosserat *r = u->rod;
-    double z[3];
+    double z[3], sigma[MAX_GROUPS], eps_step[MAX_GROUPS];
     cosserat_unscale(r, zs, z);
-    double sigma = zs[3] * SIGMA_SCALE, T = zs[4] * TEMP_SCALE;
+    for (size_t k = 0; k < u->n_groups; k++) {
+        sigma[k] = zs[3 + 2 * k] * SIGMA_SCALE;
+        eps_step[k] = u->g[k].eps_step;
+    }
     cosserat_tip tip;
-    if (u->cut) /* the section cut needs T before the pass: A at the last step's strain */
-        r->wire_T = u->runs * sigma * wire_area(u, u->eps_step);
+    set_cut_tensions(u, sigma, eps_step); /* A at the last step's strain: T before the pass */
     cosserat_shoot(r, z, &tip);
-    /* §2.13: only the tip angle enters the wire strain. */
-    double l_run = wire_run_length(u, tip.theta);
-    double eps = (l_run - u->l0) / u->l0;
-    double A = wire_area(u, eps);
-    model_sma_fraction f;
-    if (model_sma_fraction_of(&u->sp, u->mode, u->xi0, T, sigma > 0 ? sigma : 0.0, &f))
-        return 1;
-    double sigma_law = fmax(0.0, model_sma_stress(&u->sp, eps, f.xi)); /* (3.1); slack: 0 */
+    for (size_t k = 0; k < u->n_groups; k++)
+        if (group_residual(u, &u->g[k], sigma[k], zs[4 + 2 * k] * TEMP_SCALE, tip.theta,
+                           res + 3 + 2 * k))
+            return 1;
     double force[2] = {0.0, 0.0};
-    cosserat_tip_residual(r, &tip, force, wire_tip_moment(u, u->runs * sigma * A), res);
-    res[3] = (sigma - sigma_law) / SIGMA_SCALE;
-    /* (3.13) by BDF-alpha: T_t, xi_t and the work rate from their histories. */
-    double W = sigma * A * eps * u->l0;
-    double T_t = hist_rate(r, &u->hist[H_T], T);
-    double xi_t = hist_rate(r, &u->hist[H_XI], f.xi);
-    double W_t = hist_rate(r, &u->hist[H_WORK], W);
-    res[4] = r->dt * (T_t - heat_rate(u, T, f.xi, xi_t, W_t, eps, A, l_run)) / TEMP_SCALE;
-    u->eps = eps, u->area = A, u->xi = f.xi, u->T = T, u->sigma = sigma, u->W = W;
-    memcpy(u->z_last, zs, sizeof u->z_last);
-    for (int i = 0; i < 5; i++)
+    cosserat_tip_residual(r, &tip, force, wire_tip_moment(u, u->runs * sigma[0] * u->g[0].area),
+                          res);
+    memcpy(u->z_last, zs, u->nz * sizeof *zs);
+    for (size_t i = 0; i < u->nz; i++)
         if (!isfinite(res[i]))
             return 1;
     return 0;
 }
 
-/* Spec §2.7 proposal: the length-average of the local law over the beam's
- * shape, for a beam hanging from its clamp (local inclination
- * phi = asin|cos theta| from the horizontal), sampled at 11 points. */
-static double mean_convection(const unimorph *u, double T)
+/* Spec §2.7 proposal: the length-average of the local law over the group's
+ * span of the beam's shape, for a beam hanging from its clamp (local
+ * inclination phi = asin|cos theta| from the horizontal), sampled at 11
+ * points; the vertical law with the span's length. */
+static double mean_convection(const unimorph *u, const wire_group *g, double T)
 {
-    double sum = 0.0;
-    double d = u->d0 * (1.0 - u->sp.mat.nu_P * u->eps);
-    double h_vertical = model_convection_vertical(&u->sp, T, u->lb, d);
+    double sum = 0.0, span = g->s1 - g->s0;
+    double d = u->d0 * (1.0 - u->sp.mat.nu_P * g->eps);
+    double h_vertical = model_convection_vertical(&u->sp, T, span, d);
     for (int j = 0; j <= 10; j++) {
         double th;
-        model_cosserat_point(u->rod, u->lb * j / 10.0, NULL, NULL, &th);
+        model_cosserat_point(u->rod, g->s0 + span * j / 10.0, NULL, NULL, &th);
         double phi = asin(fmin(1.0, fabs(cos(th))));
         sum += model_convection_blend(&u->sp, T, phi, h_vertical, d) * (j == 0 || j == 10 ? 0.5 : 1.0);
     }
@@ -216,26 +273,28 @@ static double mean_convection(const unimorph *u, double T)
 static void guess(const unimorph *u, double *zs)
 {
     if (u->naive) {
-        memcpy(zs, u->z_init, sizeof u->z_init);
+        memcpy(zs, u->z_init, u->nz * sizeof *zs);
         return;
     }
     if (u->n_prev >= 2) { /* linear extrapolation of the last two steps */
-        for (int i = 0; i < 5; i++)
+        for (size_t i = 0; i < u->nz; i++)
             zs[i] = 2.0 * u->z_prev[0][i] - u->z_prev[1][i];
         return;
     }
     const model_cosserat *r = u->rod;
     double z[3] = {r->Y[ROD_N1], r->Y[ROD_N2], r->Y[ROD_M]};
     cosserat_scale(r, z, zs);
-    zs[3] = u->hist[H_SIGMA].h1 / SIGMA_SCALE;
-    zs[4] = u->hist[H_T].h1 / TEMP_SCALE;
+    for (size_t k = 0; k < u->n_groups; k++) {
+        zs[3 + 2 * k] = u->g[k].hist[H_SIGMA].h1 / SIGMA_SCALE;
+        zs[4 + 2 * k] = u->g[k].hist[H_T].h1 / TEMP_SCALE;
+    }
 }
 
 /* Solves the current step (dt, drive current and coefficients already set):
  * warm start, one retry with a fresh Jacobian; 0 on success. */
 static int solve_step(unimorph *u, long *iterations)
 {
-    double zs[5];
+    double zs[MAX_Z];
     guess(u, zs);
     if (u->naive)
         beam_newton_reset_jacobian(&u->nw);
@@ -250,8 +309,8 @@ static int solve_step(unimorph *u, long *iterations)
     }
     if (rc)
         return -1;
-    if (memcmp(zs, u->z_last, sizeof u->z_last)) {
-        double res[5];
+    if (memcmp(zs, u->z_last, u->nz * sizeof *zs)) {
+        double res[MAX_Z];
         coupled_residual(zs, res, u); /* leave the solution in the rod and u */
     }
     return 0;
@@ -263,15 +322,23 @@ static void commit(unimorph *u)
     memcpy(u->z_prev[1], u->z_prev[0], sizeof u->z_prev[0]);
     memcpy(u->z_prev[0], u->z_last, sizeof u->z_last);
     u->n_prev++;
-    u->eps_step = u->eps;
-    hist_push(r, &u->hist[H_T], u->T);
-    hist_push(r, &u->hist[H_SIGMA], u->sigma);
-    hist_push(r, &u->hist[H_XI], u->xi);
-    hist_push(r, &u->hist[H_WORK], u->W);
+    for (size_t k = 0; k < u->n_groups; k++) {
+        wire_group *g = &u->g[k];
+        g->eps_step = g->eps;
+        hist_push(r, &g->hist[H_T], g->T);
+        hist_push(r, &g->hist[H_SIGMA], g->sigma);
+        hist_push(r, &g->hist[H_XI], g->xi);
+        hist_push(r, &g->hist[H_WORK], g->W);
+    }
     double th;
     model_cosserat_tip(r, &th, NULL);
-    hist_push(r, &u->hist[H_TIP], th);
+    hist_push(r, &u->tip, th);
     cosserat_commit(r);
+}
+
+static void hist_set_dt(scalar_hist *h, double dt)
+{
+    h->h2 = h->h1 - dt * h->hr;
 }
 
 static void set_dt(unimorph *u, double dt)
@@ -279,8 +346,10 @@ static void set_dt(unimorph *u, double dt)
     if (dt == u->rod->dt)
         return;
     u->n_prev = 0; /* the predictor assumes equal steps */
-    for (int i = 0; i < N_SCALARS; i++)
-        u->hist[i].h2 = u->hist[i].h1 - dt * u->hist[i].hr;
+    for (size_t k = 0; k < u->n_groups; k++)
+        for (int i = 0; i < N_HIST; i++)
+            hist_set_dt(&u->g[k].hist[i], dt);
+    hist_set_dt(&u->tip, dt);
     cosserat_set_dt(u->rod, dt);
 }
 
@@ -294,7 +363,7 @@ typedef struct counters {
  * in mm. Large at kinks (switch-on/off, mode jumps) and fast transients. */
 static double tip_error_mm(const unimorph *u)
 {
-    const scalar_hist *h = &u->hist[H_TIP];
+    const scalar_hist *h = &u->tip;
     double th;
     model_cosserat_tip(u->rod, &th, NULL);
     return 1e3 * u->lb * fabs(th - (h->h2 + 2.0 * u->rod->dt * h->hr));
@@ -316,31 +385,40 @@ static int step_solve(unimorph *u, const model_drive *drive, double t_new, doubl
      * t_new, so that a step ending on a switch-on/off breakpoint does not
      * shift the input by a whole step. */
     u->current_A = model_drive_current(drive, t_new - 1e-6 * u->rod->dt);
-    model_sma_mode mode0 = u->mode;
-    double xi0_0 = u->xi0;
+    model_sma_mode mode0[MAX_GROUPS];
+    double xi0_0[MAX_GROUPS];
+    for (size_t k = 0; k < u->n_groups; k++)
+        mode0[k] = u->g[k].mode, xi0_0[k] = u->g[k].xi0;
     if (solve_step(u, &c->iterations))
         return -1;
     model_cosserat *r = u->rod;
-    double T_t = hist_rate(r, &u->hist[H_T], u->T);
-    double s_t = hist_rate(r, &u->hist[H_SIGMA], u->sigma);
     const core_sma_params *m = &u->sp.mat;
-    model_sma_mode to = model_sma_switch(&u->sp, u->mode, T_t - s_t / m->C_A_Pa_per_C,
-                                         T_t - s_t / m->C_M_Pa_per_C, dead_band);
     int switched = 0;
-    if (to != u->mode) {
+    for (size_t k = 0; k < u->n_groups; k++) { /* each group's automaton (§2.5) */
+        wire_group *g = &u->g[k];
+        double T_t = hist_rate(r, &g->hist[H_T], g->T);
+        double s_t = hist_rate(r, &g->hist[H_SIGMA], g->sigma);
+        model_sma_mode to = model_sma_switch(&u->sp, g->mode, T_t - s_t / m->C_A_Pa_per_C,
+                                             T_t - s_t / m->C_M_Pa_per_C, dead_band);
+        if (to == g->mode)
+            continue;
         /* The jump keeps xi continuous at the start-of-step state. */
-        model_sma_state s = {u->hist[H_T].h1, u->hist[H_SIGMA].h1, u->mode, u->xi0,
-                             u->hist[H_XI].h1};
-        if (!model_sma_jump(&u->sp, &s, to)) {
-            u->mode = s.mode;
-            u->xi0 = s.xi0;
-            beam_newton_reset_jacobian(&u->nw);
-            cosserat_use_euler(r, 1); /* the jump is a kink at the step's start */
-            *euler = switched = 1;
-            if (solve_step(u, &c->iterations)) {
-                u->mode = mode0, u->xi0 = xi0_0;
-                return -1;
-            }
+        model_sma_state st = {g->hist[H_T].h1, g->hist[H_SIGMA].h1, g->mode, g->xi0,
+                              g->hist[H_XI].h1};
+        if (!model_sma_jump(&u->sp, &st, to)) {
+            g->mode = st.mode;
+            g->xi0 = st.xi0;
+            switched = 1;
+        }
+    }
+    if (switched) {
+        beam_newton_reset_jacobian(&u->nw);
+        cosserat_use_euler(r, 1); /* the jump is a kink at the step's start */
+        *euler = 1;
+        if (solve_step(u, &c->iterations)) {
+            for (size_t k = 0; k < u->n_groups; k++)
+                u->g[k].mode = mode0[k], u->g[k].xi0 = xi0_0[k];
+            return -1;
         }
     }
     if (may_refine && tol_mm > 0 && !*euler && tip_error_mm(u) > tol_mm)
@@ -435,11 +513,15 @@ void model_unimorph_result_destroy(model_unimorph_result *r)
     free(r->tip_y_mm);
     free(r->tip_angle_rad);
     free(r->max_curvature_per_m);
+    free(r->resistance_ohm);
+    for (size_t g = 1; r->group_sma && g < r->n_groups; g++)
+        model_sma_trace_destroy(r->group_sma[g]);
+    free(r->group_sma);
     model_sma_trace_destroy(r->sma);
     free(r);
 }
 
-static model_unimorph_result *result_create(size_t n, size_t n_markers)
+static model_unimorph_result *result_create(size_t n, size_t n_markers, size_t n_groups)
 {
     model_unimorph_result *r = calloc(1, sizeof *r);
     if (!r)
@@ -455,9 +537,19 @@ static model_unimorph_result *result_create(size_t n, size_t n_markers)
     r->tip_y_mm = calloc(n ? n : 1, sizeof *r->tip_y_mm);
     r->tip_angle_rad = calloc(n ? n : 1, sizeof *r->tip_angle_rad);
     r->max_curvature_per_m = calloc(n ? n : 1, sizeof *r->max_curvature_per_m);
+    r->resistance_ohm = calloc(n ? n : 1, sizeof *r->resistance_ohm);
     r->sma = model_sma_trace_create(n);
+    r->group_sma = calloc(n_groups, sizeof *r->group_sma);
+    int groups_ok = r->group_sma != NULL;
+    if (groups_ok) {
+        r->n_groups = n_groups;
+        r->group_sma[0] = r->sma;
+        for (size_t g = 1; g < n_groups; g++)
+            groups_ok &= (r->group_sma[g] = model_sma_trace_create(n)) != NULL;
+    }
     if (!r->time_s || !r->marker_s_m || !r->x_mm || !r->y_mm || !r->tip_x_mm || !r->tip_y_mm ||
-        !r->tip_angle_rad || !r->max_curvature_per_m || !r->sma) {
+        !r->tip_angle_rad || !r->max_curvature_per_m || !r->resistance_ohm || !r->sma ||
+        !groups_ok) {
         model_unimorph_result_destroy(r);
         return NULL;
     }
@@ -468,8 +560,9 @@ static model_unimorph_result *result_create(size_t n, size_t n_markers)
 typedef struct level {
     double t;
     double *xy; /* 2 * (n_markers + 1): markers then the tip */
-    double tip_angle, max_curvature, T, sigma, xi;
-    model_sma_mode mode;
+    double tip_angle, max_curvature, resistance;
+    double T[MAX_GROUPS], sigma[MAX_GROUPS], xi[MAX_GROUPS];
+    model_sma_mode mode[MAX_GROUPS];
 } level;
 
 static void sample_level(const unimorph *u, const model_unimorph_result *res, double t,
@@ -486,10 +579,17 @@ static void sample_level(const unimorph *u, const model_unimorph_result *res, do
         double a = fabs(u->rod->u[k]);
         lv->max_curvature = a > lv->max_curvature ? a : lv->max_curvature;
     }
-    lv->T = u->hist[H_T].h1;
-    lv->sigma = u->hist[H_SIGMA].h1;
-    lv->xi = u->hist[H_XI].h1;
-    lv->mode = u->mode;
+    lv->resistance = 0.0;
+    for (size_t k = 0; k < u->n_groups; k++) {
+        const wire_group *g = &u->g[k];
+        lv->T[k] = g->hist[H_T].h1;
+        lv->sigma[k] = g->hist[H_SIGMA].h1;
+        lv->xi[k] = g->hist[H_XI].h1;
+        lv->mode[k] = g->mode;
+        /* R = n_w rho_e l / A_cs per group (runs in series), R_total the sum (§4.3) */
+        lv->resistance += u->runs * model_sma_resistivity(&u->sp, g->xi, g->T) * g->l0 *
+                          (1.0 + g->eps) / g->area;
+    }
 }
 
 /* Writes output k by linear interpolation between levels a and b. */
@@ -506,12 +606,15 @@ static void emit(model_unimorph_result *res, size_t k, double t, const level *a,
     res->tip_y_mm[k] = 1e3 * ((1 - w) * a->xy[2 * nm + 1] + w * b->xy[2 * nm + 1]);
     res->tip_angle_rad[k] = (1 - w) * a->tip_angle + w * b->tip_angle;
     res->max_curvature_per_m[k] = (1 - w) * a->max_curvature + w * b->max_curvature;
-    model_sma_trace *tr = res->sma;
-    tr->time_s[k] = t;
-    tr->temperature_C[k] = (1 - w) * a->T + w * b->T;
-    tr->stress_Pa[k] = (1 - w) * a->sigma + w * b->sigma;
-    tr->xi[k] = (1 - w) * a->xi + w * b->xi;
-    tr->mode[k] = w < 1 ? a->mode : b->mode;
+    res->resistance_ohm[k] = (1 - w) * a->resistance + w * b->resistance;
+    for (size_t g = 0; g < res->n_groups; g++) {
+        model_sma_trace *tr = res->group_sma[g];
+        tr->time_s[k] = t;
+        tr->temperature_C[k] = (1 - w) * a->T[g] + w * b->T[g];
+        tr->stress_Pa[k] = (1 - w) * a->sigma[g] + w * b->sigma[g];
+        tr->xi[k] = (1 - w) * a->xi[g] + w * b->xi[g];
+        tr->mode[k] = w < 1 ? a->mode[g] : b->mode[g];
+    }
 }
 
 /* Initial state (spec §3.3): mode MA, xi0 = 1, the wire taut at the rest
@@ -524,33 +627,54 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
     double sigma0 = o->sigma0_Pa;
     if (!isfinite(sigma0))
         sigma0 = fmax(0.0, m->E_M_Pa * (m->prestrain - m->eps_tr));
-    u->mode = MODEL_SMA_MA;
-    u->xi0 = 1.0;
     model_sma_fraction f;
-    if (model_sma_fraction_of(&u->sp, u->mode, u->xi0, T0, sigma0, &f))
+    if (model_sma_fraction_of(&u->sp, MODEL_SMA_MA, 1.0, T0, sigma0, &f))
         return core_error_set(err, CORE_EXIT_FAILURE,
                               "unimorph: phase kinetics undefined at the initial stress %g MPa",
                               sigma0 * 1e-6);
     double eps0 = m->eps_tr * f.xi + sigma0 / model_sma_modulus(&u->sp, f.xi);
-    double force[2] = {0, 0};
+    double force[2] = {0, 0}, sig[MAX_GROUPS], eps[MAX_GROUPS];
+    for (size_t k = 0; k < u->n_groups; k++)
+        sig[k] = sigma0, eps[k] = eps0;
     double tension = u->runs * sigma0 * wire_area(u, eps0);
-    u->rod->wire_T = u->cut ? tension : 0.0;
+    set_cut_tensions(u, sig, eps);
     if (model_cosserat_solve_static(u->rod, force, wire_tip_moment(u, tension), err))
         return -1;
-    u->eps_step = eps0;
     double th;
     model_cosserat_tip(u->rod, &th, NULL);
-    u->l0 = wire_run_length(u, th) / (1.0 + eps0);
-    u->eps = eps0, u->T = T0, u->sigma = sigma0, u->xi = f.xi;
-    u->area = wire_area(u, eps0);
-    u->W = sigma0 * u->area * eps0 * u->l0;
-    hist_rest(&u->hist[H_T], T0);
-    hist_rest(&u->hist[H_SIGMA], sigma0);
-    hist_rest(&u->hist[H_XI], f.xi);
-    hist_rest(&u->hist[H_WORK], u->W);
-    hist_rest(&u->hist[H_TIP], th);
+    for (size_t k = 0; k < u->n_groups; k++) {
+        wire_group *g = &u->g[k];
+        g->mode = MODEL_SMA_MA;
+        g->xi0 = 1.0;
+        g->eps_step = eps0;
+        g->l0 = wire_run_length(u, g, th) / (1.0 + eps0);
+        g->eps = eps0, g->T = T0, g->sigma = sigma0, g->xi = f.xi;
+        g->area = wire_area(u, eps0);
+        g->W = sigma0 * g->area * eps0 * g->l0;
+        hist_rest(&g->hist[H_T], T0);
+        hist_rest(&g->hist[H_SIGMA], sigma0);
+        hist_rest(&g->hist[H_XI], f.xi);
+        hist_rest(&g->hist[H_WORK], g->W);
+    }
+    hist_rest(&u->tip, th);
     guess(u, u->z_init);
     return 0;
+}
+
+/* The wire groups: the whole wire, or one per segment (spans end to end from
+ * the clamp, the last to the tip), and the unknowns 3 + 2 per group. */
+static void setup_groups(unimorph *u)
+{
+    u->n_groups = u->per_segment ? u->n_seg : 1;
+    double s0 = 0.0;
+    for (size_t k = 0; k < u->n_groups; k++) {
+        wire_group *g = &u->g[k];
+        g->s0 = s0;
+        g->s1 = !u->per_segment || k + 1 == u->n_groups ? u->lb : s0 + u->seg[k].length_m;
+        g->h = u->per_segment ? u->seg[k].side * u->seg[k].offset_m : u->h;
+        s0 = g->s1;
+    }
+    u->nz = 3 + 2 * u->n_groups;
 }
 
 static int check_inputs(const core_actuator *a, const double *times, size_t n,
@@ -568,9 +692,10 @@ static int check_inputs(const core_actuator *a, const double *times, size_t n,
         return core_error_set(err, CORE_EXIT_USAGE,
                               "%s: unimorph needs offset_mm > 0, wires >= 1, diameter_mm > 0",
                               src);
-    if (a->wiring == CORE_WIRING_PER_SEGMENT)
-        return core_error_set(err, CORE_EXIT_USAGE, "%s: wiring: per_segment is not modelled by "
-                              "the dynamic model yet (use continuous)", src);
+    if (a->wiring == CORE_WIRING_PER_SEGMENT &&
+        (a->type != CORE_ACTUATOR_SERIES || a->n_segments > MAX_GROUPS))
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: wiring: per_segment needs a series "
+                              "actuator of at most %d segments", src, MAX_GROUPS);
     if (a->n_holders)
         return core_error_set(err, CORE_EXIT_USAGE, "%s: holders_mm (discrete holders) is "
                               "modelled by the static BVP only; the dynamic model needs the "
@@ -623,15 +748,17 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     if (a->type != CORE_ACTUATOR_SERIES)
         cp.n_segments = 0;
     u.cut = u.n_seg || cp.holders.glued;
+    u.per_segment = cp.wire_groups_per_segment;
+    setup_groups(&u);
     cp.nodes = o.nodes;
     cp.alpha_B = o.alpha_B;
     cp.rest_curvature_per_m = o.moment_fab_Nm / cp.EJ_Nm2;
-    model_unimorph_result *res = result_create(n, a->n_markers);
+    model_unimorph_result *res = result_create(n, a->n_markers, u.n_groups);
     size_t nm = a->n_markers;
     double *levels = malloc(4 * (nm + 1) * sizeof *levels);
     u.rod = res && levels ? model_cosserat_create(&cp, o.dt_s, err) : NULL;
     int rc = -1;
-    if (!res || !levels || !u.rod || beam_newton_create(&u.nw, 5, coupled_residual, &u, 1) ||
+    if (!res || !levels || !u.rod || beam_newton_create(&u.nw, u.nz, coupled_residual, &u, 1) ||
         (cp.holders.glued && glued_pieces(&u, &cp))) {
         core_error_set(err, CORE_EXIT_FAILURE, "unimorph: out of memory");
         goto done;
@@ -657,15 +784,16 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     long total_steps = (long)ceil((t_end - t0) / o.dt_s - 1e-9);
     for (long i = 1; i <= total_steps; i++) {
         double t_prev = t0 + (double)(i - 1) * o.dt_s, t_new = t0 + (double)i * o.dt_s;
-        u.h_c = mean_convection(&u, u.hist[H_T].h1); /* lagged one step */
+        for (size_t g = 0; g < u.n_groups; g++) /* lagged one step */
+            u.g[g].h_c = mean_convection(&u, &u.g[g], u.g[g].hist[H_T].h1);
         double t_fail = t_new;
         if (advance_split(&u, drive, t_prev, t_new, bp, n_bp, &o, &c, &t_fail)) {
             core_error_set(err, CORE_EXIT_FAILURE,
                            "unimorph: time step did not converge at t = %.6g s (dt down to "
                            "%g s; I = %g A, T = %.2f C, sigma = %.1f MPa, mode %s)", t_fail,
                            o.dt_s / (double)(1 << o.max_halvings),
-                           model_drive_current(drive, t_fail), u.hist[H_T].h1,
-                           u.hist[H_SIGMA].h1 * 1e-6, model_sma_mode_name(u.mode));
+                           model_drive_current(drive, t_fail), u.g[0].hist[H_T].h1,
+                           u.g[0].hist[H_SIGMA].h1 * 1e-6, model_sma_mode_name(u.g[0].mode));
             goto done;
         }
         sample_level(&u, res, t_new, &cur);

@@ -255,6 +255,109 @@ static void test_series_dynamic(void)
     core_actuator_free(&a);
 }
 
+/* wiring: per_segment (spec §4.3 alternative), heated by a step. */
+static model_unimorph_result *run_heated(const core_actuator *a, const double *times, size_t n,
+                                         size_t nodes)
+{
+    model_drive d;
+    core_error err;
+    core_error_clear(&err);
+    model_drive_parse(&d, "step:floor=0.038,peak=0.198,start=0.5,width=30", &err);
+    model_unimorph_options o;
+    model_unimorph_options_default(&o);
+    o.sigma0_Pa = 10e6;
+    o.nodes = nodes;
+    model_unimorph_result *res = NULL;
+    if (model_unimorph_simulate(a, &d, times, n, &o, &res, &err))
+        printf("     %s\n", err.message);
+    return res;
+}
+
+/* Two identical segments on opposite sides, one wire group each: the groups'
+ * states stay together and the tip comes back parallel to the clamp. */
+static void test_per_segment_symmetric(void)
+{
+    core_actuator a;
+    core_actuator_defaults(&a, CORE_ACTUATOR_SERIES);
+    core_segment seg[2] = {{L_M / 2, 1.0e-3, +1}, {L_M / 2, 1.0e-3, -1}};
+    a.segments = seg;
+    a.n_segments = 2;
+    a.length_m = L_M;
+    a.wiring = CORE_WIRING_PER_SEGMENT;
+    double times[4] = {0.0, 1.5, 4.0, 20.0};
+    model_unimorph_result *r = run_heated(&a, times, 4, 101);
+    a.segments = NULL;
+    a.n_segments = 0;
+    if (check_true("per-segment symmetric run", r && r->n_groups == 2)) {
+        double dT = 0, ds = 0, dth = 0;
+        for (size_t k = 0; k < 4; k++) {
+            dT = fmax(dT, fabs(r->group_sma[0]->temperature_C[k] - r->group_sma[1]->temperature_C[k]));
+            ds = fmax(ds, fabs(r->group_sma[0]->stress_Pa[k] - r->group_sma[1]->stress_Pa[k]));
+            dth = fmax(dth, fabs(r->tip_angle_rad[k]));
+        }
+        printf("     per-segment S at 20 s: T %.2f / %.2f C, sigma %.2f / %.2f MPa, tip angle "
+               "%.2e deg, max over the run |dT| %.2e C, |dsigma| %.2e MPa, R %.2f Ohm\n",
+               r->group_sma[0]->temperature_C[3], r->group_sma[1]->temperature_C[3],
+               r->group_sma[0]->stress_Pa[3] * 1e-6, r->group_sma[1]->stress_Pa[3] * 1e-6,
+               r->tip_angle_rad[3] * 180 / M_PI, dT, ds * 1e-6, r->resistance_ohm[3]);
+        check_below("per-segment, equal opposite segments: |T1 - T2| over the run (C)", dT, 1e-3);
+        check_below("per-segment, equal opposite segments: |sigma1 - sigma2| (MPa)", ds * 1e-6,
+                    0.01);
+        check_below("per-segment, equal opposite segments: |tip angle| (deg)",
+                    dth * 180 / M_PI, 0.05);
+        check_true("per-segment: the groups heated and pulled", r->group_sma[1]->stress_Pa[3] > 100e6);
+    }
+    model_unimorph_result_destroy(r);
+    core_actuator_free(&a);
+}
+
+/* The second segment's wire made ineffective (offset 1e-12 m: no moment, no
+ * strain from bending): the first segment's group and shape reproduce a
+ * single 50 mm unimorph (same node spacing 1 mm). Without the one-sided angle
+ * at the junction node (cosserat_theta_at) they part by 0.024 mm, 0.027 C,
+ * 0.3 MPa (halving with ds); with it 0.0005 mm, 0.001 C, 0.006 MPa. */
+static void test_per_segment_one_effective(void)
+{
+    core_actuator a, b;
+    core_actuator_defaults(&a, CORE_ACTUATOR_SERIES);
+    core_segment seg[2] = {{L_M / 2, 1.0e-3, +1}, {L_M / 2, 1e-12, -1}};
+    a.segments = seg;
+    a.n_segments = 2;
+    a.length_m = L_M;
+    a.wiring = CORE_WIRING_PER_SEGMENT;
+    double times[4] = {0.0, 1.5, 4.0, 20.0};
+    model_unimorph_result *rs = run_heated(&a, times, 4, 101);
+    a.segments = NULL;
+    a.n_segments = 0;
+    core_actuator_defaults(&b, CORE_ACTUATOR_UNIMORPH);
+    b.length_m = L_M / 2;
+    b.offset_m = 1.0e-3;
+    b.n_markers = 6;
+    model_unimorph_result *ru = run_heated(&b, times, 4, 51);
+    if (check_true("per-segment vs unimorph runs", rs && ru)) {
+        double dr = 0, dT = 0, dsig = 0;
+        for (size_t k = 0; k < 4; k++) {
+            for (size_t j = 0; j < 6; j++) /* markers 0..50 mm of both */
+                dr = fmax(dr, hypot(rs->x_mm[k * rs->n_markers + j] - ru->x_mm[k * 6 + j],
+                                    rs->y_mm[k * rs->n_markers + j] - ru->y_mm[k * 6 + j]));
+            dT = fmax(dT, fabs(rs->group_sma[0]->temperature_C[k] - ru->sma->temperature_C[k]));
+            dsig = fmax(dsig, fabs(rs->group_sma[0]->stress_Pa[k] - ru->sma->stress_Pa[k]));
+        }
+        printf("     one effective group vs 50 mm unimorph: 20 s marker 5 (%.3f, %.3f) vs "
+               "(%.3f, %.3f) mm; max |dr| %.2e mm, |dT| %.2e C, |dsigma| %.2e MPa\n",
+               rs->x_mm[3 * rs->n_markers + 5], rs->y_mm[3 * rs->n_markers + 5], ru->x_mm[3 * 6 + 5],
+               ru->y_mm[3 * 6 + 5], dr, dT, dsig * 1e-6);
+        check_below("per-segment, one effective group = 50 mm unimorph: markers (mm)", dr, 0.002);
+        check_below("per-segment, one effective group = 50 mm unimorph: T (C)", dT, 0.005);
+        check_below("per-segment, one effective group = 50 mm unimorph: sigma (MPa)", dsig * 1e-6,
+                    0.02);
+    }
+    model_unimorph_result_destroy(rs);
+    model_unimorph_result_destroy(ru);
+    core_actuator_free(&a);
+    core_actuator_free(&b);
+}
+
 int main(void)
 {
     test_constant_profile();
@@ -262,5 +365,7 @@ int main(void)
     test_series_static();
     test_payload_table();
     test_series_dynamic();
+    test_per_segment_symmetric();
+    test_per_segment_one_effective();
     return check_exit_status();
 }

@@ -77,6 +77,14 @@ struct model_cosserat {
     double *node;       /* n x ROD_PROPS: section properties per node (rod_node_props) */
     double wire_T;      /* wire tension for the series section cut (0: none) */
     double *group_T;    /* wire_groups_per_segment: each segment group's tension (else NULL) */
+    /* discrete holders (§4.2, params.holders.n > 0), at the nodes nearest them: wire
+     * points j = 1..nh at nodes hn[j-1] (the last is the tip anchor), signed offsets
+     * hh[j-1]; the coupled model sets the tension hT and the chord angles hphi[0..nh-1]
+     * (e_j from P_j to P_{j+1}) before a pass, which records the points hP (P_0 = the
+     * clamp anchor, 2 (nh + 1) values) and applies the point loads as jumps */
+    size_t nh;
+    size_t *hn;
+    double *hh, *hphi, *hP, hT;
     double tip_force[2], tip_moment; /* external tip loads of the current solve */
     beam_newton nw;     /* rod-only solves (3 unknowns) */
     long evaluations;

@@ -21,6 +21,7 @@ void model_cosserat_params_from_actuator(model_cosserat_params *p, const core_ac
     p->rhoJ_kg_m = a->density_kg_m3 * J;
     p->damping_Nm2s = a->damping_bend_Nm2s;
     p->payload_kg = a->payload_kg;
+    p->wire_offset_m = a->offset_m;
     p->gravity_m_s2[0] = a->gravity ? 9.81 : 0.0; /* hanging from the clamp: gvec = +g i */
     p->alpha_B = -0.2;
 }
@@ -127,6 +128,51 @@ static void node_properties(model_cosserat *r)
     }
 }
 
+/* Discrete holders at their nearest nodes (spec §4.2), the tip anchor last. */
+static int holder_nodes(model_cosserat *r, core_error *err)
+{
+    const model_cosserat_params *p = &r->p;
+    const model_wire_holders *w = &p->holders;
+    size_t n = w->n, last = r->n - 1;
+    int at_tip = (size_t)lround(w->at_mm[n - 1] * 1e-3 / r->ds) >= last;
+    r->nh = at_tip ? n : n + 1;
+    r->hn = malloc(r->nh * sizeof *r->hn);
+    r->hh = malloc(r->nh * sizeof *r->hh);
+    r->hphi = calloc(r->nh, sizeof *r->hphi);
+    r->hP = calloc(2 * (r->nh + 1), sizeof *r->hP);
+    if (!r->hn || !r->hh || !r->hphi || !r->hP)
+        return core_error_set(err, CORE_EXIT_FAILURE, "Cosserat rod: out of memory");
+    for (size_t j = 0; j < r->nh; j++) {
+        long k = j + 1 == r->nh ? (long)last : lround(w->at_mm[j] * 1e-3 / r->ds);
+        if (k < 1 || k > (long)last || (j && (size_t)k <= r->hn[j - 1]))
+            return core_error_set(err, CORE_EXIT_USAGE, "Cosserat rod: holder %zu (%g mm) must "
+                                  "be on its own node (spacing %g mm), not at the clamp", j,
+                                  w->at_mm[j < n ? j : n - 1], r->ds * 1e3);
+        r->hn[j] = (size_t)k;
+        r->hh[j] = model_beam_wire_offset(w, p->profile, p->n_profile, p->segments,
+                                          p->n_segments, p->wire_offset_m, r->ds * (double)k,
+                                          NULL);
+    }
+    r->hP[0] = 0.0;
+    r->hP[1] = model_beam_wire_offset(w, p->profile, p->n_profile, p->segments, p->n_segments,
+                                      p->wire_offset_m, 0.0, NULL);
+    return 0;
+}
+
+/* The point load of wire point j < nh at its node (§4.2): F_j = T (e_j - e_{j-1}),
+ * jumps n(s+) = n(s-) - F_j, m(s+) = m(s-) - (h_j b x F_j) . k; records P_j. */
+static void holder_jump(model_cosserat *r, double *Y, double c, double s, size_t j)
+{
+    double h = r->hh[j - 1];
+    r->hP[2 * j] = Y[ROD_X] - h * s;
+    r->hP[2 * j + 1] = Y[ROD_Y] + h * c;
+    double F1 = r->hT * (cos(r->hphi[j]) - cos(r->hphi[j - 1]));
+    double F2 = r->hT * (sin(r->hphi[j]) - sin(r->hphi[j - 1]));
+    Y[ROD_N1] -= F1;
+    Y[ROD_N2] -= F2;
+    Y[ROD_M] -= h * (-s * F2 - c * F1);
+}
+
 /* (3.43a-d) */
 static void bdf_coefficients(model_cosserat *r, double dt)
 {
@@ -185,6 +231,11 @@ model_cosserat *model_cosserat_create(const model_cosserat_params *p, double dt_
                            "thickness and modulus", i);
             return NULL;
         }
+    if (p->holders.n > 64) {
+        core_error_set(err, CORE_EXIT_USAGE, "Cosserat rod: at most 64 holders (got %zu)",
+                       p->holders.n);
+        return NULL;
+    }
     model_cosserat *r = calloc(1, sizeof *r);
     size_t n = p->nodes;
     if (r) {
@@ -209,6 +260,10 @@ model_cosserat *model_cosserat_create(const model_cosserat_params *p, double dt_
         return NULL;
     }
     node_properties(r);
+    if (p->holders.n && holder_nodes(r, err)) {
+        model_cosserat_destroy(r);
+        return NULL;
+    }
     bdf_coefficients(r, dt_s);
     update_denominators(r);
     for (size_t i = 0; i < n; i++) {
@@ -234,6 +289,10 @@ void model_cosserat_destroy(model_cosserat *r)
     free(r->yh);
     free(r->node);
     free(r->group_T);
+    free(r->hn);
+    free(r->hh);
+    free(r->hphi);
+    free(r->hP);
     free(r);
 }
 
@@ -331,7 +390,10 @@ void cosserat_shoot(model_cosserat *r, const double *z, cosserat_tip *tip)
     Y[ROD_N1] = z[0];
     Y[ROD_N2] = z[1];
     Y[ROD_M] = z[2]; /* clamp: x = y = th = 0, q = omega = 0 */
+    size_t hj = 1; /* the next wire point */
     for (size_t k = 0; k + 1 < n; k++) {
+        if (hj < r->nh && r->hn[hj - 1] == k)
+            holder_jump(r, Y, c, s, hj++);
         r->u[k] = rod_rhs(K, Y, c, s, r->yh + k * ROD_HIST, r->node + k * ROD_PROPS, F, NULL);
         memcpy(r->Y + k * ROD_STATES, Y, sizeof Y);
         for (int i = 0; i < ROD_STATES; i++)
@@ -347,6 +409,10 @@ void cosserat_shoot(model_cosserat *r, const double *z, cosserat_tip *tip)
     r->u[n - 1] = rod_rhs(K, Y, c, s, r->yh + (n - 1) * ROD_HIST, r->node + (n - 1) * ROD_PROPS,
                           F, acc);
     memcpy(r->Y + (n - 1) * ROD_STATES, Y, sizeof Y);
+    if (r->nh) { /* the tip anchor P_nh */
+        r->hP[2 * r->nh] = Y[ROD_X] - r->hh[r->nh - 1] * s;
+        r->hP[2 * r->nh + 1] = Y[ROD_Y] + r->hh[r->nh - 1] * c;
+    }
     r->evaluations++;
     tip->n1 = Y[ROD_N1];
     tip->n2 = Y[ROD_N2];

@@ -542,8 +542,13 @@ typedef struct model_cosserat_params {
     /* holders.glued (borrowed profile/thickness as in model_bvp_load): the signed offset
      * follows the section, h(s) = side (t(s)/2 + holder height), and enters as the
      * section-cut moment T h tau_a with tau_a = tau . a from h_s (§4.1). Discrete
-     * holders (holders.n) are not modelled by the rod. */
+     * holders (holders.n, at most 64): point loads T (e_j - e_{j-1}) and their moments
+     * at the nodes nearest the holders (§4.2), from the tension and chord angles the
+     * coupled model sets; holders must be at least ds/2 from the clamp and on distinct
+     * nodes. */
     model_wire_holders holders;
+    double wire_offset_m;        /* a unimorph's constant wire offset (discrete holders
+                                    without glue or segments) */
     int wire_groups_per_segment; /* 1: each segment's wire group has its own tension
                                     (wiring: per_segment, spec §4.3), set by the coupled
                                     model; 0: one tension along all segments */

@@ -36,7 +36,8 @@ enum { H_T, H_SIGMA, H_XI, H_WORK, N_HIST }; /* per wire group */
 #define SIGMA_SCALE 1e8 /* Pa: KINSOL's unknowns are O(1) */
 #define TEMP_SCALE 10.0 /* °C */
 #define MAX_GROUPS 16   /* wire groups (wiring: per_segment) */
-#define MAX_Z (3 + 2 * MAX_GROUPS)
+#define MAX_HOLDERS 65 /* wire points: 64 holders and the tip anchor */
+#define MAX_Z (3 + 2 * MAX_GROUPS + MAX_HOLDERS)
 
 /* One wire group with its own hybrid SMA state: the whole wire (unimorph, or
  * one continuous series wire), or one segment's group (wiring: per_segment,
@@ -69,6 +70,8 @@ typedef struct unimorph {
     double *piece_s, *piece_h, *piece_hs;
     size_t n_groups;
     wire_group g[MAX_GROUPS];
+    size_t nh;               /* discrete holders: wire points (rod->nh), 0 for none */
+    double phi_ok[MAX_HOLDERS]; /* the chord angles of the last committed step */
     scalar_hist tip;         /* tip angle history (local error control) */
     double current_A;        /* the same current through every group (in series) */
     beam_newton nw;
@@ -145,6 +148,13 @@ static int glued_pieces(unimorph *u, const model_cosserat_params *cp)
  * along glued holders glued_run_length. */
 static double wire_run_length(const unimorph *u, const wire_group *g, double tip_theta)
 {
+    if (u->nh) { /* discrete holders: the chords sum |P_{j+1} - P_j| (§4.2) */
+        const double *P = u->rod->hP;
+        double l = 0.0;
+        for (size_t j = 0; j < u->nh; j++)
+            l += hypot(P[2 * j + 2] - P[2 * j], P[2 * j + 3] - P[2 * j + 1]);
+        return l;
+    }
     if (u->n_piece)
         return glued_run_length(u, g->s0, g->s1);
     if (u->per_segment) {
@@ -222,6 +232,32 @@ static int group_residual(unimorph *u, wire_group *g, double sigma, double T, do
     return 0;
 }
 
+/* Discrete holders (§4.2): the tip anchor's load F = -T e_last and moment
+ * (h_N b(L) x F) . k, and one residual per chord, e_j parallel to
+ * P_{j+1} - P_j (the sine of the angle between them). */
+static void holder_tip_load(const unimorph *u, double tip_theta, double *force, double *moment,
+                            double *res)
+{
+    const model_cosserat *r = u->rod;
+    double T = r->hT, e1 = cos(r->hphi[u->nh - 1]), e2 = sin(r->hphi[u->nh - 1]);
+    force[0] = -T * e1;
+    force[1] = -T * e2;
+    *moment = r->hh[u->nh - 1] * (-sin(tip_theta) * force[1] - cos(tip_theta) * force[0]);
+    for (size_t j = 0; j < u->nh; j++) {
+        const double *P = r->hP + 2 * j;
+        double dx = P[2] - P[0], dy = P[3] - P[1];
+        res[j] = (cos(r->hphi[j]) * dy - sin(r->hphi[j]) * dx) / hypot(dx, dy);
+    }
+}
+
+/* The chord angles of the holder points the last pass recorded. */
+static void holder_chords(const unimorph *u, double *phi)
+{
+    const double *P = u->rod->hP;
+    for (size_t j = 0; j < u->nh; j++)
+        phi[j] = atan2(P[2 * j + 3] - P[2 * j + 1], P[2 * j + 2] - P[2 * j]);
+}
+
 /* The coupled residual: the rod's free-tip BCs with the SMA moment (3.46)
  * (or the section cut inside the rod), then per wire group the constitutive
  * law (3.1) for sigma and the heat balance (3.13). */
@@ -237,14 +273,21 @@ static int coupled_residual(const double *zs, double *res, void *user)
     }
     cosserat_tip tip;
     set_cut_tensions(u, sigma, eps_step); /* A at the last step's strain: T before the pass */
+    const double *phi = zs + 3 + 2 * u->n_groups;
+    if (u->nh) {
+        r->hT = u->runs * sigma[0] * wire_area(u, eps_step[0]);
+        memcpy(r->hphi, phi, u->nh * sizeof *phi);
+    }
     cosserat_shoot(r, z, &tip);
     for (size_t k = 0; k < u->n_groups; k++)
         if (group_residual(u, &u->g[k], sigma[k], zs[4 + 2 * k] * TEMP_SCALE, tip.theta,
                            res + 3 + 2 * k))
             return 1;
     double force[2] = {0.0, 0.0};
-    cosserat_tip_residual(r, &tip, force, wire_tip_moment(u, u->runs * sigma[0] * u->g[0].area),
-                          res);
+    double moment = wire_tip_moment(u, u->runs * sigma[0] * u->g[0].area);
+    if (u->nh)
+        holder_tip_load(u, tip.theta, force, &moment, res + 3 + 2 * u->n_groups);
+    cosserat_tip_residual(r, &tip, force, moment, res);
     memcpy(u->z_last, zs, u->nz * sizeof *zs);
     for (size_t i = 0; i < u->nz; i++)
         if (!isfinite(res[i]))
@@ -288,6 +331,7 @@ static void guess(const unimorph *u, double *zs)
         zs[3 + 2 * k] = u->g[k].hist[H_SIGMA].h1 / SIGMA_SCALE;
         zs[4 + 2 * k] = u->g[k].hist[H_T].h1 / TEMP_SCALE;
     }
+    memcpy(zs + 3 + 2 * u->n_groups, u->phi_ok, u->nh * sizeof *zs);
 }
 
 /* Solves the current step (dt, drive current and coefficients already set):
@@ -330,6 +374,7 @@ static void commit(unimorph *u)
         hist_push(r, &g->hist[H_XI], g->xi);
         hist_push(r, &g->hist[H_WORK], g->W);
     }
+    memcpy(u->phi_ok, u->z_last + 3 + 2 * u->n_groups, u->nh * sizeof *u->phi_ok);
     double th;
     model_cosserat_tip(r, &th, NULL);
     hist_push(r, &u->tip, th);
@@ -617,6 +662,65 @@ static void emit(model_unimorph_result *res, size_t k, double t, const level *a,
     }
 }
 
+/* The static rod with holders (q = omega = 0): the free-tip BCs under the tip
+ * anchor's load and one residual per chord, on (n1, n2, m)(0) and the chord
+ * angles. */
+static int rest_residual(const double *zs, double *res, void *user)
+{
+    unimorph *u = user;
+    model_cosserat *r = u->rod;
+    double z[3], force[2], moment;
+    cosserat_unscale(r, zs, z);
+    memcpy(r->hphi, zs + 3, u->nh * sizeof *zs);
+    cosserat_tip tip;
+    cosserat_shoot(r, z, &tip);
+    holder_tip_load(u, tip.theta, force, &moment, res + 3);
+    cosserat_tip_residual(r, &tip, force, moment, res);
+    for (size_t i = 0; i < 3 + u->nh; i++)
+        if (!isfinite(res[i]))
+            return 1;
+    return 0;
+}
+
+/* The rest state with discrete holders at the rest tension. The chord angles
+ * are unknowns with the clamp reactions: with the chords held fixed instead,
+ * the tip anchor's pull (~0.16 N at 10 MPa) would be a dead load above the
+ * strip's buckling load (0.055 N), and a fixed point on the chords diverges.
+ * Tension continuation from the straight strip when the direct solve fails. */
+static int holders_rest(unimorph *u, double tension, core_error *err)
+{
+    model_cosserat *r = u->rod;
+    beam_newton nw;
+    if (beam_newton_create(&nw, 3 + u->nh, rest_residual, u, 0))
+        return core_error_set(err, CORE_EXIT_FAILURE, "unimorph: out of memory");
+    double zs[MAX_Z], res[MAX_Z];
+    int rc = -1;
+    r->quasi_static = 1;
+    for (int steps = 1; steps <= 32 && rc; steps *= 2) {
+        memset(zs, 0, sizeof zs);
+        for (size_t j = 1; j <= u->nh; j++) { /* the straight strip's holder points */
+            r->hP[2 * j] = r->ds * (double)r->hn[j - 1];
+            r->hP[2 * j + 1] = r->hh[j - 1];
+        }
+        holder_chords(u, zs + 3);
+        rc = 0;
+        for (int k = 1; k <= steps && !rc; k++) {
+            r->hT = tension * k / steps;
+            rc = beam_newton_solve(&nw, zs, 1e-11);
+        }
+    }
+    if (!rc)
+        rest_residual(zs, res, u); /* leave the solution in the rod */
+    r->quasi_static = 0;
+    beam_newton_destroy(&nw);
+    if (rc)
+        return core_error_set(err, CORE_EXIT_FAILURE, "unimorph: the rest state with holders "
+                              "did not converge (tension %g N)", tension);
+    cosserat_commit_rest(r);
+    memcpy(u->phi_ok, r->hphi, u->nh * sizeof *u->phi_ok);
+    return 0;
+}
+
 /* Initial state (spec §3.3): mode MA, xi0 = 1, the wire taut at the rest
  * shape with stress sigma0, eps0 from (3.1), the static beam under
  * n_w sigma0 A h, l0 = l_run(0)/(1 + eps0). */
@@ -638,9 +742,10 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
         sig[k] = sigma0, eps[k] = eps0;
     double tension = u->runs * sigma0 * wire_area(u, eps0);
     set_cut_tensions(u, sig, eps);
-    if (model_cosserat_solve_static(u->rod, force, wire_tip_moment(u, tension), err))
+    double th = 0.0;
+    if (u->nh ? holders_rest(u, tension, err)
+              : model_cosserat_solve_static(u->rod, force, wire_tip_moment(u, tension), err))
         return -1;
-    double th;
     model_cosserat_tip(u->rod, &th, NULL);
     for (size_t k = 0; k < u->n_groups; k++) {
         wire_group *g = &u->g[k];
@@ -696,10 +801,9 @@ static int check_inputs(const core_actuator *a, const double *times, size_t n,
         (a->type != CORE_ACTUATOR_SERIES || a->n_segments > MAX_GROUPS))
         return core_error_set(err, CORE_EXIT_USAGE, "%s: wiring: per_segment needs a series "
                               "actuator of at most %d segments", src, MAX_GROUPS);
-    if (a->n_holders)
-        return core_error_set(err, CORE_EXIT_USAGE, "%s: holders_mm (discrete holders) is "
-                              "modelled by the static BVP only; the dynamic model needs the "
-                              "continuous wire (drop holders_mm)", src);
+    if (a->n_holders && a->wiring == CORE_WIRING_PER_SEGMENT)
+        return core_error_set(err, CORE_EXIT_USAGE, "%s: holders_mm needs wiring: continuous "
+                              "(one wire through all holders)", src);
     if (!(o->dt_s > 0) || o->nodes < 3)
         return core_error_set(err, CORE_EXIT_USAGE,
                               "unimorph: need dt > 0 and >= 3 nodes (got %g s, %zu)", o->dt_s,
@@ -747,7 +851,7 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     model_cosserat_params_from_layout(&cp, a);
     if (a->type != CORE_ACTUATOR_SERIES)
         cp.n_segments = 0;
-    u.cut = u.n_seg || cp.holders.glued;
+    u.cut = (u.n_seg || cp.holders.glued) && !cp.holders.n; /* holders: explicit loads */
     u.per_segment = cp.wire_groups_per_segment;
     setup_groups(&u);
     cp.nodes = o.nodes;
@@ -758,8 +862,15 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     double *levels = malloc(4 * (nm + 1) * sizeof *levels);
     u.rod = res && levels ? model_cosserat_create(&cp, o.dt_s, err) : NULL;
     int rc = -1;
-    if (!res || !levels || !u.rod || beam_newton_create(&u.nw, u.nz, coupled_residual, &u, 1) ||
-        (cp.holders.glued && glued_pieces(&u, &cp))) {
+    if (res && levels && !u.rod)
+        goto done; /* the rod said why */
+    if (!res || !levels || (cp.holders.glued && glued_pieces(&u, &cp))) {
+        core_error_set(err, CORE_EXIT_FAILURE, "unimorph: out of memory");
+        goto done;
+    }
+    u.nh = u.rod->nh;
+    u.nz += u.nh;
+    if (beam_newton_create(&u.nw, u.nz, coupled_residual, &u, 1)) {
         core_error_set(err, CORE_EXIT_FAILURE, "unimorph: out of memory");
         goto done;
     }

@@ -256,7 +256,8 @@ static void test_glued_energy(void)
 }
 
 /* One dynamic simulation of actuator `a` heated by a step; NULL on failure. */
-static model_unimorph_result *heat(const core_actuator *a, const double *times, size_t n)
+static model_unimorph_result *heat(const core_actuator *a, const double *times, size_t n,
+                                   size_t nodes)
 {
     model_drive d;
     core_error err;
@@ -265,6 +266,7 @@ static model_unimorph_result *heat(const core_actuator *a, const double *times, 
     model_unimorph_options o;
     model_unimorph_options_default(&o);
     o.sigma0_Pa = 10e6;
+    o.nodes = nodes;
     model_unimorph_result *res = NULL;
     if (model_unimorph_simulate(a, &d, times, n, &o, &res, &err))
         printf("     %s\n", err.message);
@@ -288,11 +290,11 @@ static void test_dynamic_glued_uniform(void)
     core_actuator a;
     core_actuator_defaults(&a, CORE_ACTUATOR_UNIMORPH);
     double times[4] = {0.0, 1.5, 4.0, 12.0};
-    model_unimorph_result *r0 = heat(&a, times, 4);
+    model_unimorph_result *r0 = heat(&a, times, 4, 101);
     a.has_holder_height = 1;
     a.holder_height_m = a.offset_m - a.thickness_m / 2;
     a.offset_m = 5e-3; /* unused with glued holders */
-    model_unimorph_result *r1 = heat(&a, times, 4);
+    model_unimorph_result *r1 = heat(&a, times, 4, 101);
     if (check_true("uniform dynamic runs", r0 && r1)) {
         double worst = 0;
         for (size_t k = 0; k < 3; k++)
@@ -328,7 +330,7 @@ static void test_dynamic_glued_taper(void)
     a.has_holder_height = 1;
     a.holder_height_m = HOLDER;
     double times[2] = {0.0, 20.0};
-    model_unimorph_result *res = heat(&a, times, 2);
+    model_unimorph_result *res = heat(&a, times, 2, 101);
     a.profile = NULL;
     a.n_profile = 0;
     if (!check_true("taper dynamic runs", res != NULL))
@@ -554,6 +556,71 @@ static void test_holders_energy(void)
     check_below("10 glued holders, taper + tip force: potential stationary (relative)", r, 1e-6);
 }
 
+/* Dynamic unimorph with holders every 10 mm (the seed's), heated to steady
+ * state: the shape of the static BVP with the same holders at the wire's
+ * tension, and the state's wire strain equal to the one of the BVP's chord
+ * lengths between rest and steady state (l0 = chords(rest)/(1 + eps0)). The
+ * rod puts the holder loads on the nearest nodes, here exactly at the holders;
+ * the differences are the rod's O(ds^2) discretisation: N = 101 and 201. */
+static void holders_vs_bvp(size_t nodes, double *shape_mm, double *strain)
+{
+    core_actuator a;
+    core_actuator_defaults(&a, CORE_ACTUATOR_UNIMORPH);
+    double at[10];
+    for (int j = 0; j < 10; j++)
+        at[j] = 10.0 * (j + 1);
+    a.holders_mm = at;
+    a.n_holders = 10;
+    double times[2] = {0.0, 20.0};
+    model_unimorph_result *res = heat(&a, times, 2, nodes);
+    a.holders_mm = NULL;
+    a.n_holders = 0;
+    *shape_mm = *strain = INFINITY;
+    if (!check_true("holders dynamic runs", res != NULL))
+        return core_actuator_free(&a);
+    size_t n = res->n_markers;
+    double eps_rest, eps;
+    double T_rest = tension(&a, res->sma->stress_Pa[0], res->sma->xi[0], &eps_rest);
+    double T = tension(&a, res->sma->stress_Pa[1], res->sma->xi[1], &eps);
+    model_bvp_load l = holders_load(at, 10, T_rest);
+    double s[32], x[32], y[32], worst = 0;
+    for (size_t j = 0; j < n; j++)
+        s[j] = res->marker_s_m[j];
+    model_bvp_solution rest, hot;
+    double EJ = model_beam_EJ(E_B, W0, T0);
+    int rc = solve(&l, EJ, n, s, x, y, NULL, &rest);
+    l.wire_tension_N = T;
+    rc |= solve(&l, EJ, n, s, x, y, NULL, &hot);
+    for (size_t j = 0; !rc && j < n; j++)
+        worst = fmax(worst, hypot(res->x_mm[n + j] - x[j] * 1e3, res->y_mm[n + j] - y[j] * 1e3));
+    double l0 = rest.wire_length_m / (1 + eps_rest), eps_bvp = (hot.wire_length_m - l0) / l0;
+    model_unimorph_result *cont = nodes == 101 ? heat(&a, times, 2, nodes) : NULL;
+    printf("     10 holders, N = %zu, at 20 s: sigma %.1f MPa, T %.3f N, tip (%.2f, %.2f) mm, "
+           "angle %.2f deg, eps %.6f (BVP chords %.6f)\n", nodes, res->sma->stress_Pa[1] * 1e-6,
+           T, res->tip_x_mm[1], res->tip_y_mm[1], res->tip_angle_rad[1] * 180 / M_PI, eps,
+           eps_bvp);
+    if (cont)
+        printf("     the same strip with a continuous wire: angle %.2f deg, sigma %.1f MPa\n",
+               cont->tip_angle_rad[1] * 180 / M_PI, cont->sma->stress_Pa[1] * 1e-6);
+    *shape_mm = worst;
+    *strain = fabs(eps - eps_bvp);
+    model_unimorph_result_destroy(cont);
+    model_unimorph_result_destroy(res);
+    core_actuator_free(&a);
+}
+
+static void test_dynamic_holders(void)
+{
+    double d1, e1, d2, e2;
+    holders_vs_bvp(101, &d1, &e1);
+    holders_vs_bvp(201, &d2, &e2);
+    check_below("dynamic, 10 holders, N = 101: steady state vs the holders' BVP (mm)", d1, 0.02);
+    check_below("dynamic, 10 holders, N = 101: |wire strain - BVP chords' strain|", e1, 4e-5);
+    check_near("dynamic, 10 holders: shape error ratio N = 101 / 201 (second order)", d1 / d2, 4,
+               0.5);
+    check_near("dynamic, 10 holders: strain error ratio N = 101 / 201", e1 / e2, 4, 0.5);
+}
+
 int main(void)
 {
     test_loader();
@@ -566,5 +633,6 @@ int main(void)
     test_holders_energy();
     test_dynamic_glued_uniform();
     test_dynamic_glued_taper();
+    test_dynamic_holders();
     return check_exit_status();
 }

@@ -27,7 +27,7 @@ static void sensing_usage(FILE *out)
             "(else the name itself is its group); at least two groups are needed.\n"
             "Algorithms (--algorithms, comma separated; default all): ols, ridge (degree-2\n"
             "polynomial), knn (k = 5, standardised), boosting and forest (XGBoost; forest =\n"
-            "100 trees, full depth, 0.632 row subsample). Prints and writes the comparison\n"
+            "100 trees, 5-row leaves, 0.632 row subsample). Prints and writes the comparison\n"
             "table (MODEL/sensing_cv.csv: tip RMSE mm, tip angle RMSE deg, configuration\n"
             "RMSE mm per algorithm and held-out waveform) and saves the algorithm with the\n"
             "lowest tip RMSE, refitted on every recording, into the folder MODEL\n"

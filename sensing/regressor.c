@@ -59,25 +59,29 @@ void sensing_regressor_defaults(sensing_regressor_params *p, sensing_algorithm a
     p->poly_degree = 2;
     p->ridge_lambda = 1e-3;
     p->knn_k = 5;
-    p->max_bin = 256;
-    snprintf(p->tree_method, sizeof p->tree_method, "exact");
-    p->min_child_weight = 1.0;
+    p->colsample_bynode = 1.0;
     if (a == SENSING_FOREST) {
+        /* 32 histogram bins and 5 rows per leaf (spec 4.4) instead of exact
+         * one-row leaves: the price in accuracy is in sensing.h. */
         p->n_trees = 100;
         p->rounds = 1;
         p->eta = 1.0;
         p->max_depth = 20;
+        p->min_child_weight = 5.0;
         p->subsample = 0.632;
-        p->colsample_bynode = 1.0;
         p->reg_lambda = 0.0;
+        p->max_bin = 32;
+        snprintf(p->tree_method, sizeof p->tree_method, "hist");
     } else {
         p->n_trees = 1;
         p->rounds = 300;
         p->eta = 0.1;
         p->max_depth = 6;
+        p->min_child_weight = 1.0;
         p->subsample = 0.8;
-        p->colsample_bynode = 1.0;
         p->reg_lambda = 1.0;
+        p->max_bin = 256;
+        snprintf(p->tree_method, sizeof p->tree_method, "exact");
     }
 }
 

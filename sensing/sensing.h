@@ -171,26 +171,29 @@ typedef struct sensing_regressor_params {
     int n_trees;            /* forest: num_parallel_tree (100) */
     int rounds;             /* boosting rounds (boosting 300, forest 1) */
     double eta;             /* learning rate (forest 1, boosting 0.1) */
-    int max_depth;          /* forest 20 (effectively full depth), boosting 6 */
-    double min_child_weight;/* min rows per leaf for squared error (1) */
+    int max_depth;          /* forest 20 (beyond what 5-row leaves reach on 10^5 rows), boosting 6 */
+    double min_child_weight;/* min rows per leaf for squared error (forest 5, boosting 1) */
     double subsample;       /* rows per tree without replacement (forest 0.632, boosting 0.8) */
-    double colsample_bynode;/* features tried per split (forest 1.0, as sklearn) */
+    double colsample_bynode;/* features tried per split (1.0, as sklearn) */
     double reg_lambda;      /* L2 on leaf values (forest 0: leaf = mean, as sklearn; boosting 1) */
-    int max_bin;            /* histogram bins when tree_method is "hist" (256) */
-    char tree_method[16];   /* "exact" (default) or "hist" (see below) */
+    int max_bin;            /* quantile bins per feature when tree_method is "hist" (forest 32) */
+    char tree_method[16];   /* "hist" (forest) or "exact" (boosting) */
 } sensing_regressor_params;
 
-/* The defaults above for `a`. The forest mapping of scikit-learn's
- * RandomForestRegressor defaults (100 trees, full depth, bootstrap, all
- * features per split, min_samples_leaf 1, exact split search): num_parallel_tree
- * = 100, eta = 1, one round, tree_method exact, max_depth 20 (deeper than a
- * tree on 10^5 rows with one row per leaf gets in practice), subsample 0.632
- * (the expected share of distinct rows in a bootstrap sample; XGBoost samples
- * without replacement), colsample_bynode 1, min_child_weight 1, lambda 0, so
- * that each leaf is the mean of its rows and the forest's prediction is the
- * mean of its trees. "exact" is also much faster than "hist" on the small,
- * deep-tree problems of sensing (measured: 100 trees on 600 rows 0.25 s vs
- * 6-44 s on the shared two cores); bench_forest compares both at 10^5 rows. */
+/* The defaults above for `a`. The forest is scikit-learn's
+ * RandomForestRegressor (100 trees, bootstrap, all features per split, grown
+ * until the leaves are small) with the spec's min_samples_leaf 5 (4.4):
+ * num_parallel_tree = 100, eta = 1, one round, subsample 0.632 (the expected
+ * share of distinct rows in a bootstrap sample; XGBoost samples without
+ * replacement), colsample_bynode 1, min_child_weight 5, lambda 0 (each leaf is
+ * the mean of its rows, the prediction the mean of the trees), max_depth 20,
+ * and histogram split search on 32 quantile bins. Against the one-to-one
+ * mapping of sklearn's defaults (tree_method "exact", min_child_weight 1)
+ * this trains 5-8x faster; it costs accuracy: bench_forest (10^5 rows x 12
+ * features) test RMSE 1.044x sklearn's instead of 1.016x, and on the three
+ * unimorph samples a held-out tip RMSE of 5.04-5.11 mm (seeds 1-3) instead
+ * of 4.84 mm (64 bins: 4.83-4.94 mm). Set tree_method "exact" and
+ * min_child_weight 1 for the one-to-one mapping. */
 void sensing_regressor_defaults(sensing_regressor_params *p, sensing_algorithm a);
 
 typedef struct sensing_regressor sensing_regressor;

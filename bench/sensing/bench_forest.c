@@ -1,9 +1,11 @@
 /* bench_forest — the random forest (100 trees) on 10^5 rows x 12 features:
- * training time on the two cores, prediction rate, held-out RMSE; the same
- * forest with tree_method hist; and, where python3 can import scikit-learn,
- * sklearn's RandomForestRegressor on the same data, side by side.
- * Goals (issue 9): training <= 5 s, prediction >= 1e5 rows/s, RMSE within 5 %
- * of scikit-learn's. Usage: bench_forest [ROWS] [--hist]
+ * training time on the two cores, prediction rate, held-out RMSE of smalab's
+ * default forest (hist, 32 bins, 5 rows per leaf); with --exact also the
+ * forest that maps scikit-learn's defaults one to one (exact splits, 1 row
+ * per leaf); and, where python3 can import scikit-learn, its
+ * RandomForestRegressor on the same data (defaults, and min_samples_leaf=5),
+ * side by side. Goals (issue 9): training <= 5 s, prediction >= 1e5 rows/s,
+ * RMSE within 5 % of scikit-learn's. Usage: bench_forest [ROWS] [--exact]
  *
  * OpenMP threads spin while they wait; on two cores shared with other jobs
  * that made XGBoost 10-20x slower than one thread, so the bench re-executes
@@ -68,15 +70,12 @@ typedef struct result {
     double train_s, predict_rows_s, rmse;
 } result;
 
-static int run_forest(const char *tree_method, const double *X, const double *y, size_t n,
-                      const double *Xt, const double *yt, result *r)
+static int run_forest(const sensing_regressor_params *p, const double *X, const double *y,
+                      size_t n, const double *Xt, const double *yt, result *r)
 {
-    sensing_regressor_params p;
-    sensing_regressor_defaults(&p, SENSING_FOREST);
-    snprintf(p.tree_method, sizeof p.tree_method, "%s", tree_method);
     core_error err;
     core_error_clear(&err);
-    sensing_regressor *f = sensing_regressor_create(&p, &err);
+    sensing_regressor *f = sensing_regressor_create(p, &err);
     double t0 = now_s();
     if (!f || sensing_regressor_fit(f, X, n, P, y, 1, &err)) {
         fprintf(stderr, "bench_forest: %s\n", err.message);
@@ -108,19 +107,22 @@ static int write_csv(const char *path, const double *X, const double *y, size_t 
 }
 
 /* scikit-learn's defaults (100 trees, bootstrap, full depth, all features),
- * two jobs, on the same rows; prints "train_s predict_rows_s rmse". */
+ * two jobs, on the same rows, with min_samples_leaf 1 (its default) and 5
+ * (smalab's); prints "train_s predict_rows_s rmse" for each. */
 static const char *SKLEARN_SCRIPT =
     "import sys, time, numpy as np\n"
     "from sklearn.ensemble import RandomForestRegressor\n"
     "tr = np.loadtxt(sys.argv[1], delimiter=','); te = np.loadtxt(sys.argv[2], delimiter=',')\n"
-    "m = RandomForestRegressor(n_estimators=100, n_jobs=2, random_state=1)\n"
-    "t = time.perf_counter(); m.fit(tr[:, :-1], tr[:, -1]); ts = time.perf_counter() - t\n"
-    "t = time.perf_counter(); m.predict(tr[:, :-1]); tp = time.perf_counter() - t\n"
-    "p = m.predict(te[:, :-1])\n"
-    "print(ts, len(tr) / tp, float(np.sqrt(np.mean((p - te[:, -1]) ** 2))))\n";
+    "for leaf in (1, 5):\n"
+    "    m = RandomForestRegressor(n_estimators=100, min_samples_leaf=leaf, n_jobs=2,\n"
+    "                              random_state=1)\n"
+    "    t = time.perf_counter(); m.fit(tr[:, :-1], tr[:, -1]); ts = time.perf_counter() - t\n"
+    "    t = time.perf_counter(); m.predict(tr[:, :-1]); tp = time.perf_counter() - t\n"
+    "    p = m.predict(te[:, :-1])\n"
+    "    print(ts, len(tr) / tp, float(np.sqrt(np.mean((p - te[:, -1]) ** 2))), flush=True)\n";
 
 static int run_sklearn(const double *X, const double *y, size_t n, const double *Xt,
-                       const double *yt, result *r)
+                       const double *yt, result r[2])
 {
     /* The first python3 on PATH may not be Debian's (pyenv); try both. */
     static const char *const PYTHONS[] = {"python3", "/usr/bin/python3"};
@@ -147,7 +149,9 @@ static int run_sklearn(const double *X, const double *y, size_t n, const double 
     fclose(fp);
     snprintf(cmd, sizeof cmd, "%s %s %s %s", python, py, tr, te);
     FILE *out = popen(cmd, "r");
-    int ok = out && fscanf(out, "%lf %lf %lf", &r->train_s, &r->predict_rows_s, &r->rmse) == 3;
+    int ok = out != NULL;
+    for (int i = 0; i < 2 && ok; i++)
+        ok = fscanf(out, "%lf %lf %lf", &r[i].train_s, &r[i].predict_rows_s, &r[i].rmse) == 3;
     if (out)
         pclose(out);
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
@@ -156,13 +160,18 @@ static int run_sklearn(const double *X, const double *y, size_t n, const double 
     return ok ? 0 : -1;
 }
 
+static void print_row(const char *name, const result *r)
+{
+    printf("%-34s %10.2f %16.0f %10.4f\n", name, r->train_s, r->predict_rows_s, r->rmse);
+}
+
 int main(int argc, char **argv)
 {
     if (!getenv("OMP_WAIT_POLICY")) {
         setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
         execv("/proc/self/exe", argv);
     }
-    int with_hist = argc > 2 && !strcmp(argv[2], "--hist");
+    int with_exact = argc > 2 && !strcmp(argv[2], "--exact");
     size_t n = argc > 1 ? (size_t)atol(argv[1]) : 100000;
     double *X = malloc(n * P * sizeof *X), *y = malloc(n * sizeof *y);
     double *Xt = malloc(N_TEST * P * sizeof *Xt), *yt = malloc(N_TEST * sizeof *yt);
@@ -170,33 +179,39 @@ int main(int argc, char **argv)
     make_rows(Xt, yt, N_TEST, 0); /* noise-free test targets: RMSE = model error */
     printf("bench_forest: %zu rows x %d features, test %d rows, 100 trees, 2 threads, "
            "OMP_WAIT_POLICY=%s\n", n, P, N_TEST, getenv("OMP_WAIT_POLICY"));
-    result exact, hist = {NAN, NAN, NAN}, sk;
-    if (run_forest("exact", X, y, n, Xt, yt, &exact) ||
-        (with_hist && run_forest("hist", X, y, n, Xt, yt, &hist)))
+    sensing_regressor_params def, exact;
+    sensing_regressor_defaults(&def, SENSING_FOREST);
+    exact = def;
+    exact.min_child_weight = 1.0;
+    snprintf(exact.tree_method, sizeof exact.tree_method, "exact");
+    result ours, ours_exact, sk[2];
+    if (run_forest(&def, X, y, n, Xt, yt, &ours) ||
+        (with_exact && run_forest(&exact, X, y, n, Xt, yt, &ours_exact)))
         return 1;
-    printf("%-26s %10s %16s %10s\n", "forest", "train s", "predict rows/s", "test RMSE");
-    printf("%-26s %10.2f %16.0f %10.4f\n", "smalab (XGBoost exact)", exact.train_s,
-           exact.predict_rows_s, exact.rmse);
-    if (with_hist)
-        printf("%-26s %10.2f %16.0f %10.4f\n", "smalab (XGBoost hist)", hist.train_s,
-               hist.predict_rows_s, hist.rmse);
-    int sk_rc = run_sklearn(X, y, n, Xt, yt, &sk);
+    printf("%-34s %10s %16s %10s\n", "forest", "train s", "predict rows/s", "test RMSE");
+    print_row("smalab (hist 32 bins, leaf 5)", &ours);
+    if (with_exact)
+        print_row("smalab (exact, leaf 1)", &ours_exact);
+    int sk_rc = run_sklearn(X, y, n, Xt, yt, sk);
     if (sk_rc == 0) {
-        printf("%-26s %10.2f %16.0f %10.4f\n", "scikit-learn RF", sk.train_s, sk.predict_rows_s,
-               sk.rmse);
-        printf("ratios (smalab exact / sklearn): train time %.2f, predict rate %.2f, RMSE %.3f "
+        print_row("scikit-learn RF (defaults)", &sk[0]);
+        print_row("scikit-learn RF (min_samples_leaf 5)", &sk[1]);
+        printf("ratios (smalab / sklearn defaults): train time %.2f, predict rate %.2f, RMSE %.3f "
                "(goal <= 1.05: %s)\n",
-               exact.train_s / sk.train_s, exact.predict_rows_s / sk.predict_rows_s,
-               exact.rmse / sk.rmse, exact.rmse <= 1.05 * sk.rmse ? "met" : "NOT met");
-        if (with_hist)
-            printf("ratios (smalab hist / sklearn): train time %.2f, RMSE %.3f\n",
-                   hist.train_s / sk.train_s, hist.rmse / sk.rmse);
+               ours.train_s / sk[0].train_s, ours.predict_rows_s / sk[0].predict_rows_s,
+               ours.rmse / sk[0].rmse, ours.rmse <= 1.05 * sk[0].rmse ? "met" : "NOT met");
+        printf("ratios (smalab / sklearn leaf 5): train time %.2f, predict rate %.2f, RMSE %.3f\n",
+               ours.train_s / sk[1].train_s, ours.predict_rows_s / sk[1].predict_rows_s,
+               ours.rmse / sk[1].rmse);
+        if (with_exact)
+            printf("ratios (smalab exact / sklearn defaults): train time %.2f, RMSE %.3f\n",
+                   ours_exact.train_s / sk[0].train_s, ours_exact.rmse / sk[0].rmse);
     } else {
         printf("scikit-learn: %s\n", sk_rc > 0 ? "not importable (python3-sklearn not installed)"
                                               : "run failed");
     }
     printf("goals: train <= 5 s (%s), predict >= 1e5 rows/s (%s)\n",
-           exact.train_s <= 5.0 ? "met" : "NOT met", exact.predict_rows_s >= 1e5 ? "met" : "NOT met");
+           ours.train_s <= 5.0 ? "met" : "NOT met", ours.predict_rows_s >= 1e5 ? "met" : "NOT met");
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     printf("peak memory: %.1f MB\n", (double)ru.ru_maxrss / 1024.0);

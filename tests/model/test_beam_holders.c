@@ -4,6 +4,7 @@
  * pointwise solution, energy stationarity (finite differences of the wire
  * length) and the constant-offset models. */
 #include "check.h"
+#include "heat_step.h"
 #include "model.h"
 
 #include <math.h>
@@ -236,42 +237,35 @@ static void test_glued_thickness_taper(void)
                1e-11);
 }
 
-/* Thickness taper with a tip force: the BVP is a stationary point of the
- * potential int EJ/2 th_s^2 + T l_run - F . r(L) (finite differences). */
-static void test_glued_energy(void)
+/* Thickness taper with a tip force, the wire held continuously or by holders
+ * every 10 mm (n_holders = 10): the BVP is a stationary point of the potential
+ * int EJ/2 th_s^2 + T l_run - F . r(L) (finite differences). */
+static void glued_energy(size_t n_holders)
 {
     model_bvp_load l = glued_load(TAPER, 2, 6.0);
+    double at[10];
+    for (size_t j = 0; j < 10; j++)
+        at[j] = 10.0 * (double)(j + 1);
+    l.holders.at_mm = at;
+    l.holders.n = n_holders;
     l.tip_force_N[1] = -0.05;
     l.tip_force_N[0] = 0.02;
     static double s[GRID + 1], x[GRID + 1], y[GRID + 1], th[GRID + 1];
     for (int i = 0; i <= GRID; i++)
         s[i] = L_M * i / GRID;
     model_bvp_solution sol;
-    if (solve(&l, model_beam_EJ(E_B, W0, 0.1e-3), GRID + 1, s, x, y, th, &sol))
-        return (void)check_true("energy case solved", 0);
+    char name[96];
+    snprintf(name, sizeof name, "glued taper + tip force, %zu holders: solved", n_holders);
+    if (!check_true(name, !solve(&l, model_beam_EJ(E_B, W0, 0.1e-3), GRID + 1, s, x, y, th, &sol)))
+        return;
     double r = stationarity(&l, th, l.tip_force_N);
-    printf("     glued + tip force: tip angle %.5f rad, |dPi/de| / |int EJ th_s phi_s| = %.2e\n",
-           sol.tip_theta_rad, r);
-    check_below("glued, taper + tip force: potential stationary (relative)", r, 1e-6);
+    printf("     glued + tip force, %zu holders: tip angle %.5f rad, stationarity %.2e\n",
+           n_holders, sol.tip_theta_rad, r);
+    snprintf(name, sizeof name, "glued taper + tip force, %zu holders: potential stationary",
+             n_holders);
+    check_below(name, r, 1e-6);
 }
 
-/* One dynamic simulation of actuator `a` heated by a step; NULL on failure. */
-static model_unimorph_result *heat(const core_actuator *a, const double *times, size_t n,
-                                   size_t nodes)
-{
-    model_drive d;
-    core_error err;
-    core_error_clear(&err);
-    model_drive_parse(&d, "step:floor=0.038,peak=0.198,start=0.5,width=30", &err);
-    model_unimorph_options o;
-    model_unimorph_options_default(&o);
-    o.sigma0_Pa = 10e6;
-    o.nodes = nodes;
-    model_unimorph_result *res = NULL;
-    if (model_unimorph_simulate(a, &d, times, n, &o, &res, &err))
-        printf("     %s\n", err.message);
-    return res;
-}
 
 /* The wire's total tension from an SMA state: eps from (3.1), A(eps). */
 static double tension(const core_actuator *a, double sigma, double xi, double *eps)
@@ -283,6 +277,35 @@ static double tension(const core_actuator *a, double sigma, double xi, double *e
     return a->sma.wires * sigma * M_PI * dw * dw / 4;
 }
 
+/* A dynamic run's steady state (time 1 of res) against the static BVP of load
+ * `l` (its wire held as in the run) at the state's tension: the largest marker
+ * distance (mm), the state's wire strain and the strain of the BVP's wire
+ * lengths between rest (time 0) and steady state, l0 = l_run(rest)/(1 + eps0).
+ * Returns 0, or -1 when a BVP fails. */
+static int steady_vs_bvp(const model_unimorph_result *res, const core_actuator *a,
+                         model_bvp_load l, double EJ, double *shape_mm, double *eps,
+                         double *eps_bvp)
+{
+    size_t n = res->n_markers;
+    double eps_rest;
+    l.wire_tension_N = tension(a, res->sma->stress_Pa[0], res->sma->xi[0], &eps_rest);
+    double T = tension(a, res->sma->stress_Pa[1], res->sma->xi[1], eps);
+    double s[32], x[32], y[32];
+    for (size_t j = 0; j < n; j++)
+        s[j] = res->marker_s_m[j];
+    model_bvp_solution rest, hot;
+    int rc = solve(&l, EJ, n, s, x, y, NULL, &rest);
+    l.wire_tension_N = T;
+    rc |= solve(&l, EJ, n, s, x, y, NULL, &hot);
+    *shape_mm = 0;
+    for (size_t j = 0; !rc && j < n; j++)
+        *shape_mm = fmax(*shape_mm, hypot(res->x_mm[n + j] - x[j] * 1e3,
+                                          res->y_mm[n + j] - y[j] * 1e3));
+    double l0 = rest.wire_length_m / (1 + eps_rest);
+    *eps_bvp = (hot.wire_length_m - l0) / l0;
+    return rc ? -1 : 0;
+}
+
 /* Dynamic unimorph, uniform strip: glued holders of height H behave as the
  * constant offset t/2 + H (section cut inside the rod vs the tip moment (3.46)). */
 static void test_dynamic_glued_uniform(void)
@@ -290,11 +313,11 @@ static void test_dynamic_glued_uniform(void)
     core_actuator a;
     core_actuator_defaults(&a, CORE_ACTUATOR_UNIMORPH);
     double times[4] = {0.0, 1.5, 4.0, 12.0};
-    model_unimorph_result *r0 = heat(&a, times, 4, 101);
+    model_unimorph_result *r0 = heat_step(&a, times, 4, 101);
     a.has_holder_height = 1;
     a.holder_height_m = a.offset_m - a.thickness_m / 2;
     a.offset_m = 5e-3; /* unused with glued holders */
-    model_unimorph_result *r1 = heat(&a, times, 4, 101);
+    model_unimorph_result *r1 = heat_step(&a, times, 4, 101);
     if (check_true("uniform dynamic runs", r0 && r1)) {
         double worst = 0;
         for (size_t k = 0; k < 3; k++)
@@ -330,30 +353,17 @@ static void test_dynamic_glued_taper(void)
     a.has_holder_height = 1;
     a.holder_height_m = HOLDER;
     double times[2] = {0.0, 20.0};
-    model_unimorph_result *res = heat(&a, times, 2, 101);
+    model_unimorph_result *res = heat_step(&a, times, 2, 101);
     a.profile = NULL;
     a.n_profile = 0;
     if (!check_true("taper dynamic runs", res != NULL))
         return core_actuator_free(&a);
-    size_t n = res->n_markers;
-    double eps_rest, eps;
-    double T_rest = tension(&a, res->sma->stress_Pa[0], res->sma->xi[0], &eps_rest);
-    double T = tension(&a, res->sma->stress_Pa[1], res->sma->xi[1], &eps);
-    model_bvp_load l = glued_load(TAPER, 2, T_rest);
-    double s[32], x[32], y[32], worst = 0;
-    for (size_t j = 0; j < n; j++)
-        s[j] = res->marker_s_m[j];
-    model_bvp_solution rest, hot;
-    double EJ = model_beam_EJ(E_B, W0, 0.1e-3);
-    int rc = solve(&l, EJ, n, s, x, y, NULL, &rest);
-    l.wire_tension_N = T;
-    rc |= solve(&l, EJ, n, s, x, y, NULL, &hot);
-    for (size_t j = 0; !rc && j < n; j++)
-        worst = fmax(worst, hypot(res->x_mm[n + j] - x[j] * 1e3, res->y_mm[n + j] - y[j] * 1e3));
-    double l0 = rest.wire_length_m / (1 + eps_rest), eps_bvp = (hot.wire_length_m - l0) / l0;
-    printf("     taper glued at 20 s: sigma %.1f MPa, T %.3f N, tip (%.2f, %.2f) mm, eps %.6f "
-           "(BVP lengths %.6f)\n", res->sma->stress_Pa[1] * 1e-6, T, res->tip_x_mm[1],
-           res->tip_y_mm[1], eps, eps_bvp);
+    double worst, eps, eps_bvp;
+    steady_vs_bvp(res, &a, glued_load(TAPER, 2, 0), model_beam_EJ(E_B, W0, 0.1e-3), &worst, &eps,
+                  &eps_bvp);
+    printf("     taper glued at 20 s: sigma %.1f MPa, tip (%.2f, %.2f) mm, eps %.6f (BVP lengths "
+           "%.6f)\n", res->sma->stress_Pa[1] * 1e-6, res->tip_x_mm[1], res->tip_y_mm[1], eps,
+           eps_bvp);
     check_below("dynamic, glued taper: steady state vs glued BVP (mm)", worst, 0.01);
     check_near("dynamic, glued taper: wire strain vs BVP wire lengths", eps, eps_bvp, 2e-6);
     model_unimorph_result_destroy(res);
@@ -532,30 +542,6 @@ static void test_holder_convergence(void)
     check_true("10 holders at equal wire length bend less", sol.tip_theta_rad < cont.tip_theta_rad);
 }
 
-/* Holders every 10 mm on the glued thickness taper with a tip force: stationary
- * potential with the chords as the wire. */
-static void test_holders_energy(void)
-{
-    model_bvp_load l = glued_load(TAPER, 2, 6.0);
-    double at[10];
-    for (int j = 0; j < 10; j++)
-        at[j] = 10.0 * (j + 1);
-    l.holders.at_mm = at;
-    l.holders.n = 10;
-    l.tip_force_N[1] = -0.05;
-    l.tip_force_N[0] = 0.02;
-    static double s[GRID + 1], x[GRID + 1], y[GRID + 1], th[GRID + 1];
-    for (int i = 0; i <= GRID; i++)
-        s[i] = L_M * i / GRID;
-    model_bvp_solution sol;
-    if (solve(&l, model_beam_EJ(E_B, W0, 0.1e-3), GRID + 1, s, x, y, th, &sol))
-        return (void)check_true("holders energy case solved", 0);
-    double r = stationarity(&l, th, l.tip_force_N);
-    printf("     10 glued holders + tip force: tip angle %.5f rad, stationarity %.2e\n",
-           sol.tip_theta_rad, r);
-    check_below("10 glued holders, taper + tip force: potential stationary (relative)", r, 1e-6);
-}
-
 /* Dynamic unimorph with holders every 10 mm (the seed's), heated to steady
  * state: the shape of the static BVP with the same holders at the wire's
  * tension, and the state's wire strain equal to the one of the BVP's chord
@@ -572,33 +558,19 @@ static void holders_vs_bvp(size_t nodes, double *shape_mm, double *strain)
     a.holders_mm = at;
     a.n_holders = 10;
     double times[2] = {0.0, 20.0};
-    model_unimorph_result *res = heat(&a, times, 2, nodes);
+    model_unimorph_result *res = heat_step(&a, times, 2, nodes);
     a.holders_mm = NULL;
     a.n_holders = 0;
     *shape_mm = *strain = INFINITY;
     if (!check_true("holders dynamic runs", res != NULL))
         return core_actuator_free(&a);
-    size_t n = res->n_markers;
-    double eps_rest, eps;
-    double T_rest = tension(&a, res->sma->stress_Pa[0], res->sma->xi[0], &eps_rest);
-    double T = tension(&a, res->sma->stress_Pa[1], res->sma->xi[1], &eps);
-    model_bvp_load l = holders_load(at, 10, T_rest);
-    double s[32], x[32], y[32], worst = 0;
-    for (size_t j = 0; j < n; j++)
-        s[j] = res->marker_s_m[j];
-    model_bvp_solution rest, hot;
-    double EJ = model_beam_EJ(E_B, W0, T0);
-    int rc = solve(&l, EJ, n, s, x, y, NULL, &rest);
-    l.wire_tension_N = T;
-    rc |= solve(&l, EJ, n, s, x, y, NULL, &hot);
-    for (size_t j = 0; !rc && j < n; j++)
-        worst = fmax(worst, hypot(res->x_mm[n + j] - x[j] * 1e3, res->y_mm[n + j] - y[j] * 1e3));
-    double l0 = rest.wire_length_m / (1 + eps_rest), eps_bvp = (hot.wire_length_m - l0) / l0;
-    model_unimorph_result *cont = nodes == 101 ? heat(&a, times, 2, nodes) : NULL;
-    printf("     10 holders, N = %zu, at 20 s: sigma %.1f MPa, T %.3f N, tip (%.2f, %.2f) mm, "
-           "angle %.2f deg, eps %.6f (BVP chords %.6f)\n", nodes, res->sma->stress_Pa[1] * 1e-6,
-           T, res->tip_x_mm[1], res->tip_y_mm[1], res->tip_angle_rad[1] * 180 / M_PI, eps,
-           eps_bvp);
+    double worst, eps, eps_bvp;
+    steady_vs_bvp(res, &a, holders_load(at, 10, 0), model_beam_EJ(E_B, W0, T0), &worst, &eps,
+                  &eps_bvp);
+    model_unimorph_result *cont = nodes == 101 ? heat_step(&a, times, 2, nodes) : NULL;
+    printf("     10 holders, N = %zu, at 20 s: sigma %.1f MPa, tip (%.2f, %.2f) mm, angle %.2f "
+           "deg, eps %.6f (BVP chords %.6f)\n", nodes, res->sma->stress_Pa[1] * 1e-6,
+           res->tip_x_mm[1], res->tip_y_mm[1], res->tip_angle_rad[1] * 180 / M_PI, eps, eps_bvp);
     if (cont)
         printf("     the same strip with a continuous wire: angle %.2f deg, sigma %.1f MPa\n",
                cont->tip_angle_rad[1] * 180 / M_PI, cont->sma->stress_Pa[1] * 1e-6);
@@ -627,10 +599,10 @@ int main(void)
     test_glued_uniform();
     test_glued_width_taper();
     test_glued_thickness_taper();
-    test_glued_energy();
+    glued_energy(0);
     test_tip_holder();
     test_holder_convergence();
-    test_holders_energy();
+    glued_energy(10);
     test_dynamic_glued_uniform();
     test_dynamic_glued_taper();
     test_dynamic_holders();

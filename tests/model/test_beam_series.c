@@ -1,6 +1,7 @@
 /* test_beam_series.c — seed ch. 4 extensions (spec §4.1-4.3): varying
  * section, series unimorphs with the SMA on opposite sides, tip payloads. */
 #include "check.h"
+#include "heat_step.h"
 #include "model.h"
 
 #include <math.h>
@@ -255,39 +256,30 @@ static void test_series_dynamic(void)
     core_actuator_free(&a);
 }
 
-/* wiring: per_segment (spec §4.3 alternative), heated by a step. */
-static model_unimorph_result *run_heated(const core_actuator *a, const double *times, size_t n,
-                                         size_t nodes)
+
+/* A 100 mm series actuator of two segments with wiring: per_segment. */
+static model_unimorph_result *run_per_segment(core_segment *seg, const double *times, size_t n)
 {
-    model_drive d;
-    core_error err;
-    core_error_clear(&err);
-    model_drive_parse(&d, "step:floor=0.038,peak=0.198,start=0.5,width=30", &err);
-    model_unimorph_options o;
-    model_unimorph_options_default(&o);
-    o.sigma0_Pa = 10e6;
-    o.nodes = nodes;
-    model_unimorph_result *res = NULL;
-    if (model_unimorph_simulate(a, &d, times, n, &o, &res, &err))
-        printf("     %s\n", err.message);
-    return res;
+    core_actuator a;
+    core_actuator_defaults(&a, CORE_ACTUATOR_SERIES);
+    a.segments = seg;
+    a.n_segments = 2;
+    a.length_m = L_M;
+    a.wiring = CORE_WIRING_PER_SEGMENT;
+    model_unimorph_result *r = heat_step(&a, times, n, 101);
+    a.segments = NULL;
+    a.n_segments = 0;
+    core_actuator_free(&a);
+    return r;
 }
 
 /* Two identical segments on opposite sides, one wire group each: the groups'
  * states stay together and the tip comes back parallel to the clamp. */
 static void test_per_segment_symmetric(void)
 {
-    core_actuator a;
-    core_actuator_defaults(&a, CORE_ACTUATOR_SERIES);
     core_segment seg[2] = {{L_M / 2, 1.0e-3, +1}, {L_M / 2, 1.0e-3, -1}};
-    a.segments = seg;
-    a.n_segments = 2;
-    a.length_m = L_M;
-    a.wiring = CORE_WIRING_PER_SEGMENT;
     double times[4] = {0.0, 1.5, 4.0, 20.0};
-    model_unimorph_result *r = run_heated(&a, times, 4, 101);
-    a.segments = NULL;
-    a.n_segments = 0;
+    model_unimorph_result *r = run_per_segment(seg, times, 4);
     if (check_true("per-segment symmetric run", r && r->n_groups == 2)) {
         double dT = 0, ds = 0, dth = 0;
         for (size_t k = 0; k < 4; k++) {
@@ -308,7 +300,6 @@ static void test_per_segment_symmetric(void)
         check_true("per-segment: the groups heated and pulled", r->group_sma[1]->stress_Pa[3] > 100e6);
     }
     model_unimorph_result_destroy(r);
-    core_actuator_free(&a);
 }
 
 /* The second segment's wire made ineffective (offset 1e-12 m: no moment, no
@@ -318,22 +309,15 @@ static void test_per_segment_symmetric(void)
  * 0.3 MPa (halving with ds); with it 0.0005 mm, 0.001 C, 0.006 MPa. */
 static void test_per_segment_one_effective(void)
 {
-    core_actuator a, b;
-    core_actuator_defaults(&a, CORE_ACTUATOR_SERIES);
+    core_actuator b;
     core_segment seg[2] = {{L_M / 2, 1.0e-3, +1}, {L_M / 2, 1e-12, -1}};
-    a.segments = seg;
-    a.n_segments = 2;
-    a.length_m = L_M;
-    a.wiring = CORE_WIRING_PER_SEGMENT;
     double times[4] = {0.0, 1.5, 4.0, 20.0};
-    model_unimorph_result *rs = run_heated(&a, times, 4, 101);
-    a.segments = NULL;
-    a.n_segments = 0;
+    model_unimorph_result *rs = run_per_segment(seg, times, 4);
     core_actuator_defaults(&b, CORE_ACTUATOR_UNIMORPH);
     b.length_m = L_M / 2;
     b.offset_m = 1.0e-3;
     b.n_markers = 6;
-    model_unimorph_result *ru = run_heated(&b, times, 4, 51);
+    model_unimorph_result *ru = heat_step(&b, times, 4, 51);
     if (check_true("per-segment vs unimorph runs", rs && ru)) {
         double dr = 0, dT = 0, dsig = 0;
         for (size_t k = 0; k < 4; k++) {
@@ -354,7 +338,6 @@ static void test_per_segment_one_effective(void)
     }
     model_unimorph_result_destroy(rs);
     model_unimorph_result_destroy(ru);
-    core_actuator_free(&a);
     core_actuator_free(&b);
 }
 

@@ -285,7 +285,8 @@ void core_actuator_free(core_actuator *a);
  * range check apply. Values the loader derives from this one when they are
  * not given (C_As from C_A, segment offsets from offset_mm, the default
  * markers from beam.length_mm or wire_length_mm) follow it while they still
- * equal what they were derived from. Unknown or non-numeric key, or a value
+ * equal what they were derived from. holder_height_mm turns the glued offset
+ * on (has_holder_height), as giving it in the file does. Unknown or non-numeric key, or a value
  * out of range: status 2 naming the key, `a` unchanged. */
 int core_actuator_set_number(core_actuator *a, const char *key, double value, core_error *err);
 

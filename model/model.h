@@ -560,9 +560,10 @@ typedef struct model_cosserat_params {
 void model_cosserat_params_from_actuator(model_cosserat_params *p, const core_actuator *a);
 
 /* From an actuator with a varying profile or series segments: as
- * model_cosserat_params_from_actuator, plus the borrowed profile/segments
- * (the actuator must outlive the rod) and, for a profile, EJ, rho A, rho J
- * at s = 0 in the scalar fields (the residual scales). */
+ * model_cosserat_params_from_actuator, plus the borrowed profile/segments and
+ * holders (holder_height_mm, holders_mm; the actuator must outlive the rod),
+ * wiring: per_segment, and, for a profile, EJ, rho A, rho J at s = 0 in the
+ * scalar fields (the residual scales). */
 void model_cosserat_params_from_layout(model_cosserat_params *p, const core_actuator *a);
 
 /* A rod with its state and BDF-alpha histories (opaque). */

@@ -75,7 +75,8 @@ typedef struct unimorph {
     scalar_hist tip;         /* tip angle history (local error control) */
     double current_A;        /* the same current through every group (in series) */
     beam_newton nw;
-    size_t nz;               /* unknowns: n1(0), n2(0), m(0), then (sigma, T) per group */
+    size_t nz;               /* unknowns: n1(0), n2(0), m(0), (sigma, T) per group, then
+                                the chord angles with discrete holders */
     double tol;
     int naive;        /* baseline: cold start, fresh Jacobian */
     double z_last[MAX_Z]; /* unknowns of the last residual evaluation */

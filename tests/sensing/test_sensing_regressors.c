@@ -198,7 +198,7 @@ int main(void)
     test_ridge_quadratic();
     test_linear_save_load();
     /* Limits with some margin over what was measured on these 2000 noise-free
-     * rows (knn 0.16/0.11, forest 0.22/0.12, boosting 0.16/0.07 for the two
+     * rows (knn 0.16/0.11, forest 0.27/0.16, boosting 0.16/0.07 for the two
      * outputs); a fit that learned nothing is near 1. */
     test_nonlinear(SENSING_KNN, 0.2);
     test_nonlinear(SENSING_FOREST, 0.3);

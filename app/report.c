@@ -49,6 +49,10 @@ static void write_inputs(FILE *fp, const core_recording *rec)
     if (a->type == CORE_ACTUATOR_LINEAR)
         fprintf(fp, "| wire | l0 = %g mm, d = %g mm, bias mass %g kg |\n", a->wire_length_m * 1e3,
                 a->sma.diameter_m * 1e3, a->bias_mass_kg);
+    else if (a->has_holder_height)
+        fprintf(fp, "| beam | %g × %g × %g mm, SMA offset t/2 + %g mm holders, %zu markers |\n",
+                a->length_m * 1e3, a->width_m * 1e3, a->thickness_m * 1e3,
+                a->holder_height_m * 1e3, a->n_markers);
     else
         fprintf(fp, "| beam | %g × %g × %g mm, SMA offset %g mm, %zu markers |\n",
                 a->length_m * 1e3, a->width_m * 1e3, a->thickness_m * 1e3, a->offset_m * 1e3,

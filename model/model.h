@@ -239,6 +239,11 @@ void model_sma_trace_destroy(model_sma_trace *t);
 /* sma_state.csv: time_s,temperature_C,stress_MPa,martensite_fraction,mode
  * (mode as "MA"/"AM"), written atomically. */
 int model_sma_trace_write_csv(const model_sma_trace *t, const char *path, core_error *err);
+/* The same for several wire groups (a series actuator wired per segment):
+ * with n_traces > 1 a leading `segment` column (1 = clamp side) and the
+ * groups' rows one after the other; n_traces = 1 is the file above. */
+int model_sma_traces_write_csv(const model_sma_trace *const *t, size_t n_traces,
+                               const char *path, core_error *err);
 
 /* --- Linear actuator (3.26a-d) -------------------------------------------- */
 

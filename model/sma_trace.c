@@ -34,23 +34,41 @@ void model_sma_trace_destroy(model_sma_trace *t)
     free(t);
 }
 
-int model_sma_trace_write_csv(const model_sma_trace *t, const char *path, core_error *err)
+static int write_rows(core_csv_writer *w, const model_sma_trace *t, int segment,
+                      core_error *err)
 {
-    static const char *const cols[] = {"time_s", "temperature_C", "stress_MPa",
-                                       "martensite_fraction", "mode"};
-    core_csv_writer w;
-    if (core_csv_open(&w, path, cols, 5, err))
-        return -1;
     for (size_t i = 0; i < t->n; i++) {
-        core_csv_number(&w, t->time_s[i]);
-        core_csv_number(&w, t->temperature_C[i]);
-        core_csv_number(&w, t->stress_Pa[i] * 1e-6);
-        core_csv_number(&w, t->xi[i]);
-        core_csv_text(&w, model_sma_mode_name(t->mode[i]));
-        if (core_csv_end_row(&w, err)) {
+        if (segment > 0)
+            core_csv_number(w, segment);
+        core_csv_number(w, t->time_s[i]);
+        core_csv_number(w, t->temperature_C[i]);
+        core_csv_number(w, t->stress_Pa[i] * 1e-6);
+        core_csv_number(w, t->xi[i]);
+        core_csv_text(w, model_sma_mode_name(t->mode[i]));
+        if (core_csv_end_row(w, err))
+            return -1;
+    }
+    return 0;
+}
+
+int model_sma_traces_write_csv(const model_sma_trace *const *t, size_t n_traces,
+                               const char *path, core_error *err)
+{
+    static const char *const cols[] = {"segment", "time_s", "temperature_C", "stress_MPa",
+                                       "martensite_fraction", "mode"};
+    int by_segment = n_traces > 1;
+    core_csv_writer w;
+    if (core_csv_open(&w, path, cols + !by_segment, 6 - !by_segment, err))
+        return -1;
+    for (size_t k = 0; k < n_traces; k++)
+        if (write_rows(&w, t[k], by_segment ? (int)k + 1 : 0, err)) {
             core_csv_abort(&w);
             return -1;
         }
-    }
     return core_csv_close(&w, err);
+}
+
+int model_sma_trace_write_csv(const model_sma_trace *t, const char *path, core_error *err)
+{
+    return model_sma_traces_write_csv(&t, 1, path, err);
 }

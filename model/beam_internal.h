@@ -22,6 +22,8 @@ typedef struct beam_newton {
     void *J, *LS;                /* SUNMatrix, SUNLinearSolver */
     size_t n;
     int reuse; /* keep the Jacobian between solves */
+    int have_jacobian; /* a Jacobian has been formed (a solve that stops at its
+                          initial guess forms none) */
     beam_residual_fn f;
     void *user;
     long iterations;  /* Newton iterations of the last solve */

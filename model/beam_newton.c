@@ -2,6 +2,7 @@
 #include "beam_internal.h"
 
 #include <kinsol/kinsol.h>
+#include <kinsol/kinsol_ls.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -68,9 +69,15 @@ int beam_newton_solve(beam_newton *nw, double *z, double ftol)
     long nfe = 0;
     KINGetNumFuncEvals(nw->kmem, &nfe);
     nw->evaluations = nfe;
-    /* The first solve always forms a Jacobian; later ones reuse it when
-     * asked to, until a failure forces a fresh one. */
-    KINSetNoInitSetup(nw->kmem, (flag >= 0 && nw->reuse) ? SUNTRUE : SUNFALSE);
+    long jacobians = 0;
+    KINGetNumJacEvals(nw->kmem, &jacobians);
+    nw->have_jacobian |= jacobians > 0;
+    /* Later solves reuse the Jacobian when asked to, until a failure forces
+     * a fresh one. A solve that returned at its initial guess (a system at
+     * rest) formed none: the next one must, or KINSOL would solve with a
+     * matrix that was never set up (NaN steps). */
+    KINSetNoInitSetup(nw->kmem,
+                      (flag >= 0 && nw->reuse && nw->have_jacobian) ? SUNTRUE : SUNFALSE);
     if (flag < 0)
         return -1;
     memcpy(z, N_VGetArrayPointer(u), nw->n * sizeof *z);

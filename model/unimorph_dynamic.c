@@ -83,6 +83,8 @@ typedef struct unimorph {
     double z_prev[2][MAX_Z]; /* solutions of the last two steps (predictor) */
     int n_prev;
     double z_init[MAX_Z]; /* the initial state's unknowns (cold start) */
+    double rod_ok[3];     /* the rod's scaled clamp unknowns of the last solution: a failed
+                             solve leaves its last trial (maybe NaN) in the rod */
 } unimorph;
 
 static double wire_area(const unimorph *u, double eps)
@@ -314,6 +316,16 @@ static double mean_convection(const unimorph *u, const wire_group *g, double T)
     return sum / 10.0;
 }
 
+/* Records the rod's clamp unknowns of the solution its last pass computed. */
+static void keep_rod_solution(unimorph *u)
+{
+    const model_cosserat *r = u->rod;
+    double z[3] = {r->Y[ROD_N1], r->Y[ROD_N2], r->Y[ROD_M]};
+    cosserat_scale(r, z, u->rod_ok);
+}
+
+/* The start of a solve: the extrapolation of the last two steps, or the
+ * last solution (the rod's) with the committed sigma, T and chord angles. */
 static void guess(const unimorph *u, double *zs)
 {
     if (u->naive) {
@@ -325,9 +337,7 @@ static void guess(const unimorph *u, double *zs)
             zs[i] = 2.0 * u->z_prev[0][i] - u->z_prev[1][i];
         return;
     }
-    const model_cosserat *r = u->rod;
-    double z[3] = {r->Y[ROD_N1], r->Y[ROD_N2], r->Y[ROD_M]};
-    cosserat_scale(r, z, zs);
+    memcpy(zs, u->rod_ok, sizeof u->rod_ok);
     for (size_t k = 0; k < u->n_groups; k++) {
         zs[3 + 2 * k] = u->g[k].hist[H_SIGMA].h1 / SIGMA_SCALE;
         zs[4 + 2 * k] = u->g[k].hist[H_T].h1 / TEMP_SCALE;
@@ -358,6 +368,7 @@ static int solve_step(unimorph *u, long *iterations)
         double res[MAX_Z];
         coupled_residual(zs, res, u); /* leave the solution in the rod and u */
     }
+    keep_rod_solution(u);
     return 0;
 }
 
@@ -763,6 +774,7 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
         hist_rest(&g->hist[H_WORK], g->W);
     }
     hist_rest(&u->tip, th);
+    keep_rod_solution(u);
     guess(u, u->z_init);
     return 0;
 }

@@ -16,9 +16,13 @@
 #define L_M 0.1
 #define STEP_FROM_ZERO "step:floor=0,peak=0.198,start=0.5,width=30"
 
-/* r(z) = (z0^3 + z0 - c, z1 - 2 z0): the root z0 = 2, z1 = 4 for c = 10. */
+/* r(z) = (z0^3 + z0 - c, z1 - 2 z0): the root z0 = 2, z1 = 4 for c = 10.
+ * A non-finite iterate aborts the solve (KINSOL would otherwise keep
+ * stepping along a NaN direction). */
 static int cubic(const double *z, double *r, void *user)
 {
+    if (!isfinite(z[0]) || !isfinite(z[1]))
+        return -1;
     double c = *(const double *)user;
     r[0] = z[0] * z[0] * z[0] + z[0] - c;
     r[1] = z[1] - 2.0 * z[0];

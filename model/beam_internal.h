@@ -99,9 +99,9 @@ void cosserat_shoot(struct model_cosserat *r, const double *z, cosserat_tip *tip
  * the payload's inertia and weight, scaled by L^2/EJ and L/EJ. */
 void cosserat_tip_residual(const struct model_cosserat *r, const cosserat_tip *tip,
                            const double *force, double moment, double *res);
-/* theta at arc length s (model_cosserat_point), except on a junction node of
- * per-segment wire groups: there u3 jumps and the node-to-node trapezoid
- * takes the mean, which leaves the node's theta off by ds/4 (u3- - u3+); the
+/* theta at arc length s (model_cosserat_point), except on a node at a junction
+ * of the series segments: there u3 jumps and the node-to-node trapezoid takes
+ * the mean, which leaves the node's theta off by ds/4 (u3- - u3+); the
  * one-sided curvatures are taken from the neighbouring nodes (second order). */
 double cosserat_theta_at(const struct model_cosserat *r, double s_m);
 /* Scales between the shooting unknowns (SI) and KINSOL's (dimensionless). */

@@ -590,13 +590,24 @@ void model_cosserat_point(const model_cosserat *r, double s_m, double *x_m, doub
         *theta_rad = th;
 }
 
+/* Is s a junction of the series segments? */
+static int on_junction(const model_cosserat *r, double s_m)
+{
+    double end = 0.0;
+    for (size_t i = 0; i + 1 < r->p.n_segments; i++) {
+        end += r->p.segments[i].length_m;
+        if (fabs(s_m - end) < 1e-9 * r->ds)
+            return 1;
+    }
+    return 0;
+}
+
 double cosserat_theta_at(const model_cosserat *r, double s_m)
 {
     double f = s_m / r->ds, th;
     size_t k = (size_t)lround(f);
     model_cosserat_point(r, s_m, NULL, NULL, &th);
-    if (k == 0 || k + 1 >= r->n || fabs(f - (double)k) > 1e-9 ||
-        r->node[k * ROD_PROPS + NP_ARM_NEXT] == 0.0)
+    if (k == 0 || k + 1 >= r->n || fabs(f - (double)k) > 1e-9 || !on_junction(r, s_m))
         return th;
     return r->Y[k * ROD_STATES + ROD_TH] + 0.25 * r->ds * (r->u[k - 1] - r->u[k + 1]);
 }

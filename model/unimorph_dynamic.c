@@ -168,8 +168,8 @@ static double wire_run_length(const unimorph *u, const wire_group *g, double tip
         return u->lb - u->h * tip_theta;
     double l = u->lb, s0 = 0.0, th0 = 0.0;
     for (size_t i = 0; i < u->n_seg; i++) {
-        double s1 = i + 1 == u->n_seg ? u->lb : s0 + u->seg[i].length_m, th1;
-        model_cosserat_point(u->rod, s1, NULL, NULL, &th1);
+        double s1 = i + 1 == u->n_seg ? u->lb : s0 + u->seg[i].length_m;
+        double th1 = cosserat_theta_at(u->rod, s1);
         l -= u->seg[i].side * u->seg[i].offset_m * (th1 - th0);
         s0 = s1, th0 = th1;
     }

@@ -94,8 +94,7 @@ static void check_rest(const char *what, const model_unimorph_result *r)
  * wire: the strain of the BVP's wire length, l0 = l_run(straight)/(1 + eps0)
  * with eps0 = eps_tr xi(0) (slack), against the state's strain (3.1). */
 static void check_steady(const char *what, const core_actuator *a,
-                         const model_unimorph_result *r, model_bvp_load l, double tol_mm,
-                         int closure)
+                         const model_unimorph_result *r, model_bvp_load l, double tol_mm)
 {
     size_t n = r->n_markers;
     double eps0, eps;
@@ -128,8 +127,7 @@ static void check_steady(const char *what, const core_actuator *a,
     snprintf(name, sizeof name, "%s: steady state vs the static BVP (mm)", what);
     check_below(name, worst, tol_mm);
     snprintf(name, sizeof name, "%s: wire strain vs the BVP's wire length", what);
-    if (closure)
-        check_near(name, eps, eps_bvp, 2e-6);
+    check_near(name, eps, eps_bvp, 2e-6);
 }
 
 /* `smalab simulate uni.yaml --waveform step:floor=0,...` (the default
@@ -144,7 +142,7 @@ static void test_unimorph_from_zero(const double *times)
         model_bvp_load l;
         memset(&l, 0, sizeof l);
         l.wire_offset_m = a.offset_m;
-        check_steady("unimorph", &a, r, l, 0.02, 1);
+        check_steady("unimorph", &a, r, l, 0.02);
     }
     model_unimorph_result_destroy(r);
     core_actuator_free(&a);
@@ -179,10 +177,7 @@ static void test_series_from_zero(const double *times, core_wiring wiring)
         memset(&l, 0, sizeof l);
         l.segments = seg;
         l.n_segments = 2;
-        /* The continuous wire's length takes the node angle at the junction, which
-         * the trapezoid of the curvature jump puts ds (u+ - u-)/4 off the one-sided
-         * angle the per-segment groups use: 1e-4 in strain at N = 101 (O(ds)). */
-        check_steady(what, &a, r, l, 0.02, wiring == CORE_WIRING_PER_SEGMENT);
+        check_steady(what, &a, r, l, 0.02);
     }
     model_unimorph_result_destroy(r);
     a.segments = NULL;

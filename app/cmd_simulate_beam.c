@@ -536,10 +536,11 @@ int app_simulate_beam(int argc, char **argv)
     if (a.type != CORE_ACTUATOR_UNIMORPH && a.type != CORE_ACTUATOR_SERIES) {
         core_error_set(&err, CORE_EXIT_USAGE, "%s: the beam model needs type unimorph or series",
                        o.actuator);
-    } else if (o.is_static && (a.type != CORE_ACTUATOR_UNIMORPH || a.n_profile)) {
+    } else if (o.is_static && (a.type != CORE_ACTUATOR_UNIMORPH || a.n_profile || a.n_holders)) {
         core_error_set(&err, CORE_EXIT_USAGE,
-                       "%s: --static is the ch. 2 closed form of a uniform unimorph; simulate "
-                       "series or profiled beams with --waveform or --current", o.actuator);
+                       "%s: --static is the ch. 2 closed form of a uniform unimorph with a "
+                       "continuous wire; simulate series, profiled beams or discrete holders "
+                       "(holders_mm) with --waveform or --current", o.actuator);
     } else if (o.n_sweep && check_sweep_keys(&o, &err)) {
         /* reported below, before any output folder is made */
     } else if ((status = app_output_dir(CMD, dir, o.out, out_dir, sizeof out_dir))) {

@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 static int check_failures;
 
@@ -51,6 +52,20 @@ static inline void check_write_file(const char *dir, const char *name, const cha
         perror(path);
         exit(1);
     }
+}
+
+/* 1 when DIR/NAME opens and its first 16 KiB contain `text`. */
+static inline int check_file_has(const char *dir, const char *name, const char *text)
+{
+    char path[512], buf[16384];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *fp = fopen(path, "r");
+    if (!fp)
+        return 0;
+    size_t n = fread(buf, 1, sizeof buf - 1, fp);
+    fclose(fp);
+    buf[n] = '\0';
+    return strstr(buf, text) != NULL;
 }
 
 /* 1 when the files at `a` and `b` both open and hold the same bytes. */

@@ -29,15 +29,7 @@ static int run(const char *args)
 
 static int stderr_has(const char *text)
 {
-    char path[512], buf[16384];
-    snprintf(path, sizeof path, "%s/stderr.txt", dir);
-    FILE *fp = fopen(path, "r");
-    if (!fp)
-        return 0;
-    size_t n = fread(buf, 1, sizeof buf - 1, fp);
-    fclose(fp);
-    buf[n] = '\0';
-    return strstr(buf, text) != NULL;
+    return check_file_has(dir, "stderr.txt", text);
 }
 
 /* No temporary ("*.tmp.*") file in folder `rel`. */

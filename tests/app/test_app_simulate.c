@@ -4,8 +4,9 @@
  * while the beam is quasi-static (mirror symmetry of the section cut: the
  * same |moment| T h bends both segments alike; only inertia, in transients,
  * tells the clamp-side segment from the tip-side one), and a continuously
- * wired one keeps the 5-column file.
- * usage: test_app_simulate_series PATH/TO/smalab */
+ * wired one keeps the 5-column file. --static refuses discrete holders (the
+ * closed form has a continuous wire) with exit 2 naming the key.
+ * usage: test_app_simulate PATH/TO/smalab */
 #include "check.h"
 
 #include <math.h>
@@ -19,15 +20,25 @@ enum { MAX_ROWS = 4096 };
 static const char *smalab;
 static char dir[] = "/tmp/smalab-app-series-XXXXXX";
 
-static int simulate(const char *yaml, const char *out)
+/* Runs `smalab simulate YAML ARGS -o OUT` in `dir`; its exit status. */
+static int run_simulate(const char *yaml, const char *args, const char *out)
 {
     char cmd[2048];
-    snprintf(cmd, sizeof cmd,
-             "cd %s && %s simulate %s --waveform step:floor=0.038,peak=0.198,start=0.5,width=2 "
-             "--duration 3 -o %s >/dev/null 2>stderr.txt",
-             dir, smalab, yaml, out);
+    snprintf(cmd, sizeof cmd, "cd %s && %s simulate %s %s -o %s >/dev/null 2>stderr.txt", dir,
+             smalab, yaml, args, out);
     int ws = system(cmd);
     return WIFEXITED(ws) ? WEXITSTATUS(ws) : -1;
+}
+
+static int simulate(const char *yaml, const char *out)
+{
+    return run_simulate(yaml, "--waveform step:floor=0.038,peak=0.198,start=0.5,width=2 "
+                              "--duration 3", out);
+}
+
+static int stderr_has(const char *text)
+{
+    return check_file_has(dir, "stderr.txt", text);
 }
 
 typedef struct row {
@@ -110,6 +121,10 @@ int main(int argc, char **argv)
     n = read_state("cont", header, sizeof header, rows);
     check_true("continuous sma_state.csv keeps the five columns",
                n > 2 && strcmp(header, "time_s,temperature_C,stress_MPa,martensite_fraction,mode\n") == 0);
+
+    check_write_file(dir, "holders.yaml", "type: unimorph\nholders_mm: [25, 50, 75, 100]\n");
+    check_true("--static with holders_mm exits 2", run_simulate("holders.yaml", "--static", "h") == 2);
+    check_true("... naming holders_mm", stderr_has("holders_mm"));
     char cmd[600];
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     if (system(cmd) != 0)

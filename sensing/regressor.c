@@ -329,9 +329,13 @@ static int xgb_params(BoosterHandle b, const sensing_regressor_params *p, core_e
             return xgb_fail(err, FIXED[i][0]);
     if (XGBoosterSetParam(b, "tree_method", p->tree_method[0] ? p->tree_method : "exact"))
         return xgb_fail(err, "tree_method");
+    /* The forest grows one tree per round (grow_forest): each carries
+     * 1/n_trees of the forest's weight eta. */
+    int forest = p->algorithm == SENSING_FOREST;
+    double trees = p->n_trees > 0 ? p->n_trees : 1;
     return xgb_set(b, "seed", "%.0f", (double)p->seed, err) ||
-           xgb_set(b, "num_parallel_tree", "%.0f", (double)(p->n_trees > 0 ? p->n_trees : 1), err) ||
-           xgb_set(b, "eta", "%.17g", p->eta, err) ||
+           xgb_set(b, "num_parallel_tree", "%.0f", forest ? 1.0 : trees, err) ||
+           xgb_set(b, "eta", "%.17g", forest ? p->eta / trees : p->eta, err) ||
            xgb_set(b, "max_depth", "%.0f", (double)p->max_depth, err) ||
            xgb_set(b, "min_child_weight", "%.17g", p->min_child_weight, err) ||
            xgb_set(b, "subsample", "%.17g", p->subsample, err) ||
@@ -350,6 +354,38 @@ static int xgb_threads(BoosterHandle b, const sensing_regressor_params *p, size_
 {
     int n = cells < SMALL_PROBLEM ? 1 : (p->nthread > 0 ? p->nthread : 2);
     return xgb_set(b, "nthread", "%.0f", (double)n, err);
+}
+
+/* The random forest, one tree per boosting round: every round gets the
+ * gradient of the squared error at a zero prediction (g = -y, h = 1), not at
+ * the rounds before, so each tree is fitted to the labels themselves on its
+ * own row subsample, with leaves mean(y)/n_trees (eta = 1/n_trees, lambda 0),
+ * and the model's sum is the mean of the trees. These are the trees that
+ * num_parallel_tree grows in one round (bench_forest: the same test RMSE to
+ * four digits); one per layer lets predict_forest walk them one at a time. */
+static int grow_forest(sensing_regressor *r, DMatrixHandle d, const float *labels, size_t cells,
+                       core_error *err)
+{
+    float *grad = malloc(cells * sizeof *grad), *hess = malloc(cells * sizeof *hess);
+    int rc = -1;
+    if (!grad || !hess) {
+        core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory (%zu labels)", cells);
+        goto done;
+    }
+    for (size_t i = 0; i < cells; i++) {
+        grad[i] = -labels[i];
+        hess[i] = 1.0f;
+    }
+    int trees = r->p.n_trees > 0 ? r->p.n_trees : 1;
+    for (int t = 0; t < trees; t++)
+        if (XGBoosterBoostOneIter(r->booster, d, grad, hess, (bst_ulong)cells)) {
+            xgb_fail(err, "training");
+            goto done;
+        }
+    rc = 0;
+done:
+    free(grad), free(hess);
+    return rc;
 }
 
 static int fit_trees(sensing_regressor *r, const double *X, size_t n, const double *Y,
@@ -385,6 +421,10 @@ static int fit_trees(sensing_regressor *r, const double *X, size_t n, const doub
     }
     if (xgb_params(r->booster, &r->p, err) || xgb_threads(r->booster, &r->p, n * p, err))
         goto done;
+    if (r->p.algorithm == SENSING_FOREST) {
+        rc = grow_forest(r, d, labels, n * k, err);
+        goto done;
+    }
     int rounds = r->p.rounds > 0 ? r->p.rounds : 1;
     for (int it = 0; it < rounds; it++)
         if (XGBoosterUpdateOneIter(r->booster, it, d)) {
@@ -399,28 +439,53 @@ done:
     return rc;
 }
 
+/* Adds layers [begin, end) of the model's prediction for `d` to acc (n x k). */
+static int add_layers(const sensing_regressor *r, DMatrixHandle d, int begin, int end,
+                      size_t cells, double *acc, core_error *err)
+{
+    char config[160];
+    snprintf(config, sizeof config,
+             "{\"type\":0,\"training\":false,\"iteration_begin\":%d,\"iteration_end\":%d,"
+             "\"strict_shape\":true}",
+             begin, end);
+    bst_ulong const *shape;
+    bst_ulong dim;
+    const float *out;
+    if (XGBoosterPredictFromDMatrix(r->booster, d, config, &shape, &dim, &out))
+        return xgb_fail(err, "prediction");
+    for (size_t i = 0; i < cells; i++)
+        acc[i] += (double)out[i];
+    return 0;
+}
+
+/* Boosting in one call; the forest one layer (tree) at a time: XGBoost walks
+ * blocks of 64 rows through every tree of a call, and 100 deep forest trees
+ * (~20 MB of nodes) do not stay in cache, while one tree does (measured
+ * 2.8-3.5x more rows/s in bench_forest). The sum runs in double, layer by
+ * layer, so it is the same for every thread count. */
 static int predict_trees(const sensing_regressor *r, const double *X, size_t n, double *Y,
                          core_error *err)
 {
-    size_t k = r->n_outputs;
+    size_t k = r->n_outputs, cells = n * k;
+    int layers = 1;
+    if (r->p.algorithm == SENSING_FOREST && XGBoosterBoostedRounds(r->booster, &layers))
+        return xgb_fail(err, "rounds");
     DMatrixHandle d;
     if (xgb_threads(r->booster, &r->p, n * r->n_features, err) ||
         xgb_matrix(X, n, r->n_features, &d, err))
         return -1;
-    bst_ulong const *shape;
-    bst_ulong dim;
-    const float *out;
-    int rc = XGBoosterPredictFromDMatrix(r->booster, d,
-                                         "{\"type\":0,\"training\":false,\"iteration_begin\":0,"
-                                         "\"iteration_end\":0,\"strict_shape\":true}",
-                                         &shape, &dim, &out);
-    if (rc) {
-        XGDMatrixFree(d);
-        return xgb_fail(err, "prediction");
-    }
-    for (size_t i = 0; i < n * k; i++)
-        Y[i] = r->y_mean[i % k] + r->y_scale[i % k] * (double)out[i];
+    for (size_t i = 0; i < cells; i++)
+        Y[i] = 0.0;
+    int rc = 0;
+    if (layers <= 1)
+        rc = add_layers(r, d, 0, 0, cells, Y, err);
+    for (int t = 0; layers > 1 && t < layers && !rc; t++)
+        rc = add_layers(r, d, t, t + 1, cells, Y, err);
     XGDMatrixFree(d);
+    if (rc)
+        return -1;
+    for (size_t i = 0; i < cells; i++)
+        Y[i] = r->y_mean[i % k] + r->y_scale[i % k] * Y[i];
     return 0;
 }
 

@@ -168,9 +168,10 @@ typedef struct sensing_regressor_params {
     /* knn */
     int knn_k;              /* neighbours averaged (5) */
     /* trees */
-    int n_trees;            /* forest: num_parallel_tree (100) */
-    int rounds;             /* boosting rounds (boosting 300, forest 1) */
-    double eta;             /* learning rate (forest 1, boosting 0.1) */
+    int n_trees;            /* forest: trees (100), grown one per XGBoost round */
+    int rounds;             /* boosting rounds (300; the forest ignores it) */
+    double eta;             /* boosting: learning rate (0.1); forest: the weight of the
+                               mean of its trees (1; each tree gets eta / n_trees) */
     int max_depth;          /* forest 20 (beyond what 5-row leaves reach on 10^5 rows), boosting 6 */
     double min_child_weight;/* min rows per leaf for squared error (forest 5, boosting 1) */
     double subsample;       /* rows per tree without replacement (forest 0.632, boosting 0.8) */
@@ -182,8 +183,11 @@ typedef struct sensing_regressor_params {
 
 /* The defaults above for `a`. The forest is scikit-learn's
  * RandomForestRegressor (100 trees, bootstrap, all features per split, grown
- * until the leaves are small) with the spec's min_samples_leaf 5 (4.4):
- * num_parallel_tree = 100, eta = 1, one round, subsample 0.632 (the expected
+ * until the leaves are small) with the spec's min_samples_leaf 5 (4.4): 100
+ * trees, each fitted to the labels in its own XGBoost round (constant
+ * gradient, eta 1/100: the model's sum is the mean of the trees; one tree per
+ * layer lets prediction walk them one at a time, ~3x faster than
+ * num_parallel_tree's single layer), subsample 0.632 (the expected
  * share of distinct rows in a bootstrap sample; XGBoost samples without
  * replacement), colsample_bynode 1, min_child_weight 5, lambda 0 (each leaf is
  * the mean of its rows, the prediction the mean of the trees), max_depth 20,
@@ -191,7 +195,7 @@ typedef struct sensing_regressor_params {
  * mapping of sklearn's defaults (tree_method "exact", min_child_weight 1)
  * this trains 5-8x faster; it costs accuracy: bench_forest (10^5 rows x 12
  * features) test RMSE 1.044x sklearn's instead of 1.016x, and on the three
- * unimorph samples a held-out tip RMSE of 5.04-5.11 mm (seeds 1-3) instead
+ * unimorph samples a held-out tip RMSE of 5.07-5.11 mm (seeds 1-3) instead
  * of 4.84 mm (64 bins: 4.83-4.94 mm). Set tree_method "exact" and
  * min_child_weight 1 for the one-to-one mapping. */
 void sensing_regressor_defaults(sensing_regressor_params *p, sensing_algorithm a);

@@ -64,7 +64,6 @@ void sensing_regressor_defaults(sensing_regressor_params *p, sensing_algorithm a
         /* 32 histogram bins and 5 rows per leaf (spec 4.4) instead of exact
          * one-row leaves: the price in accuracy is in sensing.h. */
         p->n_trees = 100;
-        p->rounds = 1;
         p->eta = 1.0;
         p->max_depth = 20;
         p->min_child_weight = 5.0;
@@ -362,7 +361,7 @@ static int xgb_threads(BoosterHandle b, const sensing_regressor_params *p, size_
  * own row subsample, with leaves mean(y)/n_trees (eta = 1/n_trees, lambda 0),
  * and the model's sum is the mean of the trees. These are the trees that
  * num_parallel_tree grows in one round (bench_forest: the same test RMSE to
- * four digits); one per layer lets predict_forest walk them one at a time. */
+ * four digits); one per layer lets predict_trees walk them one at a time. */
 static int grow_forest(sensing_regressor *r, DMatrixHandle d, const float *labels, size_t cells,
                        core_error *err)
 {
@@ -460,9 +459,9 @@ static int add_layers(const sensing_regressor *r, DMatrixHandle d, int begin, in
 
 /* Boosting in one call; the forest one layer (tree) at a time: XGBoost walks
  * blocks of 64 rows through every tree of a call, and 100 deep forest trees
- * (~20 MB of nodes) do not stay in cache, while one tree does (measured
- * 2.8-3.5x more rows/s in bench_forest). The sum runs in double, layer by
- * layer, so it is the same for every thread count. */
+ * (~20 MB of nodes) do not stay in cache, while one tree does (bench_forest,
+ * 10^5 rows: 132,632 rows/s against 53,750 in one call). The sum runs in
+ * double, layer by layer, so it is the same for every thread count. */
 static int predict_trees(const sensing_regressor *r, const double *X, size_t n, double *Y,
                          core_error *err)
 {
@@ -478,9 +477,10 @@ static int predict_trees(const sensing_regressor *r, const double *X, size_t n, 
         Y[i] = 0.0;
     int rc = 0;
     if (layers <= 1)
-        rc = add_layers(r, d, 0, 0, cells, Y, err);
-    for (int t = 0; layers > 1 && t < layers && !rc; t++)
-        rc = add_layers(r, d, t, t + 1, cells, Y, err);
+        rc = add_layers(r, d, 0, 0, cells, Y, err); /* 0, 0: every layer */
+    else
+        for (int t = 0; t < layers && !rc; t++)
+            rc = add_layers(r, d, t, t + 1, cells, Y, err);
     XGDMatrixFree(d);
     if (rc)
         return -1;

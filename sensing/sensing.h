@@ -186,7 +186,7 @@ typedef struct sensing_regressor_params {
  * until the leaves are small) with the spec's min_samples_leaf 5 (4.4): 100
  * trees, each fitted to the labels in its own XGBoost round (constant
  * gradient, eta 1/100: the model's sum is the mean of the trees; one tree per
- * layer lets prediction walk them one at a time, ~3x faster than
+ * layer lets prediction walk them one at a time, 2.5x faster than
  * num_parallel_tree's single layer), subsample 0.632 (the expected
  * share of distinct rows in a bootstrap sample; XGBoost samples without
  * replacement), colsample_bynode 1, min_child_weight 5, lambda 0 (each leaf is

@@ -301,8 +301,7 @@ static int run_dynamic(const core_actuator *a, const options *o, const char *out
     if (app_path(path, sizeof path, out_dir, "model.csv", err) ||
         model_unimorph_write_csv(res, path, err) ||
         app_path(path, sizeof path, out_dir, "sma_state.csv", err) ||
-        model_sma_traces_write_csv((const model_sma_trace *const *)res->group_sma,
-                                   res->n_groups, path, err))
+        model_sma_traces_write_csv(res->group_sma, res->n_groups, path, err))
         goto done;
     size_t last = n - 1;
     fprintf(stderr, "smalab simulate: %ld steps (%ld Newton iterations, %ld mode switches, "

@@ -160,8 +160,7 @@ static int run_unimorph(const core_recording *rec, const char *out_dir, const ap
     int rc = app_path(path, sizeof path, out_dir, "model.csv", err) ||
                      write_beam_csv(path, m, md, err) ||
                      app_path(path, sizeof path, out_dir, "sma_state.csv", err) ||
-                     model_sma_traces_write_csv((const model_sma_trace *const *)r->group_sma,
-                                                r->n_groups, path, err)
+                     model_sma_traces_write_csv(r->group_sma, r->n_groups, path, err)
                  ? -1
                  : 0;
     snprintf(md->note, sizeof md->note,

@@ -49,14 +49,12 @@ static void write_inputs(FILE *fp, const core_recording *rec)
     if (a->type == CORE_ACTUATOR_LINEAR)
         fprintf(fp, "| wire | l0 = %g mm, d = %g mm, bias mass %g kg |\n", a->wire_length_m * 1e3,
                 a->sma.diameter_m * 1e3, a->bias_mass_kg);
-    else if (a->has_holder_height)
-        fprintf(fp, "| beam | %g × %g × %g mm, SMA offset t/2 + %g mm holders, %zu markers |\n",
-                a->length_m * 1e3, a->width_m * 1e3, a->thickness_m * 1e3,
-                a->holder_height_m * 1e3, a->n_markers);
     else
-        fprintf(fp, "| beam | %g × %g × %g mm, SMA offset %g mm, %zu markers |\n",
-                a->length_m * 1e3, a->width_m * 1e3, a->thickness_m * 1e3, a->offset_m * 1e3,
-                a->n_markers);
+        fprintf(fp, "| beam | %g × %g × %g mm, SMA offset %s%g mm%s, %zu markers |\n",
+                a->length_m * 1e3, a->width_m * 1e3, a->thickness_m * 1e3,
+                a->has_holder_height ? "t/2 + " : "",
+                (a->has_holder_height ? a->holder_height_m : a->offset_m) * 1e3,
+                a->has_holder_height ? " holders" : "", a->n_markers);
     if (rec->tag_family[0])
         fprintf(fp, "| calibration | AprilTag %s id %d, %g mm%s |\n", rec->tag_family, rec->tag_id,
                 rec->tag_size_mm, rec->mm_per_px > 0 ? " (mm_per_px as fallback)" : "");

@@ -242,7 +242,7 @@ int model_sma_trace_write_csv(const model_sma_trace *t, const char *path, core_e
 /* The same for several wire groups (a series actuator wired per segment):
  * with n_traces > 1 a leading `segment` column (1 = clamp side) and the
  * groups' rows one after the other; n_traces = 1 is the file above. */
-int model_sma_traces_write_csv(const model_sma_trace *const *t, size_t n_traces,
+int model_sma_traces_write_csv(model_sma_trace *const *t, size_t n_traces,
                                const char *path, core_error *err);
 
 /* --- Linear actuator (3.26a-d) -------------------------------------------- */

@@ -51,7 +51,7 @@ static int write_rows(core_csv_writer *w, const model_sma_trace *t, int segment,
     return 0;
 }
 
-int model_sma_traces_write_csv(const model_sma_trace *const *t, size_t n_traces,
+int model_sma_traces_write_csv(model_sma_trace *const *t, size_t n_traces,
                                const char *path, core_error *err)
 {
     static const char *const cols[] = {"segment", "time_s", "temperature_C", "stress_MPa",
@@ -70,5 +70,6 @@ int model_sma_traces_write_csv(const model_sma_trace *const *t, size_t n_traces,
 
 int model_sma_trace_write_csv(const model_sma_trace *t, const char *path, core_error *err)
 {
-    return model_sma_traces_write_csv(&t, 1, path, err);
+    model_sma_trace *one = (model_sma_trace *)t; /* only read */
+    return model_sma_traces_write_csv(&one, 1, path, err);
 }

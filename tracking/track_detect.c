@@ -1,0 +1,93 @@
+/* track_detect.c — detection helpers of the session: thresholds, the
+ * full-frame blob search, the sub-pixel refinement of one marker and the
+ * per-frame record. */
+#include "track_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ------------------------------------------------------------------------ */
+/* Detection helpers                                                        */
+/* ------------------------------------------------------------------------ */
+
+void trk_set_threshold(tracking_session *s, double level)
+{
+    double t;
+    if (s->cfg.threshold_dn > 0)
+        t = s->cfg.threshold_dn;
+    else
+        t = fmax(level * (s->bright - s->bg), fmax(6 * s->noise, 15.0));
+    s->threshold = (int)fmin(s->bg + t, 250);
+}
+
+double trk_min_area(const tracking_session *s)
+{
+    return fmax(3.0, 0.5 * M_PI * s->cfg.min_radius_px * s->cfg.min_radius_px);
+}
+
+double trk_max_area(const tracking_session *s)
+{
+    return 1.5 * M_PI * s->cfg.max_radius_px * s->cfg.max_radius_px;
+}
+
+int trk_detect_full(tracking_session *s, const trk_image *im, core_error *err)
+{
+    int n = trk_detect_blobs(im, 0, 0, im->width - 1, im->height - 1, s->threshold,
+                             trk_min_area(s), trk_max_area(s), s->blobs, MAX_BLOBS, &s->work);
+    if (n < 0)
+        return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+    /* Drop the tag's cells and elongated streaks (edges, cables). */
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        const trk_blob *b = &s->blobs[i];
+        if (trk_inside_tag(s, b->x, b->y) || b->elongation > 3.0)
+            continue;
+        s->blobs[m++] = *b;
+    }
+    s->n_blobs = m;
+    return 0;
+}
+
+double trk_blob_window_radius(const tracking_session *s, const trk_blob *b)
+{
+    /* Just past the thresholded region: most of the signal, little noise
+     * (a wider window only adds noise; being re-centred it adds no bias). */
+    double r = sqrt(b->area / M_PI) + 1.0;
+    return fmin(fmax(r, 3.0), 1.5 * s->cfg.max_radius_px + 2.0);
+}
+
+/* Refines the position of marker j from coarse position (x, y). The other
+ * markers' positions in `pts` (2 x n, NaN when unknown) are excluded
+ * centres, so that a close neighbour does not pull the centroid; other
+ * bright things touching it are handled in trk_refine_centroid. */
+trk_centroid trk_refine_marker(tracking_session *s, const trk_image *im, size_t j, double x,
+                                  double y, const double *pts)
+{
+    size_t n_others = 0;
+    double reach = 3 * s->radius[j] + 3;
+    for (size_t k = 0; k < s->cfg.n_markers; k++) {
+        if (k == j || isnan(pts[2 * k]))
+            continue;
+        if (fabs(pts[2 * k] - x) > reach || fabs(pts[2 * k + 1] - y) > reach)
+            continue;
+        s->others[2 * n_others] = pts[2 * k];
+        s->others[2 * n_others + 1] = pts[2 * k + 1];
+        n_others++;
+    }
+    return trk_refine_centroid(im, x, y, s->radius[j], s->others, n_others, &s->work);
+}
+
+double trk_dist2(double ax, double ay, double bx, double by)
+{
+    return (ax - bx) * (ax - bx) + (ay - by) * (ay - by);
+}
+
+void trk_record(tracking_session *s, size_t row, size_t j, const trk_centroid *c)
+{
+    core_marker_table *t = s->table;
+    size_t i = row * t->n_markers + j;
+    t->x_px[i] = c->x;
+    t->y_px[i] = c->y;
+    t->quality[i] = c->sigma_px;
+}

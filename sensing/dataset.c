@@ -1,0 +1,193 @@
+/* Training data: waveform groups, the grouped split, and the dataset of every
+ * usable frame of the training recordings. */
+#include "model_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+/* ---------------------------------------------------------- waveforms */
+
+static int contains_ci(const char *text, const char *word)
+{
+    size_t n = strlen(word);
+    for (const char *p = text; *p; p++)
+        if (!strncasecmp(p, word, n))
+            return 1;
+    return 0;
+}
+
+void sensing_waveform_label(const char *name, char *label, size_t size)
+{
+    const char *l = contains_ci(name, "step")   ? "step"
+                    : contains_ci(name, "sin")  ? "sine"
+                    : contains_ci(name, "trap") ? "trapezoid"
+                                                : name;
+    snprintf(label, size, "%s", l);
+}
+
+void sensing_grouped_split(const int *group_of_row, size_t n_rows, int held_out, size_t *train,
+                           size_t *n_train, size_t *test, size_t *n_test)
+{
+    *n_train = *n_test = 0;
+    for (size_t i = 0; i < n_rows; i++) {
+        if (group_of_row[i] == held_out)
+            test[(*n_test)++] = i;
+        else
+            train[(*n_train)++] = i;
+    }
+}
+
+/* ------------------------------------------------------------ dataset */
+
+void sensing_dataset_free(dataset *d)
+{
+    free(d->X), free(d->tip), free(d->cfg), free(d->group), free(d->for_training);
+    free(d->features), free(d->voltages);
+    memset(d, 0, sizeof *d);
+}
+
+static int dataset_reserve(dataset *d, size_t more, core_error *err)
+{
+    if (d->n + more <= d->capacity)
+        return 0;
+    size_t cap = d->capacity ? d->capacity : 4096;
+    while (cap < d->n + more)
+        cap *= 2;
+    size_t c2 = 2 * d->n_markers;
+    double *X = realloc(d->X, cap * d->n_features * sizeof *X);
+    if (X)
+        d->X = X;
+    double *tip = realloc(d->tip, cap * 3 * sizeof *tip);
+    if (tip)
+        d->tip = tip;
+    double *cfg = realloc(d->cfg, cap * c2 * sizeof *cfg);
+    if (cfg)
+        d->cfg = cfg;
+    int *group = realloc(d->group, cap * sizeof *group);
+    if (group)
+        d->group = group;
+    unsigned char *ft = realloc(d->for_training, cap);
+    if (ft)
+        d->for_training = ft;
+    if (!X || !tip || !cfg || !group || !ft)
+        return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory (%zu rows)", cap);
+    d->capacity = cap;
+    return 0;
+}
+
+static int group_index(dataset *d, const char *label)
+{
+    for (size_t g = 0; g < d->n_groups; g++)
+        if (!strcmp(d->groups[g], label))
+            return (int)g;
+    if (d->n_groups == sizeof d->groups / sizeof d->groups[0])
+        return -1;
+    snprintf(d->groups[d->n_groups], NAME_SIZE, "%s", label);
+    return (int)d->n_groups++;
+}
+
+/* The first recording fixes the voltage columns, V_tot and the features;
+ * every later one must match them. */
+static int dataset_columns(dataset *d, const sensing_table *s, const sensing_features *f,
+                           const char *source, core_error *err)
+{
+    long c_cur = sensing_table_column(s, "current_A");
+    size_t n_v = s->n_cols - (size_t)c_cur - 1;
+    if (!d->features) {
+        d->n_features = f->n_features;
+        d->features = malloc(f->n_features * sizeof *d->features);
+        d->voltages = malloc(n_v * sizeof *d->voltages);
+        if (!d->features || !d->voltages)
+            return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+        memcpy(d->features, f->names, f->n_features * sizeof *d->features);
+        d->n_voltages = n_v;
+        for (size_t i = 0; i < n_v; i++)
+            snprintf(d->voltages[i], NAME_SIZE, "%s", s->names[(size_t)c_cur + 1 + i]);
+        snprintf(d->total, NAME_SIZE, "%s", f->total_column);
+        return 0;
+    }
+    int same = n_v == d->n_voltages && f->n_features == d->n_features;
+    for (size_t i = 0; same && i < n_v; i++)
+        same = !strcmp(d->voltages[i], s->names[(size_t)c_cur + 1 + i]);
+    if (!same)
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "%s: voltage columns differ from the first recording's (expected "
+                              "%zu columns starting with '%s' after current_A)",
+                              source, d->n_voltages, d->voltages[0]);
+    return 0;
+}
+
+int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double rate_hz,
+                           size_t *frames_used, core_error *err)
+{
+    char sig_path[4200], mk_path[4200];
+    snprintf(sig_path, sizeof sig_path, "%s/signals.csv", rec->out_dir);
+    snprintf(mk_path, sizeof mk_path, "%s/markers.csv", rec->out_dir);
+    sensing_table s;
+    sensing_features f;
+    sensing_targets t;
+    if (sensing_table_read(sig_path, &s, err))
+        return -1;
+    int rc = sensing_features_compute(&s, sig_path, d->features ? d->total : NULL, &f, err);
+    if (rc) {
+        sensing_table_free(&s);
+        return -1;
+    }
+    rc = dataset_columns(d, &s, &f, sig_path, err);
+    sensing_table_free(&s);
+    if (rc || sensing_targets_read(mk_path, &t, err)) {
+        sensing_features_free(&f);
+        return -1;
+    }
+    if (!d->n_markers) {
+        d->n_markers = t.n_markers;
+        d->has_angle = t.n_markers >= 2;
+    } else if (d->n_markers != t.n_markers) {
+        rc = core_error_set(err, CORE_EXIT_FAILURE, "%s: %zu markers, the first recording has %zu",
+                            mk_path, t.n_markers, d->n_markers);
+    }
+    char label[NAME_SIZE];
+    sensing_waveform_label(rec->name, label, sizeof label);
+    int g = rc ? -1 : group_index(d, label);
+    if (!rc && g < 0)
+        rc = core_error_set(err, CORE_EXIT_FAILURE, "sensing: more than 64 waveform groups");
+    if (!rc)
+        rc = dataset_reserve(d, f.n_frames, err);
+    size_t nm = d->n_markers, used = 0;
+    double last_kept = -INFINITY;
+    for (size_t k = 0; !rc && k < f.n_frames; k++) {
+        long i = f.frame[k] - t.frame[0];
+        if (!f.valid[k] || i < 0 || (size_t)i >= t.n_frames)
+            continue;
+        const double *x = t.x_mm + (size_t)i * nm, *y = t.y_mm + (size_t)i * nm;
+        int ok = !d->has_angle || isfinite(t.tip_angle_deg[i]);
+        for (size_t j = 0; j < nm; j++)
+            ok &= isfinite(x[j]) && isfinite(y[j]);
+        if (!ok)
+            continue;
+        size_t r = d->n++;
+        memcpy(d->X + r * d->n_features, f.X + k * f.n_features, f.n_features * sizeof(double));
+        d->tip[r * 3] = t.tip_x_mm[i];
+        d->tip[r * 3 + 1] = t.tip_y_mm[i];
+        d->tip[r * 3 + 2] = d->has_angle ? t.tip_angle_deg[i] : 0.0;
+        for (size_t j = 0; j < nm; j++) {
+            d->cfg[r * 2 * nm + 2 * j] = x[j];
+            d->cfg[r * 2 * nm + 2 * j + 1] = y[j];
+        }
+        d->group[r] = g;
+        d->for_training[r] = f.time_s[k] >= last_kept + 1.0 / rate_hz;
+        if (d->for_training[r])
+            last_kept = f.time_s[k];
+        used++;
+    }
+    if (!rc && used == 0)
+        rc = core_error_set(err, CORE_EXIT_FAILURE,
+                            "%s: no frame has both finite features (current >= 1 mA) and every "
+                            "marker tracked in %s", sig_path, mk_path);
+    *frames_used = used;
+    sensing_features_free(&f);
+    sensing_targets_free(&t);
+    return rc;
+}

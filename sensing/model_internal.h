@@ -1,0 +1,62 @@
+/* model_internal.h — the sensing model and its training data, shared by the
+ * sources that build, validate, save and apply it (not for other stages). */
+#ifndef SMALAB_SENSING_MODEL_INTERNAL_H
+#define SMALAB_SENSING_MODEL_INTERNAL_H
+
+#include "sensing.h"
+#include "internal.h"
+
+enum { MAX_COMPONENTS = 6, NAME_SIZE = 64, N_REQUIRED = 3 };
+
+struct sensing_model {
+    sensing_algorithm algorithm;
+    sensing_regressor *regressor;
+    size_t n_features;
+    char (*features)[NAME_SIZE];
+    size_t n_voltages;
+    char (*voltages)[NAME_SIZE];
+    char total[NAME_SIZE];
+    /* targets: tip x, y, (angle), then n_pc principal components of the
+     * marker configuration (x0, y0, x1, y1, ...) about its mean */
+    size_t n_markers;
+    int has_angle;
+    size_t n_pc;
+    double *cfg_mean;   /* 2 n_markers */
+    double *components; /* n_pc x 2 n_markers, orthonormal rows */
+    size_t n_recordings;
+    char (*recording_names)[256];
+    char (*recording_groups)[NAME_SIZE];
+    size_t *recording_frames;
+    sensing_cv_row *rows;
+    size_t n_rows;
+    sensing_train_options options;
+};
+
+/* Every usable frame of every recording: features, tip and configuration. */
+typedef struct dataset {
+    size_t n, capacity, n_features, n_markers;
+    int has_angle;
+    double *X, *tip, *cfg; /* n x p, n x 3, n x 2 n_markers */
+    int *group;
+    unsigned char *for_training; /* decimated to train_rate_hz */
+    char (*features)[NAME_SIZE];
+    size_t n_voltages;
+    char (*voltages)[NAME_SIZE];
+    char total[NAME_SIZE];
+    size_t n_groups;
+    char groups[64][NAME_SIZE];
+} dataset;
+
+void sensing_dataset_free(dataset *d);
+/* Appends the usable frames of one recording (its signals.csv and markers.csv);
+ * the first recording fixes the columns. Rows are marked for training at most
+ * at `rate_hz`; `*frames_used` gets the recording's row count. */
+int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double rate_hz,
+                           size_t *frames_used, core_error *err);
+
+/* Regressor outputs: tip x, y, (angle), then the principal components. */
+size_t sensing_model_n_outputs(const sensing_model *m);
+/* The regressor's file name inside a model folder. */
+const char *sensing_regressor_file(sensing_algorithm a);
+
+#endif

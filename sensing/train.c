@@ -1,0 +1,338 @@
+/* Training: the configuration's principal components, leave-one-waveform-out
+ * cross-validation of every algorithm and the refit of the chosen one. */
+#include "model_internal.h"
+
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const double COMPONENT_VARIANCE = 0.999; /* share of configuration variance kept */
+
+void sensing_train_defaults(sensing_train_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->seed = 1;
+    o->train_rate_hz = 25.0;
+}
+
+/* ------------------------------------------------------------ targets */
+
+/* Principal components of the configurations of rows `idx`, keeping the
+ * fewest that explain COMPONENT_VARIANCE of the variance (LAPACKE_dsyev). */
+static int fit_components(sensing_model *m, const dataset *d, const size_t *idx, size_t n,
+                          core_error *err)
+{
+    size_t dim = 2 * d->n_markers;
+    double *C = calloc(dim * dim, sizeof *C), *w = malloc(dim * sizeof *w);
+    free(m->cfg_mean), free(m->components);
+    m->cfg_mean = calloc(dim, sizeof *m->cfg_mean);
+    m->components = calloc(MAX_COMPONENTS * dim, sizeof *m->components);
+    if (!C || !w || !m->cfg_mean || !m->components) {
+        free(C), free(w);
+        return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+    }
+    for (size_t a = 0; a < n; a++)
+        for (size_t j = 0; j < dim; j++)
+            m->cfg_mean[j] += d->cfg[idx[a] * dim + j] / (double)n;
+    for (size_t a = 0; a < n; a++) {
+        const double *c = d->cfg + idx[a] * dim;
+        for (size_t i = 0; i < dim; i++)
+            for (size_t j = i; j < dim; j++)
+                C[i * dim + j] += (c[i] - m->cfg_mean[i]) * (c[j] - m->cfg_mean[j]);
+    }
+    lapack_int info = LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'V', 'U', (lapack_int)dim, C,
+                                    (lapack_int)dim, w);
+    if (info != 0) {
+        free(C), free(w);
+        return core_error_set(err, CORE_EXIT_FAILURE, "sensing: eigen decomposition failed (%d)",
+                              (int)info);
+    }
+    double total = 0.0, kept = 0.0;
+    for (size_t i = 0; i < dim; i++)
+        total += fmax(w[i], 0.0);
+    m->n_pc = 0;
+    /* Eigenvalues ascend: take columns from the last. */
+    while (m->n_pc < MAX_COMPONENTS && m->n_pc < dim &&
+           (m->n_pc == 0 || kept < COMPONENT_VARIANCE * total)) {
+        size_t col = dim - 1 - m->n_pc;
+        for (size_t j = 0; j < dim; j++)
+            m->components[m->n_pc * dim + j] = C[j * dim + col];
+        kept += fmax(w[col], 0.0);
+        m->n_pc++;
+    }
+    free(C), free(w);
+    return 0;
+}
+
+static void encode_targets(const sensing_model *m, const dataset *d, size_t row, double *y)
+{
+    size_t dim = 2 * m->n_markers, o = 0;
+    y[o++] = d->tip[row * 3];
+    y[o++] = d->tip[row * 3 + 1];
+    if (m->has_angle)
+        y[o++] = d->tip[row * 3 + 2];
+    for (size_t c = 0; c < m->n_pc; c++) {
+        double s = 0.0;
+        for (size_t j = 0; j < dim; j++)
+            s += (d->cfg[row * dim + j] - m->cfg_mean[j]) * m->components[c * dim + j];
+        y[o++] = s;
+    }
+}
+
+static void decode_configuration(const sensing_model *m, const double *y, double *cfg)
+{
+    size_t dim = 2 * m->n_markers, first = 2 + (size_t)m->has_angle;
+    for (size_t j = 0; j < dim; j++) {
+        cfg[j] = m->cfg_mean[j];
+        for (size_t c = 0; c < m->n_pc; c++)
+            cfg[j] += y[first + c] * m->components[c * dim + j];
+    }
+}
+
+/* Sums for pooled scores over held-out frames. */
+typedef struct score_sums {
+    double tip_se, angle_se, cfg_sum;
+    size_t n;
+} score_sums;
+
+static void score_add(score_sums *s, const sensing_model *m, const dataset *d, size_t row,
+                      const double *y, double *cfg)
+{
+    size_t nm = m->n_markers;
+    double dx = y[0] - d->tip[row * 3], dy = y[1] - d->tip[row * 3 + 1];
+    s->tip_se += dx * dx + dy * dy; /* EEE^2 (§2.16) */
+    if (m->has_angle)
+        s->angle_se += (y[2] - d->tip[row * 3 + 2]) * (y[2] - d->tip[row * 3 + 2]);
+    decode_configuration(m, y, cfg);
+    double se = 0.0;
+    for (size_t j = 0; j < 2 * nm; j++)
+        se += (cfg[j] - d->cfg[row * 2 * nm + j]) * (cfg[j] - d->cfg[row * 2 * nm + j]);
+    s->cfg_sum += sqrt(se / (double)nm); /* RMSE_cfg(t_k) (§2.16) */
+    s->n++;
+}
+
+static sensing_scores score_final(const score_sums *s, int has_angle)
+{
+    sensing_scores r;
+    r.frames = s->n;
+    r.tip_rmse_mm = s->n ? sqrt(s->tip_se / (double)s->n) : NAN;
+    r.angle_rmse_deg = s->n && has_angle ? sqrt(s->angle_se / (double)s->n) : NAN;
+    r.config_rmse_mm = s->n ? s->cfg_sum / (double)s->n : NAN;
+    return r;
+}
+
+/* Fits components and the regressor on `train` rows (those marked for
+ * training) and, when n_test > 0, adds the held-out rows' errors to `sums`. */
+static int fit_and_score(sensing_model *m, const dataset *d, const size_t *train, size_t n_train,
+                         const size_t *test, size_t n_test, score_sums *sums, core_error *err)
+{
+    size_t p = d->n_features, k;
+    size_t *rows = malloc((n_train ? n_train : 1) * sizeof *rows), n = 0;
+    if (!rows)
+        return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+    for (size_t a = 0; a < n_train; a++)
+        if (d->for_training[train[a]])
+            rows[n++] = train[a];
+    if (n < 2) {
+        free(rows);
+        return core_error_set(err, CORE_EXIT_FAILURE, "sensing: %zu training rows, need >= 2", n);
+    }
+    if (fit_components(m, d, rows, n, err)) {
+        free(rows);
+        return -1;
+    }
+    k = sensing_model_n_outputs(m);
+    double *X = malloc(n * p * sizeof *X), *Y = malloc(n * k * sizeof *Y);
+    size_t nt = n_test ? n_test : 1;
+    double *Xt = malloc(nt * p * sizeof *Xt), *Yt = malloc(nt * k * sizeof *Yt);
+    double *cfg = malloc(2 * d->n_markers * sizeof *cfg);
+    int rc = -1;
+    if (!X || !Y || !Xt || !Yt || !cfg) {
+        core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+        goto done;
+    }
+    for (size_t a = 0; a < n; a++) {
+        memcpy(X + a * p, d->X + rows[a] * p, p * sizeof *X);
+        encode_targets(m, d, rows[a], Y + a * k);
+    }
+    sensing_regressor_params params;
+    sensing_regressor_defaults(&params, m->algorithm);
+    params.seed = m->options.seed;
+    sensing_regressor_destroy(m->regressor);
+    m->regressor = sensing_regressor_create(&params, err);
+    if (!m->regressor || sensing_regressor_fit(m->regressor, X, n, p, Y, k, err))
+        goto done;
+    for (size_t a = 0; a < n_test; a++)
+        memcpy(Xt + a * p, d->X + test[a] * p, p * sizeof *Xt);
+    if (n_test && sensing_regressor_predict(m->regressor, Xt, n_test, Yt, err))
+        goto done;
+    for (size_t a = 0; a < n_test; a++)
+        score_add(sums, m, d, test[a], Yt + a * k, cfg);
+    rc = 0;
+done:
+    free(rows), free(X), free(Y), free(Xt), free(Yt), free(cfg);
+    return rc;
+}
+
+/* --------------------------------------------------------------- train */
+
+static int model_copy_columns(sensing_model *m, const dataset *d, core_error *err)
+{
+    m->n_features = d->n_features;
+    m->features = malloc(d->n_features * sizeof *m->features);
+    m->n_voltages = d->n_voltages;
+    m->voltages = malloc(d->n_voltages * sizeof *m->voltages);
+    if (!m->features || !m->voltages)
+        return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+    memcpy(m->features, d->features, d->n_features * sizeof *m->features);
+    memcpy(m->voltages, d->voltages, d->n_voltages * sizeof *m->voltages);
+    snprintf(m->total, sizeof m->total, "%s", d->total);
+    m->n_markers = d->n_markers;
+    m->has_angle = d->has_angle;
+    return 0;
+}
+
+static int cross_validate(sensing_model *m, const dataset *d, sensing_cv_row *rows,
+                          size_t *n_rows, double *pooled_tip, core_error *err)
+{
+    size_t *train = malloc(d->n * sizeof *train), *test = malloc(d->n * sizeof *test);
+    if (!train || !test) {
+        free(train), free(test);
+        return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+    }
+    score_sums all = {0};
+    int rc = 0;
+    for (size_t g = 0; !rc && g < d->n_groups; g++) {
+        size_t n_train, n_test;
+        sensing_grouped_split(d->group, d->n, (int)g, train, &n_train, test, &n_test);
+        score_sums fold = {0};
+        rc = fit_and_score(m, d, train, n_train, test, n_test, &fold, err);
+        if (rc) {
+            core_error_prefix(err, "%s, held-out %s: ", sensing_algorithm_name(m->algorithm),
+                              d->groups[g]);
+            break;
+        }
+        sensing_cv_row *r = &rows[(*n_rows)++];
+        r->algorithm = m->algorithm;
+        snprintf(r->held_out, sizeof r->held_out, "%s", d->groups[g]);
+        r->scores = score_final(&fold, m->has_angle);
+        all.tip_se += fold.tip_se, all.angle_se += fold.angle_se;
+        all.cfg_sum += fold.cfg_sum, all.n += fold.n;
+        if (!m->options.quiet)
+            fprintf(stderr, "sensing: %-8s held-out %-10s tip RMSE %.3f mm\n",
+                    sensing_algorithm_name(m->algorithm), d->groups[g], r->scores.tip_rmse_mm);
+    }
+    if (!rc) {
+        sensing_cv_row *r = &rows[(*n_rows)++];
+        r->algorithm = m->algorithm;
+        snprintf(r->held_out, sizeof r->held_out, "all");
+        r->scores = score_final(&all, m->has_angle);
+        *pooled_tip = r->scores.tip_rmse_mm;
+    }
+    free(train), free(test);
+    return rc;
+}
+
+static int model_keep_recordings(sensing_model *m, const sensing_recording_ref *recs, size_t n,
+                                 const size_t *frames)
+{
+    m->n_recordings = n;
+    m->recording_names = calloc(n, sizeof *m->recording_names);
+    m->recording_groups = calloc(n, sizeof *m->recording_groups);
+    m->recording_frames = calloc(n, sizeof *m->recording_frames);
+    if (!m->recording_names || !m->recording_groups || !m->recording_frames)
+        return -1;
+    for (size_t i = 0; i < n; i++) {
+        snprintf(m->recording_names[i], sizeof m->recording_names[i], "%s", recs[i].name);
+        sensing_waveform_label(recs[i].name, m->recording_groups[i], NAME_SIZE);
+        m->recording_frames[i] = frames[i];
+    }
+    return 0;
+}
+
+sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
+                             const sensing_train_options *o, sensing_cv_row **rows_out,
+                             size_t *n_rows_out, core_error *err)
+{
+    dataset d;
+    memset(&d, 0, sizeof d);
+    sensing_model *m = calloc(1, sizeof *m);
+    size_t *frames = calloc(n_recs ? n_recs : 1, sizeof *frames);
+    sensing_cv_row *rows = NULL;
+    size_t n_rows = 0;
+    *rows_out = NULL;
+    *n_rows_out = 0;
+    if (!m || !frames) {
+        core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+        goto fail;
+    }
+    m->options = *o;
+    if (!(m->options.train_rate_hz > 0.0))
+        m->options.train_rate_hz = 25.0;
+    for (size_t i = 0; i < n_recs; i++)
+        if (sensing_dataset_append(&d, &recs[i], m->options.train_rate_hz, &frames[i], err)) {
+            core_error_prefix(err, "recording %s: ", recs[i].name);
+            goto fail;
+        }
+    if (d.n_groups < 2) {
+        core_error_set(err, CORE_EXIT_USAGE,
+                       "sensing train: the recordings cover %zu waveform group(s) (%s); "
+                       "leave-one-waveform-out validation needs at least 2 (name recordings "
+                       "with step, sine or trapezoid)", d.n_groups, d.n_groups ? d.groups[0] : "-");
+        goto fail;
+    }
+    if (model_copy_columns(m, &d, err) || model_keep_recordings(m, recs, n_recs, frames))
+        goto fail;
+    rows = calloc(SENSING_N_ALGORITHMS * (d.n_groups + 1), sizeof *rows);
+    if (!rows)
+        goto fail;
+    unsigned mask = o->algorithms ? o->algorithms : (1u << SENSING_N_ALGORITHMS) - 1;
+    double best = INFINITY;
+    int best_a = -1;
+    for (int a = 0; a < SENSING_N_ALGORITHMS; a++) {
+        if (!(mask & (1u << a)))
+            continue;
+        m->algorithm = (sensing_algorithm)a;
+        double tip = INFINITY;
+        if (cross_validate(m, &d, rows, &n_rows, &tip, err))
+            goto fail;
+        if (tip < best) {
+            best = tip;
+            best_a = a;
+        }
+    }
+    if (best_a < 0) {
+        core_error_set(err, CORE_EXIT_FAILURE, "sensing train: no algorithm gave a finite score");
+        goto fail;
+    }
+    /* The chosen algorithm, refitted on every recording. */
+    m->algorithm = (sensing_algorithm)best_a;
+    size_t *all = malloc(d.n * sizeof *all);
+    if (!all)
+        goto fail;
+    for (size_t i = 0; i < d.n; i++)
+        all[i] = i;
+    int rc = fit_and_score(m, &d, all, d.n, NULL, 0, NULL, err);
+    free(all);
+    if (rc)
+        goto fail;
+    m->rows = malloc(n_rows * sizeof *m->rows);
+    if (!m->rows)
+        goto fail;
+    memcpy(m->rows, rows, n_rows * sizeof *rows);
+    m->n_rows = n_rows;
+    *rows_out = rows;
+    *n_rows_out = n_rows;
+    sensing_dataset_free(&d);
+    free(frames);
+    return m;
+fail:
+    if (!err || !err->status)
+        core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+    free(rows);
+    free(frames);
+    sensing_dataset_free(&d);
+    sensing_model_destroy(m);
+    return NULL;
+}

@@ -188,11 +188,17 @@ typedef struct capture_clock {
 /* Builds the clock from a parsed sidecar: `Frame Rate:` (one rate) or the
  * `Pre-trigger / Post-trigger 1 / Post-trigger 2 Frame Rate:` entries with
  * their `... Duration:` (s), in that order; segments with zero duration are
- * dropped. Error (status 1) naming the file when no rate is found or a rate
- * is not a positive number. */
+ * dropped. Error (status 1) naming file:line, the value and the limit when
+ * no rate is found; a rate is outside 0.1 ... 1e7 fps; a Duration is beyond
+ * 0 ... 86400 s or has no Frame Rate; the multi-rate lines lack the
+ * Post-trigger 1 Frame Rate; a single `Frame Rate:` beside them disagrees
+ * with a segment; the Shutter is longer than the shortest frame interval;
+ * `Frame count`, `Horizontal` or `Vertical` is not a whole number within
+ * 1e12 frames / 65536 px. */
 int capture_clock_from_sidecar(const capture_sidecar *sc, capture_clock *clk, core_error *err);
 
-/* A single-rate clock (no sidecar: the manifest's capture_fps). */
+/* A single-rate clock (no sidecar: the manifest's capture_fps); status 2
+ * when `fps` is outside 0.1 ... 1e7. */
 int capture_clock_constant(double fps, capture_clock *clk, core_error *err);
 
 /* The clock of `video_path`: its sidecar when present, else `manifest_fps`

@@ -297,6 +297,68 @@ static void test_image_sequence(void)
     capture_close(r);
 }
 
+/* One sidecar text that the clock must refuse, with a message naming
+ * `where` (file:line) and `what` (the value or the limit). */
+static void check_refused(const char *name, const char *text, const char *where, const char *what)
+{
+    capture_sidecar sc;
+    capture_clock clk;
+    core_error err;
+    core_error_clear(&err);
+    int parsed = capture_sidecar_parse(text, strlen(text), "imp.txt", &sc, &err) == 0;
+    int refused = parsed && capture_clock_from_sidecar(&sc, &clk, &err) != 0;
+    check_true(name, refused && strstr(err.message, where) && strstr(err.message, what));
+    printf("  (message: %s)\n", err.message);
+    capture_sidecar_free(&sc);
+}
+
+/* Implausible or self-contradicting sidecars (issue 19 items 4, 5, 11). */
+static void test_implausible(void)
+{
+    check_refused("rate 1e9 refused", "Frame Rate:\t1e9\tfps\n", "imp.txt:1", "1e+07");
+    check_refused("rate 1e300 refused", "Frame Rate:\t1e300\tfps\n", "imp.txt:1", "1e+300");
+    check_refused("rate 1e-6 refused", "Frame Rate:\t1e-6\tfps\n", "imp.txt:1", "0.1 to");
+    check_refused("shutter 10 s refused", "Frame Rate:\t100\tfps\nShutter:\t10\ts\n",
+                  "imp.txt:2", "0.01 s");
+    check_refused("multi-rate shutter beyond the fastest interval",
+                  "Pre-trigger Frame Rate:\t100\tfps\nPre-trigger Duration:\t1\ts\n"
+                  "Post-trigger 1 Frame Rate:\t1000\tfps\nShutter:\t1/500\n",
+                  "imp.txt:4", "0.001 s");
+    check_refused("missing post-trigger rate",
+                  "Pre-trigger Frame Rate:\t100\tfps\nPre-trigger Duration:\t1\ts\n"
+                  "Post-trigger 1 Duration:\t2\ts\n",
+                  "imp.txt:3", "without a Post-trigger 1 Frame Rate");
+    check_refused("pre-trigger only", "Pre-trigger Frame Rate:\t100\tfps\nPre-trigger Duration:\t1\ts\n",
+                  "imp.txt:1", "Post-trigger 1 Frame Rate");
+    check_refused("single rate beside multi-rate lines",
+                  "Pre-trigger Frame Rate:\t100\tfps\nPre-trigger Duration:\t1\ts\n"
+                  "Post-trigger 1 Frame Rate:\t1000\tfps\nFrame Rate:\t500\tfps\n",
+                  "imp.txt:4", "contradicts");
+    check_refused("pre-trigger duration 1e300",
+                  "Pre-trigger Frame Rate:\t100\tfps\nPre-trigger Duration:\t1e300\ts\n"
+                  "Post-trigger 1 Frame Rate:\t1000\tfps\n",
+                  "imp.txt:2", "86400");
+    check_refused("frame count 1e30", "Frame Rate:\t100\tfps\nFrame count:\t1e30\n",
+                  "imp.txt:2", "1000000000000");
+    check_refused("horizontal 1e30", "Horizontal:\t1e30\nFrame Rate:\t100\tfps\n",
+                  "imp.txt:1", "65536");
+    check_refused("vertical -4", "Vertical:\t-4\nFrame Rate:\t100\tfps\n", "imp.txt:1", "65536");
+
+    /* Agreeing single and multi-rate lines, and limits reached exactly, pass. */
+    const char ok[] = "Post-trigger 1 Frame Rate:\t1e7\tfps\nFrame Rate:\t1e7\tfps\n"
+                      "Shutter:\t0.1\tus\nHorizontal:\t65536\n";
+    capture_sidecar sc;
+    capture_clock clk;
+    core_error err;
+    core_error_clear(&err);
+    capture_sidecar_parse(ok, strlen(ok), "ok.txt", &sc, &err);
+    check_true("limits reached exactly: accepted", capture_clock_from_sidecar(&sc, &clk, &err) == 0);
+    check_near("limits: width", clk.width, 65536, 0);
+    capture_sidecar_free(&sc);
+    check_true("capture_fps 1e9 refused", capture_clock_constant(1e9, &clk, &err) != 0 &&
+                                              err.status == CORE_EXIT_USAGE);
+}
+
 static void test_errors(void)
 {
     core_error err;
@@ -347,6 +409,7 @@ int main(void)
     test_video_round_trip();
     test_image_sequence();
     test_errors();
+    test_implausible();
     char cmd[4200 + 16];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0)

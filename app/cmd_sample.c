@@ -15,6 +15,7 @@ static void print_help(void)
     printf("usage: smalab sample [NAME] -o DIR [--seed N] [--log dlog|n6705-csv|14585a-csv]\n"
            "                    [--fps F] [--duration S] [--size WxH] [--shutter 1/N]\n"
            "                    [--motion model|standin] [--post-fps F2]\n"
+           "                    [--as-built KEY=VALUE,...]\n"
            "Writes a synthetic recording folder as a lab has it: an H.264 .mov (container\n"
            "30 fps) with its Edgertronic .txt sidecar, a power log, recording.yaml,\n"
            "actuator.yaml, and truth.json (what the pipeline should recover; it never\n"
@@ -23,6 +24,11 @@ static void print_help(void)
            "model_linear_simulate); --motion standin uses the kinematic stand-in instead.\n"
            "--post-fps F2 films the last 60 %% of the video at a second rate (newer Edgertronic\n"
            "sidecar schema: Pre-trigger / Post-trigger 1 Frame Rate and Duration).\n"
+           "--as-built KEY=VALUE,...: the motion and voltages come from the nominal actuator\n"
+           "with these keys changed (actuator.yaml keys such as offset_mm, sma.convection_scale,\n"
+           "sma.k_A0_per_C, plus fabrication_bend_deg (2.5) and ambient_C (21)); VALUE is a\n"
+           "number or xF, F times the nominal (offset_mm=x1.03). actuator.yaml stays nominal;\n"
+           "truth.json's as_built holds both values.\n"
            "Defaults: --seed 1 --log dlog --fps 100 --duration 12 --size 640x512 --shutter 1/500\n"
            "Samples:\n");
     for (const char *const *n = samples_names(); *n; n++)
@@ -46,7 +52,7 @@ int app_cmd_sample(int argc, char **argv)
         return CORE_EXIT_OK;
     }
     static const char *const own[] = {"--seed", "--log", "--fps", "--duration", "--size",
-                                      "--shutter", "--motion", "--post-fps", NULL};
+                                      "--shutter", "--motion", "--post-fps", "--as-built", NULL};
     app_args args;
     int rc = app_parse_args("sample", argc, argv, own, 1, &args);
     if (rc)
@@ -83,6 +89,11 @@ int app_cmd_sample(int argc, char **argv)
         } else if (!strcmp(flag, "--post-fps")) {
             if ((rc = parse_number(flag, value, &o.post_fps)))
                 return rc;
+        } else if (!strcmp(flag, "--as-built")) {
+            if (strlen(value) >= sizeof o.as_built)
+                return app_usage_error("sample", "--as-built: longer than %zu characters",
+                                       sizeof o.as_built - 1);
+            snprintf(o.as_built, sizeof o.as_built, "%s", value);
         } else if (!strcmp(flag, "--duration")) {
             if ((rc = parse_number(flag, value, &o.duration_s)))
                 return rc;

@@ -32,6 +32,7 @@ static void sma_defaults(core_sma_params *s)
     s->rho_eM0_Ohm_m = 76.9e-8;
     s->alpha_eA_Ohm_m_per_C = 0.034e-8;
     s->alpha_eM_Ohm_m_per_C = 0.134e-8;
+    s->convection_scale = 1.0;
 }
 
 void core_actuator_defaults(core_actuator *a, core_actuator_type type)
@@ -86,4 +87,29 @@ void core_actuator_free(core_actuator *a)
     a->markers_mm = NULL;
     a->taps_mm = NULL;
     a->n_profile = a->n_segments = a->n_markers = a->n_taps = 0;
+}
+
+static int copy_array(void **dst, const void *src, size_t n, size_t size)
+{
+    *dst = NULL;
+    if (!n || !src)
+        return 0;
+    *dst = malloc(n * size);
+    if (!*dst)
+        return -1;
+    memcpy(*dst, src, n * size);
+    return 0;
+}
+
+int core_actuator_copy(core_actuator *dst, const core_actuator *src)
+{
+    *dst = *src;
+    int rc = copy_array((void **)&dst->profile, src->profile, src->n_profile, sizeof *src->profile);
+    rc |= copy_array((void **)&dst->segments, src->segments, src->n_segments, sizeof *src->segments);
+    rc |= copy_array((void **)&dst->markers_mm, src->markers_mm, src->n_markers, sizeof(double));
+    rc |= copy_array((void **)&dst->taps_mm, src->taps_mm, src->n_taps, sizeof(double));
+    rc |= copy_array((void **)&dst->holders_mm, src->holders_mm, src->n_holders, sizeof(double));
+    if (rc)
+        core_actuator_free(dst);
+    return rc ? -1 : 0;
 }

@@ -209,6 +209,8 @@ typedef struct core_sma_params {
     double rho_eM0_Ohm_m;       /* (rho_eM0_uOhm_cm: 76.9) */
     double alpha_eA_Ohm_m_per_C;/* (alpha_eA_uOhm_cm_per_C: 0.034) */
     double alpha_eM_Ohm_m_per_C;/* (alpha_eM_uOhm_cm_per_C: 0.134) */
+    double convection_scale;    /* factor on every convection law's h_c (convection_scale: 1);
+                                   what a fit to recordings identifies (smalab fit) */
 } core_sma_params;
 
 /* One beam cross-section sample of a varying profile (profile_mm rows). */
@@ -277,6 +279,9 @@ void core_actuator_defaults(core_actuator *a, core_actuator_type type);
 int core_actuator_load(core_actuator *a, const char *path, core_error *err);
 /* Frees the arrays inside `a` (not `a` itself). */
 void core_actuator_free(core_actuator *a);
+/* A deep copy of `src` into `dst` (free it with core_actuator_free); -1 when
+ * out of memory (`dst` then holds no arrays). */
+int core_actuator_copy(core_actuator *dst, const core_actuator *src);
 /* Sets one number of a loaded actuator as if actuator.yaml had given it:
  * `key` is written as in the file with dots for nesting (offset_mm,
  * payload_kg, beam.thickness_mm, beam.modulus_GPa, sma.prestrain,
@@ -289,6 +294,10 @@ void core_actuator_free(core_actuator *a);
  * on (has_holder_height), as giving it in the file does. Unknown or non-numeric key, or a value
  * out of range: status 2 naming the key, `a` unchanged. */
 int core_actuator_set_number(core_actuator *a, const char *key, double value, core_error *err);
+/* The number core_actuator_set_number(a, key, ...) sets, in the file's
+ * units (offset_mm -> mm). Unknown or non-numeric key: status 2 naming it. */
+int core_actuator_get_number(const core_actuator *a, const char *key, double *value,
+                             core_error *err);
 
 /* ------------------------------------------------------------------------ */
 /* Recording manifest (recording.yaml)                                      */

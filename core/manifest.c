@@ -276,6 +276,7 @@ static const number_key SMA_KEYS[] = {
     {"rho_eM0_uOhm_cm", SMA(rho_eM0_Ohm_m), 1e-8, POSITIVE},
     {"alpha_eA_uOhm_cm_per_C", SMA(alpha_eA_Ohm_m_per_C), 1e-8, ANY},
     {"alpha_eM_uOhm_cm_per_C", SMA(alpha_eM_Ohm_m_per_C), 1e-8, ANY},
+    {"convection_scale", SMA(convection_scale), 1, POSITIVE},
 };
 #undef SMA
 
@@ -753,6 +754,29 @@ int core_actuator_set_number(core_actuator *a, const char *key, double value, co
         return -1;
     *field = si;
     a->has_holder_height |= field == &a->holder_height_m;
+    return 0;
+}
+
+int core_actuator_get_number(const core_actuator *a, const char *key, double *value,
+                             core_error *err)
+{
+    if (!strcmp(key, "sma.wires")) {
+        *value = a->sma.wires;
+        return 0;
+    }
+    const void *base = a;
+    const number_key *k = NULL;
+    if (!strncmp(key, "sma.", 4)) {
+        base = &a->sma;
+        k = find_number_key(SMA_KEYS, COUNT(SMA_KEYS), key + 4);
+    } else if (!strncmp(key, "beam.", 5)) {
+        k = find_number_key(BEAM_KEYS, COUNT(BEAM_KEYS), key + 5);
+    } else if (strncmp(key, "segments.", strlen("segments."))) {
+        k = find_number_key(TOP_KEYS, COUNT(TOP_KEYS), key);
+    }
+    if (!k)
+        return unknown_number_key(key, err);
+    *value = *(const double *)((const char *)base + k->offset) / k->to_si;
     return 0;
 }
 

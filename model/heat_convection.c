@@ -56,7 +56,7 @@ double model_convection_vertical(const model_sma_params *p, double T_C, double l
                 / (air.nu_m2_s * air.alpha_m2_s); /* (3.20) */
     double Nu = (4.0 / 3.0) * sqrt(sqrt(7.0 * Ra * Pr / (5.0 * (20.0 + 21.0 * Pr))))
                 + 4.0 * (272.0 + 315.0 * Pr) * l / (35.0 * (64.0 + 63.0 * Pr) * diameter_m); /* (3.18) */
-    return Nu * air.k_W_mK / l; /* (3.17) */
+    return p->mat.convection_scale * Nu * air.k_W_mK / l; /* (3.17), the as-built factor */
 }
 
 /* (3.17), (3.21)-(3.24) */
@@ -75,7 +75,7 @@ double model_convection_inclined(const model_sma_params *p, double T_C, double p
     if (!(drive > 0.0))
         return 0.0; /* no buoyancy: Nu -> 0 as 2/ln(inf) */
     double Nu = 2.0 / log1p(3.3 / (C * pow(drive, n)));             /* (3.21) */
-    return Nu * air.k_W_mK / d;                                      /* (3.17) */
+    return p->mat.convection_scale * Nu * air.k_W_mK / d; /* (3.17), the as-built factor */
 }
 
 double model_convection_blend(const model_sma_params *p, double T_C, double phi_rad,

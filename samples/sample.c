@@ -76,7 +76,9 @@ void samples_options_default(samples_options *o, const char *name)
 typedef struct plan {
     const sample_def *def;
     samples_options o;
-    core_actuator act;
+    core_actuator act;       /* nominal: what actuator.yaml states */
+    core_actuator built;     /* as built (--as-built): what moves and what the log measures */
+    samples_as_built as_built;
     samples_wave wave;
     samples_traj traj;
     samples_scene_config scene;
@@ -187,6 +189,10 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
     double len_mm = linear ? p->act.wire_length_m * 1e3 : p->act.length_m * 1e3;
     for (int i = 0; i < 3; i++)
         p->act.taps_mm[i] = len_mm * i / 2.0;
+    if (core_actuator_copy(&p->built, &p->act))
+        return core_error_set(err, CORE_EXIT_FAILURE, "sample: out of memory");
+    if (samples_as_built_apply(o->as_built, &p->built, &p->as_built, err))
+        return -1;
 
     /* Waveform: shapes scaled to the video length (12 s: step 6 s,
      * sine period 9.6 s, trapezoid 3 + 3 + 3 s). */
@@ -243,13 +249,14 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
         c->geom.origin_y_px = (345 + samples_rng_range(&rng, -6, 6)) * scale;
         c->geom.axis_angle_rad = roll;
         c->strip_half_width_px = 1.0;
-        c->wire_offset_mm = p->act.offset_m * 1e3;
+        c->wire_offset_mm = p->built.offset_m * 1e3;
         p->tag_size_mm = 20.0;
         c->tag_center_px[0] = 470 * scale;
         c->tag_center_px[1] = 440 * scale;
         c->led_px[0] = 45 * scale;
         c->led_px[1] = 478 * scale;
-        double theta_fab = 2.5 * M_PI / 180, theta_max = 80.0 * M_PI / 180;
+        double theta_fab = p->as_built.fabrication_bend_deg * M_PI / 180;
+        double theta_max = 80.0 * M_PI / 180;
         p->kappa_fab = theta_fab / len_mm;
         p->kappa_act = (theta_max - theta_fab) / len_mm;
     }
@@ -269,13 +276,13 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
     if (!o->standin_motion) {
         core_error model_err;
         core_error_clear(&model_err);
-        if (samples_traj_model(&p->traj, &p->act, w, p->kappa_fab, t0, MOTION_DT_S, n,
-                               &model_err) == 0)
+        if (samples_traj_model(&p->traj, &p->built, w, p->kappa_fab, p->as_built.ambient_C, t0,
+                               MOTION_DT_S, n, &model_err) == 0)
             return 0;
         fprintf(stderr, "smalab sample: the model failed (%s); using the kinematic stand-in\n",
                 model_err.message);
     }
-    return samples_traj_standin(&p->traj, &p->act, w, p->kappa_fab, p->kappa_act, t0,
+    return samples_traj_standin(&p->traj, &p->built, w, p->kappa_fab, p->kappa_act, t0,
                                 MOTION_DT_S, n, err);
 }
 
@@ -284,6 +291,7 @@ static void free_plan(plan *p)
     samples_traj_free(&p->traj);
     capture_sidecar_free(&p->sidecar);
     core_actuator_free(&p->act);
+    core_actuator_free(&p->built);
 }
 
 /* --- The actuator's shape at wave time t ---------------------------------- */
@@ -336,7 +344,7 @@ static void shape_at(const plan *p, double t_w, shape *sh)
     samples_traj_at(&p->traj, t_w, &sh->st);
     sh->mass_x_mm = NAN;
     if (p->def->linear) {
-        double l = p->act.wire_length_m * 1e3 * (1 + sh->st.strain);
+        double l = p->built.wire_length_m * 1e3 * (1 + sh->st.strain);
         sh->n = 2;
         sh->x_mm[0] = 0, sh->y_mm[0] = 0, sh->x_mm[1] = l, sh->y_mm[1] = 0;
         sh->mass_x_mm = l + 3.0;
@@ -400,17 +408,17 @@ static double beam_angle_at(const plan *p, const samples_traj_state *st, double 
 static void wire_resistance(const plan *p, double t_w, samples_traj_state *st, double *total_ohm,
                             double *seg_ohm)
 {
-    const core_sma_params *m = &p->act.sma;
+    const core_sma_params *m = &p->built.sma;
     samples_traj_at(&p->traj, t_w, st);
     double rho = samples_resistivity(m, st->xi, st->temperature_C);
-    const double h_mm = p->act.offset_m * 1e3;
+    const double h_mm = p->built.offset_m * 1e3;
     double runs, length_mm, strain;
     if (p->def->linear) {
         strain = st->strain;
         runs = 1;
-        length_mm = p->act.wire_length_m * 1e3 * (1 + strain);
+        length_mm = p->built.wire_length_m * 1e3 * (1 + strain);
     } else {
-        double L = p->act.length_m * 1e3;
+        double L = p->built.length_m * 1e3;
         runs = m->wires;
         length_mm = L - h_mm * st->tip_angle_rad;
         strain = (1 + m->prestrain) * length_mm / L - 1; /* l0 = L / (1 + eps_pre) */
@@ -418,8 +426,8 @@ static void wire_resistance(const plan *p, double t_w, samples_traj_state *st, d
     double d = m->diameter_m * (1.0 - m->nu_P * strain);
     double area = M_PI * d * d / 4;
     *total_ohm = runs * rho * length_mm * 1e-3 / area + LEAD_RESISTANCE_OHM;
-    for (size_t k = 0; k + 1 < p->act.n_taps; k++) {
-        double sa = p->act.taps_mm[k], sb = p->act.taps_mm[k + 1], l_mm;
+    for (size_t k = 0; k + 1 < p->built.n_taps; k++) {
+        double sa = p->built.taps_mm[k], sb = p->built.taps_mm[k + 1], l_mm;
         if (p->def->linear)
             l_mm = (sb - sa) * (1 + strain);
         else
@@ -601,6 +609,7 @@ static cJSON *truth_header(const plan *p, samples_scene *scene)
         cJSON_AddNumberToObject(root, "fabrication_tip_angle_deg",
                                 p->kappa_fab * p->act.length_m * 1e3 * 180 / M_PI);
     }
+    cJSON_AddItemToObject(root, "as_built", samples_as_built_json(&p->as_built));
     cJSON *tag = cJSON_AddObjectToObject(root, "apriltag");
     cJSON_AddStringToObject(tag, "family", "tag36h11");
     cJSON_AddNumberToObject(tag, "id", p->scene.tag_id);

@@ -75,6 +75,13 @@ typedef struct samples_options {
     double shutter_s;           /* exposure (default 1/500 s) */
     int standin_motion;         /* 1: the kinematic stand-in instead of the model */
     int progress;               /* 1: progress lines on stderr */
+    char as_built[512];         /* "KEY=VALUE,...": the motion and voltages come from the nominal
+                                   actuator with these keys changed (actuator keys as in
+                                   core_actuator_set_number, plus fabrication_bend_deg, the rest
+                                   bend's tip angle, nominal 2.5, and ambient_C, the room, nominal
+                                   21); VALUE a number or xF (F times the nominal). actuator.yaml
+                                   and recording.yaml stay nominal; truth.json's "as_built" names
+                                   both values. "" (default): nominal. */
 } samples_options;
 
 /* Fills the defaults for sample `name` (not checked here). */

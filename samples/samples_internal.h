@@ -74,10 +74,32 @@ int samples_traj_standin(samples_traj *t, const core_actuator *a, const samples_
                          double dt_s, size_t n, core_error *err);
 /* The project's model (model_unimorph_simulate / model_linear_simulate). */
 int samples_traj_model(samples_traj *t, const core_actuator *a, const samples_wave *w,
-                       double kappa_fab_per_mm, double t0_s, double dt_s, size_t n,
-                       core_error *err);
+                       double kappa_fab_per_mm, double ambient_C, double t0_s, double dt_s,
+                       size_t n, core_error *err);
 /* (3.14)-(3.16) resistivity through model_sma_resistivity, Ohm m. */
 double samples_resistivity(const core_sma_params *p, double xi, double T_C);
+
+/* --- as_built.c: the actuator the motion comes from ---------------------- */
+
+#define SAMPLES_AS_BUILT_MAX 16
+typedef struct samples_as_built {
+    size_t n;                         /* keys given */
+    struct {
+        char key[64];                 /* actuator key (core_actuator_set_number) or a sample key */
+        double nominal, value;        /* in the key's file unit */
+    } items[SAMPLES_AS_BUILT_MAX];
+    double fabrication_bend_deg;      /* the rest bend's tip angle, ° (nominal 2.5) */
+    double ambient_C;                 /* the room while filming, °C (recording.yaml: 21) */
+} samples_as_built;
+
+void samples_as_built_default(samples_as_built *ab);
+/* Parses o->as_built ("KEY=VALUE,..."; VALUE a number or xFACTOR of the
+ * nominal) into `built` (a copy of the nominal actuator) and `ab`. Bad key
+ * or value: status 2 naming it. */
+int samples_as_built_apply(const char *spec, core_actuator *built, samples_as_built *ab,
+                           core_error *err);
+/* {"KEY": {"nominal": v, "as_built": v}, ...} */
+struct cJSON *samples_as_built_json(const samples_as_built *ab);
 
 /* --- scene.c: rendering --------------------------------------------------- */
 

@@ -150,8 +150,8 @@ int samples_traj_standin(samples_traj *t, const core_actuator *a, const samples_
 /* --- The project's model -------------------------------------------------- */
 
 int samples_traj_model(samples_traj *t, const core_actuator *a, const samples_wave *w,
-                       double kappa_fab_per_mm, double t0_s, double dt_s, size_t n,
-                       core_error *err)
+                       double kappa_fab_per_mm, double ambient_C, double t0_s, double dt_s,
+                       size_t n, core_error *err)
 {
     const model_drive drive = w->drive;
     double *times = malloc(n * sizeof *times);
@@ -168,7 +168,7 @@ int samples_traj_model(samples_traj *t, const core_actuator *a, const samples_wa
     model_linear_result *lr = NULL;
     if (a->type == CORE_ACTUATOR_LINEAR) {
         model_linear_params lp;
-        model_linear_params_init(&lp, a, 21.0);
+        model_linear_params_init(&lp, a, ambient_C);
         model_linear_options lo;
         model_linear_options_default(&lo);
         lo.t0_s = t0_s;
@@ -189,7 +189,7 @@ int samples_traj_model(samples_traj *t, const core_actuator *a, const samples_wa
     } else {
         model_unimorph_options uo;
         model_unimorph_options_default(&uo);
-        uo.ambient_C = 21.0;
+        uo.ambient_C = ambient_C;
         uo.t0_s = t0_s;
         uo.moment_fab_Nm =
             model_beam_EJ(a->modulus_Pa, a->width_m, a->thickness_m) * kappa_fab_per_mm * 1e3;

@@ -56,7 +56,8 @@ static int same_actuator(const core_actuator *a, const core_actuator *b)
                s->nu_P == t->nu_P && s->rho_eA0_Ohm_m == t->rho_eA0_Ohm_m &&
                s->rho_eM0_Ohm_m == t->rho_eM0_Ohm_m &&
                s->alpha_eA_Ohm_m_per_C == t->alpha_eA_Ohm_m_per_C &&
-               s->alpha_eM_Ohm_m_per_C == t->alpha_eM_Ohm_m_per_C;
+               s->alpha_eM_Ohm_m_per_C == t->alpha_eM_Ohm_m_per_C &&
+               s->convection_scale == t->convection_scale;
     same = same && a->length_m == b->length_m && a->width_m == b->width_m &&
            a->thickness_m == b->thickness_m && a->modulus_Pa == b->modulus_Pa &&
            a->shear_modulus_Pa == b->shear_modulus_Pa && a->density_kg_m3 == b->density_kg_m3 &&
@@ -160,6 +161,7 @@ int main(void)
     check_same(uni_sma, "sma.C_A_MPa_per_C", 5.9, "  C_A_MPa_per_C: 5.9\n"); /* C_As follows */
     check_same(uni_sma, "sma.rho_eA0_uOhm_cm", 80, "  rho_eA0_uOhm_cm: 80\n");
     check_same(uni_sma, "sma.wires", 4, "  wires: 4\n");
+    check_same(uni_sma, "sma.convection_scale", 0.95, "  convection_scale: 0.95\n");
     check_same("type: linear\n", "wire_length_mm", 300, "wire_length_mm: 300\n");
     static const char *const series = "type: series\nsegments:\n"
                                       "  - {length_mm: 50, side: 1}\n"
@@ -183,6 +185,21 @@ int main(void)
         check_near("segment 0 offset kept (m)", s.segments[0].offset_m, 0.675e-3, 1e-18);
         core_actuator_free(&s);
     }
+
+    /* The getter reads back what the setter wrote, in the file's units. */
+    core_actuator g;
+    core_actuator_defaults(&g, CORE_ACTUATOR_UNIMORPH);
+    double v = NAN;
+    check_true("get offset_mm", core_actuator_get_number(&g, "offset_mm", &v, &err) == 0);
+    check_near("offset_mm default (mm)", v, 0.675, 1e-12);
+    check_true("get sma.convection_scale", core_actuator_get_number(&g, "sma.convection_scale", &v, &err) == 0);
+    check_near("convection_scale default", v, 1, 0);
+    core_actuator_set_number(&g, "beam.modulus_GPa", 193, &err);
+    core_actuator_get_number(&g, "beam.modulus_GPa", &v, &err);
+    check_near("beam.modulus_GPa read back", v, 193, 1e-9);
+    check_true("get of an unknown key fails",
+               core_actuator_get_number(&g, "beam.thikness_mm", &v, &err) && err.status == CORE_EXIT_USAGE);
+    core_actuator_free(&g);
 
     check_rejected(uni, "beam.thikness_mm", 0.1, "docs/manifest.md");
     check_rejected(uni, "gravity", 1, "docs/manifest.md");  /* a boolean, not a number */

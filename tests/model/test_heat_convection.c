@@ -40,6 +40,13 @@ int main(void)
     check_near("inclined h_c at 80 C, 0 deg", model_convection_inclined(&P, 80.0, 0.0, d), 147.0, 1.0);
     check_near("inclined h_c at 80 C, 45 deg (142.7)", model_convection_inclined(&P, 80.0, 45 * deg, d), 142.7, 1.0);
     check_near("inclined h_c at 80 C, 85 deg", model_convection_inclined(&P, 80.0, 85 * deg, d), 121.0, 1.0);
+    /* convection_scale multiplies both laws (the as-built factor smalab fit identifies). */
+    model_sma_params Q = P;
+    Q.mat.convection_scale = 0.95;
+    check_near("convection_scale 0.95 on the vertical law", model_convection_vertical(&Q, 80.0, l, d),
+               0.95 * model_convection_vertical(&P, 80.0, l, d), 1e-12);
+    check_near("convection_scale 0.95 on the inclined law", model_convection(&Q, 80.0, 45 * deg, l, d),
+               0.95 * model_convection(&P, 80.0, 45 * deg, l, d), 1e-12);
     /* Choice by inclination (spec §2.7). */
     double hv = model_convection_vertical(&P, 80.0, l, d);
     check_near("90 deg uses the vertical law", model_convection(&P, 80.0, 90 * deg, l, d), hv, 1e-12);

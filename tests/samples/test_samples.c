@@ -538,6 +538,75 @@ static void test_linear(void)
     cJSON_Delete(t);
 }
 
+/* --- as built -------------------------------------------------------------- */
+
+/* A linear wire built 5 % thicker than drawn, in a 25 °C room: the log's tap
+ * resistance at rest follows the as-built diameter through (3.14)-(3.16),
+ * actuator.yaml keeps the drawing, truth.json names both. */
+static void test_as_built(void)
+{
+    samples_options o;
+    samples_options_default(&o, "linear-step");
+    o.width = 320;
+    o.height = 256;
+    o.duration_s = 1.0;
+    o.log = SAMPLES_LOG_N6705_CSV;
+    snprintf(o.as_built, sizeof o.as_built, "sma.diameter_mm=x1.05,ambient_C=25");
+    char dir[4200];
+    snprintf(dir, sizeof dir, "%s/built", root);
+    core_error err;
+    core_error_clear(&err);
+    if (!check_true("as-built sample generates", samples_generate(&o, dir, &err) == 0)) {
+        printf("  %s\n", err.message);
+        return;
+    }
+    char path[8400];
+    snprintf(path, sizeof path, "%s/actuator.yaml", dir);
+    core_actuator a;
+    if (check_true("actuator.yaml loads", core_actuator_load(&a, path, &err) == 0)) {
+        check_near("actuator.yaml keeps the nominal diameter (mm)", a.sma.diameter_m * 1e3, 0.1, 1e-12);
+        core_actuator_free(&a);
+    }
+    cJSON *t = truth_of(dir);
+    const cJSON *ab = cJSON_GetObjectItemCaseSensitive(t, "as_built");
+    const cJSON *d_ab = cJSON_GetObjectItemCaseSensitive(ab, "sma.diameter_mm");
+    check_near("truth: nominal diameter", num(d_ab, "nominal"), 0.1, 1e-12);
+    check_near("truth: as-built diameter", num(d_ab, "as_built"), 0.105, 1e-12);
+    check_near("truth: as-built room", num(cJSON_GetObjectItemCaseSensitive(ab, "ambient_C"), "as_built"), 25, 0);
+    const cJSON *f0 = cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(t, "frames"), 0);
+    check_true("the wire rests near the as-built room (> 25 °C, < 30 °C)",
+               num(f0, "temperature_C") > 25 && num(f0, "temperature_C") < 30);
+    snprintf(path, sizeof path, "%s/datalog.csv", dir);
+    sync_log_info info;
+    if (!check_true("log opens", sync_log_open(&info, path, &err) == 0)) {
+        cJSON_Delete(t);
+        return;
+    }
+    core_channel_ref cur = {1, ""}, tap = {2, ""};
+    int cols[2] = {sync_log_find(&info, &cur, SYNC_QUANTITY_CURRENT, &err),
+                   sync_log_find(&info, &tap, SYNC_QUANTITY_VOLTAGE, &err)};
+    acc_t ac = {0, 0, 0, 0.8};
+    sync_log_stream(&info, cols, 2, -INFINITY, on_rows, &ac, &err);
+    double xi = num(f0, "martensite_fraction"), T = num(f0, "temperature_C"), eps = num(f0, "strain");
+    double rho = xi * (76.9e-8 + 0.134e-8 * T) + (1 - xi) * (70.7e-8 + 0.034e-8 * T);
+    double d = 0.105e-3 * (1 - 0.33 * eps);
+    double R = rho * 0.136 * (1 + eps) / (M_PI * d * d / 4);
+    check_near("tap 1 resistance at rest vs (3.14)-(3.16) at the as-built diameter",
+               ac.sum_v / ac.sum_i, R, 0.01 * R);
+    cJSON_Delete(t);
+    samples_options_default(&o, "unimorph-step");
+    snprintf(o.as_built, sizeof o.as_built, "no_such_key=1");
+    core_error_clear(&err);
+    check_true("an unknown --as-built key is a usage error",
+               samples_generate(&o, dir, &err) && err.status == CORE_EXIT_USAGE &&
+                   strstr(err.message, "no_such_key"));
+    snprintf(o.as_built, sizeof o.as_built, "offset_mm=x-1");
+    core_error_clear(&err);
+    check_true("an out-of-range as-built value is a usage error",
+               samples_generate(&o, dir, &err) && err.status == CORE_EXIT_USAGE &&
+                   strstr(err.message, "offset_mm"));
+}
+
 int main(int argc, char **argv)
 {
     const char *part = argc > 1 ? argv[1] : "determinism";
@@ -553,6 +622,8 @@ int main(int argc, char **argv)
         test_linear();
     else if (!strcmp(part, "multirate"))
         test_multirate();
+    else if (!strcmp(part, "as_built"))
+        test_as_built();
     else
         check_true("known test part", 0);
     char cmd[4200];

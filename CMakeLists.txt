@@ -28,14 +28,16 @@ endif()
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 # Debian ships OpenCV's CMake package only in the all-modules libopencv-dev;
-# the three module packages smalab needs are found library by library.
+# the module packages smalab needs (core, imgproc: no videoio, video is
+# FFmpeg's libav* below) are found library by library.
 find_path(OPENCV_INCLUDE_DIR NAMES opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-foreach(module core imgproc videoio)
+foreach(module core imgproc)
   find_library(OPENCV_${module}_LIBRARY NAMES opencv_${module} REQUIRED)
   list(APPEND OPENCV_LIBRARIES ${OPENCV_${module}_LIBRARY})
 endforeach()
 find_package(apriltag REQUIRED)
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode kinsol nvecserial sunlinsoldense sunmatrixdense)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)

@@ -1,6 +1,7 @@
 /* `smalab sample NAME -o DIR`: a synthetic recording in the real formats
  * (samples/samples.h). */
 #include "app.h"
+#include "capture.h"
 #include "core.h"
 #include "samples.h"
 
@@ -15,6 +16,7 @@ static void print_help(void)
     printf("usage: smalab sample [NAME] -o DIR [--seed N] [--log dlog|n6705-csv|14585a-csv]\n"
            "                    [--fps F] [--duration S] [--size WxH] [--shutter 1/N]\n"
            "                    [--motion model|standin] [--post-fps F2]\n"
+           "                    [--crf N] [--preset P]\n"
            "Writes a synthetic recording folder as a lab has it: an H.264 .mov (container\n"
            "30 fps) with its Edgertronic .txt sidecar, a power log, recording.yaml,\n"
            "actuator.yaml, and truth.json (what the pipeline should recover; it never\n"
@@ -23,7 +25,10 @@ static void print_help(void)
            "model_linear_simulate); --motion standin uses the kinematic stand-in instead.\n"
            "--post-fps F2 films the last 60 %% of the video at a second rate (newer Edgertronic\n"
            "sidecar schema: Pre-trigger / Post-trigger 1 Frame Rate and Duration).\n"
+           "--crf N and --preset P set x264's quality (CRF 0 lossless .. 51; 12 or lower is\n"
+           "high quality) and speed preset (ultrafast .. medium .. placebo); docs/samples.md.\n"
            "Defaults: --seed 1 --log dlog --fps 100 --duration 12 --size 640x512 --shutter 1/500\n"
+           "          --crf 23 --preset medium\n"
            "Samples:\n");
     for (const char *const *n = samples_names(); *n; n++)
         printf("  %-20s %s\n", *n, samples_describe(*n));
@@ -46,7 +51,8 @@ int app_cmd_sample(int argc, char **argv)
         return CORE_EXIT_OK;
     }
     static const char *const own[] = {"--seed", "--log", "--fps", "--duration", "--size",
-                                      "--shutter", "--motion", "--post-fps", NULL};
+                                      "--shutter", "--motion", "--post-fps", "--crf",
+                                      "--preset", NULL};
     app_args args;
     int rc = app_parse_args("sample", argc, argv, own, 1, &args);
     if (rc)
@@ -90,6 +96,22 @@ int app_cmd_sample(int argc, char **argv)
             if (sscanf(value, "%dx%d", &o.width, &o.height) != 2)
                 return app_usage_error("sample", "--size: expected WxH such as 640x512, found '%s'",
                                        value);
+        } else if (!strcmp(flag, "--crf")) {
+            char *end;
+            long crf = strtol(value, &end, 10);
+            if (end == value || *end || crf < 0 || crf > 51)
+                return app_usage_error("sample", "--crf: expected an integer from 0 to 51, found '%s'",
+                                       value);
+            o.crf = (int)crf;
+        } else if (!strcmp(flag, "--preset")) {
+            snprintf(o.preset, sizeof o.preset, "%.15s", value);
+            capture_write_options wo = {o.crf, o.preset};
+            core_error perr;
+            core_error_clear(&perr);
+            if (strlen(value) >= sizeof o.preset || capture_write_options_check(&wo, &perr))
+                return app_usage_error("sample", "--preset: %s", strlen(value) >= sizeof o.preset
+                                                                    ? "name too long"
+                                                                    : perr.message);
         } else if (!strcmp(flag, "--motion")) {
             if (strcmp(value, "model") && strcmp(value, "standin"))
                 return app_usage_error("sample", "--motion: expected model or standin, found '%s'",

@@ -14,9 +14,13 @@
  * from the manifest's `capture_fps` when there is no sidecar. Frame k is
  * exposed over one shutter time centred on `capture_clock_time(clk, k)`.
  *
- * Writing: `capture_writer_*` writes H.264 in a .mov (or any container
- * OpenCV's FFmpeg writer knows from the extension) from gray or RGB frames,
- * atomically (temporary name, renamed on close). `capture_sidecar_write`
+ * Writing: `capture_writer_*` writes H.264 (libx264, CRF and preset of the
+ * caller's choice) in a .mov (or any container FFmpeg knows from the
+ * extension) from gray or RGB frames, atomically (temporary name, renamed
+ * on close).
+ *
+ * Both go through FFmpeg's own libraries (libavformat, libavcodec,
+ * libswscale). `capture_sidecar_write`
  * writes a sidecar in the Edgertronic layout.
  *
  * Errors are returned through core_error (core/core.h) and name the file
@@ -46,16 +50,34 @@ typedef struct capture_frame {
     const uint8_t *gray; /* width x height 8-bit luminance, rows `stride` bytes apart */
     int width, height;   /* px */
     size_t stride;       /* bytes between rows (>= width) */
-    long index;          /* 0-based frame index in decoding order */
+    long index;          /* 0-based frame index in presentation order */
+    double container_time_s; /* the container's presentation time, s (a playback
+                              * value, informative only); NaN when it has none */
 } capture_frame;
+
+/* How to decode. */
+typedef struct capture_read_options {
+    int decoder_threads; /* FFmpeg decoder threads; 0 lets FFmpeg choose (one per
+                          * core + 1). A caller that runs several readers at
+                          * once shares the cores out (app: -j). */
+} capture_read_options;
+
+/* Defaults: decoder_threads 0. */
+void capture_read_options_defaults(capture_read_options *o);
 
 /* Opens `path` (a video file or an image-sequence pattern with a printf
  * "%0Nd") and starts decoding ahead. NULL with `err` set (naming the file)
  * when it does not exist or cannot be decoded. Close with capture_close. */
 capture_reader *capture_open(const char *path, core_error *err);
+/* The same with options (`opt` NULL: the defaults). */
+capture_reader *capture_open_with(const char *path, const capture_read_options *opt,
+                                  core_error *err);
 
-/* The next frame: 1 and `*f` filled; 0 at the end of the video; -1 with
- * `err` naming the file and the frame on a decoding failure. */
+/* The next frame: 1 and `*f` filled; 0 when the container ended after
+ * every frame it indexes; -1 with `err` naming the file and the frame when
+ * decoding failed at that frame (damaged data, or a file that ends before
+ * the frames its container lists: truncated). After -1 no more frames
+ * come; capture_frames_read says how many were good. */
 int capture_read(capture_reader *r, capture_frame *f, core_error *err);
 
 /* Frame size, px (known from capture_open on). */
@@ -83,14 +105,35 @@ void capture_close(capture_reader *r);
 
 typedef struct capture_writer capture_writer;
 
+#define CAPTURE_DEFAULT_CRF 23        /* x264's own default (and OpenCV 4.6's fixed value) */
+#define CAPTURE_DEFAULT_PRESET "medium"
+
+/* x264 quality. Encoding is single-threaded, so that the same frames give
+ * a byte-identical file. */
+typedef struct capture_write_options {
+    int crf;            /* constant rate factor: 0 lossless .. 51; lower = better */
+    const char *preset; /* x264 preset (speed vs size at the same quality):
+                         * ultrafast .. medium .. placebo; not owned */
+} capture_write_options;
+
+/* Defaults: CAPTURE_DEFAULT_CRF, CAPTURE_DEFAULT_PRESET. */
+void capture_write_options_defaults(capture_write_options *o);
+/* 0, or status 2 with a message when the CRF or the preset is not valid. */
+int capture_write_options_check(const capture_write_options *o, core_error *err);
+
 /* Opens `path` for H.264 (FourCC avc1) at the container rate `container_fps`
- * (a playback value; samples use 30), frames `width` x `height` px with
- * `channels` 1 (gray) or 3 (RGB, byte order R, G, B). Quality is x264's
- * CRF 23, which OpenCV 4.6 fixes (writer.c). The video is written under a
- * temporary name in the same folder and appears under `path` only on
- * capture_writer_close. NULL with `err` set when the encoder is missing. */
+ * (a playback value; samples use 30), frames `width` x `height` px (even)
+ * with `channels` 1 (gray, stored as full-range luma) or 3 (RGB, byte order
+ * R, G, B, stored as limited-range Rec.601 4:2:0), with the default
+ * quality. The video is written under a temporary name in the same folder
+ * and appears under `path` only on capture_writer_close. NULL with `err`
+ * set when the encoder is missing. */
 capture_writer *capture_writer_open(const char *path, int width, int height, int channels,
                                     double container_fps, core_error *err);
+/* The same with x264 options (`opt` NULL: the defaults). */
+capture_writer *capture_writer_open_with(const char *path, int width, int height, int channels,
+                                         double container_fps, const capture_write_options *opt,
+                                         core_error *err);
 
 /* Appends one frame: `height` rows of `width * channels` bytes, rows
  * `stride` bytes apart. */

@@ -2,8 +2,9 @@
  * of frames ahead of the caller, so that decoding (one core) overlaps the
  * caller's processing (the other). */
 #include "capture.h"
-#include "cv_shim.h"
+#include "av.h"
 
+#include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,7 +16,8 @@ enum slot_state { SLOT_FREE, SLOT_FILLED, SLOT_HELD };
 
 struct capture_reader {
     char path[4096];
-    cv_shim_video *video;
+    const capture_av_api *av;
+    capture_av_video *video;
     int width, height;
     size_t stride;
     long container_frames;
@@ -23,6 +25,7 @@ struct capture_reader {
     uint8_t *pixels; /* RING frames */
     enum slot_state state[RING];
     long frame_index[RING];
+    double frame_time_s[RING];
     int next_fill, next_take, held; /* ring positions; held = -1 when none */
     long decoded, returned;
     int finished;  /* decoder reached the end (or failed) */
@@ -47,10 +50,12 @@ static void *decode_loop(void *arg)
         int slot = r->next_fill;
         pthread_mutex_unlock(&r->lock);
         char msg[512] = "";
-        int rc = cv_shim_video_read_gray(r->video, r->pixels + (size_t)slot * r->stride * r->height,
-                                         r->stride, msg, sizeof msg);
+        capture_av_frame_info fi = {NAN};
+        int rc = r->av->video_read_gray(r->video, r->pixels + (size_t)slot * r->stride * r->height,
+                                        r->stride, &fi, msg, sizeof msg);
         pthread_mutex_lock(&r->lock);
         if (rc == 1) {
+            r->frame_time_s[slot] = fi.container_time_s;
             r->frame_index[slot] = r->decoded++;
             r->state[slot] = SLOT_FILLED;
             r->next_fill = (slot + 1) % RING;
@@ -69,8 +74,23 @@ static void *decode_loop(void *arg)
     return NULL;
 }
 
+void capture_read_options_defaults(capture_read_options *o)
+{
+    memset(o, 0, sizeof *o);
+}
+
 capture_reader *capture_open(const char *path, core_error *err)
 {
+    return capture_open_with(path, NULL, err);
+}
+
+capture_reader *capture_open_with(const char *path, const capture_read_options *opt,
+                                  core_error *err)
+{
+    capture_read_options defaults;
+    capture_read_options_defaults(&defaults);
+    if (!opt)
+        opt = &defaults;
     struct stat st;
     /* A pattern ("%05d") names no single file; only plain paths are checked. */
     if (!strchr(path, '%') && stat(path, &st) != 0) {
@@ -84,8 +104,18 @@ capture_reader *capture_open(const char *path, core_error *err)
     }
     snprintf(r->path, sizeof r->path, "%s", path);
     char msg[512] = "";
-    r->video = cv_shim_video_open(path, &r->width, &r->height, &r->container_frames, r->fourcc,
-                                  msg, sizeof msg);
+    if (!(r->av = capture_av(msg, sizeof msg))) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot read video: %s", path, msg);
+        free(r);
+        return NULL;
+    }
+    capture_av_info info;
+    memset(&info, 0, sizeof info);
+    r->video = r->av->video_open(path, opt->decoder_threads, &info, msg, sizeof msg);
+    r->width = info.width;
+    r->height = info.height;
+    r->container_frames = info.container_frames;
+    memcpy(r->fourcc, info.fourcc, sizeof r->fourcc);
     if (!r->video) {
         core_error_set(err, CORE_EXIT_FAILURE,
                        "%s: unreadable video (%s); expected a video FFmpeg decodes or an "
@@ -99,7 +129,7 @@ capture_reader *capture_open(const char *path, core_error *err)
     r->held = -1;
     if (!r->pixels || pthread_mutex_init(&r->lock, NULL) != 0) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
-        cv_shim_video_close(r->video);
+        r->av->video_close(r->video);
         free(r->pixels);
         free(r);
         return NULL;
@@ -135,6 +165,7 @@ int capture_read(capture_reader *r, capture_frame *f, core_error *err)
         f->height = r->height;
         f->stride = r->stride;
         f->index = r->frame_index[slot];
+        f->container_time_s = r->frame_time_s[slot];
         r->returned++;
         rc = 1;
     } else if (r->failed) {
@@ -165,7 +196,7 @@ void capture_close(capture_reader *r)
         pthread_mutex_unlock(&r->lock);
         pthread_join(r->thread, NULL);
     }
-    cv_shim_video_close(r->video);
+    r->av->video_close(r->video);
     pthread_cond_destroy(&r->changed);
     pthread_mutex_destroy(&r->lock);
     free(r->pixels);

@@ -1,7 +1,7 @@
-/* writer.c — H.264 output through OpenCV's FFmpeg writer, atomically, and
- * the synthetic test video used by the benchmarks. */
+/* writer.c — H.264 output through FFmpeg's libx264 encoder, atomically,
+ * and the synthetic test video used by the benchmarks. */
 #include "capture.h"
-#include "cv_shim.h"
+#include "av.h"
 
 #include <errno.h>
 #include <math.h>
@@ -9,14 +9,9 @@
 #include <string.h>
 #include <unistd.h>
 
-/* Quality: OpenCV 4.6's FFmpeg writer hard-codes x264 CRF 23 for H.264
- * (cap_ffmpeg_impl.hpp sets "crf" on the codec and opens it without the
- * OPENCV_FFMPEG_WRITER_OPTIONS dictionary; VIDEOWRITER_PROP_QUALITY is not
- * implemented by that backend). CRF 23 keeps bright-marker edges but
- * flattens sensor noise of a few DN. */
-
 struct capture_writer {
-    cv_shim_writer *shim;
+    const capture_av_api *av;
+    capture_av_writer *enc;
     uint8_t *frame;      /* the caller's frame copied here: rows 32-byte aligned, zero slack */
     size_t frame_stride;
     char path[4096];
@@ -38,9 +33,56 @@ static void temporary_name(const char *path, char *out, size_t size)
     snprintf(out, size, "%.*s.%.*s.tmp.%ld%s", dir_len, path, stem_len, base, (long)getpid(), ext);
 }
 
+void capture_write_options_defaults(capture_write_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->crf = CAPTURE_DEFAULT_CRF;
+    o->preset = CAPTURE_DEFAULT_PRESET;
+}
+
+/* x264's preset names (x264.h, x264_preset_names). */
+static int known_preset(const char *p)
+{
+    static const char *const names[] = {"ultrafast", "superfast", "veryfast", "faster",
+                                        "fast",      "medium",    "slow",     "slower",
+                                        "veryslow",  "placebo"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (!strcmp(p, names[i]))
+            return 1;
+    return 0;
+}
+
+int capture_write_options_check(const capture_write_options *o, core_error *err)
+{
+    if (o->crf < 0 || o->crf > 51)
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "CRF %d out of range (expected 0 = lossless .. 51)", o->crf);
+    if (!o->preset || !known_preset(o->preset))
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "unknown x264 preset '%s' (expected ultrafast, superfast, "
+                              "veryfast, faster, fast, medium, slow, slower, veryslow or placebo)",
+                              o->preset ? o->preset : "");
+    return 0;
+}
+
 capture_writer *capture_writer_open(const char *path, int width, int height, int channels,
                                     double container_fps, core_error *err)
 {
+    return capture_writer_open_with(path, width, height, channels, container_fps, NULL, err);
+}
+
+capture_writer *capture_writer_open_with(const char *path, int width, int height, int channels,
+                                         double container_fps, const capture_write_options *opt,
+                                         core_error *err)
+{
+    capture_write_options defaults;
+    capture_write_options_defaults(&defaults);
+    if (!opt)
+        opt = &defaults;
+    if (capture_write_options_check(opt, err)) {
+        core_error_prefix(err, "%s: ", path);
+        return NULL;
+    }
     if (width <= 0 || height <= 0 || (channels != 1 && channels != 3) || !(container_fps > 0)) {
         core_error_set(err, CORE_EXIT_FAILURE,
                        "%s: bad video size %dx%d, channels %d or rate %g (expected positive "
@@ -59,10 +101,9 @@ capture_writer *capture_writer_open(const char *path, int width, int height, int
     w->height = height;
     w->channels = channels;
     /* FFmpeg's SIMD colour conversion reads up to 32 bytes past the rows it
-     * is given (trac.ffmpeg.org #6763); OpenCV passes the caller's buffer
-     * through unless its end is near a page boundary. Reading the caller's
-     * neighbouring heap bytes made the encoded file depend on them, so every
-     * frame goes through this zero-padded copy. */
+     * is given (trac.ffmpeg.org #6763). Reading the caller's neighbouring
+     * heap bytes would make the encoded file depend on them, so every frame
+     * goes through this zero-padded copy. */
     w->frame_stride = ((size_t)width * channels + 31) & ~(size_t)31;
     w->frame = calloc(w->frame_stride * (size_t)height + 64, 1);
     if (!w->frame) {
@@ -71,9 +112,11 @@ capture_writer *capture_writer_open(const char *path, int width, int height, int
         return NULL;
     }
     char msg[512] = "";
-    w->shim = cv_shim_writer_open(w->tmp_path, "avc1", container_fps, width, height, channels,
-                                  msg, sizeof msg);
-    if (!w->shim) {
+    capture_av_encode enc = {opt->crf, opt->preset};
+    if ((w->av = capture_av(msg, sizeof msg)))
+        w->enc = w->av->writer_open(w->tmp_path, container_fps, width, height, channels, &enc, msg,
+                                    sizeof msg);
+    if (!w->enc) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot write H.264 video: %s", path, msg);
         remove(w->tmp_path);
         free(w->frame);
@@ -90,7 +133,7 @@ int capture_writer_write(capture_writer *w, const uint8_t *pixels, size_t stride
     for (int y = 0; y < w->height; y++)
         memcpy(w->frame + (size_t)y * w->frame_stride, pixels + (size_t)y * stride, row);
     char msg[512] = "";
-    if (cv_shim_writer_write(w->shim, w->frame, w->frame_stride, msg, sizeof msg) != 0)
+    if (w->av->writer_write(w->enc, w->frame, w->frame_stride, msg, sizeof msg) != 0)
         return core_error_set(err, CORE_EXIT_FAILURE, "%s: frame %ld: cannot encode: %s",
                               w->path, w->frames, msg);
     w->frames++;
@@ -99,9 +142,13 @@ int capture_writer_write(capture_writer *w, const uint8_t *pixels, size_t stride
 
 int capture_writer_close(capture_writer *w, core_error *err)
 {
-    cv_shim_writer_close(w->shim);
+    char msg[512] = "";
     int rc = 0;
-    if (rename(w->tmp_path, w->path) != 0) {
+    if (w->av->writer_close(w->enc, 1, msg, sizeof msg) != 0) {
+        rc = core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot finish the video: %s", w->path,
+                            msg);
+        remove(w->tmp_path);
+    } else if (rename(w->tmp_path, w->path) != 0) {
         rc = core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot rename into place: %s",
                             w->path, strerror(errno));
         remove(w->tmp_path);
@@ -115,7 +162,8 @@ void capture_writer_abort(capture_writer *w)
 {
     if (!w)
         return;
-    cv_shim_writer_close(w->shim);
+    char msg[512];
+    w->av->writer_close(w->enc, 0, msg, sizeof msg);
     remove(w->tmp_path);
     free(w->frame);
     free(w);

@@ -70,6 +70,8 @@ void samples_options_default(samples_options *o, const char *name)
     o->width = 640;
     o->height = 512;
     o->shutter_s = 1.0 / 500;
+    o->crf = CAPTURE_DEFAULT_CRF;
+    snprintf(o->preset, sizeof o->preset, "%s", CAPTURE_DEFAULT_PRESET);
 }
 
 /* Everything about one generation that the writers share. */
@@ -173,6 +175,11 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
                               "longer than one frame (got %g / %g fps, %g s, %dx%d, %g s)",
                               o->fps, o->post_fps, o->duration_s, o->width, o->height,
                               o->shutter_s);
+    capture_write_options wo = {o->crf, o->preset};
+    if (capture_write_options_check(&wo, err)) {
+        core_error_prefix(err, "sample video: ");
+        return -1;
+    }
     snprintf(p->video_name, sizeof p->video_name, "slomo_%llu.mov",
              (unsigned long long)(1671234567ULL + o->seed % 100000000ULL));
     samples_rng rng;
@@ -582,6 +589,8 @@ static cJSON *truth_header(const plan *p, samples_scene *scene)
         cJSON_AddItemToArray(segs, o);
     }
     cJSON_AddNumberToObject(root, "container_fps", 30);
+    cJSON_AddNumberToObject(root, "video_crf", p->o.crf);
+    cJSON_AddStringToObject(root, "video_preset", p->o.preset);
     cJSON_AddNumberToObject(root, "n_frames", (double)p->n_frames);
     cJSON_AddNumberToObject(root, "width", p->o.width);
     cJSON_AddNumberToObject(root, "height", p->o.height);
@@ -671,7 +680,8 @@ static int write_video_and_truth(const plan *p, const char *dir, core_error *err
         return -1;
     char path[4200];
     snprintf(path, sizeof path, "%s/%s", dir, p->video_name);
-    capture_writer *w = capture_writer_open(path, p->o.width, p->o.height, 1, 30.0, err);
+    capture_write_options wo = {p->o.crf, p->o.preset};
+    capture_writer *w = capture_writer_open_with(path, p->o.width, p->o.height, 1, 30.0, &wo, err);
     uint8_t *img = malloc((size_t)p->o.width * p->o.height);
     const size_t nm = p->act.n_markers;
     double *centroids = malloc((size_t)p->n_frames * 2 * nm * sizeof(double));

@@ -74,6 +74,9 @@ typedef struct samples_options {
     int width, height;          /* px (default 640 x 512) */
     double shutter_s;           /* exposure (default 1/500 s) */
     int standin_motion;         /* 1: the kinematic stand-in instead of the model */
+    int crf;                    /* x264 quality of the video: 0 lossless .. 51 (default
+                                   CAPTURE_DEFAULT_CRF, 23; <= 12 is "high quality") */
+    char preset[16];            /* x264 preset (default "medium") */
     int progress;               /* 1: progress lines on stderr */
 } samples_options;
 

@@ -4,7 +4,8 @@
 set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config clang libclang-rt-14-dev
-  libopencv-core-dev libopencv-imgproc-dev libopencv-videoio-dev
+  libopencv-core-dev libopencv-imgproc-dev
+  libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
   libapriltag-dev
   libsundials-dev
   libosmesa6-dev libfreetype-dev libfontconfig-dev fonts-dejavu-core libpng-dev

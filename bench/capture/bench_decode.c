@@ -2,12 +2,12 @@
  * H.264 video of 1000 frames that the bench writes itself (the floor that
  * bench/tracking compares tracking against). The read-ahead thread is then
  * measured against a baseline on the same file: decoding and a per-frame
- * consumer in turn on one thread (the OpenCV shim called directly).
+ * consumer in turn on one thread (capture's FFmpeg side called directly).
  *
  * usage: bench_decode [VIDEO] — with no argument the video is written to
  * /tmp/smalab_bench_1280x1024.mov (kept, and reused when present). */
 #include "capture.h"
-#include "cv_shim.h" /* capture-internal: the no-read-ahead baseline */
+#include "av.h" /* capture-internal: the no-read-ahead baseline */
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -36,22 +36,24 @@ static unsigned long consume(const uint8_t *gray, int width, int height, size_t 
 /* Baseline: decode then consume, one after the other on this thread. */
 static double serial_fps(const char *path, int work_passes)
 {
-    int w, h;
-    long container;
-    char fourcc[5], msg[512];
-    cv_shim_video *v = cv_shim_video_open(path, &w, &h, &container, fourcc, msg, sizeof msg);
+    char msg[512];
+    const capture_av_api *av = capture_av(msg, sizeof msg);
+    capture_av_info info;
+    capture_av_video *v = av ? av->video_open(path, 0, &info, msg, sizeof msg) : NULL;
     if (!v)
         return -1;
+    int w = info.width, h = info.height;
+    capture_av_frame_info fi;
     uint8_t *buf = malloc((size_t)w * h);
     volatile unsigned long sink = 0;
     long n = 0;
     double t0 = now_s();
-    while (cv_shim_video_read_gray(v, buf, (size_t)w, msg, sizeof msg) == 1) {
+    while (av->video_read_gray(v, buf, (size_t)w, &fi, msg, sizeof msg) == 1) {
         sink += consume(buf, w, h, (size_t)w, work_passes);
         n++;
     }
     double t = now_s() - t0;
-    cv_shim_video_close(v);
+    av->video_close(v);
     free(buf);
     (void)sink;
     return (double)n / t;

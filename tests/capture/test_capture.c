@@ -261,6 +261,111 @@ static void test_video_round_trip(void)
     free(img);
 }
 
+/* A frame with sensor-like noise (deterministic LCG) over the pattern. */
+static void noisy_frame(uint8_t *img, int w, int h, long k)
+{
+    uint32_t state = 12345u + (uint32_t)k * 7919u;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            state = state * 1664525u + 1013904223u;
+            int v = pattern(x + (int)k, y, 0) + (int)((state >> 24) % 9) - 4;
+            img[y * w + x] = (uint8_t)v;
+        }
+}
+
+/* Writes `n` noisy frames at `crf`; returns the file size (-1 on error). */
+static long write_clip(const char *path, int w, int h, long n, int crf, const char *preset)
+{
+    core_error err;
+    core_error_clear(&err);
+    capture_write_options o = {crf, preset};
+    capture_writer *wr = capture_writer_open_with(path, w, h, 1, 30.0, &o, &err);
+    if (!wr) {
+        printf("%s\n", err.message);
+        return -1;
+    }
+    uint8_t *img = malloc((size_t)w * h);
+    for (long k = 0; k < n; k++) {
+        noisy_frame(img, w, h, k);
+        capture_writer_write(wr, img, (size_t)w, &err);
+    }
+    free(img);
+    if (capture_writer_close(wr, &err))
+        return -1;
+    struct stat st;
+    return stat(path, &st) == 0 ? (long)st.st_size : -1;
+}
+
+/* Mean |decoded - written| over the clip (DN); -1 on error. Also checks
+ * the container's presentation times (k / 30 s). */
+static double clip_error(const char *path, int w, int h, long n, double *max_time_error_s)
+{
+    core_error err;
+    core_error_clear(&err);
+    capture_reader *r = capture_open(path, &err);
+    if (!r)
+        return -1;
+    uint8_t *img = malloc((size_t)w * h);
+    capture_frame f;
+    double sum = 0;
+    long count = 0;
+    *max_time_error_s = 0;
+    while (capture_read(r, &f, &err) == 1) {
+        noisy_frame(img, w, h, f.index);
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++)
+                sum += fabs((double)f.gray[y * f.stride + x] - img[y * w + x]);
+        double dt = fabs(f.container_time_s - f.index / 30.0);
+        if (!(dt <= *max_time_error_s))
+            *max_time_error_s = dt;
+        count++;
+    }
+    capture_close(r);
+    free(img);
+    return count == n ? sum / ((double)count * w * h) : -1;
+}
+
+/* x264 quality options: lower CRF, smaller error; CRF 0 is lossless; the
+ * same frames give the same bytes; bad options are usage errors. */
+static void test_video_quality(void)
+{
+    const int w = 160, h = 128;
+    const long n = 30;
+    char a[4200], b[4200], c[4200], z[4200];
+    snprintf(a, sizeof a, "%s/crf23.mov", dir);
+    snprintf(b, sizeof b, "%s/crf10.mov", dir);
+    snprintf(c, sizeof c, "%s/crf10_again.mov", dir);
+    snprintf(z, sizeof z, "%s/crf0.mov", dir);
+    long size23 = write_clip(a, w, h, n, 23, "medium");
+    long size10 = write_clip(b, w, h, n, 10, "medium");
+    long size10b = write_clip(c, w, h, n, 10, "medium");
+    long size0 = write_clip(z, w, h, n, 0, "ultrafast");
+    check_true("clips written", size23 > 0 && size10 > 0 && size10b > 0 && size0 > 0);
+    double t23, t10, t0;
+    double e23 = clip_error(a, w, h, n, &t23), e10 = clip_error(b, w, h, n, &t10),
+           e0 = clip_error(z, w, h, n, &t0);
+    printf("  noisy clip: CRF 23 %ld bytes, mean error %.3f DN; CRF 10 %ld bytes, %.3f DN; "
+           "CRF 0 %ld bytes, %.3f DN\n",
+           size23, e23, size10, e10, size0, e0);
+    check_true("CRF 10: larger file than CRF 23", size10 > size23);
+    check_true("CRF 10: smaller error than CRF 23", e10 >= 0 && e23 > 0 && e10 < 0.8 * e23);
+    check_near("CRF 0 (lossless, full-range luma): exact pixels", e0, 0, 0);
+    check_below("container presentation time = k / 30 s (s)", fmax(t23, fmax(t10, t0)), 1e-9);
+    check_true("same frames and options: byte-identical file", check_same_bytes(b, c));
+
+    core_error err;
+    core_error_clear(&err);
+    capture_write_options bad = {52, "medium"};
+    check_true("CRF 52: refused",
+               capture_writer_open_with(a, w, h, 1, 30, &bad, &err) == NULL &&
+                   err.status == CORE_EXIT_USAGE && strstr(err.message, "52"));
+    core_error_clear(&err);
+    bad = (capture_write_options){12, "quick"};
+    check_true("unknown preset: refused, named",
+               capture_writer_open_with(a, w, h, 1, 30, &bad, &err) == NULL &&
+                   err.status == CORE_EXIT_USAGE && strstr(err.message, "quick"));
+}
+
 static void test_image_sequence(void)
 {
     core_error err;
@@ -345,6 +450,7 @@ int main(void)
     test_new_schema();
     test_round_trip();
     test_video_round_trip();
+    test_video_quality();
     test_image_sequence();
     test_errors();
     char cmd[4200 + 16];

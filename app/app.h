@@ -88,17 +88,39 @@ typedef struct app_measured {
     double offset_s;            /* t_log - t_video, s */
     double confidence;          /* LED onset confidence, 0-1 */
     size_t frames_covered;      /* frames whose exposure lies inside the log */
+    long frames_indexed;        /* frames the video's container lists (-1: unknown) */
+    char video_note[1200];      /* how the video ended: "" (after all its frames), or
+                                   the decoding failure that cut it (--allow-truncated) */
     /* Internal, between the two stages. */
     struct capture_clock *clock;
     struct tracking_calibration *calibration;
     struct sync_led_detector *led;
 } app_measured;
 
+/* How the video is read (run/track options). */
+typedef struct app_video_options {
+    int decoder_threads; /* FFmpeg decoder threads; 0: FFmpeg's choice */
+    int allow_truncated; /* --allow-truncated: a decoding failure at frame N ends the
+                            video there (a warning) instead of failing the run */
+} app_video_options;
+
+/* The decoder threads of one of `jobs` recordings decoded at once: the
+ * cores shared out, at least 1 (0, FFmpeg's choice, for a single job). */
+int app_decoder_threads(int jobs);
+
 /* Track stage: one decoding pass over rec's video, every frame fed to the
  * tracker and to the LED detector. Writes OUT/markers.csv (time_s NaN),
- * xypts.csv and calibration.json. `m` is filled (free it even on failure). */
+ * xypts.csv and calibration.json. `m` is filled (free it even on failure).
+ * A decoding failure is an error naming the video and the frame, unless
+ * `vo->allow_truncated` (then m->video_note says where it was cut). */
 int app_measure_video(const core_recording *rec, const char *out_dir, app_measured *m,
                       core_error *err);
+int app_measure_video_with(const core_recording *rec, const char *out_dir,
+                           const app_video_options *vo, app_measured *m, core_error *err);
+
+/* When capture_read failed on a damaged video: adds the --allow-truncated
+ * hint to `err`. */
+void app_hint_truncated(core_error *err);
 
 /* Sync stage, after app_measure_video: LED onset, log zero, offset; the
  * log averaged over each frame's exposure. Writes OUT/sync.json,

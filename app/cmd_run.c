@@ -17,7 +17,7 @@
 #include <unistd.h>
 
 static const char USAGE[] =
-    "usage: smalab run DIR... [-o OUT] [-j N] [--overlay]\n"
+    "usage: smalab run DIR... [-o OUT] [-j N] [--overlay] [--allow-truncated]\n"
     "\n"
     "Runs the whole job on each recording folder DIR (or manifest file):\n"
     "track + sync (one decoding pass over the video) -> model driven by the synced\n"
@@ -27,7 +27,8 @@ static const char USAGE[] =
     "  -o OUT   output folder (default DIR/out); with several recordings each\n"
     "           writes into OUT/<name of its folder> (-<position> added when two\n"
     "           folders have the same name)\n"
-    "  -j N     recordings processed in parallel (default 1)\n"
+    "  -j N     recordings processed in parallel (default 1); the cores are\n"
+    "           shared out between their video decoders\n"
     "  --overlay  also write OUT/overlay.mp4: the video with the tracked markers\n"
     "           (sky-blue rings) and the model's beam (vermillion line: the clamp,\n"
     "           then the model at each marker's arc length) on every frame;\n"
@@ -38,6 +39,10 @@ static const char USAGE[] =
     "           result of the whole first pass, and drawing in that pass would\n"
     "           mean holding every frame in memory until the sync is known\n"
     "           (docs/overlay.md).\n"
+    "  --allow-truncated  a video whose decoding fails at frame N (damaged or cut\n"
+    "           file) is used up to frame N-1, with a warning and the count in\n"
+    "           report.md; without it that is an error (exit 1) naming the video\n"
+    "           and the frame\n"
     "\n"
     "Exit status: 0 all done; 2 bad usage or manifest (one recording);\n"
     "1 any other failure, or any failed recording among several.\n";
@@ -100,14 +105,14 @@ static int child_status(int wstatus)
     return CORE_EXIT_FAILURE;
 }
 
-/* --overlay anywhere among the options (not as the value of -o or -j). */
-static int wants_overlay(int argc, char **argv)
+/* `flag` anywhere among the options (not as the value of -o or -j). */
+static int has_flag(int argc, char **argv, const char *flag)
 {
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output") || !strcmp(argv[i], "-j") ||
             !strcmp(argv[i], "--jobs"))
             i++;
-        else if (!strcmp(argv[i], "--overlay"))
+        else if (!strcmp(argv[i], flag))
             return 1;
     }
     return 0;
@@ -119,14 +124,16 @@ int app_cmd_run(int argc, char **argv)
         fputs(USAGE, stdout);
         return CORE_EXIT_OK;
     }
-    static const char *const own_flags[] = {"--overlay", NULL};
+    static const char *const own_flags[] = {"--overlay", "--allow-truncated", NULL};
     app_args args;
     if (app_parse_args("run", argc, argv, own_flags, 0, &args))
         return CORE_EXIT_USAGE;
     if (args.n_positional == 0)
         return app_usage_error("run", "expected at least one recording folder");
-    app_run_options opt = {.overlay = wants_overlay(argc, argv)};
     int n = args.n_positional, several = n > 1;
+    app_run_options opt = {.overlay = has_flag(argc, argv, "--overlay")};
+    opt.video.allow_truncated = has_flag(argc, argv, "--allow-truncated");
+    opt.video.decoder_threads = app_decoder_threads(args.jobs < n ? args.jobs : n);
     if (!several)
         return run_one(&args, &opt, 0);
 

@@ -12,7 +12,7 @@
 static void track_usage(FILE *out)
 {
     fprintf(out,
-            "usage: smalab track DIR [-o OUT]\n"
+            "usage: smalab track DIR [-o OUT] [--allow-truncated]\n"
             "\n"
             "Tracks the reflective markers of the recording in DIR (DIR/recording.yaml and\n"
             "its actuator's markers_mm) and writes, in OUT (default DIR/out):\n"
@@ -32,6 +32,10 @@ static void track_usage(FILE *out)
             "with time zero at frame 0. `smalab run` rewrites it relative to the sync\n"
             "zero (the waveform start).\n"
             "\n"
+            "--allow-truncated: a video whose decoding fails at frame N (damaged or cut\n"
+            "file) is tracked up to frame N-1, with a warning; without it that is an\n"
+            "error naming the video and the frame.\n"
+            "\n"
             "Exit status: 0 success, 2 bad usage or manifest, 1 any other failure\n"
             "(unreadable video, markers not found, missing tag).\n");
 }
@@ -39,6 +43,7 @@ static void track_usage(FILE *out)
 typedef struct track_args {
     const char *dir;
     const char *out;
+    int allow_truncated;
 } track_args;
 
 static int parse_args(int argc, char **argv, track_args *a)
@@ -51,6 +56,8 @@ static int parse_args(int argc, char **argv, track_args *a)
                 return -1;
             }
             a->out = argv[++i];
+        } else if (!strcmp(argv[i], "--allow-truncated")) {
+            a->allow_truncated = 1;
         } else if (argv[i][0] == '-') {
             fprintf(stderr, "smalab track: unknown option '%s'\n", argv[i]);
             return -1;
@@ -81,10 +88,13 @@ static void config_from_recording(const core_recording *rec, tracking_config *cf
 }
 
 /* Streams the video through the tracker. */
-static int track_video(const core_recording *rec, tracking_session *s, int *height,
-                       long *n_frames, core_error *err)
+static int track_video(const core_recording *rec, int allow_truncated, tracking_session *s,
+                       int *height, long *n_frames, core_error *err)
 {
-    capture_reader *r = capture_open(rec->video_path, err);
+    capture_read_options ro;
+    capture_read_options_defaults(&ro);
+    ro.allow_truncated = allow_truncated;
+    capture_reader *r = capture_open_with(rec->video_path, &ro, err);
     if (!r)
         return -1;
     *height = capture_height(r);
@@ -104,6 +114,12 @@ static int track_video(const core_recording *rec, tracking_session *s, int *heig
     }
     core_progress_finish(&prog);
     *n_frames = capture_frames_read(r);
+    long indexed = capture_container_frame_count(r);
+    if (rc == 0 && capture_truncation(r)[0])
+        fprintf(stderr, "smalab track: warning: %s; only %ld of %ld frames used "
+                        "(--allow-truncated)\n", capture_truncation(r), *n_frames, indexed);
+    if (rc < 0)
+        app_hint_truncated(err);
     capture_close(r);
     return rc < 0 ? -1 : 0;
 }
@@ -155,7 +171,7 @@ static int run_track(const track_args *a, core_error *err)
     }
     int height = 0;
     long n_frames = 0;
-    if (track_video(&rec, s, &height, &n_frames, err))
+    if (track_video(&rec, a->allow_truncated, s, &height, &n_frames, err))
         goto done;
     char warning[512];
     if (capture_clock_check_count(&clk, n_frames, rec.video_path, warning, sizeof warning))

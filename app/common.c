@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 int app_not_built(const char *name, const char *stage)
 {
@@ -112,4 +113,22 @@ int app_output_dir(const char *cmd, const char *rec_dir, const char *out_opt, ch
     if (core_mkdir_p(out, &err))
         return app_fail(cmd, &err);
     return 0;
+}
+
+int app_decoder_threads(int jobs)
+{
+    if (jobs <= 1)
+        return 0;
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    long share = cores > 0 ? cores / jobs : 1;
+    return share >= 1 ? (int)share : 1;
+}
+
+void app_hint_truncated(core_error *err)
+{
+    if (!strstr(err->message, "cannot decode"))
+        return;
+    size_t n = strlen(err->message);
+    snprintf(err->message + n, sizeof err->message - n,
+             "; --allow-truncated uses the frames before it");
 }

@@ -74,17 +74,26 @@ typedef struct pipeline {
     app_modelled md;
     int tracked, synced, modelled, sensed;
     int overlay; /* --overlay: a second decoding pass after the figures */
+    app_video_options video;
 } pipeline;
 
 static int stage_track(void *ctx, app_run_summary *sum, core_error *err)
 {
     pipeline *p = ctx;
-    if (app_measure_video(p->rec, p->out_dir, &p->m, err))
+    if (app_measure_video_with(p->rec, p->out_dir, &p->video, &p->m, err))
         return -1;
     p->tracked = 1;
+    char used[1400];
+    if (p->m.video_note[0])
+        snprintf(used, sizeof used, "TRUNCATED: only %zu of %ld frames used (%.700s; accepted by "
+                 "--allow-truncated)", p->m.n_frames, p->m.frames_indexed, p->m.video_note);
+    else if (p->m.frames_indexed > 0)
+        snprintf(used, sizeof used, "all %ld frames the container lists used", p->m.frames_indexed);
+    else
+        snprintf(used, sizeof used, "every frame until the end of the video used");
     snprintf(sum->stages[APP_STAGE_TRACK].note, sizeof sum->stages[APP_STAGE_TRACK].note,
-             "%zu frames of %d x %d px, %zu markers", p->m.n_frames, p->m.width_px,
-             p->m.height_px, p->m.markers->n_markers);
+             "%zu frames of %d x %d px, %zu markers; %.900s", p->m.n_frames, p->m.width_px,
+             p->m.height_px, p->m.markers->n_markers, used);
     return 0;
 }
 
@@ -185,6 +194,8 @@ int app_pipeline_run_with(const core_recording *rec, const char *out_dir,
     p.rec = rec;
     p.out_dir = out_dir;
     p.overlay = opt && opt->overlay;
+    if (opt)
+        p.video = opt->video;
     run_stage(APP_STAGE_TRACK, stage_track, &p, sum);
     maybe_run(APP_STAGE_SYNC, p.tracked, "track", stage_sync, &p, sum);
     maybe_run(APP_STAGE_MODEL, p.synced, "sync", stage_model, &p, sum);

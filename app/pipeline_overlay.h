@@ -18,6 +18,7 @@
 /* What `smalab run` was asked for beyond the defaults. */
 typedef struct app_run_options {
     int overlay; /* 1: also write OUT/overlay.mp4 (--overlay) */
+    app_video_options video; /* decoder threads, --allow-truncated */
 } app_run_options;
 
 /* app_pipeline_run with options (`opt` NULL = defaults). */

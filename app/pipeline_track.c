@@ -76,16 +76,31 @@ static int decode_pass(capture_reader *rd, const capture_clock *clk, tracking_se
         core_progress_update(&prog, (double)(f.index + 1));
     }
     core_progress_finish(&prog);
+    if (rc < 0)
+        app_hint_truncated(err);
     return rc < 0 ? -1 : 0;
 }
 
 int app_measure_video(const core_recording *rec, const char *out_dir, app_measured *m,
                       core_error *err)
 {
+    return app_measure_video_with(rec, out_dir, NULL, m, err);
+}
+
+int app_measure_video_with(const core_recording *rec, const char *out_dir,
+                           const app_video_options *vo, app_measured *m, core_error *err)
+{
     memset(m, 0, sizeof *m);
-    capture_reader *rd = capture_open(rec->video_path, err);
+    capture_read_options ro;
+    capture_read_options_defaults(&ro);
+    if (vo) {
+        ro.decoder_threads = vo->decoder_threads;
+        ro.allow_truncated = vo->allow_truncated;
+    }
+    capture_reader *rd = capture_open_with(rec->video_path, &ro, err);
     if (!rd)
         return -1;
+    m->frames_indexed = capture_container_frame_count(rd);
     m->clock = malloc(sizeof *m->clock);
     m->calibration = malloc(sizeof *m->calibration);
     tracking_session *trk = NULL;
@@ -99,6 +114,10 @@ int app_measure_video(const core_recording *rec, const char *out_dir, app_measur
         goto done;
     if (decode_pass(rd, m->clock, trk, m->led, rec->name, rec->video_path, err))
         goto done;
+    snprintf(m->video_note, sizeof m->video_note, "%s", capture_truncation(rd));
+    if (m->video_note[0])
+        fprintf(stderr, "smalab run: warning: %s; the video is used up to there "
+                        "(--allow-truncated)\n", m->video_note);
     char warning[1024];
     if (capture_clock_check_count(m->clock, capture_frames_read(rd), rec->video_path, warning,
                                   sizeof warning))

@@ -60,9 +60,12 @@ typedef struct capture_read_options {
     int decoder_threads; /* FFmpeg decoder threads; 0 lets FFmpeg choose (one per
                           * core + 1). A caller that runs several readers at
                           * once shares the cores out (app: -j). */
+    int allow_truncated; /* 1: a decoding failure at frame N ends the video there
+                          * (capture_read returns 0, capture_truncation says
+                          * why); 0: it is an error (-1) */
 } capture_read_options;
 
-/* Defaults: decoder_threads 0. */
+/* Defaults: decoder_threads 0, allow_truncated 0. */
 void capture_read_options_defaults(capture_read_options *o);
 
 /* Opens `path` (a video file or an image-sequence pattern with a printf
@@ -79,6 +82,11 @@ capture_reader *capture_open_with(const char *path, const capture_read_options *
  * the frames its container lists: truncated). After -1 no more frames
  * come; capture_frames_read says how many were good. */
 int capture_read(capture_reader *r, capture_frame *f, core_error *err);
+
+/* With allow_truncated, after capture_read returned 0: "" when the
+ * container ended after all its frames, else why the video was cut
+ * ("VIDEO: frame N: cannot decode: ..."; frames 0..N-1 were returned). */
+const char *capture_truncation(const capture_reader *r);
 
 /* Frame size, px (known from capture_open on). */
 int capture_width(const capture_reader *r);

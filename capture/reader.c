@@ -31,7 +31,9 @@ struct capture_reader {
     int finished;  /* decoder reached the end (or failed) */
     int failed;    /* decoder error; message in `error` */
     int stopping;  /* close requested */
+    int allow_truncated;
     char error[512];
+    char truncation[5200]; /* "" unless a failure ended the video (allow_truncated) */
     pthread_t thread;
     int thread_started;
     pthread_mutex_t lock;
@@ -103,6 +105,7 @@ capture_reader *capture_open_with(const char *path, const capture_read_options *
         return NULL;
     }
     snprintf(r->path, sizeof r->path, "%s", path);
+    r->allow_truncated = opt->allow_truncated;
     char msg[512] = "";
     if (!(r->av = capture_av(msg, sizeof msg))) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot read video: %s", path, msg);
@@ -168,9 +171,14 @@ int capture_read(capture_reader *r, capture_frame *f, core_error *err)
         f->container_time_s = r->frame_time_s[slot];
         r->returned++;
         rc = 1;
+    } else if (r->failed && r->allow_truncated) {
+        snprintf(r->truncation, sizeof r->truncation, "%s: frame %ld: cannot decode: %s",
+                 r->path, r->decoded, r->error);
+        rc = 0;
     } else if (r->failed) {
-        core_error_set(err, CORE_EXIT_FAILURE, "%s: frame %ld: cannot decode: %s", r->path,
-                       r->decoded, r->error);
+        core_error_set(err, CORE_EXIT_FAILURE,
+                       "%s: frame %ld: cannot decode: %s (frames 0-%ld were read)",
+                       r->path, r->decoded, r->error, r->decoded - 1);
         rc = -1;
     } else {
         rc = 0;
@@ -179,6 +187,7 @@ int capture_read(capture_reader *r, capture_frame *f, core_error *err)
     return rc;
 }
 
+const char *capture_truncation(const capture_reader *r) { return r->truncation; }
 int capture_width(const capture_reader *r) { return r->width; }
 int capture_height(const capture_reader *r) { return r->height; }
 long capture_frames_read(const capture_reader *r) { return r->returned; }

@@ -366,6 +366,82 @@ static void test_video_quality(void)
                    err.status == CORE_EXIT_USAGE && strstr(err.message, "quick"));
 }
 
+/* Overwrites `n` bytes at `frac` of the file's length with a pattern. */
+static void damage(const char *path, double frac, long n)
+{
+    FILE *fp = fopen(path, "r+b");
+    fseek(fp, 0, SEEK_END);
+    long size = ftell(fp);
+    fseek(fp, (long)(frac * size), SEEK_SET);
+    for (long i = 0; i < n; i++)
+        fputc((int)((i * 2654435761u) >> 13) & 0xff, fp);
+    fclose(fp);
+}
+
+/* Reads `path` to the end; returns capture_read's last status, the frames
+ * read and the message. */
+static int read_all(const char *path, int allow_truncated, long *frames, core_error *err)
+{
+    capture_read_options o;
+    capture_read_options_defaults(&o);
+    o.allow_truncated = allow_truncated;
+    capture_reader *r = capture_open_with(path, &o, err);
+    if (!r)
+        return -2;
+    capture_frame f;
+    int rc;
+    while ((rc = capture_read(r, &f, err)) == 1)
+        ;
+    *frames = capture_frames_read(r);
+    if (allow_truncated && rc == 0 && capture_truncation(r)[0])
+        snprintf(err->message, sizeof err->message, "%s", capture_truncation(r));
+    capture_close(r);
+    return rc;
+}
+
+/* A decoding failure mid-file is not the end of the video (issue 19.6). */
+static void test_damaged_video(void)
+{
+    const int w = 160, h = 128;
+    const long n = 60;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/damaged.mov", dir);
+    check_true("clip written", write_clip(path, w, h, n, 18, "veryfast") > 0);
+    core_error err;
+    core_error_clear(&err);
+    long frames = 0;
+    check_true("intact: ends with 0 after every frame",
+               read_all(path, 0, &frames, &err) == 0 && frames == n);
+    damage(path, 0.5, 3000);
+    core_error_clear(&err);
+    int rc = read_all(path, 0, &frames, &err);
+    printf("  damaged mid-file: status %d after %ld frames: %s\n", rc, frames, err.message);
+    check_true("damaged: an error (-1), not the end", rc == -1);
+    check_true("damaged: some frames before it", frames > 0 && frames < n);
+    check_true("damaged: message names the video", strstr(err.message, "damaged.mov") != NULL);
+    char at[64];
+    snprintf(at, sizeof at, "frame %ld", frames);
+    check_true("damaged: message names the failing frame", strstr(err.message, at) != NULL);
+    core_error_clear(&err);
+    long kept = 0;
+    rc = read_all(path, 1, &kept, &err);
+    check_true("allow_truncated: ends with 0", rc == 0);
+    check_near("allow_truncated: the same frames before the failure", (double)kept,
+               (double)frames, 0);
+    check_true("allow_truncated: capture_truncation says where",
+               strstr(err.message, at) != NULL);
+
+    /* Cut short: the index (at the end of a .mov) is lost, so it cannot open. */
+    snprintf(path, sizeof path, "%s/cut.mov", dir);
+    write_clip(path, w, h, n, 18, "veryfast");
+    struct stat st;
+    stat(path, &st);
+    check_true("cut in half", truncate(path, st.st_size / 2) == 0);
+    core_error_clear(&err);
+    check_true("cut: an error naming the video",
+               read_all(path, 1, &frames, &err) == -2 && strstr(err.message, "cut.mov"));
+}
+
 static void test_image_sequence(void)
 {
     core_error err;
@@ -451,6 +527,7 @@ int main(void)
     test_round_trip();
     test_video_round_trip();
     test_video_quality();
+    test_damaged_video();
     test_image_sequence();
     test_errors();
     char cmd[4200 + 16];

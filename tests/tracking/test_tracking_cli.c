@@ -212,6 +212,47 @@ int main(int argc, char **argv)
     snprintf(cmd, sizeof cmd, "%s track 2>&1", smalab);
     check_near("no folder: exit 2", run(cmd), 2, 0);
 
+    /* A video damaged mid-file (issue 19.6): an error naming the video and
+     * the frame, unless --allow-truncated (then the frames before it). */
+    snprintf(cmd, sizeof cmd, "cp %s/clip.mov %s/damaged.mov", dir, dir);
+    check_near("copy", run(cmd), 0, 0);
+    snprintf(path, sizeof path, "%s/damaged.mov", dir);
+    /* The last frames' data end where the .mov index ("moov") begins. */
+    FILE *fp = fopen(path, "r+b");
+    long moov = -1;
+    for (long pos = 0, c, match = 0; (c = fgetc(fp)) != EOF; pos++) {
+        match = c == "moov"[match] ? match + 1 : c == 'm';
+        if (match == 4) {
+            moov = pos - 7; /* the box starts with its 4-byte size */
+            break;
+        }
+    }
+    check_true("video has its index at the end", moov > 1000);
+    fseek(fp, moov - 600, SEEK_SET);
+    for (int i = 0; i < 400; i++)
+        fputc((int)((i * 2654435761u) >> 13) & 0xff, fp);
+    fclose(fp);
+    snprintf(path, sizeof path, "%s/recording.yaml", dir);
+    write_file(path, "name: cli-test\nvideo: damaged.mov\ncapture_fps: 100\n"
+                     "calibration: {mm_per_px: 0.2}\nactuator: actuator.yaml\n");
+    snprintf(cmd, sizeof cmd, "%s track %s -o %s/out3 > %s/damaged.log 2>&1", smalab, dir, dir,
+             dir);
+    check_near("damaged video: exit 1", run(cmd), 1, 0);
+    check_true("damaged video: message names the video and the frame",
+               check_file_has(dir, "damaged.log", "damaged.mov: frame "));
+    check_true("damaged video: message names --allow-truncated",
+               check_file_has(dir, "damaged.log", "--allow-truncated"));
+    snprintf(cmd, sizeof cmd, "%s track %s -o %s/out3 --allow-truncated > %s/damaged.log 2>&1",
+             smalab, dir, dir, dir);
+    check_near("damaged video, --allow-truncated: exit 0", run(cmd), 0, 0);
+    check_true("--allow-truncated: warns how many frames were used",
+               check_file_has(dir, "damaged.log", "frames used"));
+    m = (markers_check){0, 0, 0, 1, 0};
+    snprintf(path, sizeof path, "%s/out3/markers.csv", dir);
+    core_csv_read(path, on_marker_row, &m, &err);
+    check_true("--allow-truncated: markers.csv has the frames before the damage",
+               m.rows > 0 && m.rows < N_FRAMES * N_MARKERS && m.rows % N_MARKERS == 0);
+
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     if (system(cmd) != 0)
         printf("could not remove %s\n", dir);

@@ -1,4 +1,6 @@
-/* blob.c — bright-region labelling and sub-pixel centroids. */
+/* blob.c — bright regions (labelled by OpenCV, cv_shim) and their
+ * sub-pixel centroids (ours). */
+#include "cv_shim.h"
 #include "internal.h"
 
 #include <math.h>
@@ -7,8 +9,8 @@
 
 void trk_work_free(trk_work *w)
 {
-    free(w->runs);
-    free(w->acc);
+    trk_cv_destroy(w->cv);
+    free(w->comp);
     free(w->ring);
     memset(w, 0, sizeof *w);
 }
@@ -28,31 +30,6 @@ static int grow(void **p, size_t *cap, size_t need, size_t elem)
     return 0;
 }
 
-/* Union-find over runs; parent index lives in runs[4*i+3]. */
-static int run_root(int *runs, int i)
-{
-    while (runs[4 * i + 3] != i) {
-        runs[4 * i + 3] = runs[4 * runs[4 * i + 3] + 3];
-        i = runs[4 * i + 3];
-    }
-    return i;
-}
-
-static void run_union(int *runs, int a, int b)
-{
-    a = run_root(runs, a);
-    b = run_root(runs, b);
-    if (a < b)
-        runs[4 * b + 3] = a;
-    else if (b < a)
-        runs[4 * a + 3] = b;
-}
-
-/* Accumulators per root run: n, sum I, sum I x, sum I y, sum x, sum y,
- * sum xx, sum yy, sum xy, peak, bbox x0 y0 x1 y1. */
-enum { ACC_N, ACC_I, ACC_IX, ACC_IY, ACC_X, ACC_Y, ACC_XX, ACC_YY, ACC_XY, ACC_PEAK,
-       ACC_X0, ACC_Y0, ACC_X1, ACC_Y1, ACC_SIZE };
-
 int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int threshold,
                      double min_area, double max_area, trk_blob *out, int max_out,
                      trk_work *w)
@@ -61,103 +38,26 @@ int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int th
     if (y0 < 0) y0 = 0;
     if (x1 > im->width - 1) x1 = im->width - 1;
     if (y1 > im->height - 1) y1 = im->height - 1;
-    if (x1 < x0 || y1 < y0)
+    if (x1 < x0 || y1 < y0 || max_out <= 0)
         return 0;
-    w->n_runs = 0;
-    size_t prev_start = 0, prev_end = 0; /* runs of the previous row */
-    for (int y = y0; y <= y1; y++) {
-        const uint8_t *row = im->pix + (size_t)y * im->stride;
-        size_t row_start = w->n_runs;
-        int x = x0;
-        while (x <= x1) {
-            while (x <= x1 && row[x] <= threshold)
-                x++;
-            if (x > x1)
-                break;
-            int start = x;
-            while (x <= x1 && row[x] > threshold)
-                x++;
-            if (grow((void **)&w->runs, &w->cap_runs, 4 * (w->n_runs + 1), sizeof(int)))
-                return -1;
-            int i = (int)w->n_runs++;
-            int *r = w->runs + 4 * i;
-            r[0] = y;
-            r[1] = start;
-            r[2] = x - 1;
-            r[3] = i;
-            /* 8-connectivity with the runs of the previous row. */
-            for (size_t k = prev_start; k < prev_end; k++) {
-                const int *p = w->runs + 4 * k;
-                if (p[2] + 1 < start)
-                    continue;
-                if (p[1] - 1 > x - 1)
-                    break;
-                run_union(w->runs, (int)k, i);
-            }
-        }
-        prev_start = row_start;
-        prev_end = w->n_runs;
-    }
-    if (grow((void **)&w->acc, &w->cap_acc, ACC_SIZE * (w->n_runs + 1), sizeof(double)))
+    if (!w->cv && !(w->cv = trk_cv_create()))
         return -1;
-    for (size_t i = 0; i < w->n_runs; i++) {
-        int root = run_root(w->runs, (int)i);
-        double *a = w->acc + ACC_SIZE * (size_t)root;
-        const int *r = w->runs + 4 * i;
-        if (root == (int)i) {
-            memset(a, 0, ACC_SIZE * sizeof(double));
-            a[ACC_X0] = r[1];
-            a[ACC_Y0] = r[0];
-            a[ACC_X1] = r[2];
-            a[ACC_Y1] = r[0];
-        }
-        const uint8_t *row = im->pix + (size_t)r[0] * im->stride;
-        double yy = r[0];
-        for (int x = r[1]; x <= r[2]; x++) {
-            double v = row[x] - threshold;
-            a[ACC_N] += 1;
-            a[ACC_I] += v;
-            a[ACC_IX] += v * x;
-            a[ACC_IY] += v * yy;
-            a[ACC_X] += x;
-            a[ACC_Y] += yy;
-            a[ACC_XX] += (double)x * x;
-            a[ACC_YY] += yy * yy;
-            a[ACC_XY] += x * yy;
-            if (row[x] > a[ACC_PEAK])
-                a[ACC_PEAK] = row[x];
-        }
-        if (r[1] < a[ACC_X0]) a[ACC_X0] = r[1];
-        if (r[2] > a[ACC_X1]) a[ACC_X1] = r[2];
-        if (r[0] > a[ACC_Y1]) a[ACC_Y1] = r[0];
-    }
-    int n_out = 0;
-    for (size_t i = 0; i < w->n_runs && n_out < max_out; i++) {
-        if (run_root(w->runs, (int)i) != (int)i)
-            continue;
-        const double *a = w->acc + ACC_SIZE * i;
-        if (a[ACC_N] < min_area || a[ACC_N] > max_area || a[ACC_I] <= 0)
-            continue;
-        trk_blob *b = out + n_out++;
-        double n = a[ACC_N];
-        double mx = a[ACC_X] / n, my = a[ACC_Y] / n;
-        double cxx = a[ACC_XX] / n - mx * mx + 1.0 / 12;
-        double cyy = a[ACC_YY] / n - my * my + 1.0 / 12;
-        double cxy = a[ACC_XY] / n - mx * my;
+    if (grow((void **)&w->comp, &w->cap_comp, (size_t)max_out, sizeof(trk_cv_component)))
+        return -1;
+    int n = trk_cv_components(w->cv, im->pix, im->width, im->height, im->stride, x0, y0, x1, y1,
+                              threshold, min_area, max_area, w->comp, max_out);
+    for (int i = 0; i < n; i++) {
+        const trk_cv_component *c = &w->comp[i];
+        /* Second moments of the pixel squares (+1/12: a pixel's own extent). */
+        double cxx = c->mu20 + 1.0 / 12, cyy = c->mu02 + 1.0 / 12, cxy = c->mu11;
         double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
         double disc = sqrt(fmax(tr * tr / 4 - det, 0));
         double l1 = tr / 2 + disc, l2 = fmax(tr / 2 - disc, 1e-6);
-        b->x = a[ACC_IX] / a[ACC_I];
-        b->y = a[ACC_IY] / a[ACC_I];
-        b->area = n;
-        b->peak = a[ACC_PEAK];
-        b->elongation = sqrt(l1 / l2);
-        b->x0 = (int)a[ACC_X0];
-        b->y0 = (int)a[ACC_Y0];
-        b->x1 = (int)a[ACC_X1];
-        b->y1 = (int)a[ACC_Y1];
+        out[i] = (trk_blob){.x = c->wx, .y = c->wy, .area = c->area, .peak = c->peak,
+                            .elongation = sqrt(l1 / l2),
+                            .x0 = c->x0, .y0 = c->y0, .x1 = c->x1, .y1 = c->y1};
     }
-    return n_out;
+    return n;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -337,27 +237,25 @@ trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double
     return c;
 }
 
-void trk_image_background(const trk_image *im, double *median, double *sigma, double *bright)
+int trk_image_background(const trk_image *im, double *median, double *sigma, double *bright)
 {
-    /* Histograms of a subsample: values, and differences of horizontal
+    /* Histograms of the values and of the differences of horizontal
      * neighbours (their spread is the pixel noise, whatever the lighting
      * gradient). */
-    unsigned long hist[256] = {0}, diff[256] = {0};
-    unsigned long n = 0;
-    for (int y = 0; y < im->height; y += 4) {
-        const uint8_t *row = im->pix + (size_t)y * im->stride;
-        for (int x = (y / 4) % 4; x + 1 < im->width; x += 4) {
-            hist[row[x]]++;
-            diff[abs(row[x + 1] - row[x])]++;
-            n++;
-        }
+    double hist[256], diff[256];
+    if (trk_cv_histograms(im->pix, im->width, im->height, im->stride, hist, diff))
+        return -1;
+    double n = 0, n_diff = 0;
+    for (int v = 0; v < 256; v++) {
+        n += hist[v];
+        n_diff += diff[v];
     }
-    unsigned long acc = 0;
+    double acc = 0;
     int med = 0, mad = 0, hi = 255;
     for (med = 0; med < 255 && (acc += hist[med]) * 2 < n; med++)
         ;
     acc = 0;
-    for (mad = 0; mad < 255 && (acc += diff[mad]) * 2 < n; mad++)
+    for (mad = 0; mad < 255 && (acc += diff[mad]) * 2 < n_diff; mad++)
         ;
     acc = 0;
     for (hi = 255; hi > 0 && (acc += hist[hi]) * 1000 < n; hi--)
@@ -366,4 +264,5 @@ void trk_image_background(const trk_image *im, double *median, double *sigma, do
     /* median |a - b| of two N(0, s) samples = 0.954 s */
     *sigma = fmax(mad / 0.954, 0.5);
     *bright = hi;
+    return 0;
 }

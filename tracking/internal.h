@@ -23,21 +23,23 @@ typedef struct trk_blob {
     int x0, y0, x1, y1; /* bounding box, inclusive */
 } trk_blob;
 
-/* Scratch memory reused across frames by the labelling (grows as needed). */
+/* Scratch memory reused across frames (grows as needed; zero-initialised
+ * before first use, released by trk_work_free). */
 typedef struct trk_work {
-    int *runs;          /* 4 ints per run: row, x0, x1, parent */
-    size_t n_runs, cap_runs;
-    double *acc;        /* per run-root accumulators */
-    size_t cap_acc;
-    double *ring;       /* background ring samples */
+    struct trk_cv *cv;             /* OpenCV's scratch images (cv_shim.h) */
+    struct trk_cv_component *comp; /* components of the last labelling */
+    size_t cap_comp;
+    double *ring;                  /* background ring samples */
     size_t cap_ring;
 } trk_work;
 
 void trk_work_free(trk_work *w);
 
 /* Labels 8-connected regions with pixel value > threshold inside the
- * rectangle [x0, x1] × [y0, y1] (clipped to the image) and appends up to
- * `max_out` of them, with area in [min_area, max_area], to `out`.
+ * rectangle [x0, x1] × [y0, y1] (clipped to the image; OpenCV's
+ * connectedComponentsWithStats) and appends up to `max_out` of them, with
+ * area in [min_area, max_area], to `out`, in the raster order of each
+ * region's first pixel.
  * Returns the number of blobs appended, or -1 on allocation failure. */
 int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int threshold,
                      double min_area, double max_area, trk_blob *out, int max_out,
@@ -60,10 +62,11 @@ typedef struct trk_centroid {
 trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
                                  const double *others, size_t n_others, trk_work *w);
 
-/* Of a subsample of the whole image: the median (background), the pixel
+/* Of the whole image: the median (background), the pixel
  * noise sigma (from neighbour differences, insensitive to lighting
- * gradients) and the 99.9th percentile (the bright things), DN. */
-void trk_image_background(const trk_image *im, double *median, double *sigma, double *bright);
+ * gradients) and the 99.9th percentile (the bright things), DN.
+ * Returns 0, or -1 when out of memory. */
+int trk_image_background(const trk_image *im, double *median, double *sigma, double *bright);
 
 /* AprilTag: searches `im` for the tag; on success fills corners (smalab
  * pixel convention) and the map image px -> plane mm, returns 1; 0 when

@@ -891,7 +891,8 @@ int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int heigh
     int rc = 0;
     if (s->scale_known) {
         if (!s->have_threshold) {
-            trk_image_background(&im, &s->bg, &s->noise, &s->bright);
+            if (trk_image_background(&im, &s->bg, &s->noise, &s->bright))
+                return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
             s->have_threshold = 1;
         }
         /* The chain search is costly; once it has failed for a while,

@@ -10,17 +10,16 @@
  * read-ahead thread decodes while the caller works):
  *   decode    capture_read only (the floor);
  *   track     capture_read + tracking_feed for every frame + tracking_finish;
- *   baseline  capture_read + threshold + 8-connected components + centroid
- *             of every component, on every full frame. Written in plain C
- *             (the only C++ file of smalab is capture's shim): the same
- *             operations as cv::threshold + cv::connectedComponentsWithStats
- *             (two-pass labelling with union-find into an int32 label image,
- *             then per-label area / bounding box / centroid).
+ *   baseline  capture_read + OpenCV's cv::threshold +
+ *             cv::connectedComponentsWithStats (8-connected, with the
+ *             centroid of every component) on every full frame, through
+ *             tracking's OpenCV shim (one OpenCV thread, as in tracking).
  * Each pass runs 3 times, in turn with the others, and its best round is
  * kept. Goals (issue 3): track >= 0.8 x decode, track >= 2.5 x baseline.
  *
  * usage: bench_track [N_FRAMES] */
 #include "capture.h"
+#include "cv_shim.h"
 #include "tracking.h"
 
 #include <math.h>
@@ -133,105 +132,6 @@ static int write_video(const char *path, long n_frames)
 /* The baseline: threshold + connected components + centroid, full frame    */
 /* ------------------------------------------------------------------------ */
 
-typedef struct baseline {
-    uint8_t *binary;
-    int32_t *labels;
-    int32_t *parent;
-    double *stats; /* per label: area, sum x, sum y, x0, y0, x1, y1 */
-    size_t cap;
-} baseline;
-
-static int32_t find_root(int32_t *parent, int32_t a)
-{
-    while (parent[a] != a)
-        a = parent[a] = parent[parent[a]];
-    return a;
-}
-
-static int32_t unite(int32_t *parent, int32_t a, int32_t b)
-{
-    a = find_root(parent, a);
-    b = find_root(parent, b);
-    if (a < b) {
-        parent[b] = a;
-        return a;
-    }
-    parent[a] = b;
-    return b;
-}
-
-/* Returns the number of components; centroids in cx, cy (binary-mask
- * centroids, as connectedComponentsWithStats gives). */
-static int baseline_frame(baseline *b, const capture_frame *f, int threshold, double *cx,
-                          double *cy, int max_out)
-{
-    int w = f->width, h = f->height;
-    for (int y = 0; y < h; y++) {
-        const uint8_t *src = f->gray + (size_t)y * f->stride;
-        uint8_t *dst = b->binary + (size_t)y * w;
-        for (int x = 0; x < w; x++)
-            dst[x] = src[x] > threshold; /* cv::threshold(THRESH_BINARY) */
-    }
-    int32_t next = 1;
-    b->parent[0] = 0;
-    for (int y = 0; y < h; y++) {
-        const uint8_t *row = b->binary + (size_t)y * w;
-        int32_t *lab = b->labels + (size_t)y * w;
-        const int32_t *up = y ? lab - w : NULL;
-        for (int x = 0; x < w; x++) {
-            if (!row[x]) {
-                lab[x] = 0;
-                continue;
-            }
-            int32_t l = 0;
-            int32_t nb[4] = {x ? lab[x - 1] : 0, up && x ? up[x - 1] : 0, up ? up[x] : 0,
-                             up && x + 1 < w ? up[x + 1] : 0};
-            for (int k = 0; k < 4; k++)
-                if (nb[k])
-                    l = l ? unite(b->parent, l, nb[k]) : nb[k];
-            if (!l) {
-                if ((size_t)next >= b->cap)
-                    return -1;
-                l = next;
-                b->parent[next] = next;
-                next++;
-            }
-            lab[x] = l;
-        }
-    }
-    memset(b->stats, 0, (size_t)next * 7 * sizeof(double));
-    for (int y = 0; y < h; y++) {
-        int32_t *lab = b->labels + (size_t)y * w;
-        for (int x = 0; x < w; x++) {
-            if (!lab[x])
-                continue;
-            int32_t r = find_root(b->parent, lab[x]);
-            lab[x] = r;
-            double *s = b->stats + 7 * (size_t)r;
-            if (s[0] == 0) {
-                s[3] = s[5] = x;
-                s[4] = s[6] = y;
-            }
-            s[0] += 1;
-            s[1] += x;
-            s[2] += y;
-            if (x < s[3]) s[3] = x;
-            if (x > s[5]) s[5] = x;
-            if (y > s[6]) s[6] = y;
-        }
-    }
-    int n = 0;
-    for (int32_t l = 1; l < next; l++) {
-        const double *s = b->stats + 7 * (size_t)l;
-        if (s[0] > 0 && n < max_out) {
-            cx[n] = s[1] / s[0];
-            cy[n] = s[2] / s[0];
-            n++;
-        }
-    }
-    return n;
-}
-
 /* ------------------------------------------------------------------------ */
 /* The three passes                                                         */
 /* ------------------------------------------------------------------------ */
@@ -251,7 +151,7 @@ static double run_pass(const char *path, int pass, long *frames_out, double *tra
         return -1;
     }
     tracking_session *s = NULL;
-    baseline b = {0};
+    trk_cv *b = NULL;
     if (pass == PASS_TRACK) {
         tracking_config cfg;
         tracking_config_defaults(&cfg);
@@ -260,11 +160,7 @@ static double run_pass(const char *path, int pass, long *frames_out, double *tra
         cfg.mm_per_px = MM_PER_PX;
         s = tracking_create(&cfg, &err);
     } else if (pass == PASS_BASELINE) {
-        b.cap = (size_t)W * H / 2 + 1;
-        b.binary = malloc((size_t)W * H);
-        b.labels = malloc(sizeof(int32_t) * W * H);
-        b.parent = malloc(sizeof(int32_t) * b.cap);
-        b.stats = malloc(sizeof(double) * 7 * b.cap);
+        b = trk_cv_create();
     }
     double cx[4096], cy[4096];
     volatile unsigned long sink = 0;
@@ -279,7 +175,8 @@ static double run_pass(const char *path, int pass, long *frames_out, double *tra
         else if (pass == PASS_TRACK)
             rc = tracking_feed(s, f.gray, f.width, f.height, f.stride, f.index, &err);
         else
-            sink += (unsigned long)baseline_frame(&b, &f, 90, cx, cy, 4096);
+            sink += (unsigned long)trk_cv_label_centroids(b, f.gray, f.width, f.height, f.stride,
+                                                          90, cx, cy, 4096);
         work += now_s() - tw;
         if (rc < 0)
             break;
@@ -313,10 +210,7 @@ static double run_pass(const char *path, int pass, long *frames_out, double *tra
     }
     core_marker_table_destroy(t);
     tracking_destroy(s);
-    free(b.binary);
-    free(b.labels);
-    free(b.parent);
-    free(b.stats);
+    trk_cv_destroy(b);
     capture_close(r);
     (void)sink;
     return rc < 0 ? -1 : (double)*frames_out / elapsed;

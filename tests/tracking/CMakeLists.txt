@@ -3,6 +3,12 @@ target_include_directories(test_tracking_beam PRIVATE ${PROJECT_SOURCE_DIR}/test
 target_link_libraries(test_tracking_beam PRIVATE smalab_tracking smalab_capture apriltag::apriltag apriltag::apriltag-utils ${MATH_LIBRARY})
 add_test(NAME tracking_beam COMMAND test_tracking_beam)
 
+# Our sub-pixel refinement against OpenCV's centroids on rendered truth.
+add_executable(test_tracking_centroid test_tracking_centroid.c)
+target_include_directories(test_tracking_centroid PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_tracking_centroid PRIVATE smalab_tracking apriltag::apriltag ${MATH_LIBRARY})
+add_test(NAME tracking_centroid COMMAND test_tracking_centroid)
+
 add_executable(test_tracking_cli test_tracking_cli.c)
 target_include_directories(test_tracking_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_tracking_cli PRIVATE smalab_capture smalab_core apriltag::apriltag

@@ -21,6 +21,9 @@ int app_cmd_sample(int argc, char **argv);
 /* `smalab simulate` for beam actuators (unimorph, series), argv as for
  * app_cmd_simulate; called by app_cmd_simulate (app/cmd_simulate_beam.c). */
 int app_simulate_beam(int argc, char **argv);
+/* `simulate --static` (app/cmd_simulate_static.c): prints the static state of
+ * any beam design and writes OUT/model.csv (one frame) and OUT/static.json. */
+int app_simulate_static(const core_actuator *a, const char *out_dir, core_error *err);
 
 /* Prints "smalab NAME: the STAGE stage is not built yet" and returns 1:
  * what a subcommand says until its stage exists. */

@@ -27,8 +27,12 @@ static void usage(FILE *out)
             "  --waveform SPEC  step:floor=0.038,peak=0.198,start=2,width=10 (also sine:, trapezoid:)\n"
             "  --current FILE   a CSV with columns time_s,current_A\n"
             "  --duration S     simulated time (default: the waveform's end + 30 s)\n"
-            "  --static         the static (ch. 2) maximum-deformation configuration instead:\n"
-            "                   prints it and writes model.csv (one frame) and static.json\n"
+            "  --static         the static (ch. 2) maximum-deformation configuration instead,\n"
+            "                   for every design: the closed form (2.24)-(2.25) for a uniform\n"
+            "                   unimorph, else the static BVP (profile_mm, holder_height_mm,\n"
+            "                   holders_mm, series, payload under gravity); prints it and which\n"
+            "                   method, writes model.csv (one frame) and static.json; with\n"
+            "                   --sweep, every design's static state\n"
             "  --nodes N        spatial nodes (default 101); --dt S time step (default 0.025)\n"
             "  --ambient C      environment temperature (default 21)\n"
             "  --sweep KEY=LO:HI:STEP  design sweep (once or twice: a grid): simulates every\n"
@@ -164,8 +168,6 @@ static int parse_options(int argc, char **argv, options *o)
     }
     if (!o->actuator)
         return app_usage_error(CMD, "missing ACTUATOR.yaml (see smalab simulate --help)");
-    if (o->is_static && o->n_sweep)
-        return app_usage_error(CMD, "--sweep runs the dynamic model: drop --static");
     if (!o->is_static && !o->waveform == !o->current)
         return app_usage_error(CMD, "give exactly one of --waveform SPEC or --current FILE.csv");
     if (!(o->dt_s > 0 && o->dt_s <= 1))
@@ -185,58 +187,6 @@ static void folder_of(const char *path, char *out, size_t cap)
         snprintf(out, cap, ".");
     else
         snprintf(out, cap, "%.*s", (int)(slash - path) ? (int)(slash - path) : 1, path);
-}
-
-static int run_static(const core_actuator *a, const char *out_dir, core_error *err)
-{
-    model_static_unimorph st;
-    model_static_unimorph_solve(a, 0.0, &st);
-    size_t n = a->n_markers;
-    double *xy = malloc(2 * (n ? n : 1) * sizeof *xy);
-    if (!xy)
-        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
-    model_static_predict(a, 0.0, NULL, NULL, xy, xy + n);
-    printf("static unimorph (seed ch. 2): EJ %.4e N m^2, F_sma %.4f N (all %d runs), "
-           "sigma %.1f MPa, M %.4e N m, kappa %.3f 1/m\n", st.EJ_Nm2, st.force_total_N,
-           a->sma.wires, st.stress_Pa * 1e-6, st.moment_sma_Nm, st.kappa_per_m);
-    printf("tip (%.2f, %.2f) mm, angle %.2f deg\nmarker  s_mm     x_mm     y_mm\n",
-           st.tip_x_m * 1e3, st.tip_y_m * 1e3, st.tip_theta_rad * 180 / M_PI);
-    for (size_t j = 0; j < n; j++)
-        printf("%6zu %6.1f %8.3f %8.3f\n", j, a->markers_mm[j], xy[j], xy[n + j]);
-    char path[4096];
-    static const char *const cols[] = {"frame", "time_s", "marker", "x_mm", "y_mm"};
-    core_csv_writer w;
-    int rc = app_path(path, sizeof path, out_dir, "model.csv", err) ||
-             core_csv_open(&w, path, cols, 5, err);
-    for (size_t j = 0; !rc && j < n; j++) {
-        core_csv_integer(&w, 0);
-        core_csv_number(&w, 0.0);
-        core_csv_integer(&w, (long long)j);
-        core_csv_number(&w, xy[j]);
-        core_csv_number(&w, xy[n + j]);
-        if (core_csv_end_row(&w, err)) {
-            core_csv_abort(&w);
-            rc = -1;
-        }
-    }
-    if (!rc)
-        rc = core_csv_close(&w, err);
-    free(xy);
-    cJSON *root = rc ? NULL : cJSON_CreateObject();
-    if (root) {
-        core_json_add_number(root, "EJ_Nm2", st.EJ_Nm2);
-        core_json_add_number(root, "force_total_N", st.force_total_N);
-        core_json_add_number(root, "stress_MPa", st.stress_Pa * 1e-6);
-        core_json_add_number(root, "moment_Nm", st.moment_sma_Nm);
-        core_json_add_number(root, "curvature_per_m", st.kappa_per_m);
-        core_json_add_number(root, "tip_x_mm", st.tip_x_m * 1e3);
-        core_json_add_number(root, "tip_y_mm", st.tip_y_m * 1e3);
-        core_json_add_number(root, "tip_angle_deg", st.tip_theta_rad * 180 / M_PI);
-        rc = app_path(path, sizeof path, out_dir, "static.json", err) ||
-             core_json_write(path, root, err);
-        cJSON_Delete(root);
-    }
-    return rc ? -1 : 0;
 }
 
 /* The drive, the 100 Hz sample times and the model options of a run. */
@@ -356,15 +306,43 @@ static int design_actuator(const options *o, const double *value, core_actuator 
  * deformation (the largest tip displacement from the rest frame). */
 typedef struct design {
     double value[2], tip_x_mm, tip_y_mm, tip_angle_deg, max_curvature_per_m, time_s;
+    double tension_N; /* --static: total wire tension */
+    int closed_form;  /* --static: 1 for the closed form, 0 for the BVP */
     size_t n_markers;
     double *xy_mm; /* x of the n_markers, then y; owned */
 } design;
+
+/* One design's static state (--static --sweep): the closed form or the BVP. */
+static int static_design(const options *o, core_actuator *a, design *d, core_error *err)
+{
+    size_t nm = a->n_markers;
+    model_static_design_options so;
+    model_static_design_options_default(&so);
+    model_static_design st;
+    d->xy_mm = malloc(2 * (nm ? nm : 1) * sizeof *d->xy_mm);
+    d->n_markers = d->xy_mm ? nm : 0;
+    int rc = !d->xy_mm ? core_error_set(err, CORE_EXIT_FAILURE, "out of memory")
+                       : model_static_design_solve(a, &so, d->xy_mm, d->xy_mm + nm, &st, err);
+    core_actuator_free(a);
+    if (rc) {
+        core_error_prefix(err, "%s with %s = %g: ", o->actuator, o->sweep[0].key, d->value[0]);
+        return -1;
+    }
+    d->tip_x_mm = st.tip_x_m * 1e3;
+    d->tip_y_mm = st.tip_y_m * 1e3;
+    d->tip_angle_deg = st.tip_theta_rad * 180 / M_PI;
+    d->tension_N = st.tension_N;
+    d->closed_form = st.closed_form;
+    return 0;
+}
 
 static int simulate_design(const options *o, const dynamic_setup *ds, design *d, core_error *err)
 {
     core_actuator a;
     if (design_actuator(o, d->value, &a, err))
         return -1;
+    if (o->is_static)
+        return static_design(o, &a, d, err);
     model_unimorph_result *res = NULL;
     if (model_unimorph_simulate(&a, &ds->drive, ds->times, ds->n, &ds->mo, &res, err)) {
         core_error_prefix(err, "%s with %s = %g%s%s: ", o->actuator, o->sweep[0].key, d->value[0],
@@ -404,8 +382,10 @@ static int write_sweep(const options *o, const design *d, size_t n, const char *
         cols[nc++] = o->sweep[k].key;
     static const char *const rest[] = {"tip_x_mm", "tip_y_mm", "tip_angle_deg",
                                        "max_curvature_per_m", "time_s"};
+    static const char *const rest_static[] = {"tip_x_mm", "tip_y_mm", "tip_angle_deg",
+                                              "force_total_N", "method"};
     for (size_t i = 0; i < 5; i++)
-        cols[nc++] = rest[i];
+        cols[nc++] = o->is_static ? rest_static[i] : rest[i];
     char path[4096];
     core_csv_writer w;
     if (app_path(path, sizeof path, out_dir, "sweep.csv", err) ||
@@ -417,8 +397,13 @@ static int write_sweep(const options *o, const design *d, size_t n, const char *
         core_csv_number(&w, d[i].tip_x_mm);
         core_csv_number(&w, d[i].tip_y_mm);
         core_csv_number(&w, d[i].tip_angle_deg);
-        core_csv_number(&w, d[i].max_curvature_per_m);
-        core_csv_number(&w, d[i].time_s);
+        if (o->is_static) {
+            core_csv_number(&w, d[i].tension_N);
+            core_csv_text(&w, d[i].closed_form ? "closed_form" : "bvp");
+        } else {
+            core_csv_number(&w, d[i].max_curvature_per_m);
+            core_csv_number(&w, d[i].time_s);
+        }
         if (core_csv_end_row(&w, err)) {
             core_csv_abort(&w);
             return -1;
@@ -435,7 +420,8 @@ static int plot_sweep(const options *o, const design *d, size_t n, const char *o
         return -1;
     plot_panel *p = plot_figure_panel(fig, 0, 0);
     char title[256], path[4096];
-    snprintf(title, sizeof title, "Maximum deformation per design (%s%s%s)", o->sweep[0].key,
+    snprintf(title, sizeof title, "%s per design (%s%s%s)",
+             o->is_static ? "Static (ch. 2) state" : "Maximum deformation", o->sweep[0].key,
              o->n_sweep > 1 ? " x " : "", o->n_sweep > 1 ? o->sweep[1].key : "");
     int rc = plot_figure_set_title(fig, title) || plot_panel_set_xlabel(p, "x (mm)") ||
              plot_panel_set_ylabel(p, "y (mm)");
@@ -485,7 +471,8 @@ static int run_sweep(const options *o, const char *out_dir, core_error *err)
     size_t n1 = o->sweep[0].n, n2 = o->n_sweep > 1 ? o->sweep[1].n : 1, n = n1 * n2;
     design *d = calloc(n, sizeof *d);
     int rc = -1;
-    if (setup_dynamic(o, &ds, err))
+    memset(&ds, 0, sizeof ds);
+    if (!o->is_static && setup_dynamic(o, &ds, err))
         goto done;
     if (!d) {
         core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
@@ -504,6 +491,12 @@ static int run_sweep(const options *o, const char *out_dir, core_error *err)
     core_progress_finish(&prog);
     if (write_sweep(o, d, n, out_dir, err) || plot_sweep(o, d, n, out_dir, err))
         goto done;
+    size_t n_closed = 0;
+    for (size_t i = 0; o->is_static && i < n; i++)
+        n_closed += (size_t)d[i].closed_form;
+    if (o->is_static)
+        fprintf(stderr, "smalab simulate: static: %zu designs by the closed form (2.24)-(2.25), "
+                "%zu by the static BVP\n", n_closed, n - n_closed);
     fprintf(stderr, "smalab simulate: %zu designs -> sweep.csv, sweep.png\n", n);
     rc = 0;
 done:
@@ -535,19 +528,14 @@ int app_simulate_beam(int argc, char **argv)
     if (a.type != CORE_ACTUATOR_UNIMORPH && a.type != CORE_ACTUATOR_SERIES) {
         core_error_set(&err, CORE_EXIT_USAGE, "%s: the beam model needs type unimorph or series",
                        o.actuator);
-    } else if (o.is_static && (a.type != CORE_ACTUATOR_UNIMORPH || a.n_profile || a.n_holders)) {
-        core_error_set(&err, CORE_EXIT_USAGE,
-                       "%s: --static is the ch. 2 closed form of a uniform unimorph with a "
-                       "continuous wire; simulate series, profiled beams or discrete holders "
-                       "(holders_mm) with --waveform or --current", o.actuator);
     } else if (o.n_sweep && check_sweep_keys(&o, &err)) {
         /* reported below, before any output folder is made */
     } else if ((status = app_output_dir(CMD, dir, o.out, out_dir, sizeof out_dir))) {
         core_actuator_free(&a);
         return status;
     } else {
-        rc = o.is_static  ? run_static(&a, out_dir, &err)
-             : o.n_sweep ? run_sweep(&o, out_dir, &err)
+        rc = o.n_sweep     ? run_sweep(&o, out_dir, &err)
+             : o.is_static ? app_simulate_static(&a, out_dir, &err)
                          : run_dynamic(&a, &o, out_dir, &err);
     }
     core_actuator_free(&a);

@@ -514,6 +514,57 @@ int model_static_compare(const core_actuator *a, const double *first_x_mm,
                          const double *first_y_mm, const double *max_x_mm,
                          const double *max_y_mm, model_static_score *score, core_error *err);
 
+/* The static answer for any beam design (`simulate --static`): uniform,
+ * profiled (profile_mm), glued holders (holder_height_mm), discrete holders
+ * (holders_mm), series with one continuous wire, payload under gravity. */
+typedef enum model_static_law {
+    MODEL_STATIC_CH2 = 0,      /* ch. 2 (2.19), (2.23), (2.25) generalised: total tension
+                                  T = q E_sma_ch2 A_w (eps_pre + 2 (l - l_straight)/L), with
+                                  l the wire length along the bent beam (the (2.23)
+                                  closure taken as the geometric change, §1.9 item 2) */
+    MODEL_STATIC_AUSTENITE = 1 /* ch. 3 (3.1) at a settled martensite fraction xi:
+                                  T = q sigma A(eps), sigma = E(xi) (eps - eps_tr xi),
+                                  eps = (l - l0)/l0 with l0 from the rest state of spec
+                                  §3.3 (the wire taut at sigma0): where the dynamic model
+                                  settles under a steady heating current */
+} model_static_law;
+
+typedef struct model_static_design_options {
+    model_static_law law; /* default MODEL_STATIC_CH2 */
+    double xi;            /* AUSTENITE: the settled martensite fraction (default 0) */
+    double sigma0_Pa;     /* AUSTENITE: rest stress (NaN, the default: spec §3.3's
+                             max(0, E_M (eps_pre - eps_tr)), as the dynamic model) */
+    double ambient_C;     /* AUSTENITE: rest temperature for the rest fraction (21) */
+    size_t steps;         /* RK4 steps of the BVP (0: 2000) */
+    int force_bvp;        /* 1: the BVP even where the closed form holds (tests) */
+} model_static_design_options;
+
+void model_static_design_options_default(model_static_design_options *o);
+
+/* 1 when the ch. 2 closed form (2.24)-(2.25) is exact for `a`: law CH2, a
+ * unimorph without profile, discrete holders or gravity (a payload only
+ * loads the beam under gravity). Else the BVP is solved. */
+int model_static_design_closed_form(const core_actuator *a, const model_static_design_options *o);
+
+typedef struct model_static_design {
+    int closed_form;       /* 1: (2.24)-(2.25); 0: the static BVP (KINSOL) */
+    double tension_N;      /* total wire tension, all runs */
+    double stress_Pa;      /* tension / (q pi d0^2/4) */
+    double tip_x_m, tip_y_m, tip_theta_rad;
+    double wire_length_m;  /* one run along the beam at that state */
+    long bvp_solves;       /* BVP solves spent (0 for the closed form) */
+} model_static_design;
+
+/* Solves the static state of actuator `a` (type unimorph or series; wiring:
+ * per_segment and gravity on a profiled beam are refused with status 2):
+ * the BVP's tension is the one unknown of a KINSOL solve whose residual is
+ * the wire law at the BVP's wire length. The markers' positions (a->markers_mm,
+ * beam frame, mm) go to x_mm, y_mm (caller-owned, a->n_markers; both may be
+ * NULL). No fabrication bend (M_fab = 0): the beam starts straight. */
+int model_static_design_solve(const core_actuator *a, const model_static_design_options *o,
+                              double *x_mm, double *y_mm, model_static_design *out,
+                              core_error *err);
+
 /* ------------------------------------------------------------------------ */
 /* Dynamic planar Cosserat rod (seed ch. 3, spec §2.10-2.12, §2.14)         */
 /* ------------------------------------------------------------------------ */

@@ -7,3 +7,9 @@ target_include_directories(bench_run PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(bench_run PRIVATE smalab_core smalab_capture smalab_tracking smalab_sync
                       smalab_model smalab_sensing smalab_score smalab_plot smalab_samples
                       Threads::Threads)
+# bench_static: `simulate --static --sweep` of 100 tapered designs vs one dynamic run.
+add_executable(bench_static bench_static.c ${BENCH_APP_SOURCES})
+target_include_directories(bench_static PRIVATE ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(bench_static PRIVATE smalab_core smalab_capture smalab_tracking smalab_sync
+                      smalab_model smalab_sensing smalab_score smalab_plot smalab_samples
+                      Threads::Threads)

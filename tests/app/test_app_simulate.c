@@ -4,8 +4,9 @@
  * while the beam is quasi-static (mirror symmetry of the section cut: the
  * same |moment| T h bends both segments alike; only inertia, in transients,
  * tells the clamp-side segment from the tip-side one), and a continuously
- * wired one keeps the 5-column file. --static refuses discrete holders (the
- * closed form has a continuous wire) with exit 2 naming the key.
+ * wired one keeps the 5-column file. --static solves discrete holders by the
+ * static BVP (alone and in a --sweep) and refuses per-segment wiring (one
+ * tension per group) with exit 2 naming the key.
  * usage: test_app_simulate PATH/TO/smalab */
 #include "check.h"
 
@@ -123,8 +124,22 @@ int main(int argc, char **argv)
                n > 2 && strcmp(header, "time_s,temperature_C,stress_MPa,martensite_fraction,mode\n") == 0);
 
     check_write_file(dir, "holders.yaml", "type: unimorph\nholders_mm: [25, 50, 75, 100]\n");
-    check_true("--static with holders_mm exits 2", run_simulate("holders.yaml", "--static", "h") == 2);
-    check_true("... naming holders_mm", stderr_has("holders_mm"));
+    char path[600];
+    check_true("--static with holders_mm exits 0", run_simulate("holders.yaml", "--static", "h") == 0);
+    snprintf(path, sizeof path, "%s/h", dir);
+    check_true("... by the static BVP (static.json method)",
+               check_file_has(path, "static.json", "\"method\":\t\"bvp\""));
+    check_true("--static --sweep of discrete holders exits 0",
+               run_simulate("holders.yaml", "--static --sweep beam.thickness_mm=0.1:0.2:0.05", "hs") == 0);
+    snprintf(path, sizeof path, "%s/hs", dir);
+    check_true("... three BVP designs in sweep.csv",
+               check_file_has(path, "sweep.csv", "tip_angle_deg,force_total_N,method\n0.1,") &&
+               check_file_has(path, "sweep.csv", ",bvp\n0.2,"));
+    check_write_file(dir, "perseg.yaml", "type: series\nwiring: per_segment\n"
+                                         "segments: [{length_mm: 50}, {length_mm: 50, side: -1}]\n");
+    check_true("--static with wiring: per_segment exits 2",
+               run_simulate("perseg.yaml", "--static", "p") == 2);
+    check_true("... naming per_segment", stderr_has("per_segment"));
     char cmd[600];
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     if (system(cmd) != 0)

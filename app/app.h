@@ -61,8 +61,11 @@ int app_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format
 int app_load_recording(const char *cmd, const char *dir, core_recording *rec);
 
 /* The output folder: `out_opt` when given, else REC_DIR/out; created (with
- * parents). Writes it to `out` (capacity `cap`). 0, or prints the error and
- * returns the exit status. */
+ * parents), locked for this process (core_output_lock: a second smalab
+ * writing there fails, status 1, naming the holder's pid), and cleared of
+ * the temporary files of dead processes (in it and in its plots/). Writes
+ * it to `out` (capacity `cap`). 0, or prints the error and returns the exit
+ * status. */
 int app_output_dir(const char *cmd, const char *rec_dir, const char *out_opt, char *out, size_t cap);
 
 /* Joins `dir` and `name` into `out`; -1 (and sets err, status 1) when it

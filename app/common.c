@@ -109,7 +109,13 @@ int app_output_dir(const char *cmd, const char *rec_dir, const char *out_opt, ch
         core_error_set(&err, CORE_EXIT_USAGE, "%s: output path too long", out_opt ? out_opt : rec_dir);
         return app_fail(cmd, &err);
     }
-    if (core_mkdir_p(out, &err))
+    if (core_mkdir_p(out, &err) || core_output_lock(out, &err))
+        return app_fail(cmd, &err);
+    /* Under the lock no other smalab writes here: what a killed run left. */
+    char plots[4200];
+    snprintf(plots, sizeof plots, "%s/plots", out);
+    if (core_remove_stale_temporaries(out, NULL, &err) ||
+        core_remove_stale_temporaries(plots, NULL, &err))
         return app_fail(cmd, &err);
     return 0;
 }

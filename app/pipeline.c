@@ -9,6 +9,8 @@
 #include "core.h"
 #include "pipeline_overlay.h"
 
+#include <dirent.h>
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -171,6 +173,47 @@ static int stage_sensing(void *ctx, app_run_summary *sum, core_error *err)
     return 0;
 }
 
+/* Every file a run writes at the top of its output folder (docs/outputs.md;
+ * a new output belongs here too, tests/app/test_app_run_rerun.c checks it). */
+static const char *const RUN_OUTPUTS[] = {
+    "markers.csv", "xypts.csv",  "calibration.json", "sync.json", "signals.csv", "model.csv",
+    "sma_state.csv", "sensing.csv", "errors.csv", "scores.json", "overlay.mp4", "report.md",
+};
+
+/* A run owns its output folder: what an earlier run wrote there goes first,
+ * so that a stage that fails or is not reached this time leaves no file of
+ * the earlier run beside this run's (and report.md, which reads sync.json,
+ * scores.json and plots/, shows this run only). Only the names a run writes
+ * are removed (OUT may be a folder with other files), and every figure in
+ * plots/ (the report shows every figure there). */
+static int clear_previous_outputs(const char *out_dir, core_error *err)
+{
+    char path[8400];
+    for (size_t i = 0; i < sizeof RUN_OUTPUTS / sizeof RUN_OUTPUTS[0]; i++) {
+        snprintf(path, sizeof path, "%s/%s", out_dir, RUN_OUTPUTS[i]);
+        if (remove(path) != 0 && errno != ENOENT)
+            return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot remove the previous "
+                                  "run's file: %s", path, strerror(errno));
+    }
+    snprintf(path, sizeof path, "%s/plots", out_dir);
+    DIR *d = opendir(path);
+    if (!d)
+        return 0;
+    struct dirent *e;
+    int rc = 0;
+    while ((e = readdir(d)) && rc == 0) {
+        size_t len = strlen(e->d_name);
+        if (len <= 4 || strcmp(e->d_name + len - 4, ".png"))
+            continue;
+        snprintf(path, sizeof path, "%s/plots/%s", out_dir, e->d_name);
+        if (remove(path) != 0 && errno != ENOENT)
+            rc = core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot remove the previous run's "
+                                "figure: %s", path, strerror(errno));
+    }
+    closedir(d);
+    return rc;
+}
+
 int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_summary *sum)
 {
     return app_pipeline_run_with(rec, out_dir, NULL, sum);
@@ -185,6 +228,12 @@ int app_pipeline_run_with(const core_recording *rec, const char *out_dir,
     p.rec = rec;
     p.out_dir = out_dir;
     p.overlay = opt && opt->overlay;
+    core_error err;
+    core_error_clear(&err);
+    if (clear_previous_outputs(out_dir, &err)) {
+        fprintf(stderr, "smalab run: %s\n", err.message);
+        return CORE_EXIT_FAILURE;
+    }
     run_stage(APP_STAGE_TRACK, stage_track, &p, sum);
     maybe_run(APP_STAGE_SYNC, p.tracked, "track", stage_sync, &p, sum);
     maybe_run(APP_STAGE_MODEL, p.synced, "sync", stage_model, &p, sum);

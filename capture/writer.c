@@ -21,6 +21,7 @@ struct capture_writer {
     size_t frame_stride;
     char path[4096];
     char tmp_path[4200];
+    int temp_slot; /* core_temp_register: removed on SIGINT/SIGTERM */
     int width, height, channels;
     long frames;
 };
@@ -55,6 +56,7 @@ capture_writer *capture_writer_open(const char *path, int width, int height, int
     }
     snprintf(w->path, sizeof w->path, "%s", path);
     temporary_name(path, w->tmp_path, sizeof w->tmp_path);
+    w->temp_slot = core_temp_register(w->tmp_path);
     w->width = width;
     w->height = height;
     w->channels = channels;
@@ -67,6 +69,7 @@ capture_writer *capture_writer_open(const char *path, int width, int height, int
     w->frame = calloc(w->frame_stride * (size_t)height + 64, 1);
     if (!w->frame) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+        core_temp_unregister(w->temp_slot);
         free(w);
         return NULL;
     }
@@ -76,6 +79,7 @@ capture_writer *capture_writer_open(const char *path, int width, int height, int
     if (!w->shim) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot write H.264 video: %s", path, msg);
         remove(w->tmp_path);
+        core_temp_unregister(w->temp_slot);
         free(w->frame);
         free(w);
         return NULL;
@@ -106,6 +110,7 @@ int capture_writer_close(capture_writer *w, core_error *err)
                             w->path, strerror(errno));
         remove(w->tmp_path);
     }
+    core_temp_unregister(w->temp_slot);
     free(w->frame);
     free(w);
     return rc;
@@ -117,6 +122,7 @@ void capture_writer_abort(capture_writer *w)
         return;
     cv_shim_writer_close(w->shim);
     remove(w->tmp_path);
+    core_temp_unregister(w->temp_slot);
     free(w->frame);
     free(w);
 }

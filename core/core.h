@@ -105,6 +105,7 @@ typedef struct core_atomic_file {
     FILE *fp;           /* the stream to write to */
     char path[4096];    /* final name */
     char tmp_path[4096];/* temporary name ("<path>.tmp.<pid>") */
+    int temp_slot;      /* its slot in the temporaries registry (-1: none) */
 } core_atomic_file;
 
 /* Opens `path` for writing through a temporary name. `mode` is "w" or "wb". */
@@ -113,6 +114,35 @@ int core_atomic_open(core_atomic_file *f, const char *path, const char *mode, co
 int core_atomic_commit(core_atomic_file *f, core_error *err);
 /* Closes and removes the temporary file (safe to call after a commit: no-op). */
 void core_atomic_abort(core_atomic_file *f);
+
+/* The temporaries registry (core/output_guard.c): the temporary files this
+ * process is writing, removed by its SIGINT/SIGTERM handler, which then lets
+ * the signal end the process (exit status 128 + signal: 130, 143). The
+ * handler is installed by the first registration (not for a signal that is
+ * ignored). core_atomic_open registers its temporary itself; other writers
+ * (capture_writer) call these. Returns the slot, or -1 when the path is too
+ * long or 64 temporaries are live already (that file then is not removed on
+ * a signal). Thread-safe and lock-free. */
+int core_temp_register(const char *tmp_path);
+/* Forgets slot `slot` (after the rename or the removal; -1 is a no-op). */
+void core_temp_unregister(int slot);
+
+/* Removes, from folder `dir` (not its subfolders), the temporary files
+ * ("<name>.tmp.<pid>", ".<stem>.tmp.<pid>.<ext>") of processes that no
+ * longer exist: what a SIGKILL or a crash left. Files of live processes
+ * stay. `n_removed` (may be NULL) gets their count. A folder that does not
+ * exist is fine. 0, or -1 with `err` set (status 1). */
+int core_remove_stale_temporaries(const char *dir, int *n_removed, core_error *err);
+
+/* The lock file in an output folder. */
+#define CORE_OUTPUT_LOCK_NAME ".smalab.lock"
+
+/* Takes an exclusive flock(2) on DIR/.smalab.lock (created) and writes this
+ * process's pid in it; the lock lasts until the process ends (the kernel
+ * releases it however it ends). When another process holds it: -1 with
+ * `err` set (status 1) naming the holder's pid. Taking it again in the
+ * same process succeeds. */
+int core_output_lock(const char *dir, core_error *err);
 
 /* Creates a folder and its parents (like `mkdir -p`). */
 int core_mkdir_p(const char *path, core_error *err);

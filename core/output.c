@@ -2,6 +2,7 @@
 
 #include <cjson/cJSON.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,35 +12,69 @@
 int core_atomic_open(core_atomic_file *f, const char *path, const char *mode, core_error *err)
 {
     memset(f, 0, sizeof *f);
+    f->temp_slot = -1;
     if (strlen(path) + 32 >= sizeof f->path)
         return core_error_set(err, CORE_EXIT_FAILURE, "%s: path too long", path);
     snprintf(f->path, sizeof f->path, "%s", path);
     snprintf(f->tmp_path, sizeof f->tmp_path, "%s.tmp.%ld", path, (long)getpid());
+    f->temp_slot = core_temp_register(f->tmp_path);
     f->fp = fopen(f->tmp_path, mode);
-    if (!f->fp)
+    if (!f->fp) {
+        int e = errno;
+        core_temp_unregister(f->temp_slot);
+        f->temp_slot = -1;
         return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open for writing: %s", path,
-                              strerror(errno));
+                              strerror(e));
+    }
     return 0;
+}
+
+/* Why writing `tmp_path` fails. A stdio write that failed inside fputs
+ * leaves only the stream's error flag (glibc may drop the bytes, and errno
+ * is long overwritten), so one more byte is written to learn the reason:
+ * a full disk, a quota or a size limit refuse it the same way. 0 when the
+ * write now succeeds (the file is removed anyway). */
+static int write_error_reason(const char *tmp_path)
+{
+    int fd = open(tmp_path, O_WRONLY | O_APPEND);
+    if (fd < 0)
+        return errno;
+    int e = write(fd, "\n", 1) < 0 ? errno : 0;
+    close(fd);
+    return e;
 }
 
 int core_atomic_commit(core_atomic_file *f, core_error *err)
 {
     if (!f->fp)
         return 0;
-    int bad = ferror(f->fp);
-    bad |= fclose(f->fp) != 0;
+    /* A write that failed earlier leaves its bytes in the buffer: glibc
+     * tries them again here, so the flush reports the reason (ENOSPC...). */
+    errno = 0;
+    int e = fflush(f->fp) != 0 || ferror(f->fp) ? errno : 0;
+    int bad = e != 0 || ferror(f->fp);
+    if (fclose(f->fp) != 0 && !bad) {
+        e = errno;
+        bad = 1;
+    }
     f->fp = NULL;
+    int rc = 0;
+    if (bad && !e)
+        e = write_error_reason(f->tmp_path);
     if (bad) {
         remove(f->tmp_path);
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: write failed", f->path);
-    }
-    if (rename(f->tmp_path, f->path) != 0) {
-        int e = errno;
+        rc = core_error_set(err, CORE_EXIT_FAILURE, "%s: write failed: %s", f->path,
+                            e ? strerror(e) : "the system gave no reason");
+    } else if (rename(f->tmp_path, f->path) != 0) {
+        e = errno;
         remove(f->tmp_path);
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot rename into place: %s",
-                              f->path, strerror(e));
+        rc = core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot rename into place: %s", f->path,
+                            strerror(e));
     }
-    return 0;
+    /* After the rename: a signal between the two finds nothing to remove. */
+    core_temp_unregister(f->temp_slot);
+    f->temp_slot = -1;
+    return rc;
 }
 
 void core_atomic_abort(core_atomic_file *f)
@@ -49,6 +84,8 @@ void core_atomic_abort(core_atomic_file *f)
     fclose(f->fp);
     f->fp = NULL;
     remove(f->tmp_path);
+    core_temp_unregister(f->temp_slot);
+    f->temp_slot = -1;
 }
 
 int core_mkdir_p(const char *path, core_error *err)

@@ -22,3 +22,8 @@ target_include_directories(test_app_simulate PRIVATE ${PROJECT_SOURCE_DIR}/tests
 target_link_libraries(test_app_simulate PRIVATE ${MATH_LIBRARY})
 add_test(NAME app_simulate COMMAND test_app_simulate $<TARGET_FILE:smalab>)
 set_tests_properties(app_simulate PROPERTIES TIMEOUT 60)
+add_executable(test_app_run_rerun test_app_run_rerun.c)
+target_include_directories(test_app_run_rerun PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_app_run_rerun PRIVATE smalab_core)
+add_test(NAME app_run_rerun COMMAND test_app_run_rerun $<TARGET_FILE:smalab>)
+set_tests_properties(app_run_rerun PROPERTIES TIMEOUT 120)

@@ -36,15 +36,19 @@ static double *nan_array(size_t n)
 }
 
 /* The frames with a time and a current: the model's samples. */
-static int model_samples(const app_measured *m, app_modelled *md, core_series **current,
-                         core_error *err)
+static int model_samples(const app_measured *m, const char *log_path, app_modelled *md,
+                         core_series **current, core_error *err)
 {
     size_t n = 0;
     for (size_t k = 0; k < m->n_frames; k++)
         n += isfinite(m->markers->time_s[k]) && isfinite(m->current_A[k]);
     if (n < 2)
-        return core_error_set(err, CORE_EXIT_FAILURE, "only %zu frame(s) lie inside the power "
-                              "log: nothing to drive the model with", n);
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "only %zu of %zu frame(s) lie inside the power log %s: nothing "
+                              "to drive the model with (the frames' times come from the capture "
+                              "rate, %g fps at the LED switch-on: check the sidecar's Frame Rate "
+                              "or capture_fps, and the log)",
+                              n, m->n_frames, log_path, m->capture_fps);
     *current = core_series_create(n);
     md->frame_of_sample = malloc(n * sizeof *md->frame_of_sample);
     if (!*current || !md->frame_of_sample)
@@ -226,6 +230,31 @@ static int run_linear(const core_recording *rec, const char *out_dir, const app_
     return rc;
 }
 
+/* A model that fails (a step that does not converge, no equilibrium) was
+ * driven by inputs from three files: the message names them, with the
+ * current's peak and where it came from, so that a user can tell a wrong
+ * channel or a unit slip from a model limit. */
+static void name_model_inputs(const core_recording *rec, const app_measured *m, core_error *err)
+{
+    size_t peak = 0;
+    for (size_t k = 0; k < m->n_frames; k++)
+        if (isfinite(m->current_A[k]) &&
+            !(fabs(m->current_A[k]) <= fabs(m->current_A[peak])))
+            peak = k;
+    char channel[160];
+    const core_channel_ref *c = &rec->current;
+    if (c->output > 0)
+        snprintf(channel, sizeof channel, "output %d", c->output);
+    else
+        snprintf(channel, sizeof channel, "column '%s'", c->name);
+    size_t used = strlen(err->message);
+    snprintf(err->message + used, sizeof err->message - used,
+             " (the model's inputs: actuator %s; current from %s, channels.current %s, peak "
+             "%.4g A at frame %zu; ambient_C %g from %s)",
+             rec->actuator.source_path, rec->power_log_path, channel, m->current_A[peak], peak,
+             rec->ambient_C, rec->manifest_path);
+}
+
 int app_model_run(const core_recording *rec, const char *out_dir, const app_measured *m,
                   app_modelled *md, core_error *err)
 {
@@ -244,12 +273,14 @@ int app_model_run(const core_recording *rec, const char *out_dir, const app_meas
     if (!md->x_mm || !md->y_mm || !md->strain || !md->measured_strain)
         return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
     core_series *current = NULL;
-    if (model_samples(m, md, &current, err))
+    if (model_samples(m, rec->power_log_path, md, &current, err))
         return core_series_destroy(current), -1;
     model_drive drive;
     model_drive_from_series(&drive, current);
     int rc = md->is_linear ? run_linear(rec, out_dir, m, md, &drive, current->time_s, err)
                            : run_unimorph(rec, out_dir, m, md, &drive, current->time_s, err);
+    if (rc && err->status == CORE_EXIT_FAILURE)
+        name_model_inputs(rec, m, err);
     core_series_destroy(current);
     return rc;
 }

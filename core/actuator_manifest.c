@@ -79,6 +79,66 @@ static const number_key SEGMENT_KEYS[] = {
 };
 #undef SEG
 
+/* The range a real actuator's value lies in (docs/manifest.md, "Plausible
+ * ranges"): a value outside it is a typo or a unit slip (0.1 m written as
+ * 100 mm twice, 1e-9 for 1e-1), and the models fail on it far downstream
+ * with a message about a time step. Bounds in the key's own unit. */
+typedef struct plausible_range {
+    const char *key; /* as written in actuator.yaml, with its section */
+    double lo, hi;
+    const char *why;
+} plausible_range;
+
+static const plausible_range PLAUSIBLE[] = {
+    {"sma.diameter_mm", 0.01, 5, "NiTi actuator wire is 0.025-0.5 mm"},
+    {"sma.prestrain", 0, 0.1, "NiTi recovers at most ~8 % strain"},
+    {"sma.eps_tr", 0, 0.1, "NiTi recovers at most ~8 % strain"},
+    {"sma.E_A_GPa", 1, 300, "NiTi austenite ~75-83 GPa"},
+    {"sma.E_M_GPa", 1, 300, "NiTi martensite ~28-45 GPa"},
+    {"sma.E_sma_GPa", 1, 300, "NiTi 28-83 GPa"},
+    {"sma.C_A_MPa_per_C", 0.1, 100, "NiTi stress rates 4-20 MPa/°C"},
+    {"sma.C_M_MPa_per_C", 0.1, 100, "NiTi stress rates 4-20 MPa/°C"},
+    {"sma.C_As_MPa_per_C", 0.1, 100, "NiTi stress rates 4-20 MPa/°C"},
+    {"sma.A_s_C", -200, 300, "SMA transformation temperatures"},
+    {"sma.A_f_C", -200, 300, "SMA transformation temperatures"},
+    {"sma.A_pk_C", -200, 300, "SMA transformation temperatures"},
+    {"sma.M_pk_C", -200, 300, "SMA transformation temperatures"},
+    {"sma.density_kg_m3", 1000, 20000, "NiTi 6450 kg/m3"},
+    {"sma.c_p_J_kgK", 100, 10000, "NiTi ~840 J/(kg K)"},
+    {"sma.latent_J_kg", 0, 1e6, "NiTi ~20-25 kJ/kg"},
+    {"sma.rho_eA0_uOhm_cm", 1, 1000, "NiTi 70-100 µΩ·cm"},
+    {"sma.rho_eM0_uOhm_cm", 1, 1000, "NiTi 70-100 µΩ·cm"},
+    {"beam.length_mm", 1, 5000, "a bench-top actuator"},
+    {"beam.width_mm", 0.01, 1000, "a bench-top actuator"},
+    {"beam.thickness_mm", 0.001, 100, "a bench-top actuator"},
+    {"beam.modulus_GPa", 1e-4, 1000, "silicone 1e-3, steel 200 GPa"},
+    {"beam.shear_modulus_GPa", 1e-4, 1000, "silicone 3e-4, steel 80 GPa"},
+    {"beam.density_kg_m3", 10, 25000, "foams to tungsten"},
+    {"offset_mm", 0, 100, "the wire's distance from the beam's mid-plane"},
+    {"segments.offset_mm", 0, 100, "the wire's distance from the beam's mid-plane"},
+    {"segments.length_mm", 0.1, 5000, "a bench-top actuator"},
+    {"holder_height_mm", 0, 100, "the wire's distance from the beam's surface"},
+    {"payload_kg", 0, 10, "a tip load a bench-top bender lifts"},
+    {"wire_length_mm", 1, 10000, "a bench-top wire"},
+    {"bias_mass_kg", 0, 100, "a bench-top bias mass"},
+};
+
+/* Refuses `x` (in the key's unit) outside its plausible range, at the line
+ * of node `v`. */
+static int check_plausible(manifest_doc *d, yaml_node_t *v, const char *key, double x)
+{
+    for (size_t i = 0; i < sizeof PLAUSIBLE / sizeof PLAUSIBLE[0]; i++) {
+        const plausible_range *p = &PLAUSIBLE[i];
+        if (strcmp(p->key, key))
+            continue;
+        if (x >= p->lo && x <= p->hi)
+            return 0;
+        return manifest_fail(d, v, "%s: %g is not plausible: expected %g to %g (%s; "
+                             "docs/manifest.md)", key, x, p->lo, p->hi, p->why);
+    }
+    return 0;
+}
+
 static const number_key *find_number_key(const number_key *keys, size_t n_keys, const char *key)
 {
     for (size_t i = 0; i < n_keys; i++)
@@ -98,7 +158,7 @@ static int set_number_key(manifest_doc *d, const number_key *keys, size_t n_keys
     char full[128];
     snprintf(full, sizeof full, "%s%s", prefix, key);
     double x;
-    if (manifest_get_number(d, v, full, k->r, &x))
+    if (manifest_get_number(d, v, full, k->r, &x) || check_plausible(d, v, full, x))
         return -1;
     *(double *)((char *)base + k->offset) = x * k->to_si;
     return 1;
@@ -329,6 +389,39 @@ static int default_beam_markers(manifest_doc *d, core_actuator *a)
     return 0;
 }
 
+/* The yield stress a NiTi wire's static load must stay below: the
+ * transformation plateaus lie at 100-600 MPa and the wire breaks near
+ * 1000-1900 MPa (Dynalloy's Flexinol data: 170 MPa recommended). */
+#define WIRE_STRESS_LIMIT_MPA 1500.0
+
+/* What the models can hold (core.h) and a linear wire's load against its
+ * strength; checked here so that the message names the line before track
+ * and sync have run. */
+static int model_limits(manifest_doc *d, const core_actuator *a, yaml_node_t *map)
+{
+    if (a->n_holders > CORE_ACTUATOR_MAX_HOLDERS)
+        return manifest_fail(d, manifest_find_key(d, map, "holders_mm"),
+                             "holders_mm: %zu holders; the models hold at most %d",
+                             a->n_holders, CORE_ACTUATOR_MAX_HOLDERS);
+    if (a->wiring == CORE_WIRING_PER_SEGMENT && a->n_segments > CORE_ACTUATOR_MAX_WIRE_GROUPS)
+        return manifest_fail(d, manifest_find_key(d, map, "segments"),
+                             "segments: %zu segments with wiring: per_segment; the models hold "
+                             "at most %d wire groups",
+                             a->n_segments, CORE_ACTUATOR_MAX_WIRE_GROUPS);
+    if (a->type != CORE_ACTUATOR_LINEAR)
+        return 0;
+    double area_m2 = a->sma.wires * M_PI * a->sma.diameter_m * a->sma.diameter_m / 4;
+    double stress_MPa = a->bias_mass_kg * 9.81 / area_m2 * 1e-6;
+    if (stress_MPa <= WIRE_STRESS_LIMIT_MPA)
+        return 0;
+    yaml_node_t *at = manifest_find_key(d, map, "bias_mass_kg");
+    return manifest_fail(d, at ? at : map,
+                         "bias_mass_kg: %g kg stresses %d wire(s) of %g mm to %.4g MPa; NiTi "
+                         "breaks near 1000-1900 MPa (expected at most %.4g kg for %g MPa)",
+                         a->bias_mass_kg, a->sma.wires, a->sma.diameter_m * 1e3, stress_MPa,
+                         WIRE_STRESS_LIMIT_MPA * 1e6 * area_m2 / 9.81, WIRE_STRESS_LIMIT_MPA);
+}
+
 /* Consistency that needs the whole mapping: lengths, markers, defaults that
  * follow other keys. */
 static int actuator_finish(manifest_doc *d, actuator_parse *p, yaml_node_t *map)
@@ -356,7 +449,7 @@ static int actuator_finish(manifest_doc *d, actuator_parse *p, yaml_node_t *map)
     if (a->type == CORE_ACTUATOR_LINEAR) {
         if (!p->has_markers && a->n_markers == 2)
             a->markers_mm[1] = a->wire_length_m * 1e3;
-        return 0;
+        return model_limits(d, a, map);
     }
     if (!p->has_markers && default_beam_markers(d, a))
         return -1;
@@ -377,7 +470,7 @@ static int actuator_finish(manifest_doc *d, actuator_parse *p, yaml_node_t *map)
     if (a->wiring == CORE_WIRING_PER_SEGMENT && a->type != CORE_ACTUATOR_SERIES)
         return manifest_fail(d, manifest_find_key(d, map, "wiring"),
                              "wiring: per_segment needs type series (one wire group per segment)");
-    return 0;
+    return model_limits(d, a, map);
 }
 
 /* Parses an actuator mapping (a whole actuator.yaml, or inline). */

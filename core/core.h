@@ -260,6 +260,10 @@ typedef enum core_wiring {
                                    the groups in series electrically (same current) */
 } core_wiring;
 
+/* What the models can hold, checked when actuator.yaml is read. */
+#define CORE_ACTUATOR_MAX_HOLDERS 64     /* holders_mm entries */
+#define CORE_ACTUATOR_MAX_WIRE_GROUPS 16 /* segments with wiring: per_segment */
+
 typedef struct core_actuator {
     core_actuator_type type;
     core_sma_params sma;

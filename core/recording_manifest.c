@@ -188,8 +188,16 @@ static int recording_pair(manifest_doc *d, void *user, const char *key, yaml_nod
     if (!strcmp(key, "sensing_model"))
         return manifest_get_path(d, v, "sensing_model", r->dir, r->sensing_model_path,
                                  sizeof r->sensing_model_path);
-    if (!strcmp(key, "ambient_C"))
-        return manifest_get_number(d, v, "ambient_C", ANY, &r->ambient_C);
+    if (!strcmp(key, "ambient_C")) {
+        if (manifest_get_number(d, v, "ambient_C", ANY, &r->ambient_C))
+            return -1;
+        /* The convection laws and the material tables hold for air near a lab's room. */
+        if (!(r->ambient_C >= -60 && r->ambient_C <= 150))
+            return manifest_fail(d, v, "ambient_C: %g °C is not plausible: expected -60 to 150 "
+                                 "°C (the room around the actuator; docs/manifest.md)",
+                                 r->ambient_C);
+        return 0;
+    }
     if (!strcmp(key, "channels"))
         return manifest_each_pair(d, v, "channels", channels_pair, r);
     if (!strcmp(key, "sync"))

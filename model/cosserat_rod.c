@@ -231,8 +231,9 @@ model_cosserat *model_cosserat_create(const model_cosserat_params *p, double dt_
                            "thickness and modulus", i);
             return NULL;
         }
-    if (p->holders.n > 64) {
-        core_error_set(err, CORE_EXIT_USAGE, "Cosserat rod: at most 64 holders (got %zu)",
+    if (p->holders.n > CORE_ACTUATOR_MAX_HOLDERS) {
+        core_error_set(err, CORE_EXIT_USAGE, "Cosserat rod: at most %d holders (got %zu)",
+                       CORE_ACTUATOR_MAX_HOLDERS,
                        p->holders.n);
         return NULL;
     }

@@ -35,8 +35,8 @@ static void hist_rest(scalar_hist *h, double y)
 enum { H_T, H_SIGMA, H_XI, H_WORK, N_HIST }; /* per wire group */
 #define SIGMA_SCALE 1e8 /* Pa: KINSOL's unknowns are O(1) */
 #define TEMP_SCALE 10.0 /* °C */
-#define MAX_GROUPS 16   /* wire groups (wiring: per_segment) */
-#define MAX_HOLDERS 65 /* wire points: 64 holders and the tip anchor */
+#define MAX_GROUPS CORE_ACTUATOR_MAX_WIRE_GROUPS /* wire groups (wiring: per_segment) */
+#define MAX_HOLDERS (CORE_ACTUATOR_MAX_HOLDERS + 1) /* wire points: the holders and the tip anchor */
 #define MAX_Z (3 + 2 * MAX_GROUPS + MAX_HOLDERS)
 
 /* One wire group with its own hybrid SMA state: the whole wire (unimorph, or
@@ -914,7 +914,7 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
         if (advance_split(&u, drive, t_prev, t_new, bp, n_bp, &o, &c, &t_fail)) {
             core_error_set(err, CORE_EXIT_FAILURE,
                            "unimorph: time step did not converge at t = %.6g s (dt down to "
-                           "%g s; I = %g A, T = %.2f C, sigma = %.1f MPa, mode %s)", t_fail,
+                           "%g s; I = %g A, T = %.6g C, sigma = %.6g MPa, mode %s)", t_fail,
                            o.dt_s / (double)(1 << o.max_halvings),
                            model_drive_current(drive, t_fail), u.g[0].hist[H_T].h1,
                            u.g[0].hist[H_SIGMA].h1 * 1e-6, model_sma_mode_name(u.g[0].mode));

@@ -2,7 +2,9 @@
  * power log was emptied leaves none of the first run's model/score/sync
  * files and its report shows only this run; temporaries a killed run left
  * are removed; a second run into a locked folder exits 1 naming the
- * holder's pid; SIGTERM mid-run leaves no temporary.
+ * holder's pid; SIGTERM mid-run leaves no temporary; a model that fails
+ * on a current 1000 times too large names the log, its channel and the
+ * actuator file.
  * usage: test_app_run_rerun PATH/TO/smalab */
 #include "check.h"
 #include "core.h"
@@ -73,7 +75,7 @@ static void check_rerun_after_empty_log(void)
     check_write_file(dir, name, "half");
     snprintf(name, sizeof name, "out/plots/tip.png.tmp.%ld", dead);
     check_write_file(dir, name, "");
-    check_write_file(dir, "rec/default.dlog", "");
+    check_write_file(dir, "rec/datalog.csv", "");
     check_true("the rerun with an empty log is 1", run("run rec -o out") == 1);
     char ls[2048];
     listing("out", ls, sizeof ls);
@@ -154,27 +156,64 @@ static void check_sigterm(long delay_us)
     check_true("no temporary left", temporaries_in("out") + temporaries_in("out/plots") == 0);
 }
 
+/* rec/datalog.csv (N6705 CSV: Sample,Volt avg 1,Curr avg 1,...) with the
+ * current column times `factor`. */
+static int scale_current(double factor)
+{
+    char in[512], out[512], line[512];
+    snprintf(in, sizeof in, "%s/log.bak", dir);
+    snprintf(out, sizeof out, "%s/rec/datalog.csv", dir);
+    FILE *fi = fopen(in, "r"), *fo = fopen(out, "w");
+    if (!fi || !fo)
+        return -1;
+    while (fgets(line, sizeof line, fi)) {
+        long sample;
+        double v1, c, v2, v3;
+        if (sscanf(line, "%ld,%lf,%lf,%lf,%lf", &sample, &v1, &c, &v2, &v3) == 5)
+            fprintf(fo, "%ld,%.9g,%.9g,%.9g,%.9g\n", sample, v1, c * factor, v2, v3);
+        else
+            fputs(line, fo);
+    }
+    fclose(fi);
+    return fclose(fo);
+}
+
+static void check_model_failure_names_inputs(void)
+{
+    check_true("the log's current scaled by 1000", scale_current(1000) == 0);
+    check_true("the run is 1", run("run rec -o out") == 1);
+    check_true("the model failed", check_file_has(dir, "stderr.txt", "model failed"));
+    check_true("the message names the log and its channel",
+               check_file_has(dir, "stderr.txt", "current from rec/datalog.csv, channels.current "
+                                                 "output 1, peak"));
+    check_true("the actuator file and the ambient",
+               check_file_has(dir, "stderr.txt", "actuator rec/actuator.yaml") &&
+                   check_file_has(dir, "stderr.txt", "ambient_C 21 from rec/recording.yaml"));
+    check_true("and the run left no model.csv", !exists("out/model.csv"));
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2 || !mkdtemp(dir))
         return 1;
     smalab = argv[1];
-    if (run("sample linear-step -o rec --duration 3 --size 320x256") != 0)
+    if (run("sample linear-step -o rec --duration 3 --size 320x256 --log n6705-csv") != 0)
         return 1;
     check_true("the first run is 0", run("run rec -o out") == 0);
     check_true("it wrote sync.json, model.csv, scores.json",
                exists("out/sync.json") && exists("out/model.csv") && exists("out/scores.json"));
     char cmd[1024];
-    snprintf(cmd, sizeof cmd, "cp %s/rec/default.dlog %s/log.bak", dir, dir);
+    snprintf(cmd, sizeof cmd, "cp %s/rec/datalog.csv %s/log.bak", dir, dir);
     if (system(cmd) != 0)
         return 1;
     check_rerun_after_empty_log();
-    snprintf(cmd, sizeof cmd, "cp %s/log.bak %s/rec/default.dlog", dir, dir);
+    snprintf(cmd, sizeof cmd, "cp %s/log.bak %s/rec/datalog.csv", dir, dir);
     if (system(cmd) != 0)
         return 1;
     check_lock();
     for (long us = 300000; us <= 1500000; us += 600000)
         check_sigterm(us);
+    check_model_failure_names_inputs();
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     if (system(cmd) != 0)
         return 1;

@@ -184,6 +184,28 @@ static void test_actuator_errors(void)
     check_error("yaml syntax", "a.yaml", "type: unimorph\nbeam: {length_mm: 1\n", 3, "syntax");
     check_error("prestrain fraction", "a.yaml", "type: unimorph\nsma: {prestrain: 4.25}\n", 2,
                 "prestrain");
+    /* Implausible values are refused where they are written (issue 19 #10). */
+    check_error("diameter 1e-9 mm", "a.yaml", "type: unimorph\nsma: {diameter_mm: 1e-9}\n", 2,
+                "sma.diameter_mm: 1e-09 is not plausible: expected 0.01 to 5");
+    check_error("payload 1e6 kg", "a.yaml", "type: unimorph\n\npayload_kg: 1e6\n", 3,
+                "payload_kg: 1e+06 is not plausible");
+    check_error("beam 100 m thick", "a.yaml", "type: unimorph\nbeam:\n  thickness_mm: 1e5\n", 3,
+                "beam.thickness_mm");
+    char holders[512] = "type: unimorph\nbeam: {length_mm: 100}\nholders_mm: [1";
+    for (int i = 2; i <= 65; i++)
+        snprintf(holders + strlen(holders), sizeof holders - strlen(holders), ", %d", i);
+    strcat(holders, "]\n");
+    check_error("65 holders", "a.yaml", holders, 3, "65 holders; the models hold at most 64");
+    /* 5 kg on one 0.1 mm wire: 5 * 9.81 / (pi/4 * (1e-4 m)^2) = 6245.4 MPa. */
+    check_error("wire stress", "a.yaml", "type: linear\nsma: {wires: 1}\nbias_mass_kg: 5\n", 3,
+                "to 6245 MPa");
+    core_actuator ok;
+    core_error err;
+    /* 1.2 kg: 1499 MPa, just under the 1500 MPa limit. */
+    int status = load_actuator("type: linear\nsma: {wires: 1}\nbias_mass_kg: 1.2\n", &ok, &err);
+    check_true("1.2 kg on one 0.1 mm wire is accepted", status == 0);
+    if (status == 0)
+        core_actuator_free(&ok);
 }
 
 static void test_recording(void)
@@ -271,6 +293,8 @@ static void test_recording_errors(void)
 {
     check_error("missing video", "recording.yaml", "name: x\nactuator: act.yaml\n", 1, "'video'");
     check_error("missing actuator", "recording.yaml", "video: v.mov\n", 1, "'actuator'");
+    check_error("ambient 1e300", "recording.yaml", "video: v.mov\nactuator: act.yaml\nambient_C: 1e300\n",
+                3, "ambient_C: 1e+300 °C is not plausible: expected -60 to 150");
     check_error("image sequence needs fps", "recording.yaml", "actuator: act.yaml\nvideo: f/%04d.png\n",
                 2, "capture_fps");
     check_error("unknown key", "recording.yaml", "video: v.mov\nactuator: act.yaml\nfps: 3\n", 3, "'fps'");

@@ -16,6 +16,7 @@ struct capture_writer {
     size_t frame_stride;
     char path[4096];
     char tmp_path[4200];
+    int temp_slot; /* core_temp_register: removed on SIGINT/SIGTERM */
     int width, height, channels;
     long frames;
 };
@@ -97,6 +98,7 @@ capture_writer *capture_writer_open_with(const char *path, int width, int height
     }
     snprintf(w->path, sizeof w->path, "%s", path);
     temporary_name(path, w->tmp_path, sizeof w->tmp_path);
+    w->temp_slot = core_temp_register(w->tmp_path);
     w->width = width;
     w->height = height;
     w->channels = channels;
@@ -108,6 +110,7 @@ capture_writer *capture_writer_open_with(const char *path, int width, int height
     w->frame = calloc(w->frame_stride * (size_t)height + 64, 1);
     if (!w->frame) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+        core_temp_unregister(w->temp_slot);
         free(w);
         return NULL;
     }
@@ -119,6 +122,7 @@ capture_writer *capture_writer_open_with(const char *path, int width, int height
     if (!w->enc) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot write H.264 video: %s", path, msg);
         remove(w->tmp_path);
+        core_temp_unregister(w->temp_slot);
         free(w->frame);
         free(w);
         return NULL;
@@ -153,6 +157,7 @@ int capture_writer_close(capture_writer *w, core_error *err)
                             w->path, strerror(errno));
         remove(w->tmp_path);
     }
+    core_temp_unregister(w->temp_slot);
     free(w->frame);
     free(w);
     return rc;
@@ -165,6 +170,7 @@ void capture_writer_abort(capture_writer *w)
     char msg[512];
     w->av->writer_close(w->enc, 0, msg, sizeof msg);
     remove(w->tmp_path);
+    core_temp_unregister(w->temp_slot);
     free(w->frame);
     free(w);
 }

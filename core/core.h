@@ -156,6 +156,18 @@ void core_csv_abort(core_csv_writer *w);
 typedef int (*core_csv_row_fn)(void *user, size_t line, size_t n_fields,
                                const char *const *fields, core_error *err);
 int core_csv_read(const char *path, core_csv_row_fn on_row, void *user, core_error *err);
+/* The same over an open stream (a file, or fmemopen'd bytes for the fuzz
+ * targets), errors naming `name`; with `max_lines` > 0 reading ends, as at
+ * the end of the file, once that many lines (and at most a few kB more) are
+ * read: a header probe's bound. core_csv_read refuses what is not a
+ * regular file (/dev/zero, a FIFO); both refuse a line longer than
+ * CORE_CSV_MAX_LINE bytes, so no field grows without bound. */
+#define CORE_CSV_MAX_LINE (1 << 20)
+int core_csv_read_stream(FILE *fp, const char *name, size_t max_lines, core_csv_row_fn on_row,
+                         void *user, core_error *err);
+/* Opens `path` for reading when it is a regular file; else NULL with `err`
+ * set (status 1) naming the file and `what` it should have been. */
+FILE *core_open_regular(const char *path, const char *what, core_error *err);
 
 /* Parses a whole field as a finite double ("8.87E-05", "-1", " 2.5 ").
  * Returns 0 on success; -1 for an empty, non-numeric or non-finite field. */

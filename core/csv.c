@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 int core_csv_open(core_csv_writer *w, const char *path, const char *const *columns,
                   size_t n_columns, core_error *err)
@@ -129,47 +130,86 @@ static void on_record(int c, void *ctx)
     r->record_started = 0;
 }
 
-int core_csv_read(const char *path, core_csv_row_fn on_row, void *user, core_error *err)
+/* Feeds one chunk of bytes to libcsv line by line, so that records know
+ * the line they started on; a line longer than CORE_CSV_MAX_LINE stops it. */
+static void feed(struct csv_parser *p, reader *r, const char *buf, size_t got, size_t *line_len,
+                 const char *name)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open: %s", path,
-                              strerror(errno));
-    struct csv_parser p;
-    if (csv_init(&p, CSV_APPEND_NULL) != 0) {
-        fclose(fp);
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot start CSV parser", path);
+    size_t start = 0;
+    for (size_t i = 0; i < got && !r->stop; i++) {
+        if (buf[i] != '\n') {
+            if (++*line_len > CORE_CSV_MAX_LINE)
+                r->stop = core_error_set(r->err, CORE_EXIT_FAILURE,
+                                         "%s:%zu: line longer than %d bytes; expected a CSV "
+                                         "table",
+                                         name, r->line, CORE_CSV_MAX_LINE);
+            continue;
+        }
+        if (csv_parse(p, buf + start, i + 1 - start, on_field, on_record, r) != i + 1 - start)
+            r->stop = core_error_set(r->err, CORE_EXIT_FAILURE, "%s:%zu: malformed CSV: %s", name,
+                                     r->line, csv_strerror(csv_error(p)));
+        start = i + 1;
+        *line_len = 0;
+        r->line++;
     }
+    if (!r->stop && start < got &&
+        csv_parse(p, buf + start, got - start, on_field, on_record, r) != got - start)
+        r->stop = core_error_set(r->err, CORE_EXIT_FAILURE, "%s:%zu: malformed CSV: %s", name,
+                                 r->line, csv_strerror(csv_error(p)));
+}
+
+int core_csv_read_stream(FILE *fp, const char *name, size_t max_lines, core_csv_row_fn on_row,
+                         void *user, core_error *err)
+{
+    struct csv_parser p;
+    if (csv_init(&p, CSV_APPEND_NULL) != 0)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot start CSV parser", name);
     reader r = {.on_row = on_row, .user = user, .err = err, .line = 1};
     char buf[1 << 16];
-    size_t got;
-    while (!r.stop && (got = fread(buf, 1, sizeof buf, fp)) > 0) {
-        /* Feed line by line so records know the line they started on. */
-        size_t start = 0;
-        for (size_t i = 0; i < got && !r.stop; i++) {
-            if (buf[i] != '\n')
-                continue;
-            if (csv_parse(&p, buf + start, i + 1 - start, on_field, on_record, &r) != i + 1 - start)
-                r.stop = core_error_set(err, CORE_EXIT_FAILURE, "%s:%zu: malformed CSV: %s",
-                                        path, r.line, csv_strerror(csv_error(&p)));
-            start = i + 1;
-            r.line++;
-        }
-        if (!r.stop && start < got &&
-            csv_parse(&p, buf + start, got - start, on_field, on_record, &r) != got - start)
-            r.stop = core_error_set(err, CORE_EXIT_FAILURE, "%s:%zu: malformed CSV: %s", path,
-                                    r.line, csv_strerror(csv_error(&p)));
+    size_t got, line_len = 0;
+    size_t want = sizeof buf;
+    while (!r.stop && (!max_lines || r.line <= max_lines) && (got = fread(buf, 1, want, fp)) > 0) {
+        feed(&p, &r, buf, got, &line_len, name);
+        want = max_lines ? 4096 : sizeof buf; /* stop within a few kB of the last line */
     }
     if (!r.stop && ferror(fp))
-        r.stop = core_error_set(err, CORE_EXIT_FAILURE, "%s: read error", path);
+        r.stop = core_error_set(err, CORE_EXIT_FAILURE, "%s: read error: %s", name,
+                                strerror(errno));
     if (!r.stop)
         csv_fini(&p, on_field, on_record, &r);
     csv_free(&p);
-    fclose(fp);
     for (size_t i = 0; i < r.cap_fields; i++)
         free(r.fields[i]);
     free(r.fields);
     return r.stop ? -1 : 0;
+}
+
+FILE *core_open_regular(const char *path, const char *what, core_error *err)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) {
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open %s: %s", path, what,
+                       strerror(errno));
+        return NULL;
+    }
+    struct stat st;
+    if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode)) {
+        fclose(fp);
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: not a regular file; expected a %s", path,
+                       what);
+        return NULL;
+    }
+    return fp;
+}
+
+int core_csv_read(const char *path, core_csv_row_fn on_row, void *user, core_error *err)
+{
+    FILE *fp = core_open_regular(path, "CSV table", err);
+    if (!fp)
+        return -1;
+    int rc = core_csv_read_stream(fp, path, 0, on_row, user, err);
+    fclose(fp);
+    return rc;
 }
 
 int core_parse_double(const char *text, double *out)

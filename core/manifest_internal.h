@@ -37,8 +37,13 @@ int manifest_fail(manifest_doc *d, const yaml_node_t *n, const char *fmt, ...)
 const char *manifest_scalar_text(const yaml_node_t *n);
 /* "a mapping", "a list" or "a value", for messages. */
 const char *manifest_node_kind(const yaml_node_t *n);
-/* Opens and parses `path` into `d`; a syntax error names its line. */
+/* Opens and parses `path` into `d`; a syntax error names its line. Only a
+ * regular file of at most 1 MiB, nested at most 64 levels, is parsed. */
 int manifest_doc_open(manifest_doc *d, const char *path, core_error *err);
+/* The same for `len` bytes of YAML text in memory, errors named `name`
+ * (the fuzz target's entry: no file system). `text` is only borrowed. */
+int manifest_doc_open_text(manifest_doc *d, const char *text, size_t len, const char *name,
+                           core_error *err);
 /* Calls `on_pair` for each key of mapping `map`; keys must be plain text and
  * appear once. */
 int manifest_each_pair(manifest_doc *d, yaml_node_t *map, const char *what,
@@ -66,5 +71,10 @@ int manifest_get_number_list(manifest_doc *d, yaml_node_t *n, const char *key, m
 /* Reads an actuator mapping (a file's root or recording.yaml's inline
  * `actuator:`) into `a`, with defaults for every key not given. */
 int manifest_actuator_parse_map(manifest_doc *d, yaml_node_t *map, core_actuator *a);
+/* recording.yaml's defaults (ambient 21 C, LED auto, ...) in a zeroed `r`. */
+void manifest_recording_defaults(core_recording *r);
+/* Reads the recording keys of the open document `d` into `r` (defaults,
+ * r->dir and r->name already set) and deletes the document; 0 or -1. */
+int manifest_recording_parse(manifest_doc *d, core_recording *r);
 
 #endif

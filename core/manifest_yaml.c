@@ -48,33 +48,111 @@ const char *manifest_node_kind(const yaml_node_t *n)
     return "a value";
 }
 
-/* Opens and parses `path` into `d`; a syntax error names its line. */
-int manifest_doc_open(manifest_doc *d, const char *path, core_error *err)
+/* A manifest is a few kB; these bound what a hostile or broken file can cost
+ * before libyaml builds a document from it (100k nested levels took 35-86 s). */
+#define MANIFEST_MAX_BYTES (1 << 20)
+#define MANIFEST_MAX_DEPTH 64
+
+static int syntax_error(manifest_doc *d, const yaml_parser_t *parser)
 {
-    d->file = path;
-    d->err = err;
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return core_error_set(err, CORE_EXIT_USAGE, "%s: cannot open: %s", path, strerror(errno));
+    return core_error_set(d->err, CORE_EXIT_USAGE, "%s:%zu: YAML syntax error: %s", d->file,
+                          parser->problem_mark.line + 1,
+                          parser->problem ? parser->problem : "unknown");
+}
+
+/* One cheap pass of libyaml's event parser: the nesting depth of every
+ * mapping and list, refused past MANIFEST_MAX_DEPTH at its line. */
+static int check_depth(manifest_doc *d, const char *text, size_t len)
+{
     yaml_parser_t parser;
     yaml_parser_initialize(&parser);
-    yaml_parser_set_input_file(&parser, fp);
+    yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
+    int depth = 0, rc = 0, done = 0;
+    while (!done && rc == 0) {
+        yaml_event_t ev;
+        if (!yaml_parser_parse(&parser, &ev)) {
+            rc = syntax_error(d, &parser);
+            break;
+        }
+        if (ev.type == YAML_MAPPING_START_EVENT || ev.type == YAML_SEQUENCE_START_EVENT)
+            depth++;
+        else if (ev.type == YAML_MAPPING_END_EVENT || ev.type == YAML_SEQUENCE_END_EVENT)
+            depth--;
+        if (depth > MANIFEST_MAX_DEPTH)
+            rc = core_error_set(d->err, CORE_EXIT_USAGE,
+                                "%s:%zu: nested %d levels deep; a manifest nests at most %d",
+                                d->file, ev.start_mark.line + 1, depth, MANIFEST_MAX_DEPTH);
+        done = ev.type == YAML_STREAM_END_EVENT;
+        yaml_event_delete(&ev);
+    }
+    yaml_parser_delete(&parser);
+    return rc;
+}
+
+int manifest_doc_open_text(manifest_doc *d, const char *text, size_t len, const char *name,
+                           core_error *err)
+{
+    d->file = name;
+    d->err = err;
+    if (len > MANIFEST_MAX_BYTES)
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "%s: more than %d bytes (1 MiB), the limit of a manifest", name,
+                              MANIFEST_MAX_BYTES);
+    if (check_depth(d, text, len))
+        return -1;
+    yaml_parser_t parser;
+    yaml_parser_initialize(&parser);
+    yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
     int ok = yaml_parser_load(&parser, &d->yaml);
     if (!ok)
-        core_error_set(err, CORE_EXIT_USAGE, "%s:%zu: YAML syntax error: %s", path,
-                       parser.problem_mark.line + 1, parser.problem ? parser.problem : "unknown");
+        syntax_error(d, &parser);
     yaml_parser_delete(&parser);
-    fclose(fp);
     if (!ok)
         return -1;
     yaml_node_t *root = yaml_document_get_root_node(&d->yaml);
     if (!root || root->type != YAML_MAPPING_NODE) {
         size_t line = root ? manifest_line_of(root) : 1;
         yaml_document_delete(&d->yaml);
-        return core_error_set(err, CORE_EXIT_USAGE, "%s:%zu: expected a mapping of keys", path,
+        return core_error_set(err, CORE_EXIT_USAGE, "%s:%zu: expected a mapping of keys", name,
                               line);
     }
     return 0;
+}
+
+/* The file's bytes, at most MANIFEST_MAX_BYTES + 1 of them (so that a larger
+ * file is seen as larger); a regular file only (not /dev/zero, a FIFO, a folder). */
+static char *read_bounded(const char *path, size_t *len, core_error *err)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) {
+        core_error_set(err, CORE_EXIT_USAGE, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    struct stat st;
+    char *text = NULL;
+    if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode))
+        core_error_set(err, CORE_EXIT_USAGE, "%s: not a regular file; expected a YAML manifest",
+                       path);
+    else if (!(text = malloc(MANIFEST_MAX_BYTES + 1)))
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
+    else if ((*len = fread(text, 1, MANIFEST_MAX_BYTES + 1, fp)), ferror(fp)) {
+        core_error_set(err, CORE_EXIT_USAGE, "%s: read error: %s", path, strerror(errno));
+        free(text);
+        text = NULL;
+    }
+    fclose(fp);
+    return text;
+}
+
+int manifest_doc_open(manifest_doc *d, const char *path, core_error *err)
+{
+    size_t len = 0;
+    char *text = read_bounded(path, &len, err);
+    if (!text)
+        return -1;
+    int rc = manifest_doc_open_text(d, text, len, path, err);
+    free(text);
+    return rc;
 }
 
 /* Calls `on_pair` for each key of mapping `map`; keys must be plain text and

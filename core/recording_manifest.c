@@ -262,37 +262,47 @@ static void default_name(core_recording *r)
     snprintf(r->name, sizeof r->name, "%.*s", (int)sizeof r->name - 1, base);
 }
 
-int core_recording_load(core_recording *r, const char *path, core_error *err)
+void manifest_recording_defaults(core_recording *r)
 {
     memset(r, 0, sizeof *r);
     r->ambient_C = 21.0;
     r->led_mode = CORE_LED_AUTO;
     r->log_zero_mode = CORE_LOG_ZERO_WAVEFORM;
     r->current.output = 1; /* the logger's first output, as on the seed's bench */
+}
+
+int manifest_recording_parse(manifest_doc *d, core_recording *r)
+{
+    yaml_node_t *root = yaml_document_get_root_node(&d->yaml);
+    recording_parse p = {r, NULL, NULL, NULL};
+    int rc = manifest_each_pair(d, root, "recording", recording_pair, &p);
+    if (rc == 0 && !p.video)
+        rc = manifest_fail(d, root,
+                           "missing required key 'video' (the video file or an image-sequence "
+                           "pattern such as frames/%%05d.tif)");
+    if (rc == 0 && strchr(r->video_path, '%') && !p.capture_fps)
+        rc = manifest_fail(d, p.video,
+                           "video: an image sequence has no sidecar; capture_fps is required");
+    if (rc == 0 && !p.actuator)
+        rc = manifest_fail(d, root,
+                           "missing required key 'actuator' (a file such as actuator.yaml, or an "
+                           "inline mapping)");
+    if (rc == 0)
+        rc = recording_actuator(d, &p);
+    yaml_document_delete(&d->yaml);
+    return rc;
+}
+
+int core_recording_load(core_recording *r, const char *path, core_error *err)
+{
+    manifest_recording_defaults(r);
     if (recording_locate(r, path, err))
         return -1;
     default_name(r);
     manifest_doc d;
     if (manifest_doc_open(&d, r->manifest_path, err))
         return -1;
-    yaml_node_t *root = yaml_document_get_root_node(&d.yaml);
-    recording_parse p = {r, NULL, NULL, NULL};
-    int rc = manifest_each_pair(&d, root, "recording", recording_pair, &p);
-    if (rc == 0 && !p.video)
-        rc = manifest_fail(&d, root,
-                           "missing required key 'video' (the video file or an image-sequence "
-                           "pattern such as frames/%%05d.tif)");
-    if (rc == 0 && strchr(r->video_path, '%') && !p.capture_fps)
-        rc = manifest_fail(&d, p.video,
-                           "video: an image sequence has no sidecar; capture_fps is required");
-    if (rc == 0 && !p.actuator)
-        rc = manifest_fail(&d, root,
-                           "missing required key 'actuator' (a file such as actuator.yaml, or an "
-                           "inline mapping)");
-    if (rc == 0)
-        rc = recording_actuator(&d, &p);
-    yaml_document_delete(&d.yaml);
-    return rc;
+    return manifest_recording_parse(&d, r);
 }
 
 void core_recording_free(core_recording *r)

@@ -11,7 +11,33 @@
 #include <sys/types.h>
 
 #define CHUNK_SAMPLES 4096
-#define DLOG_MAX_HEADER (16L << 20)
+#define CSV_MAX_HEADER_LINES 20
+#define DLOG_MAX_HEADER (1L << 20) /* a .dlog header is a few kB of XML */
+
+/* The log's bytes as a stream: the caller's buffer (sync_log_open_buffer)
+ * or the file, which must be a regular one (not /dev/zero or a FIFO). */
+static FILE *log_fopen(const sync_log_info *info, core_error *err)
+{
+    if (!info->buffer)
+        return core_open_regular(info->path, "power log", err);
+    /* fmemopen reads; it never writes through the cast */
+    FILE *fp = fmemopen((void *)info->buffer, info->buffer_size, "rb");
+    if (!fp)
+        core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open: %s", info->path,
+                       strerror(errno));
+    return fp;
+}
+
+static int csv_read(const sync_log_info *info, size_t max_lines, core_csv_row_fn on_row,
+                    void *user, core_error *err)
+{
+    FILE *fp = log_fopen(info, err);
+    if (!fp)
+        return -1;
+    int rc = core_csv_read_stream(fp, info->path, max_lines, on_row, user, err);
+    fclose(fp);
+    return rc;
+}
 
 /* --- column names ---------------------------------------------------------- */
 
@@ -98,8 +124,8 @@ int sync_log_find(const sync_log_info *info, const core_channel_ref *ref, sync_q
 static const char *tag_value(const char *from, const char *to, const char *tag)
 {
     size_t n = strlen(tag);
-    for (const char *p = from; p + n <= to; p++)
-        if (memcmp(p, tag, n) == 0)
+    for (const char *p = from; p && p + n <= to; p = memchr(p + 1, tag[0], (size_t)(to - p - 1)))
+        if (*p == tag[0] && memcmp(p, tag, n) == 0)
             return p + n;
     return NULL;
 }
@@ -320,6 +346,11 @@ static int probe_row(void *user, size_t line, size_t n, const char *const *field
 {
     csv_probe *pr = user;
     sync_log_info *info = pr->info;
+    if (!pr->header_line && line > CSV_MAX_HEADER_LINES)
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "%s: no column header (\"Sample,...\" or \"Time,...\") in the "
+                              "first %d lines",
+                              info->path, CSV_MAX_HEADER_LINES);
     if (n == 0 || (n == 1 && skip_space(fields[0])[0] == '\0'))
         return 0;
     if (pr->header_line) {
@@ -350,27 +381,20 @@ static int probe_row(void *user, size_t line, size_t n, const char *const *field
         pr->trigger_sample = (long long)llround(v);
         return 0;
     }
-    if (probe_header_row(pr, line, n, fields, err))
-        return -1;
-    if (!pr->header_line && line > 20)
-        return core_error_set(err, CORE_EXIT_FAILURE,
-                              "%s: no column header (\"Sample,...\" or \"Time,...\") in the "
-                              "first 20 lines",
-                              info->path);
-    return 0;
+    return probe_header_row(pr, line, n, fields, err) ? -1 : 0;
 }
 
 static int csv_open(sync_log_info *info, core_error *err)
 {
     csv_probe pr = {.info = info};
     info->interval_s = NAN;
-    if (core_csv_read(info->path, probe_row, &pr, err) && !pr.done)
+    if (csv_read(info, 3 * CSV_MAX_HEADER_LINES, probe_row, &pr, err) && !pr.done)
         return -1;
     if (!pr.header_line)
         return core_error_set(err, CORE_EXIT_FAILURE,
                               "%s: not a power log: no .dlog header and no CSV column header "
-                              "(\"Sample,...\" or \"Time,...\")",
-                              info->path);
+                              "(\"Sample,...\" or \"Time,...\") in the first %d lines",
+                              info->path, CSV_MAX_HEADER_LINES);
     if (info->format == SYNC_LOG_N6705_CSV && !(info->interval_s > 0))
         return core_error_set(err, CORE_EXIT_FAILURE,
                               "%s: N6705 export without \"Sample interval: ...\" before line %zu",
@@ -389,14 +413,11 @@ static int csv_open(sync_log_info *info, core_error *err)
     return 0;
 }
 
-int sync_log_open(sync_log_info *info, const char *path, core_error *err)
+static int log_open(sync_log_info *info, core_error *err)
 {
-    memset(info, 0, sizeof *info);
-    snprintf(info->path, sizeof info->path, "%s", path);
-    FILE *fp = fopen(path, "rb");
+    FILE *fp = log_fopen(info, err);
     if (!fp)
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open power log: %s", path,
-                              strerror(errno));
+        return -1;
     char head[512];
     size_t got = fread(head, 1, sizeof head - 1, fp);
     head[got] = '\0';
@@ -411,6 +432,24 @@ int sync_log_open(sync_log_info *info, const char *path, core_error *err)
         rc = csv_open(info, err);
     }
     return rc;
+}
+
+int sync_log_open(sync_log_info *info, const char *path, core_error *err)
+{
+    memset(info, 0, sizeof *info);
+    snprintf(info->path, sizeof info->path, "%s", path);
+    return log_open(info, err);
+}
+
+int sync_log_open_buffer(sync_log_info *info, const void *data, size_t size, const char *name,
+                         core_error *err)
+{
+    memset(info, 0, sizeof *info);
+    snprintf(info->path, sizeof info->path, "%s", name);
+    static const char empty[1];
+    info->buffer = size ? data : empty;
+    info->buffer_size = size;
+    return log_open(info, err);
 }
 
 /* --- streaming ------------------------------------------------------------------ */
@@ -449,10 +488,9 @@ static int flush(streamer *s, core_error *err)
 static int dlog_stream(streamer *s, core_error *err)
 {
     const sync_log_info *info = s->info;
-    FILE *fp = fopen(info->path, "rb");
+    FILE *fp = log_fopen(info, err);
     if (!fp)
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open: %s", info->path,
-                              strerror(errno));
+        return -1;
     long long start = 0;
     double first = s->from_time_s / info->interval_s;
     if (first >= (double)info->n_samples)
@@ -581,7 +619,7 @@ int sync_log_stream(const sync_log_info *info, const int *columns, size_t n_sele
     if (info->format == SYNC_LOG_DLOG) {
         rc = dlog_stream(s, err);
     } else {
-        rc = core_csv_read(info->path, csv_stream_row, s, err);
+        rc = csv_read(info, 0, csv_stream_row, s, err);
         if (rc && s->stopped)
             rc = 0;
         else if (!rc)
@@ -599,22 +637,40 @@ int sync_log_stream(const sync_log_info *info, const int *columns, size_t n_sele
 
 typedef struct scan_state {
     sync_current_scan *scan;
-    size_t max_points;
-    size_t n, cap;
+    size_t n, cap;  /* block means held; at most cap of them */
+    size_t alloc;   /* room in t, y: grows to cap, so a short log stays small */
     double *t, *y;
     double acc_t, acc_y;
     size_t acc_n;
 } scan_state;
 
-static void scan_push(scan_state *st)
+static int scan_grow(scan_state *st)
 {
+    size_t alloc = st->alloc ? 2 * st->alloc : CHUNK_SAMPLES;
+    alloc = alloc < st->cap ? alloc : st->cap;
+    double *t = realloc(st->t, alloc * sizeof *t);
+    if (t)
+        st->t = t;
+    double *y = t ? realloc(st->y, alloc * sizeof *y) : NULL;
+    if (y)
+        st->y = y;
+    if (!y)
+        return -1;
+    st->alloc = alloc;
+    return 0;
+}
+
+static int scan_push(scan_state *st)
+{
+    if (st->n == st->alloc && scan_grow(st))
+        return -1;
     st->t[st->n] = st->acc_t / (double)st->acc_n;
     st->y[st->n] = st->acc_y / (double)st->acc_n;
     st->n++;
     st->acc_t = st->acc_y = 0;
     st->acc_n = 0;
     if (st->n < st->cap)
-        return;
+        return 0;
     /* Full: merge pairs, the block doubles (constant memory for any length). */
     for (size_t i = 0; i < st->n / 2; i++) {
         st->t[i] = 0.5 * (st->t[2 * i] + st->t[2 * i + 1]);
@@ -622,11 +678,11 @@ static void scan_push(scan_state *st)
     }
     st->n /= 2;
     st->scan->block *= 2;
+    return 0;
 }
 
 static int scan_chunk(void *user, const sync_log_chunk *c, core_error *err)
 {
-    (void)err;
     scan_state *st = user;
     sync_current_scan *scan = st->scan;
     if (scan->n_samples == 0)
@@ -636,8 +692,8 @@ static int scan_chunk(void *user, const sync_log_chunk *c, core_error *err)
     for (size_t i = 0; i < c->n; i++) {
         st->acc_t += c->time_s[i];
         st->acc_y += c->values[i];
-        if (++st->acc_n == scan->block)
-            scan_push(st);
+        if (++st->acc_n == scan->block && scan_push(st))
+            return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
     }
     return 0;
 }
@@ -649,18 +705,14 @@ int sync_current_scan_run(const sync_log_info *info, int current, size_t max_poi
     scan->block = 1;
     scan_state st = {.scan = scan, .cap = max_points < 64 ? 64 : max_points};
     st.cap += st.cap & 1;
-    st.t = malloc(st.cap * sizeof *st.t);
-    st.y = malloc(st.cap * sizeof *st.y);
-    int rc = (!st.t || !st.y) ? core_error_set(err, CORE_EXIT_FAILURE, "out of memory") : 0;
-    if (!rc)
-        rc = sync_log_stream(info, &current, 1, -INFINITY, scan_chunk, &st, err);
-    if (!rc && st.acc_n)
-        scan_push(&st);
+    int rc = sync_log_stream(info, &current, 1, -INFINITY, scan_chunk, &st, err);
+    if (!rc && st.acc_n && scan_push(&st))
+        rc = core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
     if (!rc) {
         scan->decimated = core_series_create(st.n);
         if (!scan->decimated)
             rc = core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
-        else {
+        else if (st.n) {
             memcpy(scan->decimated->time_s, st.t, st.n * sizeof *st.t);
             memcpy(scan->decimated->value, st.y, st.n * sizeof *st.y);
         }

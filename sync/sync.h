@@ -95,13 +95,22 @@ typedef struct sync_log_info {
     int field_of_column[SYNC_LOG_MAX_COLUMNS]; /* CSV field index of columns[j] */
     size_t n_fields;          /* CSV fields per data row */
     int truncated_frame;      /* .dlog: 1 when the last frame is incomplete (dropped) */
+    const void *buffer;       /* sync_log_open_buffer's bytes (borrowed; they must
+                                 outlive every read), NULL for a file */
+    size_t buffer_size;
 } sync_log_info;
 
 /* Reads the header of the log at `path` and detects its format from its
  * content (never the extension). Warnings (a .dlog count that does not
  * match the file size, a truncated last frame) go to stderr. Status 1 on
- * error, naming the file and line. */
+ * error, naming the file and line: a path that is not a regular file
+ * (/dev/zero, a FIFO), a CSV line over 1 MiB, a CSV without its column
+ * header in the first 20 lines, a .dlog header over 1 MiB. */
 int sync_log_open(sync_log_info *info, const char *path, core_error *err);
+/* The same for `size` bytes in memory, errors naming `name` (the fuzz
+ * targets' entry: no file system). Every later read of `info` reads `data`. */
+int sync_log_open_buffer(sync_log_info *info, const void *data, size_t size, const char *name,
+                         core_error *err);
 
 /* Index into info->columns of the channel `ref` (an output number or a
  * column name, core.h) carrying `quantity`; the average column is chosen for

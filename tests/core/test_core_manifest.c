@@ -302,6 +302,45 @@ static void test_recording_errors(void)
                core_recording_load(&r, "/nonexistent/smalab", &err) != 0 && err.status == 2);
 }
 
+/* Resource bounds before libyaml builds a document (issue 19 item 9): a
+ * 100k-level nesting, a file over 1 MiB and /dev/zero are refused with the limit. */
+static void test_bounds(void)
+{
+    size_t depth = 100000;
+    char *deep = malloc(2 * depth + 32);
+    strcpy(deep, "type: unimorph\nx: ");
+    size_t n = strlen(deep);
+    memset(deep + n, '[', depth);
+    memset(deep + n + depth, ']', depth);
+    strcpy(deep + n + 2 * depth, "\n");
+    check_error("100k nested lists", "a.yaml", deep, 2, "at most 64");
+    /* 64 levels (the root mapping and 63 lists) still parse: the next error is the key */
+    n = strlen("type: unimorph\nx: ");
+    memset(deep + n, '[', 63);
+    memset(deep + n + 63, ']', 63);
+    strcpy(deep + n + 126, "\n");
+    check_error("64 levels parse", "a.yaml", deep, 2, "unknown key 'x'");
+    free(deep);
+
+    size_t big = (1 << 20) + 1;
+    char *text = malloc(big + 1);
+    memset(text, '#', big);
+    memcpy(text, "type: unimorph\n", 15);
+    text[big] = '\0';
+    core_actuator a;
+    core_error err;
+    int status = load_actuator(text, &a, &err);
+    check_true("1 MiB + 1 byte manifest refused, status 2", status == CORE_EXIT_USAGE);
+    check_true("size message names the file and 1 MiB",
+               strstr(err.message, "a.yaml") && strstr(err.message, "1048576 bytes (1 MiB)"));
+    printf("  (message: %s)\n", err.message);
+    free(text);
+    core_error_clear(&err);
+    check_true("/dev/zero refused, status 2",
+               core_actuator_load(&a, "/dev/zero", &err) != 0 && err.status == CORE_EXIT_USAGE &&
+                   strstr(err.message, "/dev/zero: not a regular file"));
+}
+
 int main(void)
 {
     if (!mkdtemp(dir))
@@ -311,6 +350,7 @@ int main(void)
     test_actuator_errors();
     test_recording();
     test_recording_errors();
+    test_bounds();
     const char *names[] = {"a.yaml", "act.yaml", "bad_act.yaml", "recording.yaml"};
     for (size_t i = 0; i < 4; i++) {
         char path[512];

@@ -1,5 +1,6 @@
-/* The body shared by the three power-log fuzz targets (sync): any input
- * must read or fail with a message naming the file, never crash or leak. */
+/* The body shared by the three power-log fuzz targets (sync): any input,
+ * read from memory (sync_log_open_buffer: no file system in the loop), must
+ * read or fail with a message naming the file, never crash or leak. */
 #ifndef SMALAB_FUZZ_SYNC_LOG_H
 #define SMALAB_FUZZ_SYNC_LOG_H
 
@@ -9,7 +10,6 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
-#include <unistd.h>
 
 static int fuzz_count_chunk(void *user, const sync_log_chunk *c, core_error *err)
 {
@@ -30,19 +30,13 @@ static void fuzz_expect_named(const core_error *err, const char *path)
 
 static int fuzz_sync_log(const char *tag, const uint8_t *data, size_t size)
 {
-    char path[96];
-    snprintf(path, sizeof path, "/tmp/fuzz_%s_%d", tag, (int)getpid());
-    FILE *fp = fopen(path, "wb");
-    if (!fp)
-        return 0;
-    fwrite(data, 1, size, fp);
-    fclose(fp);
+    char name[64];
+    snprintf(name, sizeof name, "fuzz.%s", tag);
     sync_log_info info;
     core_error err;
     core_error_clear(&err);
-    if (sync_log_open(&info, path, &err) != 0) {
-        fuzz_expect_named(&err, path);
-        unlink(path);
+    if (sync_log_open_buffer(&info, data, size, name, &err) != 0) {
+        fuzz_expect_named(&err, name);
         return 0;
     }
     int cols[SYNC_LOG_MAX_COLUMNS];
@@ -50,7 +44,7 @@ static int fuzz_sync_log(const char *tag, const uint8_t *data, size_t size)
         cols[j] = (int)j;
     size_t n = 0;
     if (sync_log_stream(&info, cols, info.n_columns, -INFINITY, fuzz_count_chunk, &n, &err))
-        fuzz_expect_named(&err, path);
+        fuzz_expect_named(&err, name);
     core_error_clear(&err);
     double zero, first, last;
     sync_waveform_start ws;
@@ -58,7 +52,6 @@ static int fuzz_sync_log(const char *tag, const uint8_t *data, size_t size)
         if (!isfinite(zero))
             __builtin_trap();
     }
-    unlink(path);
     return 0;
 }
 

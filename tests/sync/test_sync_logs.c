@@ -287,12 +287,69 @@ static void test_bad_inputs(void)
     expect_error("dlog without </dlog>", d, NULL, 0, "</dlog>", NULL);
 }
 
+/* Resource bounds (issue 19 item 8): /dev/zero, zero-filled and newline-only
+ * files, a .dlog header without an end are refused after at most ~1 MiB,
+ * with the limit in the message. */
+static void write_filled(const char *path, const char *head, int byte, size_t n)
+{
+    FILE *fp = fopen(path, "wb");
+    if (!fp) {
+        perror(path);
+        exit(1);
+    }
+    fputs(head, fp);
+    for (size_t i = 0; i < n; i++)
+        fputc(byte, fp);
+    fclose(fp);
+}
+
+static void test_bounds(void)
+{
+    expect_error("/dev/zero refused", "/dev/zero", NULL, 0, "not a regular file", NULL);
+    const char *z = test_path("zeros.csv");
+    write_filled(z, "", 0, 8u << 20);
+    expect_error("8 MiB of zeros: line bound", z, NULL, 0, ":1:", "longer than 1048576 bytes");
+    write_filled(z, "", '\n', 8u << 20);
+    expect_error("8 MiB of newlines: header bound", z, NULL, 0, "first 20 lines", NULL);
+    write_filled(z, "<dlog>\n<channel id=\"1\">\n", ' ', 4u << 20);
+    expect_error("dlog header bound", z, NULL, 0, "first 1048576 bytes", NULL);
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    check_below("peak memory of the bounded reads (MB)", (double)ru.ru_maxrss / 1024.0, 64);
+}
+
+/* A log in memory reads as the same log on disk (the fuzz targets' entry). */
+static void test_buffer(void)
+{
+    const char text[] = "Time,Channel 1 Current Avg\r\n0,0.038\r\n0.001,0.04\r\n0.002,0.05\r\n";
+    const char *p = test_path("buffer.csv");
+    write_file(p, text);
+    sync_log_info a, b;
+    core_error err;
+    core_error_clear(&err);
+    check_true("file opens", sync_log_open(&a, p, &err) == 0);
+    check_true("buffer opens", sync_log_open_buffer(&b, text, strlen(text), "mem.csv", &err) == 0);
+    int col = 0;
+    collected ca = {.nsel = 1}, cb = {.nsel = 1};
+    sync_log_stream(&a, &col, 1, -INFINITY, collect, &ca, &err);
+    sync_log_stream(&b, &col, 1, -INFINITY, collect, &cb, &err);
+    check_near("buffer: samples as the file", (double)cb.n, (double)ca.n, 0);
+    check_near("buffer: interval as the file", b.interval_s, a.interval_s, 0);
+    check_near("buffer: last value as the file", cb.v[2][0], 0.05, 0);
+    core_error_clear(&err);
+    check_true("empty buffer: error naming it",
+               sync_log_open_buffer(&b, NULL, 0, "empty.csv", &err) != 0 &&
+                   strstr(err.message, "empty.csv"));
+}
+
 int main(void)
 {
     test_n6705_csv();
     test_14585a_csv();
     test_dlog();
     test_bad_inputs();
+    test_bounds();
+    test_buffer();
     test_big_dlog_constant_memory();
     return check_exit_status();
 }

@@ -14,6 +14,8 @@ option(SMALAB_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer
 option(SMALAB_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Werror)
+# The stage libraries are also linked into the commands module (app/).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 if(SMALAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)

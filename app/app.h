@@ -29,6 +29,31 @@ int app_not_built(const char *name, const char *stage);
 /* Returns 1 when argv holds -h or --help. */
 int app_wants_help(int argc, char **argv);
 
+/* ---- Commands in the module (app/CMakeLists.txt) ----------------------- */
+
+/* The subcommands that read video, draw figures or train forests live in
+ * the module APP_COMMANDS_MODULE (smalab_commands.so, next to the program
+ * in lib/), with every stage library and their heavy shared libraries
+ * (FFmpeg, OSMesa/LLVM, XGBoost, OpenCV); the program itself holds main,
+ * `simulate` and this plumbing, so `smalab --help` and `simulate` start in
+ * milliseconds. app_run_module_command runs `symbol` (an app_cmd_NAME) from
+ * it; a missing module is exit 1 with a message naming it. */
+#define APP_COMMANDS_MODULE "smalab_commands"
+int app_run_module_command(const char *symbol, int argc, char **argv);
+
+/* One curve of the sweep figure. */
+typedef struct app_sweep_curve {
+    char label[192];
+    size_t n_points;
+    const double *x_mm, *y_mm; /* not owned */
+} app_sweep_curve;
+
+/* Writes the sweep figure (the designs' shapes at maximum deformation) to
+ * `path` (app/sweep_plot.c, in the module; the program reaches it through
+ * app_run_module_command's loader). */
+int app_sweep_png(const char *path, const char *title, const app_sweep_curve *curves, size_t n,
+                  core_error *err);
+
 /* ---- Shared plumbing for the subcommands (app/common.c) ---------------- */
 
 /* The options most subcommands share. `positional` points into argv. */

@@ -4,7 +4,6 @@
 #include "app.h"
 #include "core.h"
 #include "model.h"
-#include "plot.h"
 
 #include <cJSON.h>
 #include <math.h>
@@ -430,33 +429,25 @@ static int write_sweep(const options *o, const design *d, size_t n, const char *
 static int plot_sweep(const options *o, const design *d, size_t n, const char *out_dir,
                       core_error *err)
 {
-    plot_figure *fig = plot_figure_create(640, 560, 1, 1, err);
-    if (!fig)
-        return -1;
-    plot_panel *p = plot_figure_panel(fig, 0, 0);
     char title[256], path[4096];
     snprintf(title, sizeof title, "Maximum deformation per design (%s%s%s)", o->sweep[0].key,
              o->n_sweep > 1 ? " x " : "", o->n_sweep > 1 ? o->sweep[1].key : "");
-    int rc = plot_figure_set_title(fig, title) || plot_panel_set_xlabel(p, "x (mm)") ||
-             plot_panel_set_ylabel(p, "y (mm)");
-    plot_panel_set_equal_aspect(p, 1);
-    if (n > 12)
-        plot_panel_set_legend(p, PLOT_LEGEND_NONE);
-    for (size_t i = 0; i < n && !rc; i++) {
-        char label[192];
+    app_sweep_curve *c = calloc(n + 1, sizeof *c);
+    if (!c)
+        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+    for (size_t i = 0; i < n; i++) {
         if (o->n_sweep > 1)
-            snprintf(label, sizeof label, "%s %g, %s %g", o->sweep[0].key, d[i].value[0],
-                     o->sweep[1].key, d[i].value[1]);
+            snprintf(c[i].label, sizeof c[i].label, "%s %g, %s %g", o->sweep[0].key,
+                     d[i].value[0], o->sweep[1].key, d[i].value[1]);
         else
-            snprintf(label, sizeof label, "%s %g", o->sweep[0].key, d[i].value[0]);
-        plot_style st = plot_style_line((int)i);
-        rc = plot_panel_add_series(p, d[i].n_markers, d[i].xy_mm, d[i].xy_mm + d[i].n_markers,
-                                   label, &st, err);
+            snprintf(c[i].label, sizeof c[i].label, "%s %g", o->sweep[0].key, d[i].value[0]);
+        c[i].n_points = d[i].n_markers;
+        c[i].x_mm = d[i].xy_mm;
+        c[i].y_mm = d[i].xy_mm + d[i].n_markers;
     }
-    if (!rc)
-        rc = app_path(path, sizeof path, out_dir, "sweep.png", err) ||
-             plot_figure_write_png(fig, path, err);
-    plot_figure_destroy(fig);
+    int rc = app_path(path, sizeof path, out_dir, "sweep.png", err) ||
+             app_sweep_png(path, title, c, n, err);
+    free(c);
     return rc ? -1 : 0;
 }
 

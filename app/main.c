@@ -6,6 +6,14 @@
 #include <stdio.h>
 #include <string.h>
 
+/* The commands that live in the commands module (app.h): loaded only when
+ * one of them runs. */
+static int cmd_run(int argc, char **argv) { return app_run_module_command("app_cmd_run", argc, argv); }
+static int cmd_track(int argc, char **argv) { return app_run_module_command("app_cmd_track", argc, argv); }
+static int cmd_sync(int argc, char **argv) { return app_run_module_command("app_cmd_sync", argc, argv); }
+static int cmd_sensing(int argc, char **argv) { return app_run_module_command("app_cmd_sensing", argc, argv); }
+static int cmd_sample(int argc, char **argv) { return app_run_module_command("app_cmd_sample", argc, argv); }
+
 typedef struct command {
     const char *name;
     int (*run)(int argc, char **argv);
@@ -13,12 +21,12 @@ typedef struct command {
 } command;
 
 static const command COMMANDS[] = {
-    {"run", app_cmd_run, "the whole job: track, sync, model, sensing, score, plots, report"},
-    {"track", app_cmd_track, "markers only (markers.csv, xypts.csv, calibration.json)"},
-    {"sync", app_cmd_sync, "LED + power-log alignment only (sync.json, signals.csv)"},
+    {"run", cmd_run, "the whole job: track, sync, model, sensing, score, plots, report"},
+    {"track", cmd_track, "markers only (markers.csv, xypts.csv, calibration.json)"},
+    {"sync", cmd_sync, "LED + power-log alignment only (sync.json, signals.csv)"},
     {"simulate", app_cmd_simulate, "the actuator model alone (model.csv, sma_state.csv)"},
-    {"sensing", app_cmd_sensing, "voltage self-sensing: train / predict"},
-    {"sample", app_cmd_sample, "write a synthetic recording in the real formats"},
+    {"sensing", cmd_sensing, "voltage self-sensing: train / predict"},
+    {"sample", cmd_sample, "write a synthetic recording in the real formats"},
 };
 
 static void usage(FILE *out)

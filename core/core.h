@@ -358,6 +358,22 @@ void core_progress_start(core_progress *p, const char *label, double total);
 void core_progress_update(core_progress *p, double done);
 void core_progress_finish(core_progress *p);
 
+/* ------------------------------------------------------------------------ */
+/* Modules: code with heavy dependencies, loaded on first use               */
+/* ------------------------------------------------------------------------ */
+
+/* A function found in a module, to be cast to its real type. */
+typedef void (*core_module_fn)(void);
+
+/* The function `symbol` of module `name` (a CMake MODULE library of our
+ * own, file "<name>.so"), loading it on first use (dlopen, kept loaded for
+ * the life of the process; thread-safe). The file is looked for in
+ * $SMALAB_MODULE_DIR when set, then in "lib/" next to the running
+ * executable, then in the build tree's lib/ (tests and benchmarks). NULL
+ * with `err` (status 1) naming the module, the places searched and the
+ * loader's reason when it is missing or lacks `symbol`. */
+core_module_fn core_module_function(const char *name, const char *symbol, core_error *err);
+
 #ifdef __cplusplus
 }
 #endif

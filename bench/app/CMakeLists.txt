@@ -1,7 +1,8 @@
 # bench_run: `smalab run` end to end on a 640x512, 100 fps, 25 s sample. The
 # pipeline's sources are compiled in (the smalab program itself has no library).
 file(GLOB BENCH_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/app/*.c)
-list(REMOVE_ITEM BENCH_APP_SOURCES ${PROJECT_SOURCE_DIR}/app/main.c)
+list(REMOVE_ITEM BENCH_APP_SOURCES ${PROJECT_SOURCE_DIR}/app/main.c
+     ${PROJECT_SOURCE_DIR}/app/module_calls.c)
 add_executable(bench_run bench_run.c ${BENCH_APP_SOURCES})
 target_include_directories(bench_run PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(bench_run PRIVATE smalab_core smalab_capture smalab_tracking smalab_sync

@@ -8,3 +8,5 @@ target_include_directories(bench_run PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(bench_run PRIVATE smalab_core smalab_capture smalab_tracking smalab_sync
                       smalab_model smalab_sensing smalab_score smalab_plot smalab_samples
                       Threads::Threads)
+add_executable(bench_startup bench_startup.c)
+target_compile_definitions(bench_startup PRIVATE SMALAB_PROGRAM="$<TARGET_FILE:smalab>")

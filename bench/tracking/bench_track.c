@@ -11,13 +11,13 @@
  *   decode    capture_read only (the floor);
  *   track     capture_read + tracking_feed for every frame + tracking_finish;
  *   baseline  capture_read + threshold + 8-connected components + centroid
- *             of every component, on every full frame. Written in plain C
- *             (the only C++ file of smalab is capture's shim): the same
+ *             of every component, on every full frame. Written in plain C:
+ *             the same
  *             operations as cv::threshold + cv::connectedComponentsWithStats
  *             (two-pass labelling with union-find into an int32 label image,
  *             then per-label area / bounding box / centroid).
  * Each pass runs 3 times, in turn with the others, and its best round is
- * kept. Goals (issue 3): track >= 0.8 x decode, track >= 2.5 x baseline.
+ * kept. Goals (issue 17): track >= 0.95 x decode, track >= 2.5 x baseline.
  *
  * usage: bench_track [N_FRAMES] */
 #include "capture.h"
@@ -377,7 +377,7 @@ int main(int argc, char **argv)
            fps_base_serial, 1e3 * work_b / (double)nb);
     printf("decode + full-frame CC, overlapped by capture's read-ahead: %8.1f frames/s\n",
            fps_base);
-    printf("ratio tracking / decode:            %.3f (goal >= 0.8)\n", fps_track / fps_decode);
+    printf("ratio tracking / decode:            %.3f (goal >= 0.95)\n", fps_track / fps_decode);
     printf("ratio tracking / baseline (serial): %.3f (goal >= 2.5)\n", fps_track / fps_base_serial);
     printf("ratio tracking / baseline (overlapped): %.3f\n", fps_track / fps_base);
     printf("peak memory (ru_maxrss): %ld KiB\n", ru.ru_maxrss);

@@ -20,12 +20,18 @@ static double truth_number(const cJSON *t, const char *key)
     return cJSON_IsNumber(v) ? v->valuedouble : NAN;
 }
 
-static void run_one(const char *name, samples_log_format log, double fps, const char *label)
+/* `shutter_s` 0: the sample's default (1/500 s); `crf` 0: the default 23. */
+static void run_one_with(const char *name, samples_log_format log, double fps, double shutter_s,
+                         int crf, const char *label)
 {
     samples_options o;
     samples_options_default(&o, name);
     o.log = log;
     o.fps = fps;
+    if (shutter_s > 0)
+        o.shutter_s = shutter_s;
+    if (crf > 0)
+        o.crf = crf;
     o.duration_s = 1.6;
     o.width = 240;
     o.height = 192;
@@ -92,6 +98,11 @@ static void run_one(const char *name, samples_log_format log, double fps, const 
     core_recording_free(&rec);
 }
 
+static void run_one(const char *name, samples_log_format log, double fps, const char *label)
+{
+    run_one_with(name, log, fps, 0, 0, label);
+}
+
 int main(void)
 {
     run_one("unimorph-step", SAMPLES_LOG_DLOG, 100, "step-dlog-100fps");
@@ -99,5 +110,10 @@ int main(void)
         return check_exit_status(); /* one recording is enough under ASan */
     run_one("unimorph-trapezoid", SAMPLES_LOG_N6705_CSV, 200, "trapezoid-n6705-200fps");
     run_one("linear-sine", SAMPLES_LOG_14585A_CSV, 150, "sine-14585a-150fps");
+    /* The shutter open the whole frame: the LED's partly lit first frame
+     * decides the onset; at the high quality CRF 12 it reads within 0.1
+     * frame (issue 17; CRF 23 read it 1.15 ms off through OpenCV). */
+    run_one_with("linear-sine", SAMPLES_LOG_N6705_CSV, 100, 1.0 / 100, 12,
+                 "sine-n6705-100fps-whole-frame-shutter-crf12");
     return check_exit_status();
 }

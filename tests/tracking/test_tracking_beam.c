@@ -25,6 +25,7 @@ typedef struct scene {
     int blackout_from, blackout_to;            /* no marker visible in [from, to) */
     double noise;
     const char *h264_path; /* non-NULL: frames go through an H.264 file first */
+    int h264_crf;          /* its x264 CRF; 0: CAPTURE_DEFAULT_CRF (23) */
 } scene;
 
 static double scene_kappa(const scene *sc, int f)
@@ -112,7 +113,11 @@ static result run_scene(const scene *sc, uint64_t seed)
     double *truth = malloc(sizeof(double) * 4 * N_MARKERS * sc->n_frames);
     render_rng rng = {seed};
     capture_writer *vw = NULL;
-    if (sc->h264_path && !(vw = capture_writer_open(sc->h264_path, W, H, 1, 30, &err))) {
+    capture_write_options wo;
+    capture_write_options_defaults(&wo);
+    if (sc->h264_crf > 0)
+        wo.crf = sc->h264_crf;
+    if (sc->h264_path && !(vw = capture_writer_open_with(sc->h264_path, W, H, 1, 30, &wo, &err))) {
         printf("writer: %s\n", err.message);
         res.status = -1;
     }
@@ -498,10 +503,11 @@ int main(void)
     r = run_scene(&dark, 15);
     report("blackout of 34 frames during a curl", &dark, &r, 0.05, 0.2, 1);
 
-    /* Through H.264 (capture's writer: x264 at CRF 23, the quality OpenCV
-     * 4.6 fixes) and back. Still markers keep the goal of 0.05 px; moving
-     * ones carry the encoder's motion-compensation error (measured
-     * ~0.056 px RMS at CRF 23). The codec also smooths the ring's noise,
+    /* Through H.264 (capture's writer: x264 at the default CRF 23, and at
+     * the high quality CRF 12) and back. Still markers keep the goal of
+     * 0.05 px; moving ones carry the encoder's motion-compensation error at
+     * CRF 23 (measured ~0.056 px RMS); at CRF 12 the goal is 0.03 px
+     * (issue 17). The codec also smooths the ring's noise,
      * so `quality` (noise propagation) reads about half the observed error
      * after H.264: it is not checked against it there. */
     char path[256];
@@ -516,6 +522,9 @@ int main(void)
     coded.h264_path = path;
     r = run_scene(&coded, 14);
     report("moving beam through H.264 (CRF 23)", &coded, &r, 0.08, 0.25, 0);
+    coded.h264_crf = 12;
+    r = run_scene(&coded, 14);
+    report("moving beam through H.264 (CRF 12)", &coded, &r, 0.03, 0.15, 0);
 
     test_perspective();
     test_two_markers();

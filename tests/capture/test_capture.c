@@ -1,5 +1,6 @@
 /* Tests of capture/: the sidecar (both firmware schemas, round trip), the
  * frame clock, and H.264 writing read back through the decoder. */
+#include "av.h" /* capture-internal: the sequential reference */
 #include "capture.h"
 #include "check.h"
 
@@ -442,6 +443,71 @@ static void test_damaged_video(void)
                read_all(path, 1, &frames, &err) == -2 && strstr(err.message, "cut.mov"));
 }
 
+/* FNV-1a over every frame's pixels, in order; -1 frames on error. */
+static uint64_t hash_frames(const char *path, int threads, long *frames)
+{
+    core_error err;
+    core_error_clear(&err);
+    capture_read_options o;
+    capture_read_options_defaults(&o);
+    o.decoder_threads = threads;
+    capture_reader *r = capture_open_with(path, &o, &err);
+    uint64_t h = 1469598103934665603ull;
+    *frames = -1;
+    if (!r)
+        return h;
+    capture_frame f;
+    while (capture_read(r, &f, &err) == 1)
+        for (int y = 0; y < f.height; y++)
+            for (int x = 0; x < f.width; x++)
+                h = (h ^ f.gray[y * f.stride + x]) * 1099511628211ull;
+    *frames = capture_frames_read(r);
+    capture_close(r);
+    return h;
+}
+
+/* The same hash with no read-ahead thread: FFmpeg's side called in turn. */
+static uint64_t hash_frames_sequential(const char *path, long *frames)
+{
+    char msg[512];
+    capture_av_info info;
+    const capture_av_api *av = capture_av(msg, sizeof msg);
+    capture_av_video *v = av ? av->video_open(path, 1, &info, msg, sizeof msg) : NULL;
+    uint64_t h = 1469598103934665603ull;
+    *frames = -1;
+    if (!v)
+        return h;
+    uint8_t *buf = malloc((size_t)info.width * info.height);
+    capture_av_frame_info fi;
+    long n = 0;
+    while (av->video_read_gray(v, buf, (size_t)info.width, &fi, msg, sizeof msg) == 1) {
+        for (long i = 0; i < (long)info.width * info.height; i++)
+            h = (h ^ buf[i]) * 1099511628211ull;
+        n++;
+    }
+    av->video_close(v);
+    free(buf);
+    *frames = n;
+    return h;
+}
+
+/* The decoding thread and FFmpeg's decoder threads change nothing in the
+ * frames: byte-identical to decoding in turn on the caller's thread. */
+static void test_read_ahead_identical(void)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/ahead.mov", dir);
+    check_true("clip written", write_clip(path, 320, 256, 80, 20, "fast") > 0);
+    long n0, n1, n2, n4;
+    uint64_t h0 = hash_frames_sequential(path, &n0);
+    uint64_t h1 = hash_frames(path, 1, &n1), h2 = hash_frames(path, 2, &n2),
+             h4 = hash_frames(path, 0, &n4);
+    check_true("every reader read the 80 frames", n0 == 80 && n1 == 80 && n2 == 80 && n4 == 80);
+    check_true("read-ahead, 1 decoder thread = sequential, byte for byte", h1 == h0);
+    check_true("read-ahead, 2 decoder threads = sequential", h2 == h0);
+    check_true("read-ahead, FFmpeg's thread count = sequential", h4 == h0);
+}
+
 static void test_image_sequence(void)
 {
     core_error err;
@@ -528,6 +594,7 @@ int main(void)
     test_video_round_trip();
     test_video_quality();
     test_damaged_video();
+    test_read_ahead_identical();
     test_image_sequence();
     test_errors();
     char cmd[4200 + 16];

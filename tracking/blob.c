@@ -11,7 +11,6 @@ void trk_work_free(trk_work *w)
 {
     trk_cv_destroy(w->cv);
     free(w->comp);
-    free(w->ring);
     memset(w, 0, sizeof *w);
 }
 
@@ -60,17 +59,23 @@ int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int th
     return n;
 }
 
-static int cmp_double(const void *a, const void *b)
+/* The k-th smallest (from 0) of the values counted in hist[0..n_bins). */
+static int ranked(const unsigned *hist, int n_bins, size_t k)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
+    size_t acc = 0;
+    int v = 0;
+    while (v < n_bins - 1 && (acc += hist[v]) <= k)
+        v++;
+    return v;
 }
 
-/* Median (sorts `v` in place). */
-static double median_of(double *v, size_t n)
+/* Median of the `n` values counted in `hist` (the mean of the two middle
+ * ones for even n, as a sort would give). */
+static double hist_median(const unsigned *hist, int n_bins, size_t n)
 {
-    qsort(v, n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    if (n % 2)
+        return ranked(hist, n_bins, n / 2);
+    return 0.5 * (ranked(hist, n_bins, n / 2 - 1) + ranked(hist, n_bins, n / 2));
 }
 
 static int nearer_to_other(double px, double py, double cx, double cy, const double *others,
@@ -94,6 +99,8 @@ static int ring_background(const trk_image *im, double cx, double cy, double rad
     int xa = (int)floor(cx - r_out), xb = (int)ceil(cx + r_out);
     int ya = (int)floor(cy - r_out), yb = (int)ceil(cy + r_out);
     size_t n = 0;
+    memset(w->ring_hist, 0, sizeof w->ring_hist);
+    memset(w->dev_hist, 0, sizeof w->dev_hist);
     for (int y = ya; y <= yb; y++) {
         if (y < 0 || y >= im->height)
             continue;
@@ -105,18 +112,19 @@ static int ring_background(const trk_image *im, double cx, double cy, double rad
                 continue;
             if (nearer_to_other(x, y, cx, cy, others, n_others))
                 continue;
-            if (grow((void **)&w->ring, &w->cap_ring, n + 1, sizeof(double)))
-                return -1;
-            w->ring[n++] = im->pix[(size_t)y * im->stride + x];
+            w->ring_hist[im->pix[(size_t)y * im->stride + x]]++;
+            n++;
         }
     }
     if (n < 8)
         return -1;
-    *bg = median_of(w->ring, n);
-    for (size_t i = 0; i < n; i++)
-        w->ring[i] = fabs(w->ring[i] - *bg);
+    *bg = hist_median(w->ring_hist, 256, n);
+    /* |value - bg| doubled is an integer (bg is one or a half): the
+     * deviations' median from their histogram, exactly. */
+    for (int v = 0; v < 256; v++)
+        w->dev_hist[abs(2 * v - (int)lround(2 * *bg))] += w->ring_hist[v];
     /* MAD -> sigma for Gaussian noise; 8-bit quantisation floors it. */
-    *sigma = fmax(1.4826 * median_of(w->ring, n), 1.0 / sqrt(12.0));
+    *sigma = fmax(1.4826 * 0.5 * hist_median(w->dev_hist, 511, n), 1.0 / sqrt(12.0));
     return 0;
 }
 

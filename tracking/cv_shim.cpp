@@ -12,8 +12,9 @@
 #include <vector>
 
 struct trk_cv {
-    cv::Mat binary, labels, stats, centroids, mask, masked;
-    std::vector<std::pair<long, int>> order; // (first pixel's raster index, label)
+    cv::Mat tozero, labels, mask, masked, active;
+    cv::Mat binary, stats, centroids; // trk_cv_label_centroids only
+    std::vector<std::pair<long, trk_cv_component>> found; // (first pixel's raster index, it)
 };
 
 extern "C" trk_cv *trk_cv_create(void)
@@ -37,47 +38,117 @@ static cv::Mat gray_view(const uint8_t *pix, int width, int height, size_t strid
     return cv::Mat(height, width, CV_8UC1, const_cast<uint8_t *>(pix), stride);
 }
 
-// Labels in the raster order of their first pixel, whatever order the
-// labelling algorithm (and its thread count) produced them in.
-static void raster_order(trk_cv *c, int n)
+// Describes the component whose pixels are the non-zero ones of `mask`
+// (0/255, the size of `tz`, the box's thresholded-to-zero pixels); (ox, oy)
+// is the box's corner in the image. Sums of integers are exact in double,
+// so the weighted centroid is exactly that of the pixel loop it replaces.
+static void describe(trk_cv *c, const cv::Mat &tz, const cv::Mat &mask, int ox, int oy,
+                     int threshold, double min_area, double max_area)
 {
-    c->order.clear();
-    for (int i = 1; i < n; i++) {
-        const int *st = c->stats.ptr<int>(i);
-        int y = st[cv::CC_STAT_TOP], x = st[cv::CC_STAT_LEFT];
-        const int *row = c->labels.ptr<int>(y);
-        while (row[x] != i)
-            x++;
-        c->order.emplace_back(static_cast<long>(y) * c->labels.cols + x, i);
+    cv::Moments b = cv::moments(mask, false); // 255 x the region's pixel moments
+    double area = b.m00 / 255;
+    if (area < min_area || area > max_area)
+        return;
+    const cv::Mat *w = &tz;
+    if (cv::countNonZero(tz) != area) { // other regions share the box
+        cv::bitwise_and(tz, mask, c->masked);
+        w = &c->masked;
     }
-    std::sort(c->order.begin(), c->order.end());
+    cv::Moments v = cv::moments(*w, false); // of the pixel values
+    double sum_x = b.m10 / 255, sum_y = b.m01 / 255;
+    double weight = v.m00 - threshold * area;   // sum of (value - threshold)
+    if (!(weight > 0))
+        return;
+    trk_cv_component o;
+    o.wx = (v.m10 - threshold * sum_x + ox * weight) / weight;
+    o.wy = (v.m01 - threshold * sum_y + oy * weight) / weight;
+    o.weight = weight;
+    o.area = static_cast<int>(area);
+    o.cx = ox + sum_x / area;
+    o.cy = oy + sum_y / area;
+    o.mu20 = b.mu20 / b.m00;
+    o.mu02 = b.mu02 / b.m00;
+    o.mu11 = b.mu11 / b.m00;
+    double peak = 0;
+    cv::minMaxLoc(*w, nullptr, &peak);
+    o.peak = static_cast<int>(peak);
+    cv::Rect box = cv::boundingRect(mask);
+    o.x0 = ox + box.x;
+    o.y0 = oy + box.y;
+    o.x1 = o.x0 + box.width - 1;
+    o.y1 = o.y0 + box.height - 1;
+    const uint8_t *top = mask.ptr<uint8_t>(box.y);
+    int first = box.x;
+    while (!top[first])
+        first++;
+    c->found.emplace_back(static_cast<long>(o.y0) * (1L << 32) + ox + first, o);
 }
 
-// Moments of label `i` inside its bounding box `box` (window coordinates),
-// whose corner is at (ox, oy) in the image.
-static bool describe(trk_cv *c, const cv::Mat &roi, int threshold, int i, const cv::Rect &box,
-                     int ox, int oy, trk_cv_component *out)
+// Labels the box `tz` (thresholded to zero; its corner at (ox, oy)) and
+// describes each region. The usual box holds one region: plain
+// cv::connectedComponents tells; otherwise ...WithStats gives each
+// region's bounding box, so that each is described on its box only.
+static void label_box(trk_cv *c, const cv::Mat &tz, int ox, int oy, int threshold,
+                      double min_area, double max_area)
 {
-    cv::compare(c->labels(box), i, c->mask, cv::CMP_EQ);
-    c->masked.create(box.size(), CV_8UC1);
-    c->masked.setTo(0);
-    cv::subtract(roi(box), cv::Scalar(threshold), c->masked, c->mask); // value - threshold
-    cv::Moments w = cv::moments(c->masked, false);
-    if (!(w.m00 > 0))
-        return false;
-    cv::Moments b = cv::moments(c->mask, true);
-    double peak = 0;
-    cv::minMaxLoc(roi(box), nullptr, &peak, nullptr, nullptr, c->mask);
-    // Integer sums are exact in double: shift them to image coordinates
-    // before dividing, so the centroid does not depend on the window.
-    out->wx = (w.m10 + ox * w.m00) / w.m00;
-    out->wy = (w.m01 + oy * w.m00) / w.m00;
-    out->weight = w.m00;
-    out->mu20 = b.mu20 / b.m00;
-    out->mu02 = b.mu02 / b.m00;
-    out->mu11 = b.mu11 / b.m00;
-    out->peak = static_cast<int>(peak);
-    return true;
+    int n = cv::connectedComponents(tz, c->labels, 8, CV_32S);
+    if (n == 2) { // one region: the non-zero pixels
+        cv::threshold(tz, c->mask, 0, 255, cv::THRESH_BINARY);
+        describe(c, tz, c->mask, ox, oy, threshold, min_area, max_area);
+        return;
+    }
+    if (n < 2)
+        return;
+    cv::connectedComponentsWithStats(tz, c->labels, c->stats, c->centroids, 8, CV_32S);
+    for (int i = 1; i < n; i++) {
+        const int *st = c->stats.ptr<int>(i);
+        if (st[cv::CC_STAT_AREA] < min_area || st[cv::CC_STAT_AREA] > max_area)
+            continue;
+        cv::Rect r(st[cv::CC_STAT_LEFT], st[cv::CC_STAT_TOP], st[cv::CC_STAT_WIDTH],
+                   st[cv::CC_STAT_HEIGHT]);
+        cv::compare(c->labels(r), i, c->mask, cv::CMP_EQ);
+        describe(c, tz(r), c->mask, ox + r.x, oy + r.y, threshold, min_area, max_area);
+    }
+}
+
+// Runs of non-zero entries of a 1-row or 1-column 8-bit vector.
+static std::vector<std::pair<int, int>> runs_of(const cv::Mat &v)
+{
+    std::vector<std::pair<int, int>> runs;
+    int n = static_cast<int>(v.total()), start = -1;
+    for (int i = 0; i <= n; i++) {
+        bool on = i < n && v.at<uint8_t>(i) != 0;
+        if (on && start < 0)
+            start = i;
+        if (!on && start >= 0) {
+            runs.emplace_back(start, i - start);
+            start = -1;
+        }
+    }
+    return runs;
+}
+
+// A large rectangle is labelled box by box: no 8-connected region crosses
+// a row, or within a band of rows a column, without a pixel above the
+// threshold, so cutting there is exact, and the (few, small) bright boxes
+// are all OpenCV's labelling has to see.
+static void label_rect(trk_cv *c, const cv::Mat &tz, int ox, int oy, int threshold,
+                       double min_area, double max_area)
+{
+    if (tz.total() <= 64 * 64) {
+        label_box(c, tz, ox, oy, threshold, min_area, max_area);
+        return;
+    }
+    c->active.create(tz.rows, 1, CV_8UC1);
+    for (int y = 0; y < tz.rows; y++)
+        c->active.at<uint8_t>(y) = cv::countNonZero(tz.row(y)) > 0;
+    for (const auto &band : runs_of(c->active)) {
+        cv::Mat rows = tz.rowRange(band.first, band.first + band.second), cols;
+        cv::reduce(rows, cols, 0, cv::REDUCE_MAX);
+        for (const auto &run : runs_of(cols))
+            label_box(c, rows.colRange(run.first, run.first + run.second), ox + run.first,
+                      oy + band.first, threshold, min_area, max_area);
+    }
 }
 
 extern "C" int trk_cv_components(trk_cv *c, const uint8_t *pix, int width, int height,
@@ -88,33 +159,14 @@ extern "C" int trk_cv_components(trk_cv *c, const uint8_t *pix, int width, int h
     try {
         cv::Mat roi = gray_view(pix, width, height, stride)(cv::Rect(x0, y0, x1 - x0 + 1,
                                                                      y1 - y0 + 1));
-        cv::threshold(roi, c->binary, threshold, 255, cv::THRESH_BINARY);
-        int n = cv::connectedComponentsWithStats(c->binary, c->labels, c->stats, c->centroids,
-                                                 8, CV_32S);
-        raster_order(c, n);
-        int n_out = 0;
-        for (const auto &entry : c->order) {
-            if (n_out >= max_out)
-                break;
-            int i = entry.second;
-            const int *st = c->stats.ptr<int>(i);
-            int area = st[cv::CC_STAT_AREA];
-            if (area < min_area || area > max_area)
-                continue;
-            cv::Rect box(st[cv::CC_STAT_LEFT], st[cv::CC_STAT_TOP], st[cv::CC_STAT_WIDTH],
-                         st[cv::CC_STAT_HEIGHT]);
-            trk_cv_component *o = out + n_out;
-            if (!describe(c, roi, threshold, i, box, x0 + box.x, y0 + box.y, o))
-                continue;
-            o->x0 = x0 + box.x;
-            o->y0 = y0 + box.y;
-            o->x1 = o->x0 + box.width - 1;
-            o->y1 = o->y0 + box.height - 1;
-            o->area = area;
-            o->cx = x0 + c->centroids.at<double>(i, 0);
-            o->cy = y0 + c->centroids.at<double>(i, 1);
-            n_out++;
-        }
+        cv::threshold(roi, c->tozero, threshold, 0, cv::THRESH_TOZERO);
+        c->found.clear();
+        label_rect(c, c->tozero, x0, y0, threshold, min_area, max_area);
+        std::sort(c->found.begin(), c->found.end(),
+                  [](const auto &a, const auto &b) { return a.first < b.first; });
+        int n_out = std::min(max_out, static_cast<int>(c->found.size()));
+        for (int i = 0; i < n_out; i++)
+            out[i] = c->found[i].second;
         return n_out;
     } catch (const std::exception &) {
         return -1;
@@ -144,7 +196,8 @@ extern "C" int trk_cv_histograms(const uint8_t *pix, int width, int height, size
                                  double values[256], double neighbour_diffs[256])
 {
     try {
-        cv::Mat image = gray_view(pix, width, height, stride), diff, hist;
+        // Every 4th row: plenty of samples for a histogram, a quarter of the work.
+        cv::Mat image = gray_view(pix, width, (height + 3) / 4, 4 * stride), diff, hist;
         const int channel = 0, bins = 256;
         const float range[] = {0, 256};
         const float *ranges[] = {range};

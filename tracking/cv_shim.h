@@ -28,7 +28,7 @@ void trk_cv_destroy(trk_cv *cv); /* NULL is fine */
 typedef struct trk_cv_component {
     int x0, y0, x1, y1;          /* bounding box, inclusive, px */
     int area;                    /* pixels in the region */
-    double cx, cy;               /* centroid of the region's pixels (unweighted), px */
+    double cx, cy;               /* unweighted centroid (connectedComponentsWithStats'), px */
     double wx, wy;               /* centroid weighted by (value - threshold), px */
     double weight;               /* sum of (value - threshold) over the region, DN·px */
     double mu20, mu02, mu11;     /* central second moments of the region's pixels / area, px^2 */
@@ -52,9 +52,9 @@ int trk_cv_components(trk_cv *cv, const uint8_t *pix, int width, int height, siz
 int trk_cv_label_centroids(trk_cv *cv, const uint8_t *pix, int width, int height, size_t stride,
                            int threshold, double *cx, double *cy, int max_out);
 
-/* Histograms of the whole image: `values[v]` counts the pixels of value v,
- * `neighbour_diffs[d]` the horizontally adjacent pairs whose values differ
- * by d. Returns 0, or -1 when OpenCV failed. */
+/* Histograms of every 4th row of the image: `values[v]` counts the pixels
+ * of value v, `neighbour_diffs[d]` the horizontally adjacent pairs whose
+ * values differ by d. Returns 0, or -1 when OpenCV failed. */
 int trk_cv_histograms(const uint8_t *pix, int width, int height, size_t stride,
                       double values[256], double neighbour_diffs[256]);
 

@@ -29,8 +29,8 @@ typedef struct trk_work {
     struct trk_cv *cv;             /* OpenCV's scratch images (cv_shim.h) */
     struct trk_cv_component *comp; /* components of the last labelling */
     size_t cap_comp;
-    double *ring;                  /* background ring samples */
-    size_t cap_ring;
+    unsigned ring_hist[256];       /* background ring: counts of each value */
+    unsigned dev_hist[511];        /* ... and of 2 |value - median| */
 } trk_work;
 
 void trk_work_free(trk_work *w);
@@ -62,7 +62,7 @@ typedef struct trk_centroid {
 trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
                                  const double *others, size_t n_others, trk_work *w);
 
-/* Of the whole image: the median (background), the pixel
+/* Of every 4th row of the image: the median (background), the pixel
  * noise sigma (from neighbour differences, insensitive to lighting
  * gradients) and the 99.9th percentile (the bright things), DN.
  * Returns 0, or -1 when out of memory. */

@@ -96,7 +96,7 @@ static void compare(double noise, double min_gain)
     double rms_binary = sqrt(e.ss_binary / e.n), rms_moments = sqrt(e.ss_moments / e.n);
     double rms_ours = sqrt(e.ss_ours / e.n);
     printf("-- noise %.1f DN, %d markers, radius 2.5-6 px: RMS error (px) "
-           "connectedComponentsWithStats centroid %.4f, cv::moments (value - threshold) %.4f, "
+           "unweighted (connectedComponentsWithStats) centroid %.4f, cv::moments of value - threshold %.4f, "
            "ours %.4f (%.1fx better than the moments)\n",
            noise, e.n, rms_binary, rms_moments, rms_ours, rms_moments / rms_ours);
     char label[128];

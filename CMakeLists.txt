@@ -53,7 +53,7 @@ enable_testing()
 
 # Stages, in dependency order (architecture.md): each is a static library
 # smalab_<stage> with one public header <stage>/<stage>.h.
-foreach(stage core capture tracking sync model sensing score plot samples)
+foreach(stage core capture tracking sync model sensing score plot samples fit)
   add_subdirectory(${stage})
 endforeach()
 add_subdirectory(app)

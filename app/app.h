@@ -17,6 +17,14 @@ int app_cmd_sync(int argc, char **argv);
 int app_cmd_simulate(int argc, char **argv);
 int app_cmd_sensing(int argc, char **argv);
 int app_cmd_sample(int argc, char **argv);
+int app_cmd_fit(int argc, char **argv);
+
+struct fit_result;
+struct fit_recording;
+/* OUT/plots/fit_tip.png, fit_residuals.png, fit_correlation.png for a fit
+ * (app/fit_plots.c). */
+int app_fit_plots(const char *out_dir, const struct fit_recording *recs, size_t n_recs,
+                  const struct fit_result *res, core_error *err);
 
 /* `smalab simulate` for beam actuators (unimorph, series), argv as for
  * app_cmd_simulate; called by app_cmd_simulate (app/cmd_simulate_beam.c). */
@@ -113,6 +121,13 @@ void app_measured_free(app_measured *m);
  * calibration.json, sync.json and signals.csv into `out_dir` (which must
  * exist). 0, or -1 with `err` set (status 1 or 2). */
 int app_track_and_sync(const core_recording *rec, const char *out_dir, core_error *err);
+
+/* OUT/signals.csv (and markers.csv when `need_markers`) made by track and
+ * sync (app_track_and_sync) when missing, with a line on stderr saying so
+ * (`smalab sensing`, `smalab fit`). 0, or prints the error and returns the
+ * exit status. */
+int app_ensure_measured(const char *cmd, const core_recording *rec, const char *out,
+                        int need_markers);
 
 /* ---- Model, score, plots (app/pipeline_model.c, app/pipeline_plot.c) --- */
 

@@ -17,7 +17,7 @@
 #include <unistd.h>
 
 static const char USAGE[] =
-    "usage: smalab run DIR... [-o OUT] [-j N] [--overlay]\n"
+    "usage: smalab run DIR... [-o OUT] [-j N] [--overlay] [--actuator FILE]\n"
     "\n"
     "Runs the whole job on each recording folder DIR (or manifest file):\n"
     "track + sync (one decoding pass over the video) -> model driven by the synced\n"
@@ -28,6 +28,8 @@ static const char USAGE[] =
     "           writes into OUT/<name of its folder> (-<position> added when two\n"
     "           folders have the same name)\n"
     "  -j N     recordings processed in parallel (default 1)\n"
+    "  --actuator FILE  run with this actuator file instead of the one recording.yaml\n"
+    "           names (the fitted OUT/actuator.yaml of `smalab fit`, a variant)\n"
     "  --overlay  also write OUT/overlay.mp4: the video with the tracked markers\n"
     "           (sky-blue rings) and the model's beam (vermillion line: the clamp,\n"
     "           then the model at each marker's arc length) on every frame;\n"
@@ -70,6 +72,25 @@ static void batch_subdir(const app_args *a, int i, char *out, size_t cap)
     snprintf(out, cap, "%s/%s", a->out, mine);
 }
 
+/* --actuator FILE: replaces the recording's actuator (status 2 when it
+ * does not load). */
+static int replace_actuator(core_recording *rec, const char *path)
+{
+    core_actuator a;
+    core_error err;
+    core_error_clear(&err);
+    if (core_actuator_load(&a, path, &err)) {
+        core_recording_free(rec);
+        return app_fail("run", &err);
+    }
+    core_actuator_free(&rec->actuator);
+    rec->actuator = a;
+    fprintf(stderr, "smalab run: %s: actuator from %s\n", rec->name, path);
+    return 0;
+}
+
+static const char *actuator_override; /* --actuator FILE, or NULL */
+
 /* Recording `i` of `a`, start to end; returns its exit status. */
 static int run_one(const app_args *a, const app_run_options *opt, int i)
 {
@@ -77,6 +98,8 @@ static int run_one(const app_args *a, const app_run_options *opt, int i)
     core_recording rec;
     int status = app_load_recording("run", dir, &rec);
     if (status)
+        return status;
+    if (actuator_override && (status = replace_actuator(&rec, actuator_override)))
         return status;
     static app_run_summary sum; /* large: not on the stack */
     memset(&sum, 0, sizeof sum);
@@ -119,6 +142,21 @@ int app_cmd_run(int argc, char **argv)
         fputs(USAGE, stdout);
         return CORE_EXIT_OK;
     }
+    /* --actuator FILE is taken out before the shared parser sees the rest. */
+    char *kept[APP_MAX_INPUTS + 16];
+    int n_kept = 0;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--actuator")) {
+            if (i + 1 >= argc)
+                return app_usage_error("run", "--actuator needs a FILE");
+            actuator_override = argv[++i];
+        } else if (n_kept < APP_MAX_INPUTS + 15) {
+            kept[n_kept++] = argv[i];
+        }
+    }
+    kept[n_kept] = NULL;
+    argc = n_kept;
+    argv = kept;
     static const char *const own_flags[] = {"--overlay", NULL};
     app_args args;
     if (app_parse_args("run", argc, argv, own_flags, 0, &args))

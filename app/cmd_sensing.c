@@ -41,29 +41,6 @@ static void sensing_usage(FILE *out)
             "Exit status: 0 success, 2 bad usage or manifest, 1 any other failure.\n");
 }
 
-static int file_exists(const char *dir, const char *name)
-{
-    char path[8200];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
-    return access(path, R_OK) == 0;
-}
-
-/* OUT/signals.csv (and markers.csv when `need_markers`), made by track and
- * sync when missing. */
-static int ensure_measured(const char *cmd, const core_recording *rec, const char *out,
-                           int need_markers)
-{
-    if (file_exists(out, "signals.csv") && (!need_markers || file_exists(out, "markers.csv")))
-        return 0;
-    fprintf(stderr, "smalab %s: %s: no track/sync outputs in %s yet, running track and sync\n",
-            cmd, rec->name, out);
-    core_error err;
-    core_error_clear(&err);
-    if (app_track_and_sync(rec, out, &err))
-        return app_fail(cmd, &err);
-    return 0;
-}
-
 /* --algorithms ols,knn,... into a bit mask; 0 on an unknown name. */
 static unsigned parse_algorithms(const char *list)
 {
@@ -156,7 +133,7 @@ static int train(int argc, char **argv)
             break;
         rc = app_output_dir(cmd, recs[loaded].dir, NULL, outs[loaded], sizeof outs[loaded]);
         if (rc == 0)
-            rc = ensure_measured(cmd, &recs[loaded], outs[loaded], 1);
+            rc = app_ensure_measured(cmd, &recs[loaded], outs[loaded], 1);
         refs[loaded].name = recs[loaded].name;
         refs[loaded].out_dir = outs[loaded];
     }
@@ -204,7 +181,7 @@ static int predict(int argc, char **argv)
     char out[4096], signals[8200], sensing_csv[8200];
     rc = app_output_dir(cmd, rec.dir, a.out, out, sizeof out);
     if (rc == 0)
-        rc = ensure_measured(cmd, &rec, out, 0);
+        rc = app_ensure_measured(cmd, &rec, out, 0);
     if (rc == 0) {
         core_error err;
         core_error_clear(&err);

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 int app_not_built(const char *name, const char *stage)
 {
@@ -110,6 +111,29 @@ int app_output_dir(const char *cmd, const char *rec_dir, const char *out_opt, ch
         return app_fail(cmd, &err);
     }
     if (core_mkdir_p(out, &err))
+        return app_fail(cmd, &err);
+    return 0;
+}
+
+static int file_exists(const char *dir, const char *name)
+{
+    char path[8200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    return access(path, R_OK) == 0;
+}
+
+/* OUT/signals.csv (and markers.csv when `need_markers`), made by track and
+ * sync when missing. */
+int app_ensure_measured(const char *cmd, const core_recording *rec, const char *out,
+                        int need_markers)
+{
+    if (file_exists(out, "signals.csv") && (!need_markers || file_exists(out, "markers.csv")))
+        return 0;
+    fprintf(stderr, "smalab %s: %s: no track/sync outputs in %s yet, running track and sync\n",
+            cmd, rec->name, out);
+    core_error err;
+    core_error_clear(&err);
+    if (app_track_and_sync(rec, out, &err))
         return app_fail(cmd, &err);
     return 0;
 }

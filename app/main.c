@@ -19,6 +19,7 @@ static const command COMMANDS[] = {
     {"simulate", app_cmd_simulate, "the actuator model alone (model.csv, sma_state.csv)"},
     {"sensing", app_cmd_sensing, "voltage self-sensing: train / predict"},
     {"sample", app_cmd_sample, "write a synthetic recording in the real formats"},
+    {"fit", app_cmd_fit, "identify the as-built actuator's parameters from recordings"},
 };
 
 static void usage(FILE *out)

@@ -11,6 +11,7 @@ PACKAGES=(
   libxgboost-dev
   libyaml-dev libcjson-dev libcsv-dev
   liblapacke-dev
+  libgsl-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

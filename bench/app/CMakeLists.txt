@@ -5,5 +5,5 @@ list(REMOVE_ITEM BENCH_APP_SOURCES ${PROJECT_SOURCE_DIR}/app/main.c)
 add_executable(bench_run bench_run.c ${BENCH_APP_SOURCES})
 target_include_directories(bench_run PRIVATE ${PROJECT_SOURCE_DIR}/app)
 target_link_libraries(bench_run PRIVATE smalab_core smalab_capture smalab_tracking smalab_sync
-                      smalab_model smalab_sensing smalab_score smalab_plot smalab_samples
+                      smalab_model smalab_sensing smalab_score smalab_plot smalab_samples smalab_fit
                       Threads::Threads)

@@ -13,6 +13,7 @@ static int cmd_track(int argc, char **argv) { return app_run_module_command("app
 static int cmd_sync(int argc, char **argv) { return app_run_module_command("app_cmd_sync", argc, argv); }
 static int cmd_sensing(int argc, char **argv) { return app_run_module_command("app_cmd_sensing", argc, argv); }
 static int cmd_sample(int argc, char **argv) { return app_run_module_command("app_cmd_sample", argc, argv); }
+static int cmd_fit(int argc, char **argv) { return app_run_module_command("app_cmd_fit", argc, argv); }
 
 typedef struct command {
     const char *name;
@@ -27,6 +28,7 @@ static const command COMMANDS[] = {
     {"simulate", app_cmd_simulate, "the actuator model alone (model.csv, sma_state.csv)"},
     {"sensing", cmd_sensing, "voltage self-sensing: train / predict"},
     {"sample", cmd_sample, "write a synthetic recording in the real formats"},
+    {"fit", cmd_fit, "identify the as-built actuator's parameters from recordings"},
 };
 
 static void usage(FILE *out)

@@ -51,6 +51,12 @@
  *      touching the marker), only the spot's upper 70 % is weighed.
  *      `quality` is the 1σ per-axis uncertainty: the ring's noise (MAD)
  *      propagated, plus that window-growth shift.
+ *      The blobs themselves (threshold, 8-connected regions, their moments
+ *      and the frame's background histograms) are OpenCV's core/imgproc;
+ *      this refinement is ours because it is more accurate: on rendered
+ *      markers (tests/tracking/test_tracking_centroid) 0.016 px RMS against
+ *      0.030 px for cv::moments of the thresholded region and 0.11 px for
+ *      its plain centroid (noise 3 DN).
  *   5. tracking_finish: marker 0 is the chain end that moves least (the
  *      clamp end; in a video without motion, the end nearer the image
  *      border; with uneven spacing, the spacing decides); the rest shape (mean of the first rest_frames frames in

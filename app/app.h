@@ -128,6 +128,9 @@ typedef struct app_modelled {
                                   modelled (frames outside the power log) */
     double *strain;            /* linear: model strain per frame (NaN where not modelled) */
     double *measured_strain;   /* linear: tracked strain per frame */
+    double *temperature_C;     /* the (first) wire group's model temperature per frame, °C
+                                  (NaN where not modelled) */
+    double *martensite_fraction; /* its martensite fraction xi per frame (NaN: not modelled) */
     double wire_length_mm;     /* linear: l0 */
     double moment_fab_Nm;      /* beam: fabrication bend fitted to the rest frame (2.26) */
     size_t rest_frame;         /* last complete frame before the sync zero ((size_t)-1: none) */
@@ -153,6 +156,10 @@ int app_score_run(const core_recording *rec, const char *out_dir, const app_meas
  * only). */
 int app_plot_run(const core_recording *rec, const char *out_dir, const app_measured *m,
                  const app_modelled *md, core_error *err);
+
+/* The caption of figure plots/`png_name` ("strain.png"): what it plots, by
+ * file and column; NULL for a file the plot stage does not write. */
+const char *app_plot_caption(const char *png_name);
 
 void app_modelled_free(app_modelled *md);
 

@@ -7,6 +7,7 @@
  * other failure); several, 1 when any failed.
  */
 #include "app.h"
+#include "campaign.h"
 #include "core.h"
 #include "pipeline_overlay.h"
 
@@ -28,6 +29,9 @@ static const char USAGE[] =
     "           writes into OUT/<name of its folder> (-<position> added when two\n"
     "           folders have the same name)\n"
     "  -j N     recordings processed in parallel (default 1)\n"
+    "  With several recordings and -o OUT, also OUT/campaign.csv and campaign.md:\n"
+    "           one row per recording (a failed one with its error), updated by\n"
+    "           later runs into the same OUT (docs/outputs.md)\n"
     "  --overlay  also write OUT/overlay.mp4: the video with the tracked markers\n"
     "           (sky-blue rings) and the model's beam (vermillion line: the clamp,\n"
     "           then the model at each marker's arc length) on every frame;\n"
@@ -70,14 +74,30 @@ static void batch_subdir(const app_args *a, int i, char *out, size_t cap)
     snprintf(out, cap, "%s/%s", a->out, mine);
 }
 
-/* Recording `i` of `a`, start to end; returns its exit status. */
-static int run_one(const app_args *a, const app_run_options *opt, int i)
+/* The first failed stage of `sum` as "stage: message" into `why`. */
+static void first_failure(const app_run_summary *sum, char *why, size_t cap)
+{
+    for (int s = 0; s < APP_STAGE_COUNT; s++)
+        if (sum->stages[s].state == APP_STATE_FAILED) {
+            snprintf(why, cap, "%s: %.1000s", app_stage_name((app_stage)s), sum->stages[s].note);
+            return;
+        }
+}
+
+/* Recording `i` of `a`, start to end; returns its exit status and, when it
+ * failed, the reason in `why` (capacity `cap`). */
+static int run_one(const app_args *a, const app_run_options *opt, int i, char *why, size_t cap)
 {
     const char *dir = a->positional[i];
     core_recording rec;
-    int status = app_load_recording("run", dir, &rec);
-    if (status)
-        return status;
+    core_error err;
+    core_error_clear(&err);
+    why[0] = 0;
+    if (core_recording_load(&rec, dir, &err)) {
+        snprintf(why, cap, "%s", err.message);
+        return app_fail("run", &err);
+    }
+    int status;
     static app_run_summary sum; /* large: not on the stack */
     memset(&sum, 0, sizeof sum);
     snprintf(sum.recording, sizeof sum.recording, "%s", dir);
@@ -88,6 +108,8 @@ static int run_one(const app_args *a, const app_run_options *opt, int i)
                             sizeof out);
     if (status == 0)
         status = app_pipeline_run_with(&rec, out, opt, &sum);
+    if (status)
+        first_failure(&sum, why, cap);
     core_recording_free(&rec);
     return status;
 }
@@ -127,8 +149,11 @@ int app_cmd_run(int argc, char **argv)
         return app_usage_error("run", "expected at least one recording folder");
     app_run_options opt = {.overlay = wants_overlay(argc, argv)};
     int n = args.n_positional, several = n > 1;
+    char why[1200];
     if (!several)
-        return run_one(&args, &opt, 0);
+        return run_one(&args, &opt, 0, why, sizeof why);
+    static app_campaign_entry entries[APP_MAX_INPUTS];
+    int fds[APP_MAX_INPUTS];
 
     pid_t pids[APP_MAX_INPUTS];
     int status[APP_MAX_INPUTS];
@@ -136,9 +161,19 @@ int app_cmd_run(int argc, char **argv)
     while (next < n || running > 0) {
         if (next < n && running < args.jobs) {
             fflush(NULL);
+            int fd[2];
+            if (pipe(fd))
+                fd[0] = fd[1] = -1;
             pid_t pid = fork();
-            if (pid == 0)
-                exit(run_one(&args, &opt, next));
+            if (pid == 0) { /* the child's failure reaches the campaign through the pipe */
+                int st = run_one(&args, &opt, next, why, sizeof why);
+                if (fd[1] >= 0 && write(fd[1], why, strlen(why)) < 0)
+                    st = st ? st : CORE_EXIT_FAILURE;
+                exit(st);
+            }
+            if (fd[1] >= 0)
+                close(fd[1]);
+            fds[next] = fd[0];
             if (pid < 0) {
                 perror("smalab run: fork");
                 status[next] = CORE_EXIT_FAILURE;
@@ -164,7 +199,24 @@ int app_cmd_run(int argc, char **argv)
         fprintf(stderr, "smalab run: %s: %s\n", args.positional[i],
                 status[i] == 0 ? "done" : status[i] == CORE_EXIT_USAGE ? "bad manifest" : "failed");
         failed += status[i] != 0;
+        app_campaign_entry *e = &entries[i];
+        e->recording = args.positional[i];
+        e->status = status[i];
+        ssize_t got = fds[i] >= 0 ? read(fds[i], e->error, sizeof e->error - 1) : 0;
+        e->error[got > 0 ? got : 0] = 0;
+        if (fds[i] >= 0)
+            close(fds[i]);
+        if (args.out)
+            batch_subdir(&args, i, e->out_dir, sizeof e->out_dir);
+    }
+    core_error err;
+    core_error_clear(&err);
+    int campaign_failed = args.out && app_campaign_write(args.out, entries, (size_t)n, &err);
+    if (campaign_failed) {
+        fprintf(stderr, "smalab run: campaign summary: %s\n", err.message);
+    } else if (args.out) {
+        fprintf(stderr, "smalab run: campaign summary: %s/campaign.csv, campaign.md\n", args.out);
     }
     fprintf(stderr, "smalab run: %d of %d recordings done\n", n - failed, n);
-    return failed ? CORE_EXIT_FAILURE : CORE_EXIT_OK;
+    return failed || campaign_failed ? CORE_EXIT_FAILURE : CORE_EXIT_OK;
 }

@@ -22,6 +22,8 @@ void app_modelled_free(app_modelled *md)
     free(md->y_mm);
     free(md->strain);
     free(md->measured_strain);
+    free(md->temperature_C);
+    free(md->martensite_fraction);
     free(md->frame_of_sample);
     score_result_destroy(md->score);
     memset(md, 0, sizeof *md);
@@ -33,6 +35,15 @@ static double *nan_array(size_t n)
     for (size_t i = 0; a && i < n; i++)
         a[i] = NAN;
     return a;
+}
+
+/* The wire's model state at the frames of the samples (for the figures). */
+static void keep_sma_state(const model_sma_trace *sma, app_modelled *md)
+{
+    for (size_t i = 0; i < md->n_samples && i < sma->n; i++) {
+        md->temperature_C[md->frame_of_sample[i]] = sma->temperature_C[i];
+        md->martensite_fraction[md->frame_of_sample[i]] = sma->xi[i];
+    }
 }
 
 /* The frames with a time and a current: the model's samples. */
@@ -156,6 +167,7 @@ static int run_unimorph(const core_recording *rec, const char *out_dir, const ap
             md->x_mm[dst] = r->x_mm[i * r->n_markers + j];
             md->y_mm[dst] = r->y_mm[i * r->n_markers + j];
         }
+    keep_sma_state(r->sma, md);
     char path[4200];
     int rc = app_path(path, sizeof path, out_dir, "model.csv", err) ||
                      write_beam_csv(path, m, md, err) ||
@@ -212,6 +224,7 @@ static int run_linear(const core_recording *rec, const char *out_dir, const app_
         return -1;
     for (size_t i = 0; i < md->n_samples; i++)
         md->strain[md->frame_of_sample[i]] = r->strain[i];
+    keep_sma_state(r->sma, md);
     measured_strain(m, md);
     char path[4200];
     int rc = app_path(path, sizeof path, out_dir, "model.csv", err) ||
@@ -241,7 +254,10 @@ int app_model_run(const core_recording *rec, const char *out_dir, const app_meas
     md->y_mm = nan_array(md->is_linear ? 0 : n);
     md->strain = nan_array(md->n_frames);
     md->measured_strain = nan_array(md->n_frames);
-    if (!md->x_mm || !md->y_mm || !md->strain || !md->measured_strain)
+    md->temperature_C = nan_array(md->n_frames);
+    md->martensite_fraction = nan_array(md->n_frames);
+    if (!md->x_mm || !md->y_mm || !md->strain || !md->measured_strain || !md->temperature_C ||
+        !md->martensite_fraction)
         return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
     core_series *current = NULL;
     if (model_samples(m, md, &current, err))

@@ -4,6 +4,10 @@
  *   tip.png             beam: tip X, Y, end-effector error, configuration RMSE (Fig. 3.8-3.9)
  *   configurations.png  beam: rest and maximum-deformation shapes, markers vs model
  *                       (Fig. 2.7-2.10, 3.10)
+ *   sma_state.png       both: the model's wire temperature and martensite fraction
+ *   hysteresis.png      linear: strain against the model's wire temperature
+ *   resistance.png      linear, when the log has voltages: V / I against the strain
+ * and the caption report.md prints under each (app_plot_caption).
  */
 #include "app.h"
 #include "core.h"
@@ -79,6 +83,76 @@ static int plot_strain(const char *path, const core_recording *rec, const app_me
     return plot_fig_linear_strain(path, rec->name, &current, &measured, &model, err);
 }
 
+static int plot_sma_state(const char *path, const core_recording *rec, const app_measured *m,
+                          const app_modelled *md, core_error *err)
+{
+    const double *t = m->markers->time_s;
+    plot_trace T = {m->n_frames, t, md->temperature_C};
+    plot_trace xi = {m->n_frames, t, md->martensite_fraction};
+    return plot_fig_sma_state(path, rec->name, &T, &xi, err);
+}
+
+static int plot_hysteresis(const char *path, const core_recording *rec, const app_modelled *md,
+                           core_error *err)
+{
+    char title[320];
+    snprintf(title, sizeof title, "%s: hysteresis", rec->name);
+    return plot_fig_hysteresis(path, title, md->n_frames, md->temperature_C,
+                               md->measured_strain, md->strain, err);
+}
+
+/* The voltage resistance.png divides by the current: the one named "total",
+ * else the first; -1 when the log has none. */
+static int resistance_voltage(const core_recording *rec, const app_measured *m)
+{
+    if (!m->n_voltages || !m->voltages_V)
+        return -1;
+    for (size_t v = 0; v < m->n_voltages && v < rec->n_voltages; v++)
+        if (!strcmp(rec->voltages[v].label, "total"))
+            return (int)v;
+    return 0;
+}
+
+/* Below this current V / I says more about the logger's offset than the wire. */
+#define RESISTANCE_MIN_CURRENT_A 5e-3
+
+static int plot_resistance(const char *path, const core_recording *rec, const app_measured *m,
+                           const app_modelled *md, int v, core_error *err)
+{
+    size_t n = m->n_frames;
+    double *R = malloc((n ? n : 1) * sizeof *R);
+    if (!R)
+        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+    for (size_t k = 0; k < n; k++) {
+        double I = m->current_A[k];
+        R[k] = I >= RESISTANCE_MIN_CURRENT_A ? m->voltages_V[k * m->n_voltages + (size_t)v] / I
+                                             : NAN;
+    }
+    char title[320], label[128];
+    snprintf(title, sizeof title, "%s: resistance", rec->name);
+    snprintf(label, sizeof label, "%s / current_A (measured)", rec->voltages[v].label);
+    int rc = plot_fig_resistance_strain(path, title, n, md->measured_strain, R, label, err);
+    free(R);
+    return rc;
+}
+
+static int plot_linear(const char *dir, const core_recording *rec, const app_measured *m,
+                       const app_modelled *md, core_error *err)
+{
+    char path[4300];
+    int v = resistance_voltage(rec, m);
+    return app_path(path, sizeof path, dir, "strain.png", err) ||
+                   plot_strain(path, rec, m, md, err) ||
+                   app_path(path, sizeof path, dir, "sma_state.png", err) ||
+                   plot_sma_state(path, rec, m, md, err) ||
+                   app_path(path, sizeof path, dir, "hysteresis.png", err) ||
+                   plot_hysteresis(path, rec, md, err) ||
+                   (v >= 0 && (app_path(path, sizeof path, dir, "resistance.png", err) ||
+                               plot_resistance(path, rec, m, md, v, err)))
+               ? -1
+               : 0;
+}
+
 int app_plot_run(const core_recording *rec, const char *out_dir, const app_measured *m,
                  const app_modelled *md, core_error *err)
 {
@@ -86,14 +160,49 @@ int app_plot_run(const core_recording *rec, const char *out_dir, const app_measu
     if (app_path(dir, sizeof dir, out_dir, "plots", err) || core_mkdir_p(dir, err))
         return -1;
     if (md && md->is_linear)
-        return app_path(path, sizeof path, dir, "strain.png", err) ||
-                       plot_strain(path, rec, m, md, err)
-                   ? -1
-                   : 0;
+        return plot_linear(dir, rec, m, md, err);
     if (app_path(path, sizeof path, dir, "tip.png", err) || plot_tip(path, rec, m, md, err))
         return -1;
     if (md && (app_path(path, sizeof path, dir, "configurations.png", err) ||
-               plot_configurations(path, rec, m, md, err)))
+               plot_configurations(path, rec, m, md, err) ||
+               app_path(path, sizeof path, dir, "sma_state.png", err) ||
+               plot_sma_state(path, rec, m, md, err)))
         return -1;
     return 0;
+}
+
+/* What each figure plots, by file and column (report.md prints it under the
+ * figure; docs/outputs.md lists the same). */
+static const char *const CAPTIONS[][2] = {
+    {"strain.png", "current input and wire strain against time. Top: signals.csv `current_A` "
+                   "(drawn in mA) against `time_s`. Bottom: model.csv `strain` (model, dashed) "
+                   "and the tracked strain (the span of the two end markers in markers.csv "
+                   "`x_mm`, `y_mm`, docs/outputs.md; measured, solid), in %, against `time_s`."},
+    {"sma_state.png", "the model's SMA wire against time: sma_state.csv `temperature_C` (°C, top) "
+                      "and `martensite_fraction` (ξ, bottom) against `time_s` (the first wire "
+                      "group of a per-segment series)."},
+    {"hysteresis.png", "hysteresis loop: strain (%) against the model's wire temperature "
+                       "(sma_state.csv `temperature_C`, °C) at the same frames, in time order; "
+                       "model: model.csv `strain` (dashed); measured: the tracked strain "
+                       "(solid)."},
+    {"resistance.png", "resistance against the tracked strain: signals.csv's voltage named "
+                       "`total` (else its first voltage column) divided by `current_A`, Ω, at "
+                       "frames with at least 5 mA, against the tracked strain (%)."},
+    {"tip.png", "tip X and Y against `time_s`: markers.csv `x_mm`, `y_mm` of the last marker "
+                "(tracked, solid) and model.csv `x_mm`, `y_mm` of the last marker (model, "
+                "dashed); bottom: errors.csv `end_effector_error_mm` and `config_rmse_mm` (mm)."},
+    {"configurations.png", "the rest frame and the frame of maximum deformation (frame numbers "
+                           "in the title), beam frame in mm: markers.csv `x_mm`, `y_mm` "
+                           "(tracked, markers) and model.csv `x_mm`, `y_mm` (model, lines)."},
+    {"sensing.png", "sensing.csv `tip_x_mm`, `tip_y_mm`, `tip_angle_deg` (predicted from the "
+                    "voltages, dashed) and the tracked tip from markers.csv (solid) against "
+                    "`time_s`."},
+};
+
+const char *app_plot_caption(const char *png_name)
+{
+    for (size_t i = 0; i < sizeof CAPTIONS / sizeof *CAPTIONS; i++)
+        if (!strcmp(png_name, CAPTIONS[i][0]))
+            return CAPTIONS[i][1];
+    return NULL;
 }

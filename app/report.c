@@ -193,6 +193,9 @@ static void write_figures(FILE *fp, const char *out_dir)
         fprintf(fp, "## Figures\n\n");
     for (size_t i = 0; i < n; i++) {
         fprintf(fp, "![%.*s](plots/%s)\n\n", (int)(strlen(names[i]) - 4), names[i], names[i]);
+        const char *caption = app_plot_caption(names[i]);
+        if (caption)
+            fprintf(fp, "*plots/%s*: %s\n\n", names[i], caption);
         free(names[i]);
     }
 }

@@ -6,6 +6,8 @@
  */
 #include "plot.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 static const plot_style measured_style = {PLOT_BLACK, PLOT_LINE_SOLID, 0, PLOT_MARKER_NONE, 0};
@@ -149,6 +151,135 @@ int plot_fig_sensing(const char *path, const char *title, const plot_trace *trac
         failed |= set_labels(p, titles[i], i == 2 ? "time (s)" : NULL, ylabels[i]);
         failed |= add_trace(p, tracked[i], 1, "tracked", &measured_style, err);
         failed |= add_trace(p, predicted[i], 1, "predicted from voltages", &predicted_style, err);
+    }
+    return finish(fig, failed, path, err);
+}
+
+int plot_fig_sma_state(const char *path, const char *title, const plot_trace *temperature_C,
+                       const plot_trace *martensite_fraction, core_error *err)
+{
+    plot_figure *fig = plot_figure_create(640, 640, 2, 1, err);
+    if (!fig)
+        return -1;
+    int failed = plot_figure_set_title(fig, title);
+    plot_panel *top = plot_figure_panel(fig, 0, 0), *bottom = plot_figure_panel(fig, 1, 0);
+    plot_panel_set_legend(top, PLOT_LEGEND_NONE);
+    plot_panel_set_legend(bottom, PLOT_LEGEND_NONE);
+    failed |= set_labels(top, "Wire temperature (model)", NULL, "temperature (°C)");
+    failed |= add_trace(top, temperature_C, 1, NULL, &model_style, err);
+    failed |= set_labels(bottom, "Martensite fraction (model)", "time (s)",
+                         "martensite fraction ξ (–)");
+    failed |= add_trace(bottom, martensite_fraction, 1, NULL, &model_style, err);
+    return finish(fig, failed, path, err);
+}
+
+int plot_fig_hysteresis(const char *path, const char *title, size_t n, const double *temperature_C,
+                        const double *measured_strain, const double *model_strain,
+                        core_error *err)
+{
+    plot_figure *fig = plot_figure_create(640, 560, 1, 1, err);
+    if (!fig)
+        return -1;
+    int failed = plot_figure_set_title(fig, title);
+    plot_panel *p = plot_figure_panel(fig, 0, 0);
+    failed |= set_labels(p, NULL, "model wire temperature (°C)", "strain (%)");
+    failed |= add_scaled(p, n, temperature_C, measured_strain, 100.0, "measured",
+                         &measured_style, err);
+    failed |= add_scaled(p, n, temperature_C, model_strain, 100.0, "model", &model_style, err);
+    return finish(fig, failed, path, err);
+}
+
+int plot_fig_resistance_strain(const char *path, const char *title, size_t n,
+                               const double *strain, const double *resistance_ohm,
+                               const char *label, core_error *err)
+{
+    plot_figure *fig = plot_figure_create(640, 560, 1, 1, err);
+    if (!fig)
+        return -1;
+    int failed = plot_figure_set_title(fig, title);
+    plot_panel *p = plot_figure_panel(fig, 0, 0);
+    failed |= set_labels(p, NULL, "tracked strain (%)", "resistance (Ω)");
+    double *x = malloc((n ? n : 1) * sizeof *x);
+    failed |= !x;
+    for (size_t i = 0; x && i < n; i++)
+        x[i] = strain[i] * 100.0;
+    plot_style dots = plot_style_markers(PLOT_BLACK, PLOT_MARKER_DOT);
+    dots.marker_size_px = 4;
+    if (x)
+        failed |= plot_panel_add_series(p, n, x, resistance_ohm, label, &dots, err);
+    free(x);
+    return finish(fig, failed, path, err);
+}
+
+int plot_fig_campaign_errors(const char *path, const char *title, size_t n,
+                             const double *const *values, const char *const *labels,
+                             size_t n_values, const char *ylabel, core_error *err)
+{
+    plot_figure *fig = plot_figure_create(720, 480, 1, 1, err);
+    if (!fig)
+        return -1;
+    int failed = plot_figure_set_title(fig, title);
+    plot_panel *p = plot_figure_panel(fig, 0, 0);
+    failed |= set_labels(p, NULL, "recording (# in campaign.csv)", ylabel);
+    plot_panel_set_xlim(p, 0.4, (double)n + 0.6);
+    /* a stem (matplotlib's stem plot) of value v at x = i + 1 (+ an offset per kind):
+     * the segment (x, 0)-(x, v), NaN between stems, and a dot at its top */
+    double *x = malloc(3 * (n ? n : 1) * sizeof *x), *y = malloc(3 * (n ? n : 1) * sizeof *y);
+    failed |= !x || !y;
+    double width = 0.6 / (double)(n_values ? n_values : 1);
+    for (size_t k = 0; k < n_values && !failed; k++) {
+        for (size_t i = 0; i < n; i++) {
+            double xc = (double)(i + 1) - 0.3 + width * ((double)k + 0.5);
+            x[3 * i] = x[3 * i + 1] = xc;
+            x[3 * i + 2] = NAN;
+            y[3 * i] = 0.0;
+            y[3 * i + 1] = values[k][i];
+            y[3 * i + 2] = NAN;
+        }
+        plot_style stem = plot_style_line((int)k);
+        plot_style top = plot_style_markers((int)k, PLOT_MARKER_DOT);
+        top.marker_size_px = 10;
+        failed |= plot_panel_add_series(p, 3 * n, x, y, NULL, &stem, err);
+        for (size_t i = 0; i < n; i++)
+            x[i] = x[3 * i], y[i] = y[3 * i + 1];
+        failed |= plot_panel_add_series(p, n, x, y, labels[k], &top, err);
+    }
+    free(x);
+    free(y);
+    return finish(fig, failed, path, err);
+}
+
+int plot_fig_campaign_peaks(const char *path, const char *title, const plot_campaign_panel *panels,
+                            size_t n_panels, core_error *err)
+{
+    plot_figure *fig = plot_figure_create(560 * (int)(n_panels ? n_panels : 1), 560, 1,
+                                          (int)(n_panels ? n_panels : 1), err);
+    if (!fig)
+        return -1;
+    int failed = plot_figure_set_title(fig, title);
+    char label[320];
+    for (size_t q = 0; q < n_panels && !failed; q++) {
+        plot_panel *p = plot_figure_panel(fig, 0, (int)q);
+        const plot_campaign_panel *pp = &panels[q];
+        failed |= set_labels(p, pp->title, "peak current (mA)", pp->ylabel);
+        for (size_t k = 0; k < pp->n_groups && !failed; k++) {
+            const plot_campaign_group *g = &pp->groups[k];
+            double *mA = malloc((g->n ? g->n : 1) * sizeof *mA);
+            if (!mA) {
+                failed = 1;
+                break;
+            }
+            for (size_t i = 0; i < g->n; i++)
+                mA[i] = g->peak_current_A[i] * 1e3;
+            plot_style tracked = plot_style_markers((int)k, PLOT_MARKER_CIRCLE);
+            plot_style model = plot_style_markers((int)k, PLOT_MARKER_X);
+            tracked.marker_size_px = model.marker_size_px = 11;
+            snprintf(label, sizeof label, "%s, tracked", g->name);
+            failed |= plot_panel_add_series(p, g->n, mA, g->tracked, label, &tracked, err);
+            snprintf(label, sizeof label, "%s, model", g->name);
+            failed |= plot_panel_add_series(p, g->n, mA, g->model, label, &model, err);
+            free(mA);
+        }
     }
     return finish(fig, failed, path, err);
 }

@@ -245,6 +245,49 @@ int plot_fig_sensing(const char *path, const char *title, const plot_trace *trac
                      const plot_trace *predicted_x_mm, const plot_trace *predicted_y_mm,
                      const plot_trace *predicted_angle_deg, core_error *err);
 
+/* The SMA wire's model state over time (linear and beam runs): two panels,
+ * 640 x 640 px: wire temperature (°C) and martensite fraction ξ (–), model
+ * (vermillion, dashed). */
+int plot_fig_sma_state(const char *path, const char *title, const plot_trace *temperature_C,
+                       const plot_trace *martensite_fraction, core_error *err);
+/* The hysteresis loop (linear actuator): strain (drawn in %) against the
+ * model's wire temperature (°C) at the same n frames, in time order so the
+ * heating and cooling branches show as a loop; measured black, model
+ * vermillion dashed. 640 x 560 px. */
+int plot_fig_hysteresis(const char *path, const char *title, size_t n, const double *temperature_C,
+                        const double *measured_strain, const double *model_strain,
+                        core_error *err);
+/* Resistance (Ω, from the log's voltage over current) against the tracked
+ * strain (drawn in %), n frames as black dots labelled `label`. 640 x 560. */
+int plot_fig_resistance_strain(const char *path, const char *title, size_t n,
+                               const double *strain, const double *resistance_ohm,
+                               const char *label, core_error *err);
+/* Campaign: a stem plot (a line from 0 to the value, a dot on top) of
+ * n_values quantities (values[k][i], NaN: none) for each of n recordings at
+ * x = 1..n (their # in campaign.csv), side by side in palette order, legend
+ * labels[k]; y label `ylabel` with its unit. 720 x 480 px. */
+int plot_fig_campaign_errors(const char *path, const char *title, size_t n,
+                             const double *const *values, const char *const *labels,
+                             size_t n_values, const char *ylabel, core_error *err);
+/* One actuator's recordings in a campaign (arrays of n, the caller's). */
+typedef struct plot_campaign_group {
+    const char *name;
+    size_t n;
+    const double *peak_current_A;
+    const double *tracked, *model; /* peak response, in the figure's unit; NaN: none */
+} plot_campaign_group;
+/* One panel of plot_fig_campaign_peaks: its groups (the caller's). */
+typedef struct plot_campaign_panel {
+    const char *title, *ylabel;
+    const plot_campaign_group *groups;
+    size_t n_groups;
+} plot_campaign_panel;
+/* Campaign: peak response against peak current (drawn in mA), one panel per
+ * entry of `panels` side by side (560 x 560 px each), one colour per actuator
+ * group (palette order), tracked as open circles and model as crosses. */
+int plot_fig_campaign_peaks(const char *path, const char *title, const plot_campaign_panel *panels,
+                            size_t n_panels, core_error *err);
+
 /* ------------------------------------------------------------------------ */
 /* Video overlay                                                            */
 /* ------------------------------------------------------------------------ */

@@ -197,6 +197,47 @@ static int sample_and_run(const char *name, const char *sub, const char *options
     return 0;
 }
 
+/* The campaign of the batch (the good recording `rec` with outputs also in
+ * `out`, and the broken one): one row each, the good row's numbers equal to
+ * its own scores.json / sync.json, the broken row with its error; a rerun
+ * of the good folder alone keeps both rows. */
+static void check_campaign(const char *batch, const char *out, const char *rec)
+{
+    char cmd[3000], csv[700], args[2048];
+    snprintf(csv, sizeof csv, "%s/campaign.csv", batch);
+    snprintf(cmd, sizeof cmd, "test $(wc -l < %s) -eq 3", csv);
+    check_true("campaign.csv: a header and one row per recording", sh("%s%s", cmd, "") == 0);
+    snprintf(cmd, sizeof cmd, "grep -q '^folder,name,status,error,actuator,' %s && "
+             "grep -q ',done,,unimorph,100,12.7,0.102,0.675,0.1,step,' %s", csv, csv);
+    check_true("campaign.csv: the good row (done, unimorph dimensions, waveform step)",
+               sh("%s%s", cmd, "") == 0);
+    snprintf(cmd, sizeof cmd, "grep 'broken' %s | grep -q ',failed,track: .*gone.mov'", csv);
+    check_true("campaign.csv: the broken row, failed at track naming gone.mov",
+               sh("%s%s", cmd, "") == 0);
+    cJSON *sc = read_json(out, "scores.json"), *sy = read_json(out, "sync.json");
+    char num[64];
+    snprintf(cmd, sizeof cmd, "grep -q ',%s,' %s",
+             core_format_number(num, json_number(sc, "config_rmse_mm_mean")), csv);
+    check_true("campaign.csv: config_rmse_mm = scores.json's", sh("%s%s", cmd, "") == 0);
+    snprintf(cmd, sizeof cmd, "grep -q ',%s,1,uni/report.md$' %s",
+             core_format_number(num, json_number(sy, "confidence")), csv);
+    check_true("campaign.csv: sync confidence = sync.json's, every frame tracked, report link",
+               sh("%s%s", cmd, "") == 0);
+    cJSON_Delete(sc);
+    cJSON_Delete(sy);
+    snprintf(cmd, sizeof cmd, "grep -q '\\[report\\](uni/report.md)' %s/campaign.md && "
+             "grep -q 'plots/campaign_errors.png' %s/campaign.md", batch, batch);
+    check_true("campaign.md links the report and the figures", sh("%s%s", cmd, "") == 0);
+    check_png(batch, "plots/campaign_errors.png", 720, 480);
+    check_png(batch, "plots/campaign_peaks.png", 560, 560);
+    snprintf(cmd, sizeof cmd, "cp %s %s.first", csv, csv);
+    sh("%s%s", cmd, "");
+    snprintf(args, sizeof args, "run -o %s %s %s", batch, rec, rec);
+    check_true("rerun of the good folder (twice) exits 0", smalab_run(args) == 0);
+    snprintf(cmd, sizeof cmd, "test $(wc -l < %s) -eq 3 && grep -q broken %s", csv, csv);
+    check_true("rerun: both rows kept, one per folder", sh("%s%s", cmd, "") == 0);
+}
+
 static void test_unimorph(void)
 {
     char rec[512], out[600], args[2048];
@@ -206,6 +247,7 @@ static void test_unimorph(void)
     check_header(out, "errors.csv", "frame,time_s,config_rmse_mm,end_effector_error_mm");
     check_png(out, "plots/tip.png", 640, 880);
     check_png(out, "plots/configurations.png", 640, 560);
+    check_png(out, "plots/sma_state.png", 640, 640);
     check_against_truth(rec, out, -1, 0.3);
     cJSON *sc = read_json(out, "scores.json");
     /* The sample moves by the project's own model, so what is left is the
@@ -243,6 +285,7 @@ static void test_unimorph(void)
     }
     snprintf(b, sizeof b, "%s/broken", batch);
     check_true("the broken recording left no temporary file", no_temporaries(b));
+    check_campaign(batch, out, rec);
 }
 
 static void test_linear(void)
@@ -253,6 +296,14 @@ static void test_linear(void)
     check_header(out, "model.csv", "frame,time_s,strain");
     check_header(out, "errors.csv", "frame,time_s,strain_error");
     check_png(out, "plots/strain.png", 640, 640);
+    check_png(out, "plots/sma_state.png", 640, 640);
+    check_png(out, "plots/hysteresis.png", 640, 560);
+    check_png(out, "plots/resistance.png", 640, 560);
+    char path[700];
+    snprintf(path, sizeof path, "%s/report.md", out);
+    check_true("report captions name the file and columns of each figure",
+               sh("grep -q '^\\*plots/hysteresis.png\\*: .*sma_state.csv `temperature_C`' %s && "
+                  "grep -q '^\\*plots/strain.png\\*: .*model.csv `strain`' %s", path, path) == 0);
     /* Only the moving (bias-mass) end, in the image: the tracker currently
      * takes a stationary blob ~48 px from the anchored crimp for marker 0 on
      * this sample, which moves the beam-frame origin (reported to tracking);

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 static const char USAGE[] =
@@ -211,12 +212,19 @@ int app_cmd_run(int argc, char **argv)
     }
     core_error err;
     core_error_clear(&err);
+    struct timespec t0, t1, c0, c1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
     int campaign_failed = args.out && app_campaign_write(args.out, entries, (size_t)n, &err);
-    if (campaign_failed) {
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+    double took = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    double cpu = (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
+    if (campaign_failed)
         fprintf(stderr, "smalab run: campaign summary: %s\n", err.message);
-    } else if (args.out) {
-        fprintf(stderr, "smalab run: campaign summary: %s/campaign.csv, campaign.md\n", args.out);
-    }
+    else if (args.out)
+        fprintf(stderr, "smalab run: campaign summary: %s/campaign.csv, campaign.md (%.2f s, "
+                "%.2f s CPU)\n", args.out, took, cpu);
     fprintf(stderr, "smalab run: %d of %d recordings done\n", n - failed, n);
     return failed || campaign_failed ? CORE_EXIT_FAILURE : CORE_EXIT_OK;
 }

@@ -218,8 +218,42 @@ static void test_series_and_holders(void)
     core_actuator_free(&a);
 }
 
+/* Gravity (the beam hanging from its clamp, g along +x): with no mass it is
+ * the closed form; a tip payload pulls the bent beam back toward the
+ * vertical, so the tip angle drops and the wire tension (less shortening)
+ * rises. */
+static void test_gravity(void)
+{
+    core_actuator a;
+    unimorph(&a);
+    model_static_design_options o;
+    model_static_design_options_default(&o);
+    double x0[64], y0[64], x1[64], y1[64];
+    model_static_design cf, massless, loaded;
+    int rc = solve(&a, &o, x0, y0, &cf);
+    a.gravity = 1;
+    double rho = a.density_kg_m3;
+    a.density_kg_m3 = 0;
+    check_true("gravity: the BVP", !model_static_design_closed_form(&a, &o));
+    rc |= solve(&a, &o, x1, y1, &massless);
+    if (check_true("gravity, massless: solved", !rc && !massless.closed_form))
+        check_below("gravity on a massless beam = closed form, markers (mm)",
+                    worst_marker(&a, x0, y0, x1, y1), 1e-6);
+    a.density_kg_m3 = rho;
+    a.payload_kg = 0.005;
+    if (check_true("gravity, 5 g payload: solved", !solve(&a, &o, x1, y1, &loaded))) {
+        printf("     5 g payload under gravity: tip angle %.2f deg (none: %.2f), T %.4f N "
+               "(%.4f)\n", loaded.tip_theta_rad * 180 / M_PI, cf.tip_theta_rad * 180 / M_PI,
+               loaded.tension_N, cf.tension_N);
+        check_true("payload: smaller tip angle, larger tension",
+                   loaded.tip_theta_rad < cf.tip_theta_rad && loaded.tension_N > cf.tension_N);
+    }
+    core_actuator_free(&a);
+}
+
 int main(void)
 {
+    test_gravity();
     test_uniform();
     test_taper_quadrature();
     test_taper_vs_dynamic();

@@ -7,6 +7,7 @@
  * other failure); several, 1 when any failed.
  */
 #include "app.h"
+#include "campaign.h"
 #include "core.h"
 #include "pipeline_overlay.h"
 
@@ -14,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 static const char USAGE[] =
@@ -32,6 +34,9 @@ static const char USAGE[] =
     "           shared out between their video decoders\n"
     "  --actuator FILE  run with this actuator file instead of the one recording.yaml\n"
     "           names (the fitted OUT/actuator.yaml of `smalab fit`, a variant)\n"
+    "  With several recordings and -o OUT, also OUT/campaign.csv and campaign.md:\n"
+    "           one row per recording (a failed one with its error), updated by\n"
+    "           later runs into the same OUT (docs/outputs.md)\n"
     "  --overlay  also write OUT/overlay.mp4: the video with the tracked markers\n"
     "           (sky-blue rings) and the model's beam (vermillion line: the clamp,\n"
     "           then the model at each marker's arc length) on every frame;\n"
@@ -80,15 +85,11 @@ static void batch_subdir(const app_args *a, int i, char *out, size_t cap)
 
 /* --actuator FILE: replaces the recording's actuator (status 2 when it
  * does not load). */
-static int replace_actuator(core_recording *rec, const char *path)
+static int replace_actuator(core_recording *rec, const char *path, core_error *err)
 {
     core_actuator a;
-    core_error err;
-    core_error_clear(&err);
-    if (core_actuator_load(&a, path, &err)) {
-        core_recording_free(rec);
-        return app_fail("run", &err);
-    }
+    if (core_actuator_load(&a, path, err))
+        return err->status;
     core_actuator_free(&rec->actuator);
     rec->actuator = a;
     fprintf(stderr, "smalab run: %s: actuator from %s\n", rec->name, path);
@@ -97,16 +98,35 @@ static int replace_actuator(core_recording *rec, const char *path)
 
 static const char *actuator_override; /* --actuator FILE, or NULL */
 
-/* Recording `i` of `a`, start to end; returns its exit status. */
-static int run_one(const app_args *a, const app_run_options *opt, int i)
+/* The first failed stage of `sum` as "stage: message" into `why`. */
+static void first_failure(const app_run_summary *sum, char *why, size_t cap)
+{
+    for (int s = 0; s < APP_STAGE_COUNT; s++)
+        if (sum->stages[s].state == APP_STATE_FAILED) {
+            snprintf(why, cap, "%s: %.1000s", app_stage_name((app_stage)s), sum->stages[s].note);
+            return;
+        }
+}
+
+/* Recording `i` of `a`, start to end; returns its exit status and, when it
+ * failed, the reason in `why` (capacity `cap`). */
+static int run_one(const app_args *a, const app_run_options *opt, int i, char *why, size_t cap)
 {
     const char *dir = a->positional[i];
     core_recording rec;
-    int status = app_load_recording("run", dir, &rec);
-    if (status)
-        return status;
-    if (actuator_override && (status = replace_actuator(&rec, actuator_override)))
-        return status;
+    core_error err;
+    core_error_clear(&err);
+    why[0] = 0;
+    if (core_recording_load(&rec, dir, &err)) {
+        snprintf(why, cap, "%s", err.message);
+        return app_fail("run", &err);
+    }
+    int status;
+    if (actuator_override && replace_actuator(&rec, actuator_override, &err)) {
+        snprintf(why, cap, "%s", err.message);
+        core_recording_free(&rec);
+        return app_fail("run", &err);
+    }
     static app_run_summary sum; /* large: not on the stack */
     memset(&sum, 0, sizeof sum);
     snprintf(sum.recording, sizeof sum.recording, "%s", dir);
@@ -117,6 +137,8 @@ static int run_one(const app_args *a, const app_run_options *opt, int i)
                             sizeof out);
     if (status == 0)
         status = app_pipeline_run_with(&rec, out, opt, &sum);
+    if (status)
+        first_failure(&sum, why, cap);
     core_recording_free(&rec);
     return status;
 }
@@ -173,8 +195,11 @@ int app_cmd_run(int argc, char **argv)
     app_run_options opt = {.overlay = has_flag(argc, argv, "--overlay")};
     opt.video.allow_truncated = has_flag(argc, argv, "--allow-truncated");
     opt.video.decoder_threads = app_decoder_threads(args.jobs < n ? args.jobs : n);
+    char why[1200];
     if (!several)
-        return run_one(&args, &opt, 0);
+        return run_one(&args, &opt, 0, why, sizeof why);
+    static app_campaign_entry entries[APP_MAX_INPUTS];
+    int fds[APP_MAX_INPUTS];
 
     pid_t pids[APP_MAX_INPUTS];
     int status[APP_MAX_INPUTS];
@@ -182,9 +207,19 @@ int app_cmd_run(int argc, char **argv)
     while (next < n || running > 0) {
         if (next < n && running < args.jobs) {
             fflush(NULL);
+            int fd[2];
+            if (pipe(fd))
+                fd[0] = fd[1] = -1;
             pid_t pid = fork();
-            if (pid == 0)
-                exit(run_one(&args, &opt, next));
+            if (pid == 0) { /* the child's failure reaches the campaign through the pipe */
+                int st = run_one(&args, &opt, next, why, sizeof why);
+                if (fd[1] >= 0 && write(fd[1], why, strlen(why)) < 0)
+                    st = st ? st : CORE_EXIT_FAILURE;
+                exit(st);
+            }
+            if (fd[1] >= 0)
+                close(fd[1]);
+            fds[next] = fd[0];
             if (pid < 0) {
                 perror("smalab run: fork");
                 status[next] = CORE_EXIT_FAILURE;
@@ -210,7 +245,31 @@ int app_cmd_run(int argc, char **argv)
         fprintf(stderr, "smalab run: %s: %s\n", args.positional[i],
                 status[i] == 0 ? "done" : status[i] == CORE_EXIT_USAGE ? "bad manifest" : "failed");
         failed += status[i] != 0;
+        app_campaign_entry *e = &entries[i];
+        e->recording = args.positional[i];
+        e->status = status[i];
+        ssize_t got = fds[i] >= 0 ? read(fds[i], e->error, sizeof e->error - 1) : 0;
+        e->error[got > 0 ? got : 0] = 0;
+        if (fds[i] >= 0)
+            close(fds[i]);
+        if (args.out)
+            batch_subdir(&args, i, e->out_dir, sizeof e->out_dir);
     }
+    core_error err;
+    core_error_clear(&err);
+    struct timespec t0, t1, c0, c1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+    int campaign_failed = args.out && app_campaign_write(args.out, entries, (size_t)n, &err);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+    double took = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    double cpu = (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
+    if (campaign_failed)
+        fprintf(stderr, "smalab run: campaign summary: %s\n", err.message);
+    else if (args.out)
+        fprintf(stderr, "smalab run: campaign summary: %s/campaign.csv, campaign.md (%.2f s, "
+                "%.2f s CPU)\n", args.out, took, cpu);
     fprintf(stderr, "smalab run: %d of %d recordings done\n", n - failed, n);
-    return failed ? CORE_EXIT_FAILURE : CORE_EXIT_OK;
+    return failed || campaign_failed ? CORE_EXIT_FAILURE : CORE_EXIT_OK;
 }

@@ -24,6 +24,8 @@ void app_modelled_free(app_modelled *md)
     free(md->y_mm);
     free(md->strain);
     free(md->measured_strain);
+    free(md->temperature_C);
+    free(md->martensite_fraction);
     free(md->frame_of_sample);
     score_result_destroy(md->score);
     memset(md, 0, sizeof *md);
@@ -35,6 +37,15 @@ static double *nan_array(size_t n)
     for (size_t i = 0; a && i < n; i++)
         a[i] = NAN;
     return a;
+}
+
+/* The wire's model state at the frames of the samples (for the figures). */
+static void keep_sma_state(const model_sma_trace *sma, app_modelled *md)
+{
+    for (size_t i = 0; i < md->n_samples && i < sma->n; i++) {
+        md->temperature_C[md->frame_of_sample[i]] = sma->temperature_C[i];
+        md->martensite_fraction[md->frame_of_sample[i]] = sma->xi[i];
+    }
 }
 
 /* Fewer than two frames inside the log leave nothing to drive the model
@@ -131,6 +142,7 @@ static int run_model(const core_recording *rec, const char *out_dir, const app_m
                           md->is_linear ? md->strain : NULL);
     md->frame_of_sample = p.frame_of_sample;
     p.frame_of_sample = NULL; /* md owns it now */
+    keep_sma_state(md->is_linear ? p.linear->sma : p.beam->sma, md);
     if (md->is_linear)
         fit_measured_strain(&f, md->strain, md->wire_length_mm, md->measured_strain);
     char path[4200];
@@ -195,7 +207,10 @@ int app_model_run(const core_recording *rec, const char *out_dir, const app_meas
     md->y_mm = nan_array(md->is_linear ? 0 : n);
     md->strain = nan_array(md->n_frames);
     md->measured_strain = nan_array(md->n_frames);
-    if (!md->x_mm || !md->y_mm || !md->strain || !md->measured_strain)
+    md->temperature_C = nan_array(md->n_frames);
+    md->martensite_fraction = nan_array(md->n_frames);
+    if (!md->x_mm || !md->y_mm || !md->strain || !md->measured_strain || !md->temperature_C ||
+        !md->martensite_fraction)
         return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
     int rc = run_model(rec, out_dir, m, md, err);
     if (rc && err->status == CORE_EXIT_FAILURE)

@@ -190,8 +190,16 @@ static int write_outputs(const inputs *in, const core_recording *recs, const fit
         return app_fail(CMD, &err);
     if (app_fit_plots(in->out, fr, (size_t)in->n_fit, res, &err))
         return app_fail(CMD, &err);
-    if (!res->converged)
+    snprintf(path, sizeof path, "%s/actuator.yaml", in->out);
+    if (!res->converged) {
+        remove(path); /* an earlier fit's file must not pass for this one's */
         return 0;
+    }
+    if (!strcmp(recs[0].actuator.source_path, recs[0].manifest_path)) {
+        fprintf(stderr, "smalab fit: %s gives its actuator inline: no actuator.yaml written (the "
+                "fitted values are in fit.json)\n", recs[0].manifest_path);
+        return 0;
+    }
     char comment[2048];
     int used = snprintf(comment, sizeof comment, "fitted by smalab fit (%s) from", res->reason);
     for (int i = 0; i < in->n_fit && used < (int)sizeof comment - 300; i++)
@@ -200,7 +208,6 @@ static int write_outputs(const inputs *in, const core_recording *recs, const fit
         used += snprintf(comment + used, sizeof comment - (size_t)used, "; %s %.6g +- %.2g %s%s",
                          res->params[i].def->name, res->value[i], 1.96 * res->std_error[i],
                          res->params[i].def->unit, res->determined[i] ? "" : " (NOT determined)");
-    snprintf(path, sizeof path, "%s/actuator.yaml", in->out);
     if (fit_write_actuator_yaml(recs[0].actuator.source_path, &fr[0].actuator, res, path, comment,
                                 &err))
         return app_fail(CMD, &err);

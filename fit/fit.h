@@ -173,7 +173,9 @@ typedef struct fit_result {
     double value[FIT_MAX_PARAMS];      /* at the optimum, unit */
     double std_error[FIT_MAX_PARAMS];  /* unit; NaN when J^T J is singular */
     double ci_lo[FIT_MAX_PARAMS], ci_hi[FIT_MAX_PARAMS]; /* 95 % */
-    double corr[FIT_MAX_PARAMS][FIT_MAX_PARAMS];
+    double corr[FIT_MAX_PARAMS][FIT_MAX_PARAMS]; /* of the statistical (block-sandwich) part: what
+                                          the data separate; the calibration's common bias
+                                          would correlate everything it moves */
     int determined[FIT_MAX_PARAMS];    /* 0: interval wider than the bounds, |corr| > 0.95
                                           with another, or no finite error */
     char why_not[FIT_MAX_PARAMS][160]; /* why not determined ("" when it is) */

@@ -283,6 +283,13 @@ static void intervals(problem *pb, gsl_multifit_nlinear_workspace *w, fit_result
                     v += gsl_matrix_get(cov, i, k) * B[k][l] * gsl_matrix_get(cov, l, j);
             S[i][j] = v * small;
         }
+    /* Correlations are the data's (how well the recordings separate the
+     * parameters), taken before the calibration's common bias is added. */
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = 0; j < n; j++) {
+            double d = S[i][i] * S[j][j];
+            res->corr[i][j] = d > 0 ? S[i][j] / sqrt(d) : NAN;
+        }
     calibration_covariance(pb, Jx, cov, res, S);
     double dof = n_blocks > n ? (double)(n_blocks - n) : 1.0;
     double iid = 2.0 * res->cost / (active > n ? (double)(active - n) : 1.0);
@@ -298,10 +305,6 @@ static void intervals(problem *pb, gsl_multifit_nlinear_workspace *w, fit_result
         res->std_error[i] = var > 0 && isfinite(var) ? sqrt(var) : NAN;
         res->ci_lo[i] = res->value[i] - t * res->std_error[i];
         res->ci_hi[i] = res->value[i] + t * res->std_error[i];
-        for (size_t j = 0; j < n; j++) {
-            double d = S[i][i] * S[j][j];
-            res->corr[i][j] = d > 0 ? S[i][j] / sqrt(d) : NAN;
-        }
     }
     for (size_t i = 0; i < n; i++) {
         const fit_param *p = &pb->params[i];

@@ -154,8 +154,10 @@ int app_plot_run(const core_recording *rec, const char *out_dir, const app_measu
 void app_modelled_free(app_modelled *md);
 
 /* Sensing stage (app/pipeline_sensing.c): the trained model named by the
- * manifest's sensing_model applied to OUT/signals.csv -> OUT/sensing.csv. */
-int app_sensing_run(const core_recording *rec, const char *out_dir, core_error *err);
+ * manifest's sensing_model applied to OUT/signals.csv -> OUT/sensing.csv;
+ * *flagged_share gets the share of frames flagged out_of_range. */
+int app_sensing_run(const core_recording *rec, const char *out_dir, double *flagged_share,
+                    core_error *err);
 
 /* OUT/plots/sensing.png: the prediction in OUT/sensing.csv vs the tracked tip. */
 int app_plot_sensing(const core_recording *rec, const char *out_dir, const app_measured *m,

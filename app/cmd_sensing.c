@@ -4,6 +4,7 @@
 #include "core.h"
 #include "sensing.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,7 +14,8 @@ static void sensing_usage(FILE *out)
 {
     fprintf(out,
             "usage: smalab sensing train DIR... -o MODEL [--algorithms LIST] [--seed N]\n"
-            "                                            [--rate HZ]\n"
+            "                                            [--rate HZ] [--select worst|pooled]\n"
+            "                                            [--physics on|off] [--actuator FILE]\n"
             "       smalab sensing predict MODEL DIR [-o OUT]\n"
             "\n"
             "train: learns the actuator's configuration from its SMA voltages. Each DIR is a\n"
@@ -23,20 +25,27 @@ static void sensing_usage(FILE *out)
             "at -0.1/-0.2/-0.5/-1 s, dR/dt, a running energy input, R relative to its\n"
             "extremes since the last current change). Targets: tip x, y, angle and the whole\n"
             "marker configuration. Validation is leave-one-waveform-out: a recording's\n"
-            "waveform is step, sine or trapezoid when its name contains step, sin or trap\n"
-            "(else the name itself is its group); at least two groups are needed.\n"
+            "group is its manifest's group:, else step, sine or trapezoid when its name\n"
+            "contains step, sin or trap (else the name itself); at least two groups.\n"
+            "--physics on (default, beam actuators): the hybrid SMA + Cosserat model of\n"
+            "--actuator FILE (default: the first recording's actuator.yaml) driven by the\n"
+            "measured current adds its tip, temperature, stress, martensite fraction and\n"
+            "resistance as features, and the regressors learn the tip residual.\n"
             "Algorithms (--algorithms, comma separated; default all): ols, ridge (degree-2\n"
             "polynomial), knn (k = 5, standardised), boosting and forest (XGBoost; forest =\n"
             "100 trees, 5-row leaves, 0.632 row subsample). Prints and writes the comparison\n"
             "table (MODEL/sensing_cv.csv: tip RMSE mm, tip angle RMSE deg, configuration\n"
-            "RMSE mm per algorithm and held-out waveform) and saves the algorithm with the\n"
-            "lowest tip RMSE, refitted on every recording, into the folder MODEL\n"
+            "RMSE mm, max tip error mm per algorithm and held-out waveform), the ranking by\n"
+            "worst held-out waveform and pooled, and saves the algorithm with the lowest\n"
+            "worst-case tip RMSE (--select pooled: pooled), refitted on every recording, into\n"
+            "the folder MODEL\n"
             "(sensing_model.json + regressor.ubj or regressor.json). --rate: training rows\n"
             "per second of recording (default 25; scoring uses every frame).\n"
             "\n"
-            "predict: writes OUT/sensing.csv (frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg;\n"
-            "OUT defaults to DIR/out) from OUT/signals.csv, running track and sync first\n"
-            "when it is missing. A model whose voltages the recording lacks is refused.\n"
+            "predict: writes OUT/sensing.csv (frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,\n"
+            "tip_sigma_mm,out_of_range; OUT defaults to DIR/out) from OUT/signals.csv, running\n"
+            "track and sync first when it is missing. A model whose features the recording\n"
+            "lacks (a voltage, another actuator type) is refused with exit 2.\n"
             "\n"
             "Exit status: 0 success, 2 bad usage or manifest, 1 any other failure.\n");
 }
@@ -94,6 +103,10 @@ static int own_options(const char *cmd, int argc, char **argv, sensing_train_opt
             if (end == v || *end)
                 return app_usage_error(cmd, "--seed: expected a non-negative integer, found '%s'", v);
             o->seed = (unsigned)s;
+        } else if (!strcmp(argv[i], "--select")) {
+            if (strcmp(v, "pooled") && strcmp(v, "worst"))
+                return app_usage_error(cmd, "--select: expected pooled or worst, found '%s'", v);
+            o->select_pooled = !strcmp(v, "pooled");
         } else if (!strcmp(argv[i], "--rate")) {
             double r = strtod(v, &end);
             if (end == v || *end || !(r > 0.0))
@@ -124,10 +137,46 @@ static void print_linear_baselines(const core_recording *recs, const char (*outs
     }
 }
 
+/* The hybrid model's actuator: --actuator FILE (a fitted one), else the
+ * first recording's own actuator file; none (plain regressors) with
+ * --physics off, for a linear actuator or an inline actuator block. */
+static int physics_actuator(const char *cmd, int argc, char **argv, const core_recording *recs,
+                            core_actuator *fitted, sensing_train_options *o)
+{
+    const char *file = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--physics") && i + 1 < argc) {
+            if (!strcmp(argv[i + 1], "off"))
+                return 0;
+            if (strcmp(argv[i + 1], "on"))
+                return app_usage_error(cmd, "--physics: expected on or off, found '%s'",
+                                       argv[i + 1]);
+        }
+        if (!strcmp(argv[i], "--actuator") && i + 1 < argc)
+            file = argv[i + 1];
+    }
+    o->ambient_C = recs[0].ambient_C;
+    if (file) {
+        core_error err;
+        core_error_clear(&err);
+        if (core_actuator_load(fitted, file, &err))
+            return app_fail(cmd, &err);
+        o->actuator = fitted;
+        o->actuator_file = file;
+    } else if (strcmp(recs[0].actuator.source_path, recs[0].manifest_path)) {
+        o->actuator = &recs[0].actuator;
+        o->actuator_file = recs[0].actuator.source_path;
+    }
+    if (o->actuator && o->actuator->type == CORE_ACTUATOR_LINEAR)
+        o->actuator = NULL, o->actuator_file = NULL;
+    return 0;
+}
+
 static int train(int argc, char **argv)
 {
     const char *cmd = "sensing train";
-    static const char *const OWN[] = {"--algorithms", "--seed", "--rate", NULL};
+    static const char *const OWN[] = {"--algorithms", "--seed", "--rate", "--select",
+                                      "--actuator", "--physics", NULL};
     app_args a;
     int rc = app_parse_args(cmd, argc, argv, OWN, 1, &a);
     if (rc)
@@ -159,12 +208,17 @@ static int train(int argc, char **argv)
             rc = ensure_measured(cmd, &recs[loaded], outs[loaded], 1);
         refs[loaded].name = recs[loaded].name;
         refs[loaded].out_dir = outs[loaded];
+        refs[loaded].group = recs[loaded].group;
     }
     sensing_cv_row *rows = NULL;
     size_t n_rows = 0;
     sensing_model *m = NULL;
     core_error err;
     core_error_clear(&err);
+    core_actuator fitted;
+    memset(&fitted, 0, sizeof fitted);
+    if (rc == 0)
+        rc = physics_actuator(cmd, argc, argv, recs, &fitted, &o);
     if (rc == 0) {
         m = sensing_train(refs, (size_t)n, &o, &rows, &n_rows, &err);
         if (!m)
@@ -172,6 +226,9 @@ static int train(int argc, char **argv)
     }
     if (rc == 0) {
         sensing_cv_table_print(stdout, rows, n_rows);
+        printf("\nranking (saved: %s held-out tip RMSE; --select pooled|worst):\n",
+               o.select_pooled ? "lowest pooled" : "lowest worst-case");
+        sensing_cv_ranking_print(stdout, rows, n_rows, sensing_model_algorithm(m));
         print_linear_baselines(recs, outs, n);
         char table[8200];
         snprintf(table, sizeof table, "%s/sensing_cv.csv", a.out);
@@ -182,10 +239,35 @@ static int train(int argc, char **argv)
                    sensing_algorithm_name(sensing_model_algorithm(m)), a.out, table);
     }
     sensing_model_destroy(m);
+    core_actuator_free(&fitted);
     free(rows);
     for (int i = 0; i < loaded && i < n; i++)
         core_recording_free(&recs[i]);
     free(recs), free(refs), free(outs);
+    return rc;
+}
+
+static const char *type_name(core_actuator_type t)
+{
+    return t == CORE_ACTUATOR_LINEAR ? "linear" : t == CORE_ACTUATOR_UNIMORPH ? "unimorph" : "series";
+}
+
+/* A hybrid model runs its own actuator's physics: a recording of another
+ * actuator type is refused (status 2) before anything is written. */
+static int check_actuator(const char *model_path, const core_recording *rec, core_error *err)
+{
+    sensing_model *m = sensing_model_load(model_path, err);
+    if (!m)
+        return -1;
+    const core_actuator *a = sensing_model_actuator(m);
+    int rc = 0;
+    if (a && a->type != rec->actuator.type)
+        rc = core_error_set(err, CORE_EXIT_USAGE,
+                            "%s: the hybrid sensing model's feature model:* needs a %s actuator, "
+                            "the recording's is %s", rec->manifest_path,
+                            type_name(a->type),
+                            type_name(rec->actuator.type));
+    sensing_model_destroy(m);
     return rc;
 }
 
@@ -210,10 +292,13 @@ static int predict(int argc, char **argv)
         core_error_clear(&err);
         snprintf(signals, sizeof signals, "%s/signals.csv", out);
         snprintf(sensing_csv, sizeof sensing_csv, "%s/sensing.csv", out);
-        if (sensing_predict_file(a.positional[0], signals, sensing_csv, &err))
+        double flagged = NAN;
+        if (check_actuator(a.positional[0], &rec, &err) ||
+            sensing_predict_file(a.positional[0], signals, sensing_csv, &flagged, &err))
             rc = app_fail(cmd, &err);
         else
-            fprintf(stderr, "smalab %s: wrote %s\n", cmd, sensing_csv);
+            fprintf(stderr, "smalab %s: wrote %s (%.1f %% of frames outside the training "
+                    "range: out_of_range = 1)\n", cmd, sensing_csv, 100.0 * flagged);
     }
     core_recording_free(&rec);
     return rc;

@@ -9,6 +9,7 @@
 #include "core.h"
 #include "pipeline_overlay.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -163,11 +164,13 @@ static void maybe_run(app_stage s, int ready, const char *needs, stage_fn fn, pi
 static int stage_sensing(void *ctx, app_run_summary *sum, core_error *err)
 {
     pipeline *p = ctx;
-    if (app_sensing_run(p->rec, p->out_dir, err))
+    double flagged = NAN;
+    if (app_sensing_run(p->rec, p->out_dir, &flagged, err))
         return -1;
     p->sensed = 1;
     snprintf(sum->stages[APP_STAGE_SENSING].note, sizeof sum->stages[APP_STAGE_SENSING].note,
-             "sensing.csv from %.900s", p->rec->sensing_model_path);
+             "sensing.csv from %.900s; %.1f %% of frames outside the training range",
+             p->rec->sensing_model_path, 100.0 * flagged);
     return 0;
 }
 

@@ -13,13 +13,14 @@
 #include <math.h>
 #include <stdlib.h>
 
-int app_sensing_run(const core_recording *rec, const char *out_dir, core_error *err)
+int app_sensing_run(const core_recording *rec, const char *out_dir, double *flagged_share,
+                    core_error *err)
 {
     char signals[4200], sensing[4200];
     if (app_path(signals, sizeof signals, out_dir, "signals.csv", err) ||
         app_path(sensing, sizeof sensing, out_dir, "sensing.csv", err))
         return -1;
-    if (sensing_predict_file(rec->sensing_model_path, signals, sensing, err)) {
+    if (sensing_predict_file(rec->sensing_model_path, signals, sensing, flagged_share, err)) {
         core_error_prefix(err, "sensing model %s: ", rec->sensing_model_path);
         return -1;
     }

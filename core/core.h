@@ -342,6 +342,8 @@ typedef struct core_recording {
     double mm_per_px;         /* fallback scale; 0 when not given */
     double ambient_C;         /* (ambient_C: 21) */
     char sensing_model_path[4096]; /* trained self-sensing model; "" when none */
+    char group[64];           /* cross-validation group (waveform or condition) of sensing
+                                 train; "" when not given (the name rule applies) */
     core_actuator actuator;   /* loaded from the actuator file or inline block */
 } core_recording;
 

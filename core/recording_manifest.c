@@ -190,6 +190,8 @@ static int recording_pair(manifest_doc *d, void *user, const char *key, yaml_nod
                                  sizeof r->sensing_model_path);
     if (!strcmp(key, "ambient_C"))
         return manifest_get_number(d, v, "ambient_C", ANY, &r->ambient_C);
+    if (!strcmp(key, "group"))
+        return manifest_get_text(d, v, "group", r->group, sizeof r->group);
     if (!strcmp(key, "channels"))
         return manifest_each_pair(d, v, "channels", channels_pair, r);
     if (!strcmp(key, "sync"))
@@ -200,7 +202,7 @@ static int recording_pair(manifest_doc *d, void *user, const char *key, yaml_nod
         return p->actuator = v, 0; /* loaded once the whole manifest is read */
     return manifest_fail(d, k,
                          "unknown key '%s' (expected one of: name, video, capture_fps, power_log, "
-                         "channels, sync, calibration, ambient_C, actuator, sensing_model)",
+                         "channels, sync, calibration, ambient_C, actuator, sensing_model, group)",
                          key);
 }
 

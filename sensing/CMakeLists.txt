@@ -1,7 +1,7 @@
 # Voltage self-sensing: length theory, features, regressors (LAPACKE, XGBoost).
-add_library(smalab_sensing STATIC length.c features.c regressor.c dataset.c train.c model_io.c predict.c)
+add_library(smalab_sensing STATIC length.c features.c regressor.c dataset.c train.c model_io.c predict.c physics.c)
 target_include_directories(smalab_sensing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            PRIVATE ${XGBOOST_INCLUDE_DIR})
 target_compile_definitions(smalab_sensing PRIVATE SMALAB_VERSION="${PROJECT_VERSION}")
-target_link_libraries(smalab_sensing PUBLIC smalab_core
+target_link_libraries(smalab_sensing PUBLIC smalab_core smalab_model
                       PRIVATE ${XGBOOST_LIBRARY} PkgConfig::LAPACKE PkgConfig::CJSON ${MATH_LIBRARY})

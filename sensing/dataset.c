@@ -27,6 +27,14 @@ void sensing_waveform_label(const char *name, char *label, size_t size)
     snprintf(label, size, "%s", l);
 }
 
+void sensing_recording_group(const sensing_recording_ref *rec, char *label, size_t size)
+{
+    if (rec->group && rec->group[0])
+        snprintf(label, size, "%s", rec->group);
+    else
+        sensing_waveform_label(rec->name, label, size);
+}
+
 void sensing_grouped_split(const int *group_of_row, size_t n_rows, int held_out, size_t *train,
                            size_t *n_train, size_t *test, size_t *n_test)
 {
@@ -131,6 +139,9 @@ int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double 
     if (sensing_table_read(sig_path, &s, err))
         return -1;
     int rc = sensing_features_compute(&s, sig_path, d->features ? d->total : NULL, &f, err);
+    if (!rc && d->actuator &&
+        (rc = sensing_features_add_physics(&f, d->actuator, d->ambient_C, sig_path, err)))
+        sensing_features_free(&f);
     if (rc) {
         sensing_table_free(&s);
         return -1;
@@ -149,7 +160,7 @@ int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double 
                             mk_path, t.n_markers, d->n_markers);
     }
     char label[NAME_SIZE];
-    sensing_waveform_label(rec->name, label, sizeof label);
+    sensing_recording_group(rec, label, sizeof label);
     int g = rc ? -1 : group_index(d, label);
     if (!rc && g < 0)
         rc = core_error_set(err, CORE_EXIT_FAILURE, "sensing: more than 64 waveform groups");

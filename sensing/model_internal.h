@@ -30,7 +30,28 @@ struct sensing_model {
     sensing_cv_row *rows;
     size_t n_rows;
     sensing_train_options options;
+    /* hybrid: physics features of `actuator` at ambient_C; the tip outputs are
+     * residuals about the model's tip (feature columns phys_col[0..2]) */
+    int physics;
+    core_actuator actuator; /* owned copy when physics */
+    double ambient_C;
+    long phys_col[3];
+    /* uncertainty and range (fitted on every training row) */
+    double *feature_min, *feature_max; /* n_features each */
+    double heldout_tip_rmse_mm; /* the saved algorithm's worst held-out tip RMSE */
 };
+
+/* One row of predictions (SENSING_PREDICTION_COLUMNS, frame and time already
+ * set) from the features x, the outputs y (tip restored here) and their
+ * spreads s. */
+void sensing_model_fill_row(const sensing_model *m, const double *x, double *y, const double *s,
+                            double *row);
+
+/* Adds the model's tip (physics feature columns of row `x`) back to the tip
+ * residuals in `y`; no-op without physics. */
+void sensing_model_restore_tip(const sensing_model *m, const double *x, double *y);
+/* Sets phys_col from the feature names; fails when one is missing. */
+int sensing_model_find_physics(sensing_model *m, core_error *err);
 
 /* Every usable frame of every recording: features, tip and configuration. */
 typedef struct dataset {
@@ -45,6 +66,8 @@ typedef struct dataset {
     char total[NAME_SIZE];
     size_t n_groups;
     char groups[64][NAME_SIZE];
+    const core_actuator *actuator; /* physics features when non-NULL */
+    double ambient_C;
 } dataset;
 
 void sensing_dataset_free(dataset *d);

@@ -14,6 +14,11 @@
 
 sensing_algorithm sensing_model_algorithm(const sensing_model *m) { return m->algorithm; }
 
+const core_actuator *sensing_model_actuator(const sensing_model *m)
+{
+    return m->physics ? &m->actuator : NULL;
+}
+
 void sensing_model_destroy(sensing_model *m)
 {
     if (!m)
@@ -21,8 +26,35 @@ void sensing_model_destroy(sensing_model *m)
     sensing_regressor_destroy(m->regressor);
     free(m->features), free(m->voltages), free(m->cfg_mean), free(m->components);
     free(m->recording_names), free(m->recording_groups), free(m->recording_frames);
-    free(m->rows);
+    free(m->rows), free(m->feature_min), free(m->feature_max);
+    if (m->physics)
+        core_actuator_free(&m->actuator);
     free(m);
+}
+
+int sensing_model_find_physics(sensing_model *m, core_error *err)
+{
+    for (int c = 0; c < 3; c++) {
+        m->phys_col[c] = -1;
+        for (size_t i = 0; i < m->n_features; i++)
+            if (!strcmp(m->features[i], SENSING_PHYSICS_NAMES[c]))
+                m->phys_col[c] = (long)i;
+        if (m->phys_col[c] < 0)
+            return core_error_set(err, CORE_EXIT_FAILURE,
+                                  "sensing: a hybrid model needs the feature %s",
+                                  SENSING_PHYSICS_NAMES[c]);
+    }
+    return 0;
+}
+
+void sensing_model_restore_tip(const sensing_model *m, const double *x, double *y)
+{
+    if (!m->physics)
+        return;
+    y[0] += x[m->phys_col[0]];
+    y[1] += x[m->phys_col[1]];
+    if (m->has_angle)
+        y[2] += x[m->phys_col[2]];
 }
 
 size_t sensing_model_n_outputs(const sensing_model *m)
@@ -53,6 +85,7 @@ static cJSON *scores_json(const sensing_cv_row *r)
     core_json_add_number(o, "tip_angle_rmse_deg", r->scores.angle_rmse_deg);
     core_json_add_number(o, "config_rmse_mm", r->scores.config_rmse_mm);
     cJSON_AddNumberToObject(o, "frames", (double)r->scores.frames);
+    core_json_add_number(o, "tip_max_mm", r->scores.tip_max_mm);
     return o;
 }
 
@@ -70,12 +103,23 @@ static cJSON *model_json(const sensing_model *m)
     cJSON_AddStringToObject(root, "algorithm", sensing_algorithm_name(m->algorithm));
     cJSON_AddStringToObject(root, "regressor_file", sensing_regressor_file(m->algorithm));
     cJSON_AddStringToObject(root, "selected_by",
-                            "lowest tip RMSE pooled over the held-out waveforms");
+                            m->options.select_pooled
+                                ? "lowest tip RMSE pooled over the held-out waveforms"
+                                : "lowest worst-case tip RMSE over the held-out waveforms");
+    if (m->physics) {
+        cJSON *ph = cJSON_AddObjectToObject(root, "physics");
+        cJSON_AddStringToObject(ph, "actuator_file", "actuator.yaml");
+        cJSON_AddNumberToObject(ph, "ambient_C", m->ambient_C);
+        cJSON_AddStringToObject(ph, "targets", "tip residual: tracked - model");
+    }
     cJSON_AddNumberToObject(root, "seed", m->options.seed);
     cJSON_AddNumberToObject(root, "train_rate_hz", m->options.train_rate_hz);
     cJSON_AddItemToObject(root, "voltage_columns", string_array(m->voltages, m->n_voltages));
     cJSON_AddStringToObject(root, "total_voltage", m->total);
     cJSON_AddItemToObject(root, "features", string_array(m->features, m->n_features));
+    cJSON_AddItemToObject(root, "feature_min", sensing_json_numbers(m->feature_min, m->n_features));
+    cJSON_AddItemToObject(root, "feature_max", sensing_json_numbers(m->feature_max, m->n_features));
+    cJSON_AddNumberToObject(root, "heldout_tip_rmse_mm", m->heldout_tip_rmse_mm);
     cJSON *t = cJSON_AddObjectToObject(root, "targets");
     cJSON *outs = cJSON_AddArrayToObject(t, "outputs");
     cJSON_AddItemToArray(outs, cJSON_CreateString("tip_x_mm"));
@@ -106,6 +150,36 @@ static cJSON *model_json(const sensing_model *m)
     return root;
 }
 
+/* The hybrid model's actuator file, copied as it is into the model folder. */
+static int copy_actuator(const sensing_model *m, const char *dir, core_error *err)
+{
+    const char *src = m->options.actuator_file;
+    if (!src || !src[0])
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "sensing: a hybrid model needs its actuator file to be saved");
+    FILE *in = fopen(src, "rb");
+    if (!in)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot read the actuator file", src);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/actuator.yaml", dir);
+    core_atomic_file out;
+    if (core_atomic_open(&out, path, "wb", err)) {
+        fclose(in);
+        return -1;
+    }
+    char buf[8192];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, in)) > 0)
+        fwrite(buf, 1, n, out.fp);
+    int bad = ferror(in);
+    fclose(in);
+    if (bad) {
+        core_atomic_abort(&out);
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: read error", src);
+    }
+    return core_atomic_commit(&out, err);
+}
+
 int sensing_model_save(const sensing_model *m, const char *dir, core_error *err)
 {
     if (core_mkdir_p(dir, err))
@@ -113,6 +187,8 @@ int sensing_model_save(const sensing_model *m, const char *dir, core_error *err)
     char path[4200];
     snprintf(path, sizeof path, "%s/%s", dir, sensing_regressor_file(m->algorithm));
     if (sensing_regressor_save(m->regressor, path, err))
+        return -1;
+    if (m->physics && copy_actuator(m, dir, err))
         return -1;
     cJSON *root = model_json(m);
     snprintf(path, sizeof path, "%s/sensing_model.json", dir);
@@ -175,6 +251,15 @@ static int model_from_json(sensing_model *m, const cJSON *root, const char *path
     if (load_names(root, "features", &m->features, &m->n_features, path, err) ||
         load_names(root, "voltage_columns", &m->voltages, &m->n_voltages, path, err))
         return -1;
+    m->feature_min = malloc((m->n_features + 1) * sizeof *m->feature_min);
+    m->feature_max = malloc((m->n_features + 1) * sizeof *m->feature_max);
+    const cJSON *sigma = cJSON_GetObjectItemCaseSensitive(root, "heldout_tip_rmse_mm");
+    if (!m->feature_min || !m->feature_max || !cJSON_IsNumber(sigma))
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: needs heldout_tip_rmse_mm", path);
+    m->heldout_tip_rmse_mm = sigma->valuedouble;
+    if (load_array(root, "feature_min", m->n_features, m->feature_min, path, err) ||
+        load_array(root, "feature_max", m->n_features, m->feature_max, path, err))
+        return -1;
     const cJSON *nm = cJSON_GetObjectItemCaseSensitive(t, "n_markers");
     const cJSON *outs = cJSON_GetObjectItemCaseSensitive(t, "outputs");
     if (!cJSON_IsNumber(nm) || nm->valuedouble < 1 || nm->valuedouble > 4096 || !cJSON_IsArray(outs))
@@ -192,6 +277,25 @@ static int model_from_json(sensing_model *m, const cJSON *root, const char *path
         return core_error_set(err, CORE_EXIT_FAILURE, "%s: bad targets.outputs", path);
     return load_array(t, "config_mean_mm", dim, m->cfg_mean, path, err) ||
            load_array(t, "config_components", m->n_pc * dim, m->components, path, err);
+}
+
+/* A hybrid model's actuator (MODEL/actuator.yaml) and ambient temperature. */
+static int physics_from_json(sensing_model *m, const cJSON *root, const char *dir,
+                             const char *path, core_error *err)
+{
+    const cJSON *ph = cJSON_GetObjectItemCaseSensitive(root, "physics");
+    if (!ph)
+        return 0;
+    const cJSON *amb = cJSON_GetObjectItemCaseSensitive(ph, "ambient_C");
+    if (!cJSON_IsNumber(amb))
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: physics needs ambient_C", path);
+    m->ambient_C = amb->valuedouble;
+    char act[4200];
+    snprintf(act, sizeof act, "%s/actuator.yaml", dir);
+    if (core_actuator_load(&m->actuator, act, err))
+        return -1;
+    m->physics = 1;
+    return sensing_model_find_physics(m, err);
 }
 
 sensing_model *sensing_model_load(const char *path, core_error *err)
@@ -215,6 +319,8 @@ sensing_model *sensing_model_load(const char *path, core_error *err)
     sensing_model *m = calloc(1, sizeof *m);
     int rc = !m ? core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory")
                 : model_from_json(m, root, json_path, err);
+    if (!rc)
+        rc = physics_from_json(m, root, dir, json_path, err);
     cJSON_Delete(root);
     if (!rc) {
         char reg_path[8400];

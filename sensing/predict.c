@@ -6,6 +6,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* How far beyond the training range of a feature (as a share of that range)
+ * a frame may lie before it is flagged as extrapolated. */
+static const double RANGE_MARGIN = 0.05;
+
 /* The signals.csv columns every model needs before its voltages. */
 static const char *const REQUIRED[N_REQUIRED] = {"frame", "time_s", "current_A"};
 
@@ -64,7 +68,7 @@ int sensing_model_predict(const sensing_model *m, const sensing_table *signals,
     *rows_out = NULL;
     *n_frames = 0;
     if (sensing_model_missing_columns(m, signals, missing, sizeof missing))
-        return core_error_set(err, CORE_EXIT_FAILURE,
+        return core_error_set(err, CORE_EXIT_USAGE,
                               "%s: lacks column(s) %s that the sensing model's features need "
                               "(trained on voltages named in its sensing_model.json)",
                               source, missing);
@@ -76,6 +80,10 @@ int sensing_model_predict(const sensing_model *m, const sensing_table *signals,
     sensing_table_free(&sel);
     if (rc)
         return -1;
+    if (m->physics && sensing_features_add_physics(&f, &m->actuator, m->ambient_C, source, err)) {
+        sensing_features_free(&f);
+        return -1;
+    }
     if (f.n_features != m->n_features) {
         sensing_features_free(&f);
         return core_error_set(err, CORE_EXIT_FAILURE, "%s: %zu features, the model has %zu",
@@ -83,43 +91,60 @@ int sensing_model_predict(const sensing_model *m, const sensing_table *signals,
     }
     size_t n = f.n_frames, p = f.n_features, k = sensing_model_n_outputs(m), nv = 0;
     double *X = malloc(n * p * sizeof *X), *Y = malloc(n * k * sizeof *Y);
-    double *rows = malloc(n * 5 * sizeof *rows);
+    double *S = malloc(n * k * sizeof *S), *rows = malloc(n * SENSING_PREDICTION_COLUMNS * sizeof *rows);
     size_t *which = malloc(n * sizeof *which);
     rc = -1;
-    if (!X || !Y || !rows || !which) {
+    if (!X || !Y || !S || !rows || !which) {
         core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
         goto done;
     }
-    for (size_t i = 0; i < n; i++)
+    for (size_t i = 0; i < n; i++) {
+        double *r = rows + i * SENSING_PREDICTION_COLUMNS;
+        r[0] = (double)f.frame[i];
+        r[1] = f.time_s[i];
+        r[2] = r[3] = r[4] = r[5] = NAN;
+        r[6] = 1.0; /* flagged until predicted inside the training range */
         if (f.valid[i]) {
             memcpy(X + nv * p, f.X + i * p, p * sizeof *X);
             which[nv++] = i;
         }
-    if (sensing_regressor_predict(m->regressor, X, nv, Y, err))
+    }
+    if (sensing_regressor_predict_spread(m->regressor, X, nv, Y, S, err))
         goto done;
-    for (size_t i = 0; i < n; i++) {
-        rows[i * 5] = (double)f.frame[i];
-        rows[i * 5 + 1] = f.time_s[i];
-        rows[i * 5 + 2] = rows[i * 5 + 3] = rows[i * 5 + 4] = NAN;
-    }
-    for (size_t a = 0; a < nv; a++) {
-        double *r = rows + which[a] * 5;
-        r[2] = Y[a * k];
-        r[3] = Y[a * k + 1];
-        r[4] = m->has_angle ? Y[a * k + 2] : NAN;
-    }
+    for (size_t a = 0; a < nv; a++)
+        sensing_model_fill_row(m, X + a * p, Y + a * k, S + a * k,
+                               rows + which[a] * SENSING_PREDICTION_COLUMNS);
     *rows_out = rows;
     rows = NULL;
     *n_frames = n;
     rc = 0;
 done:
-    free(X), free(Y), free(rows), free(which);
+    free(X), free(Y), free(S), free(rows), free(which);
     sensing_features_free(&f);
     return rc;
 }
 
+void sensing_model_fill_row(const sensing_model *m, const double *x, double *y, const double *s,
+                            double *row)
+{
+    sensing_model_restore_tip(m, x, y);
+    row[2] = y[0];
+    row[3] = y[1];
+    row[4] = m->has_angle ? y[2] : NAN;
+    /* The ensemble's spread where there is one, never below the held-out
+     * error: a forest's trees agree on what they all miss. */
+    double spread = isfinite(s[0]) && isfinite(s[1]) ? hypot(s[0], s[1]) : 0.0;
+    row[5] = fmax(spread, m->heldout_tip_rmse_mm);
+    row[6] = 0.0;
+    for (size_t j = 0; j < m->n_features && m->feature_min; j++) {
+        double margin = RANGE_MARGIN * (m->feature_max[j] - m->feature_min[j]);
+        if (!(x[j] >= m->feature_min[j] - margin && x[j] <= m->feature_max[j] + margin))
+            row[6] = 1.0;
+    }
+}
+
 int sensing_predict_file(const char *model_path, const char *signals_csv,
-                         const char *sensing_csv, core_error *err)
+                         const char *sensing_csv, double *flagged_share, core_error *err)
 {
     sensing_model *m = sensing_model_load(model_path, err);
     if (!m)
@@ -136,16 +161,23 @@ int sensing_predict_file(const char *model_path, const char *signals_csv,
     sensing_model_destroy(m);
     if (rc)
         return -1;
-    static const char *const COLUMNS[] = {"frame", "time_s", "tip_x_mm", "tip_y_mm",
-                                          "tip_angle_deg"};
+    static const char *const COLUMNS[SENSING_PREDICTION_COLUMNS] = {
+        "frame", "time_s", "tip_x_mm", "tip_y_mm", "tip_angle_deg", "tip_sigma_mm",
+        "out_of_range"};
     core_csv_writer w;
-    rc = core_csv_open(&w, sensing_csv, COLUMNS, 5, err);
+    rc = core_csv_open(&w, sensing_csv, COLUMNS, SENSING_PREDICTION_COLUMNS, err);
+    size_t flagged = 0;
     for (size_t i = 0; !rc && i < n; i++) {
-        core_csv_integer(&w, (long long)rows[i * 5]);
-        for (int c = 1; c < 5; c++)
-            core_csv_number(&w, rows[i * 5 + c]);
+        const double *r = rows + i * SENSING_PREDICTION_COLUMNS;
+        core_csv_integer(&w, (long long)r[0]);
+        for (int c = 1; c < 6; c++)
+            core_csv_number(&w, r[c]);
+        core_csv_integer(&w, (long long)r[6]);
+        flagged += r[6] != 0.0;
         rc = core_csv_end_row(&w, err);
     }
+    if (flagged_share)
+        *flagged_share = n ? (double)flagged / (double)n : NAN;
     if (rc)
         core_csv_abort(&w);
     else
@@ -160,9 +192,10 @@ int sensing_cv_table_write(const char *path, const sensing_cv_row *rows, size_t 
                            core_error *err)
 {
     static const char *const COLUMNS[] = {"algorithm",          "held_out",       "tip_rmse_mm",
-                                          "tip_angle_rmse_deg", "config_rmse_mm", "frames"};
+                                          "tip_angle_rmse_deg", "config_rmse_mm", "frames",
+                                          "tip_max_mm"};
     core_csv_writer w;
-    if (core_csv_open(&w, path, COLUMNS, 6, err))
+    if (core_csv_open(&w, path, COLUMNS, 7, err))
         return -1;
     for (size_t i = 0; i < n_rows; i++) {
         core_csv_text(&w, sensing_algorithm_name(rows[i].algorithm));
@@ -171,6 +204,7 @@ int sensing_cv_table_write(const char *path, const sensing_cv_row *rows, size_t 
         core_csv_number(&w, rows[i].scores.angle_rmse_deg);
         core_csv_number(&w, rows[i].scores.config_rmse_mm);
         core_csv_integer(&w, (long long)rows[i].scores.frames);
+        core_csv_number(&w, rows[i].scores.tip_max_mm);
         if (core_csv_end_row(&w, err)) {
             core_csv_abort(&w);
             return -1;
@@ -181,11 +215,38 @@ int sensing_cv_table_write(const char *path, const sensing_cv_row *rows, size_t 
 
 void sensing_cv_table_print(FILE *out, const sensing_cv_row *rows, size_t n_rows)
 {
-    fprintf(out, "%-9s %-12s %13s %14s %15s %8s\n", "algorithm", "held-out", "tip RMSE mm",
-            "angle RMSE deg", "config RMSE mm", "frames");
+    fprintf(out, "%-9s %-12s %13s %14s %15s %8s %12s\n", "algorithm", "held-out",
+            "tip RMSE mm", "angle RMSE deg", "config RMSE mm", "frames", "tip max mm");
     for (size_t i = 0; i < n_rows; i++)
-        fprintf(out, "%-9s %-12s %13.3f %14.3f %15.3f %8zu\n",
+        fprintf(out, "%-9s %-12s %13.3f %14.3f %15.3f %8zu %12.3f\n",
                 sensing_algorithm_name(rows[i].algorithm), rows[i].held_out,
                 rows[i].scores.tip_rmse_mm, rows[i].scores.angle_rmse_deg,
-                rows[i].scores.config_rmse_mm, rows[i].scores.frames);
+                rows[i].scores.config_rmse_mm, rows[i].scores.frames, rows[i].scores.tip_max_mm);
+}
+
+/* The worst held-out row of `a` (NULL when none). */
+static const sensing_cv_row *worst_fold(const sensing_cv_row *rows, size_t n_rows,
+                                        sensing_algorithm a)
+{
+    const sensing_cv_row *w = NULL;
+    for (size_t i = 0; i < n_rows; i++)
+        if (rows[i].algorithm == a && strcmp(rows[i].held_out, "all") &&
+            (!w || !(rows[i].scores.tip_rmse_mm <= w->scores.tip_rmse_mm)))
+            w = &rows[i];
+    return w;
+}
+
+void sensing_cv_ranking_print(FILE *out, const sensing_cv_row *rows, size_t n_rows,
+                              sensing_algorithm selected)
+{
+    fprintf(out, "%-9s %16s %16s  %s\n", "algorithm", "pooled tip mm", "worst tip mm",
+            "worst held-out");
+    for (size_t i = 0; i < n_rows; i++) {
+        if (strcmp(rows[i].held_out, "all"))
+            continue;
+        const sensing_cv_row *w = worst_fold(rows, n_rows, rows[i].algorithm);
+        fprintf(out, "%-9s %16.3f %16.3f  %s%s\n", sensing_algorithm_name(rows[i].algorithm),
+                rows[i].scores.tip_rmse_mm, w ? w->scores.tip_rmse_mm : NAN,
+                w ? w->held_out : "-", rows[i].algorithm == selected ? "  <- saved" : "");
+    }
 }

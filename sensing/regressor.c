@@ -249,7 +249,8 @@ static int fit_knn(sensing_regressor *r, const double *X, size_t n, const double
 
 /* Brute force: the k smallest squared distances kept sorted; ties go to the
  * earlier training row, so the result does not depend on anything but data. */
-static void predict_knn(const sensing_regressor *r, const double *X, size_t n, double *Y)
+static void predict_knn(const sensing_regressor *r, const double *X, size_t n, double *Y,
+                        double *S)
 {
     size_t p = r->n_features, k_out = r->n_outputs;
     size_t k = (size_t)(r->p.knn_k > 0 ? r->p.knn_k : 1);
@@ -278,10 +279,15 @@ static void predict_knn(const sensing_regressor *r, const double *X, size_t n, d
             best_i[pos] = i;
         }
         for (size_t o = 0; o < k_out; o++) {
-            double s = 0.0;
-            for (size_t a = 0; a < found; a++)
-                s += r->y_train[best_i[a] * k_out + o];
-            Y[q * k_out + o] = s / (double)found;
+            double s = 0.0, ss = 0.0;
+            for (size_t a = 0; a < found; a++) {
+                double y = r->y_train[best_i[a] * k_out + o];
+                s += y, ss += y * y;
+            }
+            double mean = s / (double)found;
+            Y[q * k_out + o] = mean;
+            if (S) /* the neighbours' spread */
+                S[q * k_out + o] = sqrt(fmax(ss / (double)found - mean * mean, 0.0));
         }
     }
     free(z), free(best_d), free(best_i);
@@ -440,7 +446,7 @@ done:
 
 /* Adds layers [begin, end) of the model's prediction for `d` to acc (n x k). */
 static int add_layers(const sensing_regressor *r, DMatrixHandle d, int begin, int end,
-                      size_t cells, double *acc, core_error *err)
+                      size_t cells, double *acc, double *acc2, core_error *err)
 {
     char config[160];
     snprintf(config, sizeof config,
@@ -454,6 +460,8 @@ static int add_layers(const sensing_regressor *r, DMatrixHandle d, int begin, in
         return xgb_fail(err, "prediction");
     for (size_t i = 0; i < cells; i++)
         acc[i] += (double)out[i];
+    for (size_t i = 0; acc2 && i < cells; i++)
+        acc2[i] += (double)out[i] * (double)out[i];
     return 0;
 }
 
@@ -463,7 +471,7 @@ static int add_layers(const sensing_regressor *r, DMatrixHandle d, int begin, in
  * 10^5 rows: 132,632 rows/s against 53,750 in one call). The sum runs in
  * double, layer by layer, so it is the same for every thread count. */
 static int predict_trees(const sensing_regressor *r, const double *X, size_t n, double *Y,
-                         core_error *err)
+                         double *S, core_error *err)
 {
     size_t k = r->n_outputs, cells = n * k;
     int layers = 1;
@@ -473,17 +481,26 @@ static int predict_trees(const sensing_regressor *r, const double *X, size_t n, 
     if (xgb_threads(r->booster, &r->p, n * r->n_features, err) ||
         xgb_matrix(X, n, r->n_features, &d, err))
         return -1;
-    for (size_t i = 0; i < cells; i++)
+    int forest = layers > 1;
+    for (size_t i = 0; i < cells; i++) {
         Y[i] = 0.0;
+        if (S)
+            S[i] = forest ? 0.0 : NAN;
+    }
     int rc = 0;
-    if (layers <= 1)
-        rc = add_layers(r, d, 0, 0, cells, Y, err); /* 0, 0: every layer */
+    if (!forest)
+        rc = add_layers(r, d, 0, 0, cells, Y, NULL, err); /* 0, 0: every layer */
     else
         for (int t = 0; t < layers && !rc; t++)
-            rc = add_layers(r, d, t, t + 1, cells, Y, err);
+            rc = add_layers(r, d, t, t + 1, cells, Y, S, err);
     XGDMatrixFree(d);
     if (rc)
         return -1;
+    /* Each forest layer is one tree times 1/layers: the trees' spread is
+     * layers sqrt(mean of squares - square of mean) of the layer outputs. */
+    double L = (double)layers;
+    for (size_t i = 0; S && forest && i < cells; i++)
+        S[i] = r->y_scale[i % k] * L * sqrt(fmax(S[i] / L - (Y[i] / L) * (Y[i] / L), 0.0));
     for (size_t i = 0; i < cells; i++)
         Y[i] = r->y_mean[i % k] + r->y_scale[i % k] * Y[i];
     return 0;
@@ -531,20 +548,29 @@ int sensing_regressor_fit(sensing_regressor *r, const double *X, size_t n_rows,
     return 0;
 }
 
-int sensing_regressor_predict(const sensing_regressor *r, const double *X, size_t n_rows,
-                              double *Y_out, core_error *err)
+int sensing_regressor_predict_spread(const sensing_regressor *r, const double *X, size_t n_rows,
+                                     double *Y_out, double *S_out, core_error *err)
 {
     if (!r->fitted)
         return core_error_set(err, CORE_EXIT_FAILURE, "sensing: regressor used before fit");
     if (n_rows == 0)
         return 0;
     if (is_tree(r->p.algorithm))
-        return predict_trees(r, X, n_rows, Y_out, err);
-    if (r->p.algorithm == SENSING_KNN)
-        predict_knn(r, X, n_rows, Y_out);
-    else
-        predict_linear(r, X, n_rows, Y_out);
+        return predict_trees(r, X, n_rows, Y_out, S_out, err);
+    if (r->p.algorithm == SENSING_KNN) {
+        predict_knn(r, X, n_rows, Y_out, S_out);
+        return 0;
+    }
+    predict_linear(r, X, n_rows, Y_out);
+    for (size_t i = 0; S_out && i < n_rows * r->n_outputs; i++)
+        S_out[i] = NAN;
     return 0;
+}
+
+int sensing_regressor_predict(const sensing_regressor *r, const double *X, size_t n_rows,
+                              double *Y_out, core_error *err)
+{
+    return sensing_regressor_predict_spread(r, X, n_rows, Y_out, NULL, err);
 }
 
 /* ---------------------------------------------------------- save / load */

@@ -126,6 +126,23 @@ int sensing_features_compute(const sensing_table *signals, const char *source,
                              core_error *err);
 void sensing_features_free(sensing_features *f);
 
+/* Physics-informed features (issue 16): the hybrid SMA + dynamic Cosserat
+ * model of actuator `a` (model_unimorph_simulate, beam actuators) driven by
+ * each frame's measured current (feature 0), pre-rolled 5 s at the first
+ * frame's current as `smalab run` does, without a fabrication bend (the rest
+ * shape is left to the learned residual). Appended to `f` in this order:
+ *   model:tip_x_mm, model:tip_y_mm, model:tip_angle_deg (the model's tip),
+ *   model:temperature_C, model:stress_MPa, model:martensite_fraction (its wire),
+ *   model:R_ohm (its R_total), R_tot/model:R (measured over modelled resistance).
+ * The length theory per tap segment is the ratio:<tap> feature already (under
+ * one resistivity a segment's share of the wire length is V_k/V_tot, §4.4).
+ * Rows where the model has no value become invalid. Fails with status 2 for a
+ * linear actuator. */
+enum { SENSING_N_PHYSICS = 8 };
+extern const char *const SENSING_PHYSICS_NAMES[SENSING_N_PHYSICS];
+int sensing_features_add_physics(sensing_features *f, const core_actuator *a, double ambient_C,
+                                 const char *source, core_error *err);
+
 /* Tracked markers per frame (markers.csv), and the tip targets derived from
  * them: tip = the last marker (farthest from the clamp), tip angle = direction of
  * the last two markers, atan2(dy, dx) in degrees (NaN with fewer than 2 markers). */
@@ -211,6 +228,12 @@ int sensing_regressor_fit(sensing_regressor *r, const double *X, size_t n_rows,
 /* Predicts Y_out (n_rows x n_outputs of the fit) for X (n_rows x n_features). */
 int sensing_regressor_predict(const sensing_regressor *r, const double *X, size_t n_rows,
                               double *Y_out, core_error *err);
+/* As sensing_regressor_predict, with S_out (n_rows x n_outputs, or NULL) the
+ * spread of each prediction in output units: the standard deviation of the
+ * forest's trees, or of the k nearest neighbours' targets; NaN for ols,
+ * ridge and boosting (no ensemble to spread). */
+int sensing_regressor_predict_spread(const sensing_regressor *r, const double *X, size_t n_rows,
+                                     double *Y_out, double *S_out, core_error *err);
 size_t sensing_regressor_n_features(const sensing_regressor *r);
 size_t sensing_regressor_n_outputs(const sensing_regressor *r);
 const sensing_regressor_params *sensing_regressor_get_params(const sensing_regressor *r);
@@ -248,6 +271,7 @@ typedef struct sensing_scores {
     double angle_rmse_deg; /* RMSE of the tip angle, degrees (NaN without angles) */
     double config_rmse_mm; /* mean over frames of RMSE_cfg(t_k), mm */
     size_t frames;         /* frames scored */
+    double tip_max_mm;     /* largest frame tip error ||tip_pred - tip_true||, mm */
 } sensing_scores;
 
 /* The physics baseline for a linear recording: from signals.csv and
@@ -273,7 +297,12 @@ int sensing_linear_baseline(const char *out_dir, const double *taps_mm, size_t n
 typedef struct sensing_recording_ref {
     const char *name;    /* recording name (manifest `name`) */
     const char *out_dir; /* folder holding signals.csv and markers.csv */
+    const char *group;   /* cross-validation group (manifest `group`); NULL or "": the
+                            waveform label of `name` (sensing_waveform_label) */
 } sensing_recording_ref;
+
+/* The group of a recording: its declared group, else its name's waveform label. */
+void sensing_recording_group(const sensing_recording_ref *rec, char *label, size_t size);
 
 typedef struct sensing_train_options {
     unsigned seed;            /* (1) */
@@ -282,6 +311,14 @@ typedef struct sensing_train_options {
                                  identical (25); scoring uses every frame */
     unsigned algorithms;      /* bit mask of (1u << sensing_algorithm); 0 = all */
     int quiet;                /* 1: no progress on stderr */
+    const core_actuator *actuator; /* borrowed; non-NULL: hybrid training, the physics
+                                 features of this actuator's model are added and the tip
+                                 targets are the residual tracked - model (every algorithm) */
+    const char *actuator_file;/* the file `actuator` was loaded from (copied into the
+                                 saved model as actuator.yaml) */
+    double ambient_C;         /* the model's ambient temperature (21) */
+    int select_pooled;        /* 1: save the algorithm of lowest pooled tip RMSE; 0
+                                 (default): the lowest worst held-out-waveform tip RMSE */
 } sensing_train_options;
 
 void sensing_train_defaults(sensing_train_options *o);
@@ -298,7 +335,8 @@ typedef struct sensing_model sensing_model;
 
 /* Reads the recordings, runs leave-one-waveform-out cross-validation for every
  * selected algorithm (at least two waveforms are needed), picks the algorithm of
- * lowest tip RMSE pooled over every held-out frame, refits it on all recordings
+ * lowest worst-case tip RMSE over the held-out waveforms (o->select_pooled: of
+ * lowest tip RMSE pooled over every held-out frame), refits it on all recordings
  * and returns the model. The table rows (per algorithm: one per held-out
  * waveform, then "all", pooled) are returned in *rows (caller frees), *n_rows.
  * Rows used: frames with finite features and every marker tracked; training
@@ -326,25 +364,42 @@ sensing_algorithm sensing_model_algorithm(const sensing_model *m);
 size_t sensing_model_missing_columns(const sensing_model *m, const sensing_table *signals,
                                      char *missing, size_t size);
 
-/* Predicts the tip for every frame of a signals table: n_frames rows of
- * frame, time_s, tip_x_mm, tip_y_mm, tip_angle_deg (NaN on invalid rows), in
- * `rows` (n_frames x 5, caller frees). Refuses (status 1) a table lacking a
- * column the model's features need, naming the missing columns. */
+/* Columns of a prediction row: frame, time_s, tip_x_mm, tip_y_mm,
+ * tip_angle_deg, tip_sigma_mm, out_of_range. tip_sigma_mm is the 1-sigma
+ * uncertainty of the tip: the ensemble's spread (forest trees, the k nearest
+ * neighbours' targets) combined over x and y, never below the saved
+ * algorithm's worst held-out tip RMSE (the only figure for ols, ridge and
+ * boosting). out_of_range is 1 when a feature lies beyond its training range
+ * by more than 5 % of that range, or the row cannot be predicted (then the
+ * numbers are NaN), else 0. */
+enum { SENSING_PREDICTION_COLUMNS = 7 };
+
+/* Predicts every frame of a signals table: n_frames rows of
+ * SENSING_PREDICTION_COLUMNS in `rows` (caller frees). Refuses (status 2) a
+ * table lacking a column the model's features need, naming the missing
+ * columns. */
 int sensing_model_predict(const sensing_model *m, const sensing_table *signals,
                           const char *source, double **rows, size_t *n_frames,
                           core_error *err);
 
 /* For the pipeline (`smalab run`): loads the model at `model_path`, reads
- * `signals_csv` and writes `sensing_csv` (frame,time_s,tip_x_mm,tip_y_mm,
- * tip_angle_deg) atomically. */
+ * `signals_csv` and writes `sensing_csv` (the prediction columns) atomically;
+ * `flagged_share` (or NULL) gets the share of frames flagged out_of_range. */
 int sensing_predict_file(const char *model_path, const char *signals_csv,
-                         const char *sensing_csv, core_error *err);
+                         const char *sensing_csv, double *flagged_share, core_error *err);
+
+/* A hybrid model's actuator (NULL for a plain regressor). */
+const core_actuator *sensing_model_actuator(const sensing_model *m);
 
 /* The comparison table as CSV: algorithm,held_out,tip_rmse_mm,tip_angle_rmse_deg,
- * config_rmse_mm,frames (atomic), and as aligned text on `out`. */
+ * config_rmse_mm,frames,tip_max_mm (atomic), and as aligned text on `out`. */
 int sensing_cv_table_write(const char *path, const sensing_cv_row *rows, size_t n_rows,
                            core_error *err);
 void sensing_cv_table_print(FILE *out, const sensing_cv_row *rows, size_t n_rows);
+/* The ranking behind model selection: per algorithm its pooled tip RMSE
+ * (every held-out frame) and its worst held-out waveform's, marking `selected`. */
+void sensing_cv_ranking_print(FILE *out, const sensing_cv_row *rows, size_t n_rows,
+                              sensing_algorithm selected);
 
 #ifdef __cplusplus
 }

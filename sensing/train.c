@@ -14,6 +14,7 @@ void sensing_train_defaults(sensing_train_options *o)
     memset(o, 0, sizeof *o);
     o->seed = 1;
     o->train_rate_hz = 25.0;
+    o->ambient_C = 21.0;
 }
 
 /* ------------------------------------------------------------ targets */
@@ -65,13 +66,15 @@ static int fit_components(sensing_model *m, const dataset *d, const size_t *idx,
     return 0;
 }
 
+/* The hybrid regressor's tip outputs are what the physics misses. */
 static void encode_targets(const sensing_model *m, const dataset *d, size_t row, double *y)
 {
     size_t dim = 2 * m->n_markers, o = 0;
-    y[o++] = d->tip[row * 3];
-    y[o++] = d->tip[row * 3 + 1];
+    const double *x = d->X + row * d->n_features;
+    y[o++] = d->tip[row * 3] - (m->physics ? x[m->phys_col[0]] : 0.0);
+    y[o++] = d->tip[row * 3 + 1] - (m->physics ? x[m->phys_col[1]] : 0.0);
     if (m->has_angle)
-        y[o++] = d->tip[row * 3 + 2];
+        y[o++] = d->tip[row * 3 + 2] - (m->physics ? x[m->phys_col[2]] : 0.0);
     for (size_t c = 0; c < m->n_pc; c++) {
         double s = 0.0;
         for (size_t j = 0; j < dim; j++)
@@ -92,7 +95,7 @@ static void decode_configuration(const sensing_model *m, const double *y, double
 
 /* Sums for pooled scores over held-out frames. */
 typedef struct score_sums {
-    double tip_se, angle_se, cfg_sum;
+    double tip_se, angle_se, cfg_sum, tip_max;
     size_t n;
 } score_sums;
 
@@ -102,6 +105,7 @@ static void score_add(score_sums *s, const sensing_model *m, const dataset *d, s
     size_t nm = m->n_markers;
     double dx = y[0] - d->tip[row * 3], dy = y[1] - d->tip[row * 3 + 1];
     s->tip_se += dx * dx + dy * dy; /* EEE^2 (§2.16) */
+    s->tip_max = fmax(s->tip_max, hypot(dx, dy));
     if (m->has_angle)
         s->angle_se += (y[2] - d->tip[row * 3 + 2]) * (y[2] - d->tip[row * 3 + 2]);
     decode_configuration(m, y, cfg);
@@ -119,6 +123,7 @@ static sensing_scores score_final(const score_sums *s, int has_angle)
     r.tip_rmse_mm = s->n ? sqrt(s->tip_se / (double)s->n) : NAN;
     r.angle_rmse_deg = s->n && has_angle ? sqrt(s->angle_se / (double)s->n) : NAN;
     r.config_rmse_mm = s->n ? s->cfg_sum / (double)s->n : NAN;
+    r.tip_max_mm = s->n ? s->tip_max : NAN;
     return r;
 }
 
@@ -167,8 +172,10 @@ static int fit_and_score(sensing_model *m, const dataset *d, const size_t *train
         memcpy(Xt + a * p, d->X + test[a] * p, p * sizeof *Xt);
     if (n_test && sensing_regressor_predict(m->regressor, Xt, n_test, Yt, err))
         goto done;
-    for (size_t a = 0; a < n_test; a++)
+    for (size_t a = 0; a < n_test; a++) {
+        sensing_model_restore_tip(m, Xt + a * p, Yt + a * k);
         score_add(sums, m, d, test[a], Yt + a * k, cfg);
+    }
     rc = 0;
 done:
     free(rows), free(X), free(Y), free(Xt), free(Yt), free(cfg);
@@ -194,7 +201,7 @@ static int model_copy_columns(sensing_model *m, const dataset *d, core_error *er
 }
 
 static int cross_validate(sensing_model *m, const dataset *d, sensing_cv_row *rows,
-                          size_t *n_rows, double *pooled_tip, core_error *err)
+                          size_t *n_rows, double *pooled_tip, double *worst_tip, core_error *err)
 {
     size_t *train = malloc(d->n * sizeof *train), *test = malloc(d->n * sizeof *test);
     if (!train || !test) {
@@ -217,8 +224,11 @@ static int cross_validate(sensing_model *m, const dataset *d, sensing_cv_row *ro
         r->algorithm = m->algorithm;
         snprintf(r->held_out, sizeof r->held_out, "%s", d->groups[g]);
         r->scores = score_final(&fold, m->has_angle);
+        if (!(r->scores.tip_rmse_mm <= *worst_tip))
+            *worst_tip = r->scores.tip_rmse_mm; /* NaN is worst */
         all.tip_se += fold.tip_se, all.angle_se += fold.angle_se;
         all.cfg_sum += fold.cfg_sum, all.n += fold.n;
+        all.tip_max = fmax(all.tip_max, fold.tip_max);
         if (!m->options.quiet)
             fprintf(stderr, "sensing: %-8s held-out %-10s tip RMSE %.3f mm\n",
                     sensing_algorithm_name(m->algorithm), d->groups[g], r->scores.tip_rmse_mm);
@@ -234,6 +244,43 @@ static int cross_validate(sensing_model *m, const dataset *d, sensing_cv_row *ro
     return rc;
 }
 
+/* The hybrid model keeps its actuator and where the model's tip lies among
+ * the features. */
+static int model_keep_physics(sensing_model *m, const sensing_train_options *o, core_error *err)
+{
+    m->physics = o->actuator != NULL;
+    m->ambient_C = o->ambient_C;
+    if (!m->physics)
+        return 0;
+    if (core_actuator_copy(&m->actuator, o->actuator))
+        return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+    return sensing_model_find_physics(m, err);
+}
+
+/* The training range of every feature (out_of_range flags) and the saved
+ * algorithm's worst held-out tip RMSE (the floor of tip_sigma_mm). */
+static int model_keep_range(sensing_model *m, const dataset *d, const sensing_cv_row *rows,
+                            size_t n_rows, core_error *err)
+{
+    size_t p = d->n_features;
+    m->feature_min = malloc(p * sizeof *m->feature_min);
+    m->feature_max = malloc(p * sizeof *m->feature_max);
+    if (!m->feature_min || !m->feature_max)
+        return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+    for (size_t j = 0; j < p; j++)
+        m->feature_min[j] = INFINITY, m->feature_max[j] = -INFINITY;
+    for (size_t i = 0; i < d->n; i++)
+        for (size_t j = 0; j < p; j++) {
+            m->feature_min[j] = fmin(m->feature_min[j], d->X[i * p + j]);
+            m->feature_max[j] = fmax(m->feature_max[j], d->X[i * p + j]);
+        }
+    m->heldout_tip_rmse_mm = 0.0;
+    for (size_t i = 0; i < n_rows; i++)
+        if (rows[i].algorithm == m->algorithm && strcmp(rows[i].held_out, "all"))
+            m->heldout_tip_rmse_mm = fmax(m->heldout_tip_rmse_mm, rows[i].scores.tip_rmse_mm);
+    return 0;
+}
+
 static int model_keep_recordings(sensing_model *m, const sensing_recording_ref *recs, size_t n,
                                  const size_t *frames)
 {
@@ -245,7 +292,7 @@ static int model_keep_recordings(sensing_model *m, const sensing_recording_ref *
         return -1;
     for (size_t i = 0; i < n; i++) {
         snprintf(m->recording_names[i], sizeof m->recording_names[i], "%s", recs[i].name);
-        sensing_waveform_label(recs[i].name, m->recording_groups[i], NAME_SIZE);
+        sensing_recording_group(&recs[i], m->recording_groups[i], NAME_SIZE);
         m->recording_frames[i] = frames[i];
     }
     return 0;
@@ -270,6 +317,8 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
     m->options = *o;
     if (!(m->options.train_rate_hz > 0.0))
         m->options.train_rate_hz = 25.0;
+    d.actuator = o->actuator;
+    d.ambient_C = o->ambient_C;
     for (size_t i = 0; i < n_recs; i++)
         if (sensing_dataset_append(&d, &recs[i], m->options.train_rate_hz, &frames[i], err)) {
             core_error_prefix(err, "recording %s: ", recs[i].name);
@@ -282,7 +331,8 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
                        "with step, sine or trapezoid)", d.n_groups, d.n_groups ? d.groups[0] : "-");
         goto fail;
     }
-    if (model_copy_columns(m, &d, err) || model_keep_recordings(m, recs, n_recs, frames))
+    if (model_copy_columns(m, &d, err) || model_keep_recordings(m, recs, n_recs, frames) ||
+        model_keep_physics(m, o, err))
         goto fail;
     rows = calloc(SENSING_N_ALGORITHMS * (d.n_groups + 1), sizeof *rows);
     if (!rows)
@@ -294,9 +344,10 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
         if (!(mask & (1u << a)))
             continue;
         m->algorithm = (sensing_algorithm)a;
-        double tip = INFINITY;
-        if (cross_validate(m, &d, rows, &n_rows, &tip, err))
+        double pooled = INFINITY, worst = -INFINITY;
+        if (cross_validate(m, &d, rows, &n_rows, &pooled, &worst, err))
             goto fail;
+        double tip = o->select_pooled ? pooled : worst;
         if (tip < best) {
             best = tip;
             best_a = a;
@@ -315,7 +366,7 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
         all[i] = i;
     int rc = fit_and_score(m, &d, all, d.n, NULL, 0, NULL, err);
     free(all);
-    if (rc)
+    if (rc || model_keep_range(m, &d, rows, n_rows, err))
         goto fail;
     m->rows = malloc(n_rows * sizeof *m->rows);
     if (!m->rows)

@@ -88,7 +88,8 @@ int main(int argc, char **argv)
     snprintf(path, sizeof path, "%s/out/sensing.csv", step);
     check_true("sensing.csv reads", truth && core_csv_read(path, on_row, &t, &err) == 0);
     check_true("sensing.csv columns",
-               !strcmp(t.header, "frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg"));
+               !strcmp(t.header, "frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,tip_sigma_mm,"
+                       "out_of_range"));
     check_true("a prediction for most frames", t.n >= 150);
     /* Trained on this recording: the voltages must give the tip to a few mm
      * (the tip sweeps ~60 mm). */

@@ -203,6 +203,7 @@ static void test_recording(void)
                        "  mm_per_px: 0.0852\n"
                        "ambient_C: 23\n"
                        "sensing_model: /abs/model.json\n"
+                       "group: pulse-train\n"
                        "actuator: act.yaml\n";
     core_recording r;
     core_error err;
@@ -219,6 +220,7 @@ static void test_recording(void)
     snprintf(want, sizeof want, "%s/logs/default.dlog", dir);
     check_true("power log relative to the manifest", !strcmp(r.power_log_path, want));
     check_true("absolute path kept", !strcmp(r.sensing_model_path, "/abs/model.json"));
+    check_true("group as declared", !strcmp(r.group, "pulse-train"));
     check_true("dir", !strcmp(r.dir, dir));
     check_near("current output", r.current.output, 1, 0);
     check_near("2 voltages", (double)r.n_voltages, 2, 0);

@@ -111,8 +111,8 @@ int main(int argc, char **argv)
     int ok = sensing_table_read(path, &pred, &err) == 0;
     snprintf(path, sizeof path, "%s/out/signals.csv", dirs[1]);
     ok = ok && sensing_table_read(path, &sig, &err) == 0;
-    check_true("sensing.csv: one row per signals.csv row, 5 columns",
-               ok && pred.n_rows == sig.n_rows && pred.n_cols == 5);
+    check_true("sensing.csv: one row per signals.csv row, 7 columns",
+               ok && pred.n_rows == sig.n_rows && pred.n_cols == 7);
 
     /* A copy of signals.csv without the tap2 column: refused, naming it. */
     char other[600];
@@ -135,7 +135,7 @@ int main(int argc, char **argv)
     if (out)
         fclose(out);
     snprintf(args, sizeof args, "sensing predict %s/model %s -o %s", base, dirs[1], other);
-    check_true("predict without tap2 exits 1", drop >= 0 && run(args) == 1);
+    check_true("predict without tap2 exits 2", drop >= 0 && run(args) == 2);
     char cmd[1400];
     snprintf(cmd, sizeof cmd, "grep -q 'tap2' %s/stderr.txt", base);
     check_true("its error names tap2", system(cmd) == 0);

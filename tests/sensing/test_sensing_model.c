@@ -104,6 +104,12 @@ static void test_labels(void)
     check_true("label trapezoid", !strcmp(l, "trapezoid"));
     sensing_waveform_label("bench-07", l, sizeof l);
     check_true("unlabelled recording is its own group", !strcmp(l, "bench-07"));
+    sensing_recording_ref r = {"bench-07-step", ".", "pulse-train"};
+    sensing_recording_group(&r, l, sizeof l);
+    check_true("declared group wins over the name rule", !strcmp(l, "pulse-train"));
+    r.group = "";
+    sensing_recording_group(&r, l, sizeof l);
+    check_true("no declared group: the name rule", !strcmp(l, "step"));
 }
 
 /* Pooled RMSE of the trivial predictor (tip = mean tip of the other
@@ -143,7 +149,7 @@ int main(void)
     snprintf(root, sizeof root, "/tmp/smalab_test_sensing_model_%d", (int)getpid());
     mkdir(root, 0755);
     static const char *const WAVES[3] = {"step", "sine", "trapezoid"};
-    sensing_recording_ref recs[3];
+    sensing_recording_ref recs[3] = {{0}};
     for (int w = 0; w < 3; w++) {
         snprintf(dirs[w], sizeof dirs[w], "%s/rec-%s", root, WAVES[w]);
         snprintf(names[w], sizeof names[w], "synthetic-%s-01", WAVES[w]);
@@ -194,24 +200,46 @@ int main(void)
     snprintf(out, sizeof out, "%s/sensing.csv", root);
     sensing_table s;
     sensing_table_read(sig, &s, &err);
-    double *p1 = NULL, *p2 = NULL;
+    double *p1 = NULL, *p2 = NULL, share = NAN;
     size_t n1 = 0, n2 = 0;
     sensing_model_predict(m, &s, sig, &p1, &n1, &err);
     if (l)
         sensing_model_predict(l, &s, sig, &p2, &n2, &err);
     check_true("save -> load -> predict identical",
-               p1 && p2 && n1 == n2 && n1 == FRAMES && !memcmp(p1, p2, n1 * 5 * sizeof *p1));
+               p1 && p2 && n1 == n2 && n1 == FRAMES && !memcmp(p1, p2, n1 * SENSING_PREDICTION_COLUMNS * sizeof *p1));
     check_true("sensing_predict_file writes sensing.csv",
-               sensing_predict_file(model_dir, sig, out, &err) == 0);
+               sensing_predict_file(model_dir, sig, out, &share, &err) == 0);
     sensing_table written;
     int read_ok = sensing_table_read(out, &written, &err) == 0;
-    check_true("sensing.csv has frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg",
-               read_ok && written.n_cols == 5 && written.n_rows == FRAMES &&
-                   !strcmp(written.names[4], "tip_angle_deg"));
+    check_true("sensing.csv has frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,tip_sigma_mm,"
+               "out_of_range",
+               read_ok && written.n_cols == SENSING_PREDICTION_COLUMNS && written.n_rows == FRAMES &&
+                   !strcmp(written.names[4], "tip_angle_deg") &&
+                   !strcmp(written.names[5], "tip_sigma_mm") &&
+                   !strcmp(written.names[6], "out_of_range"));
+    check_below("a training recording lies inside the training range (share flagged)", share,
+                0.02);
     double worst = 0.0;
-    for (size_t i = 0; read_ok && p1 && i < written.n_rows * 5; i++)
+    for (size_t i = 0; read_ok && p1 && i < written.n_rows * SENSING_PREDICTION_COLUMNS; i++)
         worst = fmax(worst, fabs(written.values[i] - p1[i]) / (1.0 + fabs(p1[i])));
     check_below("sensing.csv numbers = predictions (10 digits)", worst, 1e-9);
+
+    /* A NaN sample gives a NaN prediction, flagged; a voltage three times
+     * anything seen in training is flagged; an ordinary frame is not, and
+     * carries a finite uncertainty. */
+    long c_cur = sensing_table_column(&s, "current_A"), c_tap = sensing_table_column(&s, "tap1");
+    s.values[300 * s.n_cols + (size_t)c_cur] = NAN;
+    s.values[400 * s.n_cols + (size_t)c_tap] *= 3.0;
+    double *p4 = NULL;
+    size_t n4 = 0;
+    sensing_model_predict(m, &s, sig, &p4, &n4, &err);
+    const int C = SENSING_PREDICTION_COLUMNS;
+    check_true("NaN sample: NaN prediction with the flag set",
+               p4 && isnan(p4[300 * C + 2]) && p4[300 * C + 6] == 1.0);
+    check_true("out-of-range voltage flagged", p4 && p4[400 * C + 6] == 1.0);
+    check_true("ordinary frame: not flagged, finite positive tip_sigma_mm",
+               p4 && p4[200 * C + 6] == 0.0 && p4[200 * C + 5] > 0.0 && isfinite(p4[200 * C + 5]));
+    free(p4);
 
     /* A recording without the 'tap1' voltage: refused, naming the column. */
     for (size_t c = 0; c < s.n_cols; c++)
@@ -221,7 +249,8 @@ int main(void)
     size_t n3;
     core_error_clear(&err);
     int rc = sensing_model_predict(m, &s, sig, &p3, &n3, &err);
-    check_true("missing feature column refused", rc != 0 && p3 == NULL);
+    check_true("missing feature column refused (status 2)",
+               rc != 0 && p3 == NULL && err.status == CORE_EXIT_USAGE);
     check_true("the error names the missing column", strstr(err.message, "tap1") != NULL);
     printf("     message: %s\n", err.message);
 

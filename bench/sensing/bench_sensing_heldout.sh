@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# bench_sensing_heldout (issue 16): self-sensing on waveforms it was not trained on.
+# Renders step, sine and trapezoid recordings of one unimorph whose physics is NOT
+# the nominal actuator.yaml (smalab sample --as-built), trains `smalab sensing
+# train` (hybrid: physics features + residual regressors, leave-one-waveform-out),
+# and compares, in the same run and on the same frames, with scikit-learn's
+# RandomForestRegressor (defaults) on plain lagged current/voltage features.
+# Goals per held-out waveform: tip RMSE <= 2.0 mm, max frame error <= 4x that RMSE,
+# RMSE <= 0.5x scikit-learn's. Environment: AS_BUILT (the perturbation),
+# SAMPLE_ARGS (rendering size; default small, for a shared machine).
+set -euo pipefail
+SMALAB=@PROJECT_BINARY_DIR@/smalab
+SKLEARN=@CMAKE_CURRENT_SOURCE_DIR@/sklearn_lagged.py
+AS_BUILT=${AS_BUILT:-offset_mm=x1.05,sma.convection_scale=1.2,fabrication_bend_deg=4}
+SAMPLE_ARGS=${SAMPLE_ARGS:---duration 12 --fps 25 --size 320x256}
+W=$(mktemp -d)
+trap 'rm -rf "$W"' EXIT
+for w in step sine trapezoid; do
+  # shellcheck disable=SC2086
+  "$SMALAB" sample "unimorph-$w" -o "$W/$w" $SAMPLE_ARGS --as-built "$AS_BUILT" >/dev/null 2>&1
+done
+echo "as built: $AS_BUILT ($SAMPLE_ARGS)"
+start=$(date +%s.%N)
+"$SMALAB" sensing train "$W/step" "$W/sine" "$W/trapezoid" -o "$W/model" 2>/dev/null >"$W/train.txt"
+end=$(date +%s.%N)
+sed -n '/^ranking/,$p' "$W/train.txt"
+alg=$(sed -n 's/^saved \([a-z]*\) model.*/\1/p' "$W/train.txt")
+awk -v a="$start" -v b="$end" 'BEGIN {printf "sensing train (track + sync + 5 algorithms x 3 folds): %.1f s wall\n", b - a}'
+PY=""
+for p in python3 /usr/bin/python3; do
+  if "$p" -c 'import sklearn' 2>/dev/null; then PY=$p; break; fi
+done
+if [ -n "$PY" ]; then
+  "$PY" "$SKLEARN" "step=$W/step/out" "sine=$W/sine/out" "trapezoid=$W/trapezoid/out" >"$W/sk.txt"
+else
+  echo "scikit-learn not installed (apt-get install python3-sklearn): no baseline"
+  : >"$W/sk.txt"
+fi
+printf '%-10s %9s %9s %9s %9s %10s %8s  %s\n' held-out "RMSE mm" "max mm" "max/RMSE" "skl RMSE" "ours/skl" frames goals
+fail=0
+for w in step sine trapezoid; do
+  read -r rmse maxe frames < <(awk -F, -v a="$alg" -v w="$w" '$1==a && $2==w {print $3, $7, $6}' "$W/model/sensing_cv.csv")
+  skl=$(awk -v w="$w" '$2==w {print $3}' "$W/sk.txt")
+  ratio=$(awk -v m="$maxe" -v r="$rmse" 'BEGIN {printf "%.2f", m / r}')
+  vs=$( [ -n "$skl" ] && awk -v o="$rmse" -v s="$skl" 'BEGIN {printf "%.3f", o / s}' || echo NaN)
+  ok=$(awk -v r="$rmse" -v q="$ratio" -v v="$vs" 'BEGIN {
+    printf "%s %s %s", (r <= 2.0 ? "rmse:met" : "rmse:NOT"), (q <= 4 ? "max:met" : "max:NOT"),
+           (v == "NaN" ? "skl:-" : (v <= 0.5 ? "skl:met" : "skl:NOT"))}')
+  case $ok in *NOT*) fail=1 ;; esac
+  printf '%-10s %9.3f %9.3f %9s %9s %10s %8s  %s (%s)\n' "$w" "$rmse" "$maxe" "$ratio" "${skl:-NaN}" "$vs" "$frames" "$ok" "$alg"
+done
+[ "$fail" = 0 ] && echo "all goals met" || echo "some goals NOT met"

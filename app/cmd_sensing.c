@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 static void sensing_usage(FILE *out)
@@ -17,6 +18,7 @@ static void sensing_usage(FILE *out)
             "                                            [--rate HZ] [--select worst|pooled]\n"
             "                                            [--physics on|off] [--actuator FILE]\n"
             "       smalab sensing predict MODEL DIR [-o OUT]\n"
+            "       smalab sensing predict MODEL --stream < samples.csv\n"
             "\n"
             "train: learns the actuator's configuration from its SMA voltages. Each DIR is a\n"
             "recording folder; its track and sync outputs (DIR/out/markers.csv, signals.csv)\n"
@@ -46,6 +48,12 @@ static void sensing_usage(FILE *out)
             "tip_sigma_mm,out_of_range; OUT defaults to DIR/out) from OUT/signals.csv, running\n"
             "track and sync first when it is missing. A model whose features the recording\n"
             "lacks (a voltage, another actuator type) is refused with exit 2.\n"
+            "--stream: reads a header line (time_s,current_A,<the model's voltage names>;\n"
+            "other columns ignored) and one log sample per line on stdin, writes one\n"
+            "prediction per line (sample,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,\n"
+            "tip_sigma_mm,out_of_range,latency_us). A line that does not parse is reported\n"
+            "with its line number on stderr and skipped; a NaN sample gives NaN, flagged.\n"
+            "Needs a model trained with --physics off.\n"
             "\n"
             "Exit status: 0 success, 2 bad usage or manifest, 1 any other failure.\n");
 }
@@ -271,13 +279,116 @@ static int check_actuator(const char *model_path, const core_recording *rec, cor
     return rc;
 }
 
+/* Splits one CSV line of numbers in place at commas (no quoting: the stream
+ * carries numbers and a header of plain names); returns the field count. */
+static size_t split_fields(char *line, char **fields, size_t max)
+{
+    size_t n = 0;
+    line[strcspn(line, "\r\n")] = '\0';
+    for (char *p = line; n < max;) {
+        while (*p == ' ' || *p == '"')
+            p++;
+        fields[n++] = p;
+        char *comma = strchr(p, ',');
+        char *end = comma ? comma : p + strlen(p);
+        while (end > p && (end[-1] == ' ' || end[-1] == '"'))
+            end--;
+        if (!comma) {
+            *end = '\0';
+            break;
+        }
+        *end = '\0';
+        p = comma + 1;
+    }
+    return n;
+}
+
+static double now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
+}
+
+enum { STREAM_MAX_COLUMNS = 64 };
+
+/* One stdin line of numbers through the stream; 0, or -1 with err set. */
+static int stream_line(sensing_stream *st, char *line, size_t n_cols, double *row,
+                       core_error *err)
+{
+    char *fields[STREAM_MAX_COLUMNS];
+    double v[STREAM_MAX_COLUMNS];
+    size_t n = split_fields(line, fields, STREAM_MAX_COLUMNS);
+    if (n != n_cols)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%zu fields, the header has %zu", n, n_cols);
+    for (size_t i = 0; i < n; i++) {
+        char *end = NULL;
+        v[i] = strtod(fields[i], &end);
+        if (end == fields[i] || *end)
+            return core_error_set(err, CORE_EXIT_FAILURE, "field %zu '%s' is not a number", i + 1,
+                                  fields[i]);
+    }
+    return sensing_stream_push(st, v, row, err);
+}
+
+/* predict MODEL --stream: a header line naming the columns, then one sample
+ * per line on stdin; one prediction per line on stdout with its latency. */
+static int predict_stream(const char *cmd, const char *model_path)
+{
+    core_error err;
+    core_error_clear(&err);
+    sensing_model *m = sensing_model_load(model_path, &err);
+    if (!m)
+        return app_fail(cmd, &err);
+    char line[8192], *names[STREAM_MAX_COLUMNS];
+    size_t n_cols = 0, line_no = 1;
+    if (!fgets(line, sizeof line, stdin)) {
+        sensing_model_destroy(m);
+        return app_usage_error(cmd, "--stream: stdin is empty, expected a header line "
+                                    "(time_s,current_A,<voltages>)");
+    }
+    n_cols = split_fields(line, names, STREAM_MAX_COLUMNS);
+    sensing_stream *st = sensing_stream_create(m, (const char *const *)names, n_cols, &err);
+    if (!st) {
+        sensing_model_destroy(m);
+        return app_fail(cmd, &err);
+    }
+    printf("sample,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,tip_sigma_mm,out_of_range,latency_us\n");
+    fflush(stdout);
+    double row[SENSING_PREDICTION_COLUMNS];
+    while (fgets(line, sizeof line, stdin)) {
+        line_no++;
+        double t0 = now_us();
+        core_error_clear(&err);
+        if (stream_line(st, line, n_cols, row, &err)) {
+            fprintf(stderr, "smalab %s: stdin:%zu: %s (line skipped)\n", cmd, line_no, err.message);
+            continue;
+        }
+        double latency = now_us() - t0;
+        printf("%.0f,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.1f\n", row[0], row[1], row[2], row[3],
+               row[4], row[5], (int)row[6], latency);
+        fflush(stdout);
+    }
+    sensing_stream_destroy(st);
+    sensing_model_destroy(m);
+    return CORE_EXIT_OK;
+}
+
 static int predict(int argc, char **argv)
 {
     const char *cmd = "sensing predict";
+    static const char *const OWN[] = {"--stream", NULL};
     app_args a;
-    int rc = app_parse_args(cmd, argc, argv, NULL, 0, &a);
+    int rc = app_parse_args(cmd, argc, argv, OWN, 0, &a);
     if (rc)
         return rc;
+    for (int i = 1; i < argc; i++)
+        if (!strcmp(argv[i], "--stream")) {
+            if (a.n_positional != 1)
+                return app_usage_error(cmd, "--stream: expected MODEL only, found %d "
+                                            "argument(s)", a.n_positional);
+            return predict_stream(cmd, a.positional[0]);
+        }
     if (a.n_positional != 2)
         return app_usage_error(cmd, "expected MODEL DIR, found %d argument(s)", a.n_positional);
     core_recording rec;

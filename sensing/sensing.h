@@ -388,6 +388,24 @@ int sensing_model_predict(const sensing_model *m, const sensing_table *signals,
 int sensing_predict_file(const char *model_path, const char *signals_csv,
                          const char *sensing_csv, double *flagged_share, core_error *err);
 
+/* The streaming predictor (`sensing predict MODEL --stream`): the features of
+ * sensing_features_compute computed one sample at a time (identical values
+ * for the same samples), keeping the last second of samples. `columns` names
+ * the input columns (time_s, current_A and the model's voltages are needed,
+ * others are ignored); a missing one fails with status 2 naming it, and so does
+ * a hybrid model (its physics needs the whole current history). */
+typedef struct sensing_stream sensing_stream;
+sensing_stream *sensing_stream_create(const sensing_model *m, const char *const *columns,
+                                      size_t n_columns, core_error *err);
+/* One sample (`values` in the order of `columns`) -> one prediction row
+ * (SENSING_PREDICTION_COLUMNS; frame = sample index). The tip is the batch's
+ * (a forest's trees summed in float: 1e-7 relative); tip_sigma_mm has no
+ * ensemble spread (one predictor call per sample), only the held-out floor. A NaN sample gives NaN
+ * numbers with out_of_range 1 and returns 0; a time that does not increase is
+ * refused (-1, the sample is not used). */
+int sensing_stream_push(sensing_stream *s, const double *values, double *row, core_error *err);
+void sensing_stream_destroy(sensing_stream *s);
+
 /* A hybrid model's actuator (NULL for a plain regressor). */
 const core_actuator *sensing_model_actuator(const sensing_model *m);
 

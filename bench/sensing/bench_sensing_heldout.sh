@@ -6,7 +6,10 @@
 # and compares, in the same run and on the same frames, with scikit-learn's
 # RandomForestRegressor (defaults) on plain lagged current/voltage features.
 # Goals per held-out waveform: tip RMSE <= 2.0 mm, max frame error <= 4x that RMSE,
-# RMSE <= 0.5x scikit-learn's. Environment: AS_BUILT (the perturbation),
+# RMSE <= 0.5x scikit-learn's. Then `sensing predict --stream` of a forest trained
+# with --physics off on the step recording's log resampled to 1 kHz: CPU per sample
+# and the latency distribution (goal <= 1 ms per sample on one core).
+# Environment: AS_BUILT (the perturbation),
 # SAMPLE_ARGS (rendering size; default small, for a shared machine).
 set -euo pipefail
 SMALAB=@PROJECT_BINARY_DIR@/smalab
@@ -50,3 +53,23 @@ for w in step sine trapezoid; do
   printf '%-10s %9.3f %9.3f %9s %9s %10s %8s  %s (%s)\n' "$w" "$rmse" "$maxe" "$ratio" "${skl:-NaN}" "$vs" "$frames" "$ok" "$alg"
 done
 [ "$fail" = 0 ] && echo "all goals met" || echo "some goals NOT met"
+
+"$SMALAB" sensing train "$W/step" "$W/sine" "$W/trapezoid" -o "$W/plain" --physics off \
+  --algorithms forest >/dev/null 2>&1
+awk -F, 'NR == 1 {print "time_s,current_A,total,tap1,tap2"; next}
+  $3 != "NaN" {n++; t[n] = $2; for (c = 3; c <= 6; c++) v[n, c] = $c}
+  END {for (i = 1; i < n; i++) {
+         m = int((t[i + 1] - t[i]) * 1000 + 0.5)
+         for (s = 0; s < m; s++) { a = s / m; printf "%.6f", t[i] + a * (t[i + 1] - t[i])
+           for (c = 3; c <= 6; c++) printf ",%.9g", v[i, c] + a * (v[i + 1, c] - v[i, c])
+           printf "\n" } } }' "$W/step/out/signals.csv" >"$W/stream_in.csv"
+TIMEFORMAT='%U %S'
+cpu=$( { time taskset -c 0 "$SMALAB" sensing predict "$W/plain" --stream <"$W/stream_in.csv" \
+         >"$W/stream_out.csv" 2>/dev/null; } 2>&1 )
+awk -F, 'NR > 1 {print $8}' "$W/stream_out.csv" | sort -g | awk -v cpu="$cpu" '
+  {a[NR] = $1; s += $1}
+  END {split(cpu, c, " ")
+       printf "stream (forest, 1 kHz input, one core): %d samples, CPU %.1f us/sample (incl. start-up), latency median %.1f us, p99 %.1f us, max %.1f us -> goal 1 ms: %s\n",
+              NR, (c[1] + c[2]) * 1e6 / NR, a[int(NR / 2)], a[int(NR * 0.99)], a[NR],
+              ((c[1] + c[2]) * 1e6 / NR <= 1000 ? "met (CPU)" : "NOT met")}'
+

@@ -1,6 +1,10 @@
 /* `smalab sensing train` on three `smalab sample` unimorph recordings (step,
  * sine, trapezoid) straight off the "bench" (track and sync run by train),
- * leave-one-waveform-out table, then `sensing predict`, and its refusal of a
+ * rendered from an as-built actuator that is not the nominal actuator.yaml
+ * the training reads (--as-built: wire offset +5 %, convection +20 %,
+ * fabrication bend 4°): leave-one-waveform-out table of the hybrid model
+ * (every held-out waveform, step included, within 2 mm) against the same
+ * regressors without physics, then `sensing predict`, and its refusal of a
  * recording that lacks a voltage the model needs.
  * usage: test_sensing_e2e PATH/TO/smalab */
 #include "check.h"
@@ -55,6 +59,23 @@ static double trivial_tip_rmse(char dirs[3][512])
     return sqrt(se / (double)n);
 }
 
+/* The tip RMSE of `alg` on held-out waveform `held` in a sensing_cv.csv. */
+static double held_out_tip(const char *path, const char *alg, const char *held)
+{
+    FILE *fp = fopen(path, "r");
+    char line[512];
+    double tip = NAN;
+    while (fp && fgets(line, sizeof line, fp)) {
+        char a[32], h[64];
+        double v;
+        if (sscanf(line, "%31[^,],%63[^,],%lf", a, h, &v) == 3 && !strcmp(a, alg) && !strcmp(h, held))
+            tip = v;
+    }
+    if (fp)
+        fclose(fp);
+    return tip;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2 || !mkdtemp(base))
@@ -64,7 +85,8 @@ int main(int argc, char **argv)
     char dirs[3][512], args[4096];
     for (int w = 0; w < 3; w++) {
         snprintf(dirs[w], sizeof dirs[w], "%s/unimorph-%s", base, WAVES[w]);
-        snprintf(args, sizeof args, "sample unimorph-%s -o %s --duration 8 --fps 25 --size 320x256",
+        snprintf(args, sizeof args, "sample unimorph-%s -o %s --duration 8 --fps 25 --size 320x256 "
+                 "--as-built offset_mm=x1.05,sma.convection_scale=1.2,fabrication_bend_deg=4",
                  WAVES[w], dirs[w]);
         check_true("smalab sample", run(args) == 0);
     }
@@ -72,8 +94,21 @@ int main(int argc, char **argv)
              dirs[0], dirs[1], dirs[2], base);
     check_true("sensing train (runs track and sync itself)", run(args) == 0);
 
+    snprintf(args, sizeof args, "sensing train %s %s %s -o %s/plain --algorithms forest "
+             "--physics off", dirs[0], dirs[1], dirs[2], base);
+    check_true("sensing train --physics off", run(args) == 0);
     char path[700];
+    snprintf(path, sizeof path, "%s/plain/sensing_cv.csv", base);
+    double plain_step = held_out_tip(path, "forest", "step");
     snprintf(path, sizeof path, "%s/model/sensing_cv.csv", base);
+    double worst = 0.0;
+    for (int w = 0; w < 3; w++)
+        worst = fmax(worst, held_out_tip(path, "forest", WAVES[w]));
+    double hybrid_step = held_out_tip(path, "forest", "step");
+    printf("     forest held-out step: hybrid %.3f mm, without physics %.3f mm\n", hybrid_step,
+           plain_step);
+    check_below("hybrid forest: worst held-out waveform tip RMSE (mm)", worst, 2.0);
+    check_below("held-out step: hybrid / without physics", hybrid_step / plain_step, 0.5);
     sensing_table cv;
     core_error err;
     core_error_clear(&err);

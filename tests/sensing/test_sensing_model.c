@@ -224,6 +224,41 @@ int main(void)
         worst = fmax(worst, fabs(written.values[i] - p1[i]) / (1.0 + fabs(p1[i])));
     check_below("sensing.csv numbers = predictions (10 digits)", worst, 1e-9);
 
+    /* The streaming predictor, sample by sample, gives the batch's rows. */
+    sensing_stream *st = sensing_stream_create(m, (const char *const *)s.names, s.n_cols, &err);
+    check_true("stream created", st != NULL);
+    double stream_worst = 0.0;
+    for (size_t i = 0; st && p1 && i < s.n_rows; i++) {
+        double row[SENSING_PREDICTION_COLUMNS];
+        if (sensing_stream_push(st, s.values + i * s.n_cols, row, &err)) {
+            stream_worst = INFINITY;
+            break;
+        }
+        for (int c = 1; c < SENSING_PREDICTION_COLUMNS; c++) {
+            double b = p1[i * SENSING_PREDICTION_COLUMNS + c];
+            if (c == 5) { /* sigma: the stream has the held-out floor only, <= the batch's */
+                stream_worst = fmax(stream_worst, row[c] > b * (1 + 1e-12) ? INFINITY : 0.0);
+                continue;
+            }
+            stream_worst = fmax(stream_worst, isnan(b) != isnan(row[c]) ? INFINITY
+                                              : isnan(b) ? 0.0
+                                                         : fabs(row[c] - b) / (1.0 + fabs(b)));
+        }
+    }
+    check_below("stream = batch predictions (every frame; tip to float rounding)", stream_worst,
+                1e-6);
+    double dup[8];
+    memcpy(dup, s.values + 5 * s.n_cols, s.n_cols * sizeof *dup);
+    check_true("stream refuses a time that does not increase",
+               st && sensing_stream_push(st, dup, dup, &err) != 0);
+    sensing_stream_destroy(st);
+    const char *no_tap[] = {"frame", "time_s", "current_A", "total"};
+    core_error_clear(&err);
+    st = sensing_stream_create(m, no_tap, 4, &err);
+    check_true("stream without tap1: refused (status 2), naming it",
+               !st && err.status == CORE_EXIT_USAGE && strstr(err.message, "tap1"));
+    sensing_stream_destroy(st);
+
     /* A NaN sample gives a NaN prediction, flagged; a voltage three times
      * anything seen in training is flagged; an ordinary frame is not, and
      * carries a finite uncertainty. */

@@ -1,5 +1,6 @@
 /* Tables, per-frame features from synced signals, and marker targets. */
 #include "sensing.h"
+#include "internal.h"
 
 #include <ctype.h>
 #include <math.h>
@@ -121,13 +122,12 @@ static double cell(const sensing_table *t, size_t row, long col)
 
 /* -------------------------------------------------------------- features */
 
-enum { N_LAGS = 4 };
-static const double LAGS_S[N_LAGS] = {0.1, 0.2, 0.5, 1.0};
-static const double MIN_CURRENT_A = 1e-3;  /* below: R = V/I undefined */
-static const double ENERGY_TAU_S = 1.0;    /* leak of the running energy */
-static const double TREND_WINDOW_S = 0.2;  /* current trend for "current change" */
-static const double TREND_DEADBAND_A = 2e-3;
-static const double DERIVATIVE_WINDOW_S = 0.1;
+const double SENSING_LAGS_S[SENSING_N_LAGS] = {0.1, 0.2, 0.5, 1.0};
+const double SENSING_MIN_CURRENT_A = 1e-3;  /* below: R = V/I undefined */
+const double SENSING_ENERGY_TAU_S = 1.0;    /* leak of the running energy */
+const double SENSING_TREND_WINDOW_S = 0.2;  /* current trend for "current change" */
+const double SENSING_TREND_DEADBAND_A = 2e-3;
+const double SENSING_DERIVATIVE_WINDOW_S = 0.1;
 
 static int is_total_name(const char *name)
 {
@@ -201,10 +201,10 @@ static void feature_names(sensing_features *f, const sensing_table *s, size_t fi
     for (size_t c = first_v; c < s->n_cols; c++)
         if (c != total)
             add_name(f, &j, "ratio:", s->names[c]);
-    static const char *const LAG_NAMES[N_LAGS] = {"@-0.1s", "@-0.2s", "@-0.5s", "@-1s"};
-    for (int l = 0; l < N_LAGS; l++)
+    static const char *const LAG_NAMES[SENSING_N_LAGS] = {"@-0.1s", "@-0.2s", "@-0.5s", "@-1s"};
+    for (int l = 0; l < SENSING_N_LAGS; l++)
         add_name(f, &j, "R_tot", LAG_NAMES[l]);
-    for (int l = 0; l < N_LAGS; l++)
+    for (int l = 0; l < SENSING_N_LAGS; l++)
         add_name(f, &j, "current_A", LAG_NAMES[l]);
     add_name(f, &j, "dR_tot/dt", NULL);
     add_name(f, &j, "energy_J", NULL);
@@ -227,10 +227,10 @@ static void history_features(sensing_features *f, const double *I, const double 
         if (k > 0) {
             double dt = t - f->time_s[k - 1];
             double p = isfinite(P[k]) ? 0.5 * (P[k] + P[k - 1]) : 0.0;
-            energy = energy * exp(-dt / ENERGY_TAU_S) + (isfinite(p) ? p : 0.0) * dt;
+            energy = energy * exp(-dt / SENSING_ENERGY_TAU_S) + (isfinite(p) ? p : 0.0) * dt;
         }
-        double dI = I[k] - interp_at(f->time_s, I, n, t - TREND_WINDOW_S, &hint);
-        int trend = dI > TREND_DEADBAND_A ? 1 : dI < -TREND_DEADBAND_A ? -1 : 0;
+        double dI = I[k] - interp_at(f->time_s, I, n, t - SENSING_TREND_WINDOW_S, &hint);
+        int trend = dI > SENSING_TREND_DEADBAND_A ? 1 : dI < -SENSING_TREND_DEADBAND_A ? -1 : 0;
         if (k == 0 || (trend != 0 && trend != last_trend)) {
             r_max = r_min = R[k];
             t_change = t;
@@ -288,7 +288,7 @@ int sensing_features_compute(const sensing_table *s, const char *source,
                                   source, total_column);
         total = (size_t)c;
     }
-    size_t max_features = 1 + 3 * n_v + 2 * N_LAGS + 5;
+    size_t max_features = 1 + 3 * n_v + 2 * SENSING_N_LAGS + 5;
     double *I = malloc(n * sizeof *I), *R = malloc(n * sizeof *R), *P = malloc(n * sizeof *P);
     if (features_alloc(f, n, max_features) || !I || !R || !P) {
         free(I), free(R), free(P);
@@ -309,10 +309,10 @@ int sensing_features_compute(const sensing_table *s, const char *source,
         }
         I[k] = cell(s, k, c_cur);
         double vt = cell(s, k, (long)total);
-        R[k] = fabs(I[k]) >= MIN_CURRENT_A ? vt / I[k] : NAN;
+        R[k] = fabs(I[k]) >= SENSING_MIN_CURRENT_A ? vt / I[k] : NAN;
         P[k] = I[k] * vt;
     }
-    size_t hint_r[N_LAGS] = {0}, hint_i[N_LAGS] = {0}, hint_d = 0;
+    size_t hint_r[SENSING_N_LAGS] = {0}, hint_i[SENSING_N_LAGS] = {0}, hint_d = 0;
     for (size_t k = 0; k < n; k++) {
         double *row = f->X + k * f->n_features;
         double t = f->time_s[k], vt = cell(s, k, (long)total);
@@ -321,16 +321,16 @@ int sensing_features_compute(const sensing_table *s, const char *source,
         for (size_t c = first_v; c < s->n_cols; c++)
             row[j++] = cell(s, k, (long)c);
         for (size_t c = first_v; c < s->n_cols; c++)
-            row[j++] = fabs(I[k]) >= MIN_CURRENT_A ? cell(s, k, (long)c) / I[k] : NAN;
+            row[j++] = fabs(I[k]) >= SENSING_MIN_CURRENT_A ? cell(s, k, (long)c) / I[k] : NAN;
         for (size_t c = first_v; c < s->n_cols; c++)
             if (c != total)
                 row[j++] = vt != 0.0 ? cell(s, k, (long)c) / vt : NAN;
-        for (int l = 0; l < N_LAGS; l++)
-            row[j++] = interp_at(f->time_s, R, n, t - LAGS_S[l], &hint_r[l]);
-        for (int l = 0; l < N_LAGS; l++)
-            row[j++] = interp_at(f->time_s, I, n, t - LAGS_S[l], &hint_i[l]);
-        double r_past = interp_at(f->time_s, R, n, t - DERIVATIVE_WINDOW_S, &hint_d);
-        row[j++] = (R[k] - r_past) / DERIVATIVE_WINDOW_S;
+        for (int l = 0; l < SENSING_N_LAGS; l++)
+            row[j++] = interp_at(f->time_s, R, n, t - SENSING_LAGS_S[l], &hint_r[l]);
+        for (int l = 0; l < SENSING_N_LAGS; l++)
+            row[j++] = interp_at(f->time_s, I, n, t - SENSING_LAGS_S[l], &hint_i[l]);
+        double r_past = interp_at(f->time_s, R, n, t - SENSING_DERIVATIVE_WINDOW_S, &hint_d);
+        row[j++] = (R[k] - r_past) / SENSING_DERIVATIVE_WINDOW_S;
     }
     history_features(f, I, R, P, f->n_features - 4);
     for (size_t k = 0; k < n; k++) {

@@ -9,6 +9,16 @@
 
 struct cJSON;
 
+/* The constants of the per-frame features (features.c), shared by the
+ * streaming predictor (stream.c) so that both compute the same values. */
+enum { SENSING_N_LAGS = 4 };
+extern const double SENSING_LAGS_S[SENSING_N_LAGS]; /* look-backs of the lag features, s */
+extern const double SENSING_MIN_CURRENT_A;     /* below: R = V/I undefined, A */
+extern const double SENSING_ENERGY_TAU_S;      /* leak of the running energy, s */
+extern const double SENSING_TREND_WINDOW_S;    /* current trend for "current change", s */
+extern const double SENSING_TREND_DEADBAND_A;  /* its dead band, A */
+extern const double SENSING_DERIVATIVE_WINDOW_S; /* dR_tot/dt window, s */
+
 /* A JSON array of `n` numbers printed with 17 significant digits, so that
  * strtod reads back the identical doubles (cJSON's own printer stops at 15
  * when those are within an epsilon). Non-finite values become null. */

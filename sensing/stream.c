@@ -9,13 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { N_LAGS = 4 };
-static const double LAGS_S[N_LAGS] = {0.1, 0.2, 0.5, 1.0};
-static const double MIN_CURRENT_A = 1e-3;
-static const double ENERGY_TAU_S = 1.0;
-static const double TREND_WINDOW_S = 0.2;
-static const double TREND_DEADBAND_A = 2e-3;
-static const double DERIVATIVE_WINDOW_S = 0.1;
 static const double KEEP_S = 1.0; /* the longest look-back (the 1 s lag) */
 
 struct sensing_stream {
@@ -59,9 +52,9 @@ sensing_stream *sensing_stream_create(const sensing_model *m, const char *const 
     }
     s->m = m;
     s->n_v = m->n_voltages;
-    if (m->n_features != 3 * s->n_v + 2 * N_LAGS + 5) {
+    if (m->n_features != 3 * s->n_v + 2 * SENSING_N_LAGS + 5) {
         core_error_set(err, CORE_EXIT_FAILURE, "sensing: the model has %zu features, the stream "
-                       "computes %zu", m->n_features, 3 * s->n_v + 2 * N_LAGS + 5);
+                       "computes %zu", m->n_features, 3 * s->n_v + 2 * SENSING_N_LAGS + 5);
         sensing_stream_destroy(s);
         return NULL;
     }
@@ -153,10 +146,10 @@ static void history_step(sensing_stream *s, double t, double I, double R, double
     if (s->k > 0) {
         double dt = t - s->t[s->n - 2];
         double p = isfinite(P) ? 0.5 * (P + s->P_prev) : 0.0;
-        s->energy = s->energy * exp(-dt / ENERGY_TAU_S) + (isfinite(p) ? p : 0.0) * dt;
+        s->energy = s->energy * exp(-dt / SENSING_ENERGY_TAU_S) + (isfinite(p) ? p : 0.0) * dt;
     }
-    double dI = I - history_at(s, s->I, s->I0, t - TREND_WINDOW_S);
-    int trend = dI > TREND_DEADBAND_A ? 1 : dI < -TREND_DEADBAND_A ? -1 : 0;
+    double dI = I - history_at(s, s->I, s->I0, t - SENSING_TREND_WINDOW_S);
+    int trend = dI > SENSING_TREND_DEADBAND_A ? 1 : dI < -SENSING_TREND_DEADBAND_A ? -1 : 0;
     if (s->k == 0 || (trend != 0 && trend != s->last_trend)) {
         s->r_max = s->r_min = R;
         s->t_change = t;
@@ -179,7 +172,7 @@ int sensing_stream_push(sensing_stream *s, const double *values, double *row, co
     double t = values[s->c_time], I = values[s->c_cur], vt = values[s->c_v[s->total]];
     if (!isfinite(t) || (s->k > 0 && !(t > s->t[s->n - 1])))
         return core_error_set(err, CORE_EXIT_FAILURE, "time_s %.10g does not increase", t);
-    double R = fabs(I) >= MIN_CURRENT_A ? vt / I : NAN, P = I * vt;
+    double R = fabs(I) >= SENSING_MIN_CURRENT_A ? vt / I : NAN, P = I * vt;
     if (s->k == 0)
         s->t0 = t, s->I0 = I, s->R0 = R;
     if (history_push(s, t, I, R))
@@ -190,15 +183,15 @@ int sensing_stream_push(sensing_stream *s, const double *values, double *row, co
     for (size_t i = 0; i < s->n_v; i++)
         x[j++] = values[s->c_v[i]];
     for (size_t i = 0; i < s->n_v; i++)
-        x[j++] = fabs(I) >= MIN_CURRENT_A ? values[s->c_v[i]] / I : NAN;
+        x[j++] = fabs(I) >= SENSING_MIN_CURRENT_A ? values[s->c_v[i]] / I : NAN;
     for (size_t i = 0; i < s->n_v; i++)
         if (i != s->total)
             x[j++] = vt != 0.0 ? values[s->c_v[i]] / vt : NAN;
-    for (int l = 0; l < N_LAGS; l++)
-        x[j++] = history_at(s, s->R, s->R0, t - LAGS_S[l]);
-    for (int l = 0; l < N_LAGS; l++)
-        x[j++] = history_at(s, s->I, s->I0, t - LAGS_S[l]);
-    x[j] = (R - history_at(s, s->R, s->R0, t - DERIVATIVE_WINDOW_S)) / DERIVATIVE_WINDOW_S;
+    for (int l = 0; l < SENSING_N_LAGS; l++)
+        x[j++] = history_at(s, s->R, s->R0, t - SENSING_LAGS_S[l]);
+    for (int l = 0; l < SENSING_N_LAGS; l++)
+        x[j++] = history_at(s, s->I, s->I0, t - SENSING_LAGS_S[l]);
+    x[j] = (R - history_at(s, s->R, s->R0, t - SENSING_DERIVATIVE_WINDOW_S)) / SENSING_DERIVATIVE_WINDOW_S;
     j++;
     history_step(s, t, I, R, P, x + j);
     s->P_prev = P;

@@ -186,6 +186,37 @@ int main(void)
     }
     printf("     trivial predictor tip RMSE %.3f mm\n", trivial);
     check_below("best held-out-waveform tip RMSE / trivial predictor's", best / trivial, 0.25);
+    /* Selection: the saved algorithm has the lowest worst held-out waveform
+     * (by default), recomputed here from the table; --select pooled saves
+     * the lowest pooled one. */
+    double worst_of[SENSING_N_ALGORITHMS], pooled_of[SENSING_N_ALGORITHMS];
+    for (int a = 0; a < SENSING_N_ALGORITHMS; a++)
+        worst_of[a] = -INFINITY, pooled_of[a] = INFINITY;
+    for (size_t i = 0; i < n_rows; i++) {
+        if (strcmp(rows[i].held_out, "all"))
+            worst_of[rows[i].algorithm] = fmax(worst_of[rows[i].algorithm], rows[i].scores.tip_rmse_mm);
+        else
+            pooled_of[rows[i].algorithm] = rows[i].scores.tip_rmse_mm;
+    }
+    int by_worst = 0, by_pooled = 0;
+    for (int a = 1; a < SENSING_N_ALGORITHMS; a++) {
+        by_worst = worst_of[a] < worst_of[by_worst] ? a : by_worst;
+        by_pooled = pooled_of[a] < pooled_of[by_pooled] ? a : by_pooled;
+    }
+    printf("     lowest worst-case: %s, lowest pooled: %s\n", sensing_algorithm_name(by_worst),
+           sensing_algorithm_name(by_pooled));
+    check_true("saved: the lowest worst held-out tip RMSE",
+               (int)sensing_model_algorithm(m) == by_worst);
+    sensing_train_options op = o;
+    op.select_pooled = 1;
+    op.algorithms = (1u << by_worst) | (1u << by_pooled) | (1u << SENSING_OLS);
+    sensing_cv_row *rows_p = NULL;
+    size_t n_rows_p = 0;
+    sensing_model *mp = sensing_train(recs, 3, &op, &rows_p, &n_rows_p, &err);
+    check_true("--select pooled: the lowest pooled tip RMSE",
+               mp && (int)sensing_model_algorithm(mp) == by_pooled);
+    sensing_model_destroy(mp);
+    free(rows_p);
 
     char model_dir[300];
     snprintf(model_dir, sizeof model_dir, "%s/model", root);

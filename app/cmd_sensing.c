@@ -4,17 +4,21 @@
 #include "core.h"
 #include "sensing.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 static void sensing_usage(FILE *out)
 {
     fprintf(out,
             "usage: smalab sensing train DIR... -o MODEL [--algorithms LIST] [--seed N]\n"
-            "                                            [--rate HZ]\n"
+            "                                            [--rate HZ] [--select worst|pooled]\n"
+            "                                            [--physics on|off] [--actuator FILE]\n"
             "       smalab sensing predict MODEL DIR [-o OUT]\n"
+            "       smalab sensing predict MODEL --stream < samples.csv\n"
             "\n"
             "train: learns the actuator's configuration from its SMA voltages. Each DIR is a\n"
             "recording folder; its track and sync outputs (DIR/out/markers.csv, signals.csv)\n"
@@ -23,20 +27,33 @@ static void sensing_usage(FILE *out)
             "at -0.1/-0.2/-0.5/-1 s, dR/dt, a running energy input, R relative to its\n"
             "extremes since the last current change). Targets: tip x, y, angle and the whole\n"
             "marker configuration. Validation is leave-one-waveform-out: a recording's\n"
-            "waveform is step, sine or trapezoid when its name contains step, sin or trap\n"
-            "(else the name itself is its group); at least two groups are needed.\n"
+            "group is its manifest's group:, else step, sine or trapezoid when its name\n"
+            "contains step, sin or trap (else the name itself); at least two groups.\n"
+            "--physics on (default, beam actuators): the hybrid SMA + Cosserat model of\n"
+            "--actuator FILE (default: the first recording's actuator.yaml) driven by the\n"
+            "measured current adds its tip, temperature, stress, martensite fraction and\n"
+            "resistance as features, and the regressors learn the tip residual.\n"
             "Algorithms (--algorithms, comma separated; default all): ols, ridge (degree-2\n"
             "polynomial), knn (k = 5, standardised), boosting and forest (XGBoost; forest =\n"
             "100 trees, 5-row leaves, 0.632 row subsample). Prints and writes the comparison\n"
             "table (MODEL/sensing_cv.csv: tip RMSE mm, tip angle RMSE deg, configuration\n"
-            "RMSE mm per algorithm and held-out waveform) and saves the algorithm with the\n"
-            "lowest tip RMSE, refitted on every recording, into the folder MODEL\n"
+            "RMSE mm, max tip error mm per algorithm and held-out waveform), the ranking by\n"
+            "worst held-out waveform and pooled, and saves the algorithm with the lowest\n"
+            "worst-case tip RMSE (--select pooled: pooled), refitted on every recording, into\n"
+            "the folder MODEL\n"
             "(sensing_model.json + regressor.ubj or regressor.json). --rate: training rows\n"
             "per second of recording (default 25; scoring uses every frame).\n"
             "\n"
-            "predict: writes OUT/sensing.csv (frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg;\n"
-            "OUT defaults to DIR/out) from OUT/signals.csv, running track and sync first\n"
-            "when it is missing. A model whose voltages the recording lacks is refused.\n"
+            "predict: writes OUT/sensing.csv (frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,\n"
+            "tip_sigma_mm,out_of_range; OUT defaults to DIR/out) from OUT/signals.csv, running\n"
+            "track and sync first when it is missing. A model whose features the recording\n"
+            "lacks (a voltage, another actuator type) is refused with exit 2.\n"
+            "--stream: reads a header line (time_s,current_A,<the model's voltage names>;\n"
+            "other columns ignored) and one log sample per line on stdin, writes one\n"
+            "prediction per line (sample,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,\n"
+            "tip_sigma_mm,out_of_range,latency_us). A line that does not parse is reported\n"
+            "with its line number on stderr and skipped; a NaN sample gives NaN, flagged.\n"
+            "Needs a model trained with --physics off.\n"
             "\n"
             "Exit status: 0 success, 2 bad usage or manifest, 1 any other failure.\n");
 }
@@ -71,6 +88,10 @@ static int own_options(const char *cmd, int argc, char **argv, sensing_train_opt
             if (end == v || *end)
                 return app_usage_error(cmd, "--seed: expected a non-negative integer, found '%s'", v);
             o->seed = (unsigned)s;
+        } else if (!strcmp(argv[i], "--select")) {
+            if (strcmp(v, "pooled") && strcmp(v, "worst"))
+                return app_usage_error(cmd, "--select: expected pooled or worst, found '%s'", v);
+            o->select_pooled = !strcmp(v, "pooled");
         } else if (!strcmp(argv[i], "--rate")) {
             double r = strtod(v, &end);
             if (end == v || *end || !(r > 0.0))
@@ -101,10 +122,46 @@ static void print_linear_baselines(const core_recording *recs, const char (*outs
     }
 }
 
+/* The hybrid model's actuator: --actuator FILE (a fitted one), else the
+ * first recording's own actuator file; none (plain regressors) with
+ * --physics off, for a linear actuator or an inline actuator block. */
+static int physics_actuator(const char *cmd, int argc, char **argv, const core_recording *recs,
+                            core_actuator *fitted, sensing_train_options *o)
+{
+    const char *file = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--physics") && i + 1 < argc) {
+            if (!strcmp(argv[i + 1], "off"))
+                return 0;
+            if (strcmp(argv[i + 1], "on"))
+                return app_usage_error(cmd, "--physics: expected on or off, found '%s'",
+                                       argv[i + 1]);
+        }
+        if (!strcmp(argv[i], "--actuator") && i + 1 < argc)
+            file = argv[i + 1];
+    }
+    o->ambient_C = recs[0].ambient_C;
+    if (file) {
+        core_error err;
+        core_error_clear(&err);
+        if (core_actuator_load(fitted, file, &err))
+            return app_fail(cmd, &err);
+        o->actuator = fitted;
+        o->actuator_file = file;
+    } else if (strcmp(recs[0].actuator.source_path, recs[0].manifest_path)) {
+        o->actuator = &recs[0].actuator;
+        o->actuator_file = recs[0].actuator.source_path;
+    }
+    if (o->actuator && o->actuator->type == CORE_ACTUATOR_LINEAR)
+        o->actuator = NULL, o->actuator_file = NULL;
+    return 0;
+}
+
 static int train(int argc, char **argv)
 {
     const char *cmd = "sensing train";
-    static const char *const OWN[] = {"--algorithms", "--seed", "--rate", NULL};
+    static const char *const OWN[] = {"--algorithms", "--seed", "--rate", "--select",
+                                      "--actuator", "--physics", NULL};
     app_args a;
     int rc = app_parse_args(cmd, argc, argv, OWN, 1, &a);
     if (rc)
@@ -136,12 +193,17 @@ static int train(int argc, char **argv)
             rc = app_ensure_measured(cmd, &recs[loaded], outs[loaded], 1);
         refs[loaded].name = recs[loaded].name;
         refs[loaded].out_dir = outs[loaded];
+        refs[loaded].group = recs[loaded].group;
     }
     sensing_cv_row *rows = NULL;
     size_t n_rows = 0;
     sensing_model *m = NULL;
     core_error err;
     core_error_clear(&err);
+    core_actuator fitted;
+    memset(&fitted, 0, sizeof fitted);
+    if (rc == 0)
+        rc = physics_actuator(cmd, argc, argv, recs, &fitted, &o);
     if (rc == 0) {
         m = sensing_train(refs, (size_t)n, &o, &rows, &n_rows, &err);
         if (!m)
@@ -149,6 +211,9 @@ static int train(int argc, char **argv)
     }
     if (rc == 0) {
         sensing_cv_table_print(stdout, rows, n_rows);
+        printf("\nranking (saved: %s held-out tip RMSE; --select pooled|worst):\n",
+               o.select_pooled ? "lowest pooled" : "lowest worst-case");
+        sensing_cv_ranking_print(stdout, rows, n_rows, sensing_model_algorithm(m));
         print_linear_baselines(recs, outs, n);
         char table[8200];
         snprintf(table, sizeof table, "%s/sensing_cv.csv", a.out);
@@ -159,6 +224,7 @@ static int train(int argc, char **argv)
                    sensing_algorithm_name(sensing_model_algorithm(m)), a.out, table);
     }
     sensing_model_destroy(m);
+    core_actuator_free(&fitted);
     free(rows);
     for (int i = 0; i < loaded && i < n; i++)
         core_recording_free(&recs[i]);
@@ -166,13 +232,140 @@ static int train(int argc, char **argv)
     return rc;
 }
 
+static const char *type_name(core_actuator_type t)
+{
+    return t == CORE_ACTUATOR_LINEAR ? "linear" : t == CORE_ACTUATOR_UNIMORPH ? "unimorph" : "series";
+}
+
+/* A hybrid model runs its own actuator's physics: a recording of another
+ * actuator type is refused (status 2) before anything is written. */
+static int check_actuator(const char *model_path, const core_recording *rec, core_error *err)
+{
+    sensing_model *m = sensing_model_load(model_path, err);
+    if (!m)
+        return -1;
+    const core_actuator *a = sensing_model_actuator(m);
+    int rc = 0;
+    if (a && a->type != rec->actuator.type)
+        rc = core_error_set(err, CORE_EXIT_USAGE,
+                            "%s: the hybrid sensing model's feature model:* needs a %s actuator, "
+                            "the recording's is %s", rec->manifest_path,
+                            type_name(a->type),
+                            type_name(rec->actuator.type));
+    sensing_model_destroy(m);
+    return rc;
+}
+
+/* Splits one CSV line of numbers in place at commas (no quoting: the stream
+ * carries numbers and a header of plain names); returns the field count. */
+static size_t split_fields(char *line, char **fields, size_t max)
+{
+    size_t n = 0;
+    line[strcspn(line, "\r\n")] = '\0';
+    for (char *p = line; n < max;) {
+        while (*p == ' ' || *p == '"')
+            p++;
+        fields[n++] = p;
+        char *comma = strchr(p, ',');
+        char *end = comma ? comma : p + strlen(p);
+        while (end > p && (end[-1] == ' ' || end[-1] == '"'))
+            end--;
+        if (!comma) {
+            *end = '\0';
+            break;
+        }
+        *end = '\0';
+        p = comma + 1;
+    }
+    return n;
+}
+
+static double now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
+}
+
+enum { STREAM_MAX_COLUMNS = 64 };
+
+/* One stdin line of numbers through the stream; 0, or -1 with err set. */
+static int stream_line(sensing_stream *st, char *line, size_t n_cols, double *row,
+                       core_error *err)
+{
+    char *fields[STREAM_MAX_COLUMNS];
+    double v[STREAM_MAX_COLUMNS];
+    size_t n = split_fields(line, fields, STREAM_MAX_COLUMNS);
+    if (n != n_cols)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%zu fields, the header has %zu", n, n_cols);
+    for (size_t i = 0; i < n; i++) {
+        char *end = NULL;
+        v[i] = strtod(fields[i], &end);
+        if (end == fields[i] || *end)
+            return core_error_set(err, CORE_EXIT_FAILURE, "field %zu '%s' is not a number", i + 1,
+                                  fields[i]);
+    }
+    return sensing_stream_push(st, v, row, err);
+}
+
+/* predict MODEL --stream: a header line naming the columns, then one sample
+ * per line on stdin; one prediction per line on stdout with its latency. */
+static int predict_stream(const char *cmd, const char *model_path)
+{
+    core_error err;
+    core_error_clear(&err);
+    sensing_model *m = sensing_model_load(model_path, &err);
+    if (!m)
+        return app_fail(cmd, &err);
+    char line[8192], *names[STREAM_MAX_COLUMNS];
+    size_t n_cols = 0, line_no = 1;
+    if (!fgets(line, sizeof line, stdin)) {
+        sensing_model_destroy(m);
+        return app_usage_error(cmd, "--stream: stdin is empty, expected a header line "
+                                    "(time_s,current_A,<voltages>)");
+    }
+    n_cols = split_fields(line, names, STREAM_MAX_COLUMNS);
+    sensing_stream *st = sensing_stream_create(m, (const char *const *)names, n_cols, &err);
+    if (!st) {
+        sensing_model_destroy(m);
+        return app_fail(cmd, &err);
+    }
+    printf("sample,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,tip_sigma_mm,out_of_range,latency_us\n");
+    fflush(stdout);
+    double row[SENSING_PREDICTION_COLUMNS];
+    while (fgets(line, sizeof line, stdin)) {
+        line_no++;
+        double t0 = now_us();
+        core_error_clear(&err);
+        if (stream_line(st, line, n_cols, row, &err)) {
+            fprintf(stderr, "smalab %s: stdin:%zu: %s (line skipped)\n", cmd, line_no, err.message);
+            continue;
+        }
+        double latency = now_us() - t0;
+        printf("%.0f,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.1f\n", row[0], row[1], row[2], row[3],
+               row[4], row[5], (int)row[6], latency);
+        fflush(stdout);
+    }
+    sensing_stream_destroy(st);
+    sensing_model_destroy(m);
+    return CORE_EXIT_OK;
+}
+
 static int predict(int argc, char **argv)
 {
     const char *cmd = "sensing predict";
+    static const char *const OWN[] = {"--stream", NULL};
     app_args a;
-    int rc = app_parse_args(cmd, argc, argv, NULL, 0, &a);
+    int rc = app_parse_args(cmd, argc, argv, OWN, 0, &a);
     if (rc)
         return rc;
+    for (int i = 1; i < argc; i++)
+        if (!strcmp(argv[i], "--stream")) {
+            if (a.n_positional != 1)
+                return app_usage_error(cmd, "--stream: expected MODEL only, found %d "
+                                            "argument(s)", a.n_positional);
+            return predict_stream(cmd, a.positional[0]);
+        }
     if (a.n_positional != 2)
         return app_usage_error(cmd, "expected MODEL DIR, found %d argument(s)", a.n_positional);
     core_recording rec;
@@ -187,10 +380,13 @@ static int predict(int argc, char **argv)
         core_error_clear(&err);
         snprintf(signals, sizeof signals, "%s/signals.csv", out);
         snprintf(sensing_csv, sizeof sensing_csv, "%s/sensing.csv", out);
-        if (sensing_predict_file(a.positional[0], signals, sensing_csv, &err))
+        double flagged = NAN;
+        if (check_actuator(a.positional[0], &rec, &err) ||
+            sensing_predict_file(a.positional[0], signals, sensing_csv, &flagged, &err))
             rc = app_fail(cmd, &err);
         else
-            fprintf(stderr, "smalab %s: wrote %s\n", cmd, sensing_csv);
+            fprintf(stderr, "smalab %s: wrote %s (%.1f %% of frames outside the training "
+                    "range: out_of_range = 1)\n", cmd, sensing_csv, 100.0 * flagged);
     }
     core_recording_free(&rec);
     return rc;

@@ -198,6 +198,8 @@ static int recording_pair(manifest_doc *d, void *user, const char *key, yaml_nod
                                  r->ambient_C);
         return 0;
     }
+    if (!strcmp(key, "group"))
+        return manifest_get_text(d, v, "group", r->group, sizeof r->group);
     if (!strcmp(key, "channels"))
         return manifest_each_pair(d, v, "channels", channels_pair, r);
     if (!strcmp(key, "sync"))
@@ -208,7 +210,7 @@ static int recording_pair(manifest_doc *d, void *user, const char *key, yaml_nod
         return p->actuator = v, 0; /* loaded once the whole manifest is read */
     return manifest_fail(d, k,
                          "unknown key '%s' (expected one of: name, video, capture_fps, power_log, "
-                         "channels, sync, calibration, ambient_C, actuator, sensing_model)",
+                         "channels, sync, calibration, ambient_C, actuator, sensing_model, group)",
                          key);
 }
 

@@ -104,6 +104,12 @@ static void test_labels(void)
     check_true("label trapezoid", !strcmp(l, "trapezoid"));
     sensing_waveform_label("bench-07", l, sizeof l);
     check_true("unlabelled recording is its own group", !strcmp(l, "bench-07"));
+    sensing_recording_ref r = {"bench-07-step", ".", "pulse-train"};
+    sensing_recording_group(&r, l, sizeof l);
+    check_true("declared group wins over the name rule", !strcmp(l, "pulse-train"));
+    r.group = "";
+    sensing_recording_group(&r, l, sizeof l);
+    check_true("no declared group: the name rule", !strcmp(l, "step"));
 }
 
 /* Pooled RMSE of the trivial predictor (tip = mean tip of the other
@@ -143,7 +149,7 @@ int main(void)
     snprintf(root, sizeof root, "/tmp/smalab_test_sensing_model_%d", (int)getpid());
     mkdir(root, 0755);
     static const char *const WAVES[3] = {"step", "sine", "trapezoid"};
-    sensing_recording_ref recs[3];
+    sensing_recording_ref recs[3] = {{0}};
     for (int w = 0; w < 3; w++) {
         snprintf(dirs[w], sizeof dirs[w], "%s/rec-%s", root, WAVES[w]);
         snprintf(names[w], sizeof names[w], "synthetic-%s-01", WAVES[w]);
@@ -180,6 +186,37 @@ int main(void)
     }
     printf("     trivial predictor tip RMSE %.3f mm\n", trivial);
     check_below("best held-out-waveform tip RMSE / trivial predictor's", best / trivial, 0.25);
+    /* Selection: the saved algorithm has the lowest worst held-out waveform
+     * (by default), recomputed here from the table; --select pooled saves
+     * the lowest pooled one. */
+    double worst_of[SENSING_N_ALGORITHMS], pooled_of[SENSING_N_ALGORITHMS];
+    for (int a = 0; a < SENSING_N_ALGORITHMS; a++)
+        worst_of[a] = -INFINITY, pooled_of[a] = INFINITY;
+    for (size_t i = 0; i < n_rows; i++) {
+        if (strcmp(rows[i].held_out, "all"))
+            worst_of[rows[i].algorithm] = fmax(worst_of[rows[i].algorithm], rows[i].scores.tip_rmse_mm);
+        else
+            pooled_of[rows[i].algorithm] = rows[i].scores.tip_rmse_mm;
+    }
+    int by_worst = 0, by_pooled = 0;
+    for (int a = 1; a < SENSING_N_ALGORITHMS; a++) {
+        by_worst = worst_of[a] < worst_of[by_worst] ? a : by_worst;
+        by_pooled = pooled_of[a] < pooled_of[by_pooled] ? a : by_pooled;
+    }
+    printf("     lowest worst-case: %s, lowest pooled: %s\n", sensing_algorithm_name(by_worst),
+           sensing_algorithm_name(by_pooled));
+    check_true("saved: the lowest worst held-out tip RMSE",
+               (int)sensing_model_algorithm(m) == by_worst);
+    sensing_train_options op = o;
+    op.select_pooled = 1;
+    op.algorithms = (1u << by_worst) | (1u << by_pooled) | (1u << SENSING_OLS);
+    sensing_cv_row *rows_p = NULL;
+    size_t n_rows_p = 0;
+    sensing_model *mp = sensing_train(recs, 3, &op, &rows_p, &n_rows_p, &err);
+    check_true("--select pooled: the lowest pooled tip RMSE",
+               mp && (int)sensing_model_algorithm(mp) == by_pooled);
+    sensing_model_destroy(mp);
+    free(rows_p);
 
     char model_dir[300];
     snprintf(model_dir, sizeof model_dir, "%s/model", root);
@@ -194,24 +231,81 @@ int main(void)
     snprintf(out, sizeof out, "%s/sensing.csv", root);
     sensing_table s;
     sensing_table_read(sig, &s, &err);
-    double *p1 = NULL, *p2 = NULL;
+    double *p1 = NULL, *p2 = NULL, share = NAN;
     size_t n1 = 0, n2 = 0;
     sensing_model_predict(m, &s, sig, &p1, &n1, &err);
     if (l)
         sensing_model_predict(l, &s, sig, &p2, &n2, &err);
     check_true("save -> load -> predict identical",
-               p1 && p2 && n1 == n2 && n1 == FRAMES && !memcmp(p1, p2, n1 * 5 * sizeof *p1));
+               p1 && p2 && n1 == n2 && n1 == FRAMES && !memcmp(p1, p2, n1 * SENSING_PREDICTION_COLUMNS * sizeof *p1));
     check_true("sensing_predict_file writes sensing.csv",
-               sensing_predict_file(model_dir, sig, out, &err) == 0);
+               sensing_predict_file(model_dir, sig, out, &share, &err) == 0);
     sensing_table written;
     int read_ok = sensing_table_read(out, &written, &err) == 0;
-    check_true("sensing.csv has frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg",
-               read_ok && written.n_cols == 5 && written.n_rows == FRAMES &&
-                   !strcmp(written.names[4], "tip_angle_deg"));
+    check_true("sensing.csv has frame,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,tip_sigma_mm,"
+               "out_of_range",
+               read_ok && written.n_cols == SENSING_PREDICTION_COLUMNS && written.n_rows == FRAMES &&
+                   !strcmp(written.names[4], "tip_angle_deg") &&
+                   !strcmp(written.names[5], "tip_sigma_mm") &&
+                   !strcmp(written.names[6], "out_of_range"));
+    check_below("a training recording lies inside the training range (share flagged)", share,
+                0.02);
     double worst = 0.0;
-    for (size_t i = 0; read_ok && p1 && i < written.n_rows * 5; i++)
+    for (size_t i = 0; read_ok && p1 && i < written.n_rows * SENSING_PREDICTION_COLUMNS; i++)
         worst = fmax(worst, fabs(written.values[i] - p1[i]) / (1.0 + fabs(p1[i])));
     check_below("sensing.csv numbers = predictions (10 digits)", worst, 1e-9);
+
+    /* The streaming predictor, sample by sample, gives the batch's rows. */
+    sensing_stream *st = sensing_stream_create(m, (const char *const *)s.names, s.n_cols, &err);
+    check_true("stream created", st != NULL);
+    double stream_worst = 0.0;
+    for (size_t i = 0; st && p1 && i < s.n_rows; i++) {
+        double row[SENSING_PREDICTION_COLUMNS];
+        if (sensing_stream_push(st, s.values + i * s.n_cols, row, &err)) {
+            stream_worst = INFINITY;
+            break;
+        }
+        for (int c = 1; c < SENSING_PREDICTION_COLUMNS; c++) {
+            double b = p1[i * SENSING_PREDICTION_COLUMNS + c];
+            if (c == 5) { /* sigma: the stream has the held-out floor only, <= the batch's */
+                stream_worst = fmax(stream_worst, row[c] > b * (1 + 1e-12) ? INFINITY : 0.0);
+                continue;
+            }
+            stream_worst = fmax(stream_worst, isnan(b) != isnan(row[c]) ? INFINITY
+                                              : isnan(b) ? 0.0
+                                                         : fabs(row[c] - b) / (1.0 + fabs(b)));
+        }
+    }
+    check_below("stream = batch predictions (every frame; tip to float rounding)", stream_worst,
+                1e-6);
+    double dup[8];
+    memcpy(dup, s.values + 5 * s.n_cols, s.n_cols * sizeof *dup);
+    check_true("stream refuses a time that does not increase",
+               st && sensing_stream_push(st, dup, dup, &err) != 0);
+    sensing_stream_destroy(st);
+    const char *no_tap[] = {"frame", "time_s", "current_A", "total"};
+    core_error_clear(&err);
+    st = sensing_stream_create(m, no_tap, 4, &err);
+    check_true("stream without tap1: refused (status 2), naming it",
+               !st && err.status == CORE_EXIT_USAGE && strstr(err.message, "tap1"));
+    sensing_stream_destroy(st);
+
+    /* A NaN sample gives a NaN prediction, flagged; a voltage three times
+     * anything seen in training is flagged; an ordinary frame is not, and
+     * carries a finite uncertainty. */
+    long c_cur = sensing_table_column(&s, "current_A"), c_tap = sensing_table_column(&s, "tap1");
+    s.values[300 * s.n_cols + (size_t)c_cur] = NAN;
+    s.values[400 * s.n_cols + (size_t)c_tap] *= 3.0;
+    double *p4 = NULL;
+    size_t n4 = 0;
+    sensing_model_predict(m, &s, sig, &p4, &n4, &err);
+    const int C = SENSING_PREDICTION_COLUMNS;
+    check_true("NaN sample: NaN prediction with the flag set",
+               p4 && isnan(p4[300 * C + 2]) && p4[300 * C + 6] == 1.0);
+    check_true("out-of-range voltage flagged", p4 && p4[400 * C + 6] == 1.0);
+    check_true("ordinary frame: not flagged, finite positive tip_sigma_mm",
+               p4 && p4[200 * C + 6] == 0.0 && p4[200 * C + 5] > 0.0 && isfinite(p4[200 * C + 5]));
+    free(p4);
 
     /* A recording without the 'tap1' voltage: refused, naming the column. */
     for (size_t c = 0; c < s.n_cols; c++)
@@ -221,7 +315,8 @@ int main(void)
     size_t n3;
     core_error_clear(&err);
     int rc = sensing_model_predict(m, &s, sig, &p3, &n3, &err);
-    check_true("missing feature column refused", rc != 0 && p3 == NULL);
+    check_true("missing feature column refused (status 2)",
+               rc != 0 && p3 == NULL && err.status == CORE_EXIT_USAGE);
     check_true("the error names the missing column", strstr(err.message, "tap1") != NULL);
     printf("     message: %s\n", err.message);
 

@@ -121,7 +121,8 @@ static int write_outputs(const char *out_dir, const core_marker_table *t, int he
                          const tracking_calibration *cal, core_error *err)
 {
     char path[4352];
-    if (core_mkdir_p(out_dir, err))
+    if (core_mkdir_p(out_dir, err) || core_output_lock(out_dir, err) ||
+        core_remove_stale_temporaries(out_dir, NULL, err))
         return -1;
     if (output_path(path, sizeof path, out_dir, "markers.csv", err) ||
         tracking_write_markers_csv(path, t, err))

@@ -634,10 +634,9 @@ static int save_trees(const sensing_regressor *r, const char *path, core_error *
     core_atomic_file f;
     if (core_atomic_open(&f, path, "wb", err))
         return -1;
-    if (fwrite(buf, 1, (size_t)len, f.fp) != (size_t)len) {
-        core_atomic_abort(&f);
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: write failed", path);
-    }
+    /* A short write sets the stream's error flag: the commit removes the
+     * temporary and says why (errno). */
+    fwrite(buf, 1, (size_t)len, f.fp);
     return core_atomic_commit(&f, err);
 }
 

@@ -8,10 +8,13 @@
 #ifndef SMALAB_TESTS_CHECK_H
 #define SMALAB_TESTS_CHECK_H
 
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 static int check_failures;
 
@@ -84,6 +87,32 @@ static inline int check_same_bytes(const char *a, const char *b)
     if (fb)
         fclose(fb);
     return same;
+}
+
+/* The names in folder `dir` that hold ".tmp." (temporary files, hidden
+ * ones too); 0 when the folder does not exist. */
+static inline int check_count_temporaries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return 0;
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        n += strstr(e->d_name, ".tmp.") != NULL;
+    closedir(d);
+    return n;
+}
+
+/* A pid that no process has now: a child that has exited and been reaped. */
+static inline long check_dead_pid(void)
+{
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0)
+        _exit(0);
+    waitpid(pid, NULL, 0);
+    return (long)pid;
 }
 
 static inline int check_exit_status(void)

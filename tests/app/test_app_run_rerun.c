@@ -57,19 +57,9 @@ static void listing(const char *rel, char *out, size_t cap)
     }
 }
 
-static long dead_pid(void)
-{
-    fflush(stdout);
-    pid_t pid = fork();
-    if (pid == 0)
-        _exit(0);
-    waitpid(pid, NULL, 0);
-    return (long)pid;
-}
-
 static void check_rerun_after_empty_log(void)
 {
-    long dead = dead_pid();
+    long dead = check_dead_pid();
     char name[128];
     snprintf(name, sizeof name, "out/markers.csv.tmp.%ld", dead);
     check_write_file(dir, name, "half");
@@ -118,15 +108,7 @@ static int temporaries_in(const char *rel)
 {
     char path[512];
     snprintf(path, sizeof path, "%s/%s", dir, rel);
-    DIR *d = opendir(path);
-    if (!d)
-        return 0;
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        n += strstr(e->d_name, ".tmp.") != NULL;
-    closedir(d);
-    return n;
+    return check_count_temporaries(path);
 }
 
 /* SIGTERM after `delay_us`: the run ends by the signal (or had finished,

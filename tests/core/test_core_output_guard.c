@@ -65,20 +65,7 @@ static pid_t child_with_open_files(int sig_ignored, int ready_fd)
 
 static int count_temporaries(void)
 {
-    char cmd[512];
-    snprintf(cmd, sizeof cmd, "ls -a %s | grep -c '\\.tmp\\.' > %s/count.txt", dir, dir);
-    if (system(cmd) < 0)
-        return -1;
-    char path[512];
-    snprintf(path, sizeof path, "%s/count.txt", dir);
-    FILE *fp = fopen(path, "r");
-    int n = -1;
-    if (fp) {
-        if (fscanf(fp, "%d", &n) != 1)
-            n = -1;
-        fclose(fp);
-    }
-    return n;
+    return check_count_temporaries(dir);
 }
 
 /* Sends `sig` to a child holding open atomic files; its wait status. */
@@ -125,24 +112,13 @@ static void check_signals(void)
     check_true("SIGKILL leaves its 3 temporaries", count_temporaries() == 3);
 }
 
-/* A pid that no process has now: a child that has exited and been reaped. */
-static long dead_pid(void)
-{
-    fflush(stdout);
-    pid_t pid = fork();
-    if (pid == 0)
-        _exit(0);
-    waitpid(pid, NULL, 0);
-    return (long)pid;
-}
-
 static void check_stale(void)
 {
     char cmd[512];
     snprintf(cmd, sizeof cmd, "rm -f %s/*.tmp.* %s/.*.tmp.*", dir, dir);
     if (system(cmd) != 0)
         exit(1);
-    long dead = dead_pid(), live = (long)getppid();
+    long dead = check_dead_pid(), live = (long)getppid();
     char name[128];
     snprintf(name, sizeof name, "markers.csv.tmp.%ld", dead);
     touch(name);

@@ -48,8 +48,8 @@ int core_atomic_commit(core_atomic_file *f, core_error *err)
 {
     if (!f->fp)
         return 0;
-    /* A write that failed earlier leaves its bytes in the buffer: glibc
-     * tries them again here, so the flush reports the reason (ENOSPC...). */
+    /* The flush reports the reason (ENOSPC, EFBIG...) when the bytes of a
+     * failed write are still buffered; otherwise write_error_reason asks. */
     errno = 0;
     int e = fflush(f->fp) != 0 || ferror(f->fp) ? errno : 0;
     int bad = e != 0 || ferror(f->fp);

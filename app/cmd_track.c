@@ -81,13 +81,17 @@ static void config_from_recording(const core_recording *rec, tracking_config *cf
 }
 
 /* Streams the video through the tracker. */
-static int track_video(const core_recording *rec, tracking_session *s, int *height,
-                       long *n_frames, core_error *err)
+static int track_video(const core_recording *rec, const capture_clock *clk, tracking_session *s,
+                       int *height, long *n_frames, core_error *err)
 {
     capture_reader *r = capture_open(rec->video_path, err);
     if (!r)
         return -1;
     *height = capture_height(r);
+    char warning[512];
+    if (capture_clock_check_size(clk, capture_width(r), *height, rec->video_path, warning,
+                                 sizeof warning))
+        fprintf(stderr, "smalab track: warning: %s\n", warning);
     core_progress prog;
     long expected = capture_container_frame_count(r);
     core_progress_start(&prog, "track", expected > 0 ? (double)expected : 0);
@@ -155,7 +159,7 @@ static int run_track(const track_args *a, core_error *err)
     }
     int height = 0;
     long n_frames = 0;
-    if (track_video(&rec, s, &height, &n_frames, err))
+    if (track_video(&rec, &clk, s, &height, &n_frames, err))
         goto done;
     char warning[512];
     if (capture_clock_check_count(&clk, n_frames, rec.video_path, warning, sizeof warning))

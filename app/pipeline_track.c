@@ -105,6 +105,9 @@ int app_measure_video(const core_recording *rec, const char *out_dir, app_measur
         fprintf(stderr, "smalab run: warning: %s\n", warning);
     m->width_px = capture_width(rd);
     m->height_px = capture_height(rd);
+    if (capture_clock_check_size(m->clock, m->width_px, m->height_px, rec->video_path, warning,
+                                 sizeof warning))
+        fprintf(stderr, "smalab run: warning: %s\n", warning);
     if (tracking_finish(trk, &m->markers, m->calibration, err))
         goto done;
     m->n_frames = m->markers->n_frames;

@@ -221,6 +221,12 @@ double capture_clock_fps(const capture_clock *clk, double frame);
  * reading. */
 int capture_clock_check_count(const capture_clock *clk, long decoded, const char *video_path,
                               char *warning, size_t warning_size);
+/* Compares the sidecar's `Horizontal` x `Vertical` with the decoded frame
+ * size (px): 0 when they agree or the sidecar gave none; 1 and a warning
+ * naming both sizes when they differ (a sidecar of another video, or a
+ * video cropped or scaled after capture). */
+int capture_clock_check_size(const capture_clock *clk, int width, int height,
+                             const char *video_path, char *warning, size_t warning_size);
 
 #ifdef __cplusplus
 }

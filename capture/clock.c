@@ -280,3 +280,15 @@ int capture_clock_check_count(const capture_clock *clk, long decoded, const char
              video_path, clk->source, clk->frame_count, decoded);
     return 1;
 }
+
+int capture_clock_check_size(const capture_clock *clk, int width, int height,
+                             const char *video_path, char *warning, size_t warning_size)
+{
+    if ((clk->width <= 0 || clk->width == width) && (clk->height <= 0 || clk->height == height))
+        return 0;
+    snprintf(warning, warning_size,
+             "%s: the sidecar %s says Horizontal x Vertical %d x %d px but the video is %d x "
+             "%d px; is it this video's sidecar? (its capture rate is used)",
+             video_path, clk->source, clk->width, clk->height, width, height);
+    return 1;
+}

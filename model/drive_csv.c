@@ -51,11 +51,13 @@ static int on_current_row(void *user, size_t line, size_t n, const char *const *
     return 0;
 }
 
-core_series *model_drive_read_csv(const char *path, core_error *err)
+static core_series *read_csv(FILE *fp, const char *path, core_error *err)
 {
     current_reader r = {.path = path, .col_t = -1, .col_i = -1};
     core_series *s = NULL;
-    if (!core_csv_read(path, on_current_row, &r, err)) {
+    int rc = fp ? core_csv_read_stream(fp, path, 0, on_current_row, &r, err)
+                : core_csv_read(path, on_current_row, &r, err);
+    if (!rc) {
         if (r.n < 2)
             core_error_set(err, CORE_EXIT_USAGE, "%s: expected at least 2 samples of time_s,current_A", path);
         else if ((s = core_series_create(r.n))) {
@@ -69,3 +71,12 @@ core_series *model_drive_read_csv(const char *path, core_error *err)
     return s;
 }
 
+core_series *model_drive_read_csv(const char *path, core_error *err)
+{
+    return read_csv(NULL, path, err);
+}
+
+core_series *model_drive_read_csv_stream(FILE *fp, const char *name, core_error *err)
+{
+    return read_csv(fp, name, err);
+}

@@ -215,6 +215,9 @@ int model_drive_parse(model_drive *d, const char *spec, core_error *err);
  * series (value in A; the caller destroys it), or NULL with `err` naming
  * file:line (status 2 for a bad file, 1 for an unreadable one). */
 core_series *model_drive_read_csv(const char *path, core_error *err);
+/* The same from an open stream, errors naming `name` (fuzz_model_inputs
+ * reads fmemopen'd bytes: no file system). */
+core_series *model_drive_read_csv_stream(FILE *fp, const char *name, core_error *err);
 /* A drive that follows `s` (borrowed: keep it alive while `d` is used). */
 void model_drive_from_series(model_drive *d, const core_series *s);
 /* I(t), A. */

@@ -184,6 +184,10 @@ int plot_png_write_rgb(const char *path, const unsigned char *rgb, int width_px,
  * and owned by the caller (free()). */
 int plot_png_read_rgb(const char *path, unsigned char **rgb, int *width_px, int *height_px,
                       core_error *err);
+/* The same from an open stream, errors naming `path` (fuzz_png reads
+ * fmemopen'd bytes: no file system). */
+int plot_png_read_rgb_stream(FILE *fp, const char *path, unsigned char **rgb, int *width_px,
+                             int *height_px, core_error *err);
 
 /* ------------------------------------------------------------------------ */
 /* The seed's figures                                                       */

@@ -103,15 +103,11 @@ static int read_rows(FILE *fp, read_buffers *b, int *w, int *h)
     return 0;
 }
 
-int plot_png_read_rgb(const char *path, unsigned char **rgb, int *width_px, int *height_px,
-                      core_error *err)
+int plot_png_read_rgb_stream(FILE *fp, const char *path, unsigned char **rgb, int *width_px,
+                             int *height_px, core_error *err)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open PNG", path);
     read_buffers b = {NULL, NULL};
     int rc = read_rows(fp, &b, width_px, height_px);
-    fclose(fp);
     free(b.rows);
     if (rc)
         free(b.rgb);
@@ -120,4 +116,15 @@ int plot_png_read_rgb(const char *path, unsigned char **rgb, int *width_px, int 
     if (rc)
         return core_error_set(err, CORE_EXIT_FAILURE, "%s: not a readable PNG", path);
     return 0;
+}
+
+int plot_png_read_rgb(const char *path, unsigned char **rgb, int *width_px, int *height_px,
+                      core_error *err)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot open PNG", path);
+    int rc = plot_png_read_rgb_stream(fp, path, rgb, width_px, height_px, err);
+    fclose(fp);
+    return rc;
 }

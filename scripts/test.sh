@@ -21,19 +21,5 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/test
   SMALAB_SANITIZED=1 ctest --test-dir build-asan -j"$JOBS" --output-on-failure
 
 echo "== libFuzzer targets (${FUZZ_SECONDS} s each)"
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSMALAB_FUZZ=ON >/dev/null
-fuzzers=$(cmake --build build-fuzz --target help | sed -n 's/^\.\.\. \(fuzz_[a-z0-9_]*\).*/\1/p')
-cmake --build build-fuzz -j"$JOBS" --target $fuzzers
-shopt -s nullglob
-for fuzzer in build-fuzz/tests/fuzz/fuzz_*; do
-  [ -x "$fuzzer" ] || continue
-  name=$(basename "$fuzzer")
-  corpus=build-fuzz/corpus/$name
-  mkdir -p "$corpus"
-  seeds=tests/fuzz/seeds/${name#fuzz_}
-  [ -d "$seeds" ] || seeds=
-  echo "-- $name"
-  LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp "$fuzzer" -max_total_time="$FUZZ_SECONDS" -rss_limit_mb=2048 -print_final_stats=1 \
-    "$corpus" $seeds 2>&1 | tail -n 3
-done
+JOBS=$JOBS bash scripts/fuzz.sh --seconds "$FUZZ_SECONDS"
 echo "all test stages passed"

@@ -79,11 +79,12 @@ static int table_row(void *user, size_t line, size_t n_fields, const char *const
     return 0;
 }
 
-int sensing_table_read(const char *path, sensing_table *t, core_error *err)
+static int table_read(FILE *fp, const char *path, sensing_table *t, core_error *err)
 {
     memset(t, 0, sizeof *t);
     table_reader r = {t, path, 0};
-    if (core_csv_read(path, table_row, &r, err)) {
+    if (fp ? core_csv_read_stream(fp, path, 0, table_row, &r, err)
+           : core_csv_read(path, table_row, &r, err)) {
         sensing_table_free(t);
         return -1;
     }
@@ -93,6 +94,16 @@ int sensing_table_read(const char *path, sensing_table *t, core_error *err)
                               path);
     }
     return 0;
+}
+
+int sensing_table_read(const char *path, sensing_table *t, core_error *err)
+{
+    return table_read(NULL, path, t, err);
+}
+
+int sensing_table_read_stream(FILE *fp, const char *name, sensing_table *t, core_error *err)
+{
+    return table_read(fp, name, t, err);
 }
 
 void sensing_table_free(sensing_table *t)

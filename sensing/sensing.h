@@ -85,6 +85,9 @@ typedef struct sensing_table {
 /* Reads a CSV with a header line through core_csv_read. Every field must be a
  * number or NaN; errors name file:line and the column. */
 int sensing_table_read(const char *path, sensing_table *t, core_error *err);
+/* The same from an open stream, errors naming `name` (fuzz_sensing reads
+ * fmemopen'd bytes: no file system). */
+int sensing_table_read_stream(FILE *fp, const char *name, sensing_table *t, core_error *err);
 void sensing_table_free(sensing_table *t);
 /* Index of the column called `name`, or -1. */
 long sensing_table_column(const sensing_table *t, const char *name);

@@ -14,13 +14,32 @@ typedef struct average_state {
     int have_prev;
     double tp, *vp;     /* previous sample */
     double first_s, last_s;
+    double gap_limit_s;          /* a step between samples longer than this is a gap */
+    unsigned char *in_gap;       /* n_frames: 1 where the exposure touches a gap */
+    size_t n_gaps;
+    double gap_from_s, gap_to_s; /* the longest gap */
 } average_state;
+
+/* A log that skips more than this many sample intervals has a gap: the line
+ * through its two ends is no measurement of what happened inside. */
+#define SYNC_GAP_INTERVALS 5
+
+static void mark_gap(average_state *st, double t0, double t1)
+{
+    if (st->n_gaps++ == 0 || t1 - t0 > st->gap_to_s - st->gap_from_s)
+        st->gap_from_s = t0, st->gap_to_s = t1;
+    for (size_t k = st->active; k < st->n_frames && st->ws[k] < t1; k++)
+        if (st->we[k] > t0)
+            st->in_gap[k] = 1;
+}
 
 /* Adds the integral of the line through (t0, v0) and (t1, v1) over each
  * window overlapping [t0, t1]. */
 static void add_segment(average_state *st, double t0, const double *v0, double t1,
                         const double *v1)
 {
+    if (t1 - t0 > st->gap_limit_s)
+        mark_gap(st, t0, t1);
     for (size_t k = st->active; k < st->n_frames && st->ws[k] <= t1; k++) {
         double a = st->ws[k] > t0 ? st->ws[k] : t0;
         double b = st->we[k] < t1 ? st->we[k] : t1;
@@ -66,22 +85,39 @@ int sync_average_windows(const sync_log_info *info, const int *columns, size_t n
     memset(out, 0, n_frames * n_selected * sizeof *out);
     average_state st = {.n_sel = n_selected, .n_frames = n_frames, .ws = win_start_s,
                         .we = win_end_s, .acc = out, .last_s = INFINITY};
+    st.gap_limit_s = SYNC_GAP_INTERVALS * info->interval_s;
     st.vp = malloc((n_selected ? n_selected : 1) * sizeof *st.vp);
-    if (!st.vp)
+    st.in_gap = calloc(n_frames ? n_frames : 1, 1);
+    if (!st.vp || !st.in_gap) {
+        free(st.vp);
+        free(st.in_gap);
         return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
+    }
     double from = n_frames ? win_start_s[0] - 2 * info->interval_s : -INFINITY;
     int rc = sync_log_stream(info, columns, n_selected, from, average_chunk, &st, err);
     free(st.vp);
-    if (rc)
+    if (rc) {
+        free(st.in_gap);
         return -1;
-    size_t inside = 0;
+    }
+    size_t inside = 0, gapped = 0;
     for (size_t k = 0; k < n_frames; k++) {
-        int in = st.have_prev && win_start_s[k] >= st.first_s && win_end_s[k] <= st.last_s;
+        gapped += st.in_gap[k];
+        int in = st.have_prev && win_start_s[k] >= st.first_s && win_end_s[k] <= st.last_s &&
+                 !st.in_gap[k];
         inside += (size_t)in;
         for (size_t j = 0; j < n_selected; j++)
             if (!in)
                 out[k * n_selected + j] = NAN;
     }
+    free(st.in_gap);
+    if (st.n_gaps)
+        fprintf(stderr,
+                "warning: %s: %zu gap(s) in the log longer than %d sample intervals (%.6g s); "
+                "the longest is %.6g s (log time %.6g to %.6g s); the %zu frames whose "
+                "exposure touches a gap are NaN in signals.csv, not interpolated\n",
+                info->path, st.n_gaps, SYNC_GAP_INTERVALS, st.gap_limit_s,
+                st.gap_to_s - st.gap_from_s, st.gap_from_s, st.gap_to_s, gapped);
     if (covered)
         *covered = inside;
     return 0;

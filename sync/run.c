@@ -29,6 +29,34 @@ static int pick_columns(const core_recording *rec, const sync_log_info *log, int
     return 0;
 }
 
+/* A current beyond this density through the wire's section is no current
+ * this actuator carries (Flexinol's 1 s contraction current is ~20 A/mm^2):
+ * most often channels.current names a voltage column, or the log is in mA. */
+#define SYNC_MAX_CURRENT_DENSITY_A_MM2 100.0
+
+static int check_current(const core_recording *rec, const sync_outputs *out, core_error *err)
+{
+    const core_sma_params *sma = &rec->actuator.sma;
+    double d_mm = sma->diameter_m * 1e3;
+    int wires = sma->wires > 1 ? sma->wires : 1;
+    double limit = SYNC_MAX_CURRENT_DENSITY_A_MM2 * M_PI * d_mm * d_mm / 4 * wires;
+    double peak = 0;
+    size_t at = 0, width = 1 + out->n_voltages;
+    for (size_t k = 0; k < out->n_frames; k++) {
+        double i = fabs(out->values[k * width]);
+        if (i > peak)
+            peak = i, at = k;
+    }
+    if (!(limit > 0) || peak <= limit)
+        return 0;
+    return core_error_set(err, CORE_EXIT_FAILURE,
+                          "%s: channels.current (column \"%s\") reads %.4g A at frame %zu, more "
+                          "than %.4g A (%g A/mm^2 through %d wire(s) of %.3g mm): not a current "
+                          "for this actuator; is it a voltage column, or a log in mA?",
+                          out->log.path, out->log.columns[out->current_column].name, peak, at,
+                          limit, SYNC_MAX_CURRENT_DENSITY_A_MM2, wires, d_mm);
+}
+
 int sync_align(const core_recording *rec, const sync_led_onset *led, sync_frame_time_fn frame_time,
                void *user, double capture_fps, double shutter_s, size_t n_frames,
                sync_outputs *out, core_error *err)
@@ -71,7 +99,8 @@ int sync_align(const core_recording *rec, const sync_led_onset *led, sync_frame_
                                r->shutter_s, n_frames, out->values, &covered, err))
         return -1;
     r->frames_covered = (long)covered;
-    return 0;
+    out->current_column = cols[0];
+    return check_current(rec, out, err);
 }
 
 int sync_write_outputs(const char *out_dir, const core_recording *rec, const sync_outputs *o,

@@ -318,9 +318,12 @@ typedef struct sync_result {
  * average is exact for any shutter length (a window much shorter than a
  * sample interval tends to the interpolated value). Window k is [win_start_s[k],
  * win_end_s[k]] in log time, non-decreasing in k. out[k * n_selected + j]
- * receives the average, NaN where the window is not inside the log; windows
+ * receives the average, NaN where the window is not inside the log or
+ * touches a gap (two samples more than 5 sample intervals apart: a warning on
+ * stderr gives the gaps, the longest and the limit; docs/checks.md); windows
  * must be longer than zero (use one frame period when the shutter is unknown).
- * `covered` (may be NULL) receives the number of frames inside the log. */
+ * `covered` (may be NULL) receives the number of frames inside the log and
+ * outside its gaps. */
 int sync_average_windows(const sync_log_info *info, const int *columns, size_t n_selected,
                          const double *win_start_s, const double *win_end_s, size_t n_frames,
                          double *out, size_t *covered, core_error *err);
@@ -374,6 +377,7 @@ typedef struct sync_outputs {
     double *values;                 /* n_frames x (1 + n_voltages): the current (A),
                                        then each voltage (V), averaged over the
                                        frame's exposure; NaN outside the log */
+    int current_column;             /* index into log.columns of the current */
 } sync_outputs;
 
 /* Aligns rec's power log with a video whose LED onset is `led`: opens the
@@ -381,7 +385,9 @@ typedef struct sync_outputs {
  * rec->log_zero_mode, sets offset_s = log_zero_s − t_video(led_on_frame),
  * and averages the log over every frame's exposure (`shutter_s`; one frame
  * period at `capture_fps` when <= 0). Errors name the log file (status 2 for
- * a manifest without a power log or with a channel the log lacks). */
+ * a manifest without a power log or with a channel the log lacks; status 1
+ * when the current exceeds 100 A/mm^2 through the actuator's wires, which is
+ * no current for it: a voltage column, or a log in mA). */
 int sync_align(const core_recording *rec, const sync_led_onset *led, sync_frame_time_fn frame_time,
                void *user, double capture_fps, double shutter_s, size_t n_frames,
                sync_outputs *out, core_error *err);

@@ -22,3 +22,7 @@ target_include_directories(test_app_simulate PRIVATE ${PROJECT_SOURCE_DIR}/tests
 target_link_libraries(test_app_simulate PRIVATE ${MATH_LIBRARY})
 add_test(NAME app_simulate COMMAND test_app_simulate $<TARGET_FILE:smalab>)
 set_tests_properties(app_simulate PROPERTIES TIMEOUT 60)
+add_executable(test_app_inputs test_app_inputs.c)
+target_include_directories(test_app_inputs PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_test(NAME app_inputs COMMAND test_app_inputs $<TARGET_FILE:smalab>)
+set_tests_properties(app_inputs PROPERTIES TIMEOUT 120)

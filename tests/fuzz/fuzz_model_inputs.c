@@ -1,6 +1,7 @@
 /* libFuzzer target: the two outside inputs of `smalab simulate` — the
  * waveform spec grammar and the `--current FILE.csv` reader. The first byte
- * picks which; neither may crash, leak or yield a non-finite current. */
+ * picks which; neither may crash, leak or yield a non-finite current. The
+ * CSV is read from memory (fmemopen: no file system in the loop). */
 #include "model.h"
 
 #include <math.h>
@@ -8,7 +9,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 static void fuzz_spec(const uint8_t *data, size_t size)
 {
@@ -28,23 +28,20 @@ static void fuzz_spec(const uint8_t *data, size_t size)
 
 static void fuzz_csv(const uint8_t *data, size_t size)
 {
-    char path[64];
-    snprintf(path, sizeof path, "/tmp/smalab-fuzz-current-%ld.csv", (long)getpid());
-    FILE *fp = fopen(path, "wb");
+    static const uint8_t empty[1];
+    FILE *fp = fmemopen((void *)(size ? data : empty), size, "rb"); /* read only */
     if (!fp)
         return;
-    fwrite(data, 1, size, fp);
-    fclose(fp);
     core_error err;
     core_error_clear(&err);
-    core_series *s = model_drive_read_csv(path, &err);
+    core_series *s = model_drive_read_csv_stream(fp, "current.csv", &err);
+    fclose(fp);
     if (s) {
         for (size_t i = 0; i < s->n; i++)
             if (!isfinite(s->time_s[i]) || !isfinite(s->value[i]))
                 abort();
         core_series_destroy(s);
     }
-    remove(path);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

@@ -302,6 +302,51 @@ static void test_align_outputs(void)
     check_true("a voltage channel the log lacks: status 2, named", rc != 0 && err.status == 2 &&
                                                                         strstr(err.message, "tap1"));
     sync_outputs_free(&o);
+    /* channels.current pointing at the voltage column (30 x the current, up
+     * to ~6 V) with one 0.1 mm wire: limit 100 A/mm^2 x pi 0.1^2 / 4 = 0.7854 A */
+    rec.voltages[0].ref.output = 2;
+    rec.actuator.sma.diameter_m = 0.1e-3;
+    rec.actuator.sma.wires = 1;
+    core_error_clear(&err);
+    rc = sync_align(&rec, &led, video_time, &fps, fps, 0.002, 120, &o, &err);
+    check_true("the real current passes the plausibility check", rc == 0);
+    sync_outputs_free(&o);
+    snprintf(rec.current.name, sizeof rec.current.name, "Volt avg 2");
+    core_error_clear(&err);
+    rc = sync_align(&rec, &led, video_time, &fps, fps, 0.002, 120, &o, &err);
+    printf("     %s\n", err.message);
+    check_true("a voltage column as the current: error with the column, value and limit",
+               rc != 0 && err.status == 1 && strstr(err.message, "Volt avg 2") &&
+                   strstr(err.message, "0.7854 A") && strstr(err.message, p));
+    sync_outputs_free(&o);
+}
+
+/* A gap in the log (issue 19 item 7): a 14585A log at 1 ms with samples
+ * missing from 1.0 to 1.1 s (100 intervals) and from 1.5 to 1.503 s (3
+ * intervals, under the 5-interval limit). The value is v = t, so a window's
+ * average is its centre wherever the log is the line through its samples. */
+static void test_log_gap(void)
+{
+    const char *p = test_path("gap.csv");
+    FILE *fp = fopen(p, "w");
+    fprintf(fp, "Sampling Period: 0.001\nTime,Channel 1 Current Avg\n");
+    for (int i = 0; i <= 2000; i++)
+        if ((i <= 1000 || i >= 1100) && (i <= 1500 || i >= 1503))
+            fprintf(fp, "%.3f,%.3f\n", i * 1e-3, i * 1e-3);
+    fclose(fp);
+    sync_log_info info;
+    core_error err;
+    core_error_clear(&err);
+    check_true("gap log opens", sync_log_open(&info, p, &err) == 0);
+    double ws[4] = {0.5, 0.995, 1.05, 1.5005}, we[4] = {0.51, 0.9995, 1.06, 1.5015}, out[4];
+    size_t covered = 0;
+    int col = 0;
+    check_true("gap: no error", sync_average_windows(&info, &col, 1, ws, we, 4, out, &covered, &err) == 0);
+    check_near("gap: before it, the centre", out[0], 0.505, 1e-9);
+    check_near("gap: a window ending just before it", out[1], 0.99725, 1e-9);
+    check_true("gap: a window inside the 100-interval gap is NaN", isnan(out[2]));
+    check_near("gap: a 3-interval hole is interpolated", out[3], 1.501, 1e-9);
+    check_near("gap: frames covered", (double)covered, 3, 0);
 }
 
 int main(void)
@@ -318,5 +363,6 @@ int main(void)
     test_alignment(200, 0.8, WAVE_SINE, "200 fps, shutter 1/250, sine");
     test_log_ends_early();
     test_align_outputs();
+    test_log_gap();
     return check_exit_status();
 }

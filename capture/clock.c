@@ -21,7 +21,7 @@ static double seconds_of(const capture_sidecar_entry *e)
     return e->number;
 }
 
-/* Plausibility limits of a sidecar (docs/recording-guide.md): the fastest
+/* Plausibility limits of a sidecar (docs/checks.md): the fastest
  * cameras reach 10 Mfps at a few pixels; a frame is at most 65536 px wide;
  * a multi-rate segment lasts at most a day. Values beyond them are refused
  * with the limit, never cast (an out-of-range float -> int is undefined). */
@@ -49,7 +49,7 @@ static int check_rate(const capture_sidecar *sc, const capture_sidecar_entry *e,
 }
 
 /* A count entry (`Frame count`, `Horizontal`, ...) as a whole number in
- * [0, limit]; `*out` keeps `absent` when the entry is missing or not numeric. */
+ * [0, limit]; `*out` is left as it is when the entry is missing or not numeric. */
 static int read_count(const capture_sidecar *sc, const char *label, double limit, double *out,
                       core_error *err)
 {

@@ -41,7 +41,9 @@ for name in "${targets[@]}"; do
   log=build-fuzz/$name.log
   start=$(date +%s.%N)
   rc=0
-  LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp "build-fuzz/tests/fuzz/$name" "${bound[@]}" \
+  # UBSan stops at the first report, so undefined behaviour is a crash, not a log line
+  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
+    "build-fuzz/tests/fuzz/$name" "${bound[@]}" \
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$crashes/" "$corpus" $seeds \
     >"$log" 2>&1 || rc=$?
   end=$(date +%s.%N)

@@ -313,9 +313,10 @@ static void test_bounds(void)
     expect_error("8 MiB of newlines: header bound", z, NULL, 0, "first 20 lines", NULL);
     write_filled(z, "<dlog>\n<channel id=\"1\">\n", ' ', 4u << 20);
     expect_error("dlog header bound", z, NULL, 0, "first 1048576 bytes", NULL);
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    check_below("peak memory of the bounded reads (MB)", (double)ru.ru_maxrss / 1024.0, 64);
+    /* the reads stop within ~1 MiB; ASan's quarantine keeps freed blocks, so
+     * the bound is checked in the plain build only */
+    if (!getenv("SMALAB_SANITIZED"))
+        check_below("peak memory of the bounded reads (MB)", (double)peak_rss_kb() / 1024.0, 64);
 }
 
 /* A log in memory reads as the same log on disk (the fuzz targets' entry). */

@@ -88,7 +88,8 @@ static void config_from_recording(const core_recording *rec, tracking_config *cf
 }
 
 /* Streams the video through the tracker. */
-static int track_video(const core_recording *rec, int allow_truncated, tracking_session *s,
+static int track_video(const core_recording *rec, const capture_clock *clk,
+                       int allow_truncated, tracking_session *s,
                        int *height, long *n_frames, core_error *err)
 {
     capture_read_options ro;
@@ -98,6 +99,10 @@ static int track_video(const core_recording *rec, int allow_truncated, tracking_
     if (!r)
         return -1;
     *height = capture_height(r);
+    char warning[512];
+    if (capture_clock_check_size(clk, capture_width(r), *height, rec->video_path, warning,
+                                 sizeof warning))
+        fprintf(stderr, "smalab track: warning: %s\n", warning);
     core_progress prog;
     long expected = capture_container_frame_count(r);
     core_progress_start(&prog, "track", expected > 0 ? (double)expected : 0);
@@ -172,7 +177,7 @@ static int run_track(const track_args *a, core_error *err)
     }
     int height = 0;
     long n_frames = 0;
-    if (track_video(&rec, a->allow_truncated, s, &height, &n_frames, err))
+    if (track_video(&rec, &clk, a->allow_truncated, s, &height, &n_frames, err))
         goto done;
     char warning[512];
     if (capture_clock_check_count(&clk, n_frames, rec.video_path, warning, sizeof warning))

@@ -21,7 +21,7 @@ static double seconds_of(const capture_sidecar_entry *e)
     return e->number;
 }
 
-/* Plausibility limits of a sidecar (docs/recording-guide.md): the fastest
+/* Plausibility limits of a sidecar (docs/checks.md): the fastest
  * cameras reach 10 Mfps at a few pixels; a frame is at most 65536 px wide;
  * a multi-rate segment lasts at most a day. Values beyond them are refused
  * with the limit, never cast (an out-of-range float -> int is undefined). */
@@ -49,7 +49,7 @@ static int check_rate(const capture_sidecar *sc, const capture_sidecar_entry *e,
 }
 
 /* A count entry (`Frame count`, `Horizontal`, ...) as a whole number in
- * [0, limit]; `*out` keeps `absent` when the entry is missing or not numeric. */
+ * [0, limit]; `*out` is left as it is when the entry is missing or not numeric. */
 static int read_count(const capture_sidecar *sc, const char *label, double limit, double *out,
                       core_error *err)
 {
@@ -278,5 +278,17 @@ int capture_clock_check_count(const capture_clock *clk, long decoded, const char
              "%s: the sidecar %s says Frame count %ld but %ld frames were decoded; times "
              "use the decoded frames",
              video_path, clk->source, clk->frame_count, decoded);
+    return 1;
+}
+
+int capture_clock_check_size(const capture_clock *clk, int width, int height,
+                             const char *video_path, char *warning, size_t warning_size)
+{
+    if ((clk->width <= 0 || clk->width == width) && (clk->height <= 0 || clk->height == height))
+        return 0;
+    snprintf(warning, warning_size,
+             "%s: the sidecar %s says Horizontal x Vertical %d x %d px but the video is %d x "
+             "%d px; is it this video's sidecar? (its capture rate is used)",
+             video_path, clk->source, clk->width, clk->height, width, height);
     return 1;
 }

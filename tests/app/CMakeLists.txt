@@ -27,3 +27,7 @@ target_include_directories(test_app_run_rerun PRIVATE ${PROJECT_SOURCE_DIR}/test
 target_link_libraries(test_app_run_rerun PRIVATE smalab_core)
 add_test(NAME app_run_rerun COMMAND test_app_run_rerun $<TARGET_FILE:smalab>)
 set_tests_properties(app_run_rerun PROPERTIES TIMEOUT 120)
+add_executable(test_app_inputs test_app_inputs.c)
+target_include_directories(test_app_inputs PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_test(NAME app_inputs COMMAND test_app_inputs $<TARGET_FILE:smalab>)
+set_tests_properties(app_inputs PROPERTIES TIMEOUT 120)

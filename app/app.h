@@ -213,4 +213,8 @@ int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_sum
  * OUT/plots (embedded as ![](plots/x.png)). */
 int app_report_write(const core_recording *rec, const app_run_summary *sum, core_error *err);
 
+/* Warns on stderr when the rest shape of `cal` fails its self-check. */
+struct tracking_calibration;
+void app_warn_self_check(const char *cmd, const struct tracking_calibration *cal);
+
 #endif

@@ -23,10 +23,47 @@ static void print_help(void)
            "model_linear_simulate); --motion standin uses the kinematic stand-in instead.\n"
            "--post-fps F2 films the last 60 %% of the video at a second rate (newer Edgertronic\n"
            "sidecar schema: Pre-trigger / Post-trigger 1 Frame Rate and Duration).\n"
+           "--disturb LIST adds a real rig's disturbances (comma-separated): glint=S (a glint\n"
+           "flickering beside the clamp marker for the first S s), probe=J (a probe hides\n"
+           "marker J for the first 0.5 s), second-object (a marker-like disc beside the beam),\n"
+           "leave-frame (the tip marker leaves the top edge), camera-lead=S (the LED starts\n"
+           "S s after the camera); truth.json then says which markers are visible.\n"
            "Defaults: --seed 1 --log dlog --fps 100 --duration 12 --size 640x512 --shutter 1/500\n"
            "Samples:\n");
     for (const char *const *n = samples_names(); *n; n++)
         printf("  %-20s %s\n", *n, samples_describe(*n));
+}
+
+/* --disturb LIST: comma-separated glint=S, probe=J, second-object,
+ * leave-frame, camera-lead=S (samples/disturb.c). */
+static int parse_disturb(const char *text, samples_options *o)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", text);
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        char *eq = strchr(tok, '=');
+        char *end = NULL;
+        double v = eq ? strtod(eq + 1, &end) : 0;
+        int has_number = eq && end != eq + 1 && !*end && v >= 0;
+        if (eq)
+            *eq = '\0';
+        if (!strcmp(tok, "glint") && has_number)
+            o->glint_s = v;
+        else if (!strcmp(tok, "probe") && has_number && v == floor(v))
+            o->probe = 1, o->probe_marker = (size_t)v;
+        else if (!strcmp(tok, "camera-lead") && has_number)
+            o->camera_lead_s = v;
+        else if (!strcmp(tok, "second-object") && !eq)
+            o->second_object = 1;
+        else if (!strcmp(tok, "leave-frame") && !eq)
+            o->leave_frame = 1;
+        else
+            return app_usage_error("sample",
+                                   "--disturb: expected glint=S, probe=MARKER, second-object, "
+                                   "leave-frame or camera-lead=S (comma-separated), found '%s'",
+                                   text);
+    }
+    return 0;
 }
 
 static int parse_number(const char *flag, const char *text, double *out)
@@ -46,7 +83,8 @@ int app_cmd_sample(int argc, char **argv)
         return CORE_EXIT_OK;
     }
     static const char *const own[] = {"--seed", "--log", "--fps", "--duration", "--size",
-                                      "--shutter", "--motion", "--post-fps", NULL};
+                                      "--shutter", "--motion", "--post-fps", "--disturb",
+                                      NULL};
     app_args args;
     int rc = app_parse_args("sample", argc, argv, own, 1, &args);
     if (rc)
@@ -95,6 +133,9 @@ int app_cmd_sample(int argc, char **argv)
                 return app_usage_error("sample", "--motion: expected model or standin, found '%s'",
                                        value);
             o.standin_motion = !strcmp(value, "standin");
+        } else if (!strcmp(flag, "--disturb")) {
+            if ((rc = parse_disturb(value, &o)))
+                return rc;
         } else if (!strcmp(flag, "--shutter")) {
             double den = 0;
             if (strncmp(value, "1/", 2) || parse_number(flag, value + 2, &den) || !(den > 0))

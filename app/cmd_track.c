@@ -161,10 +161,14 @@ static int run_track(const track_args *a, core_error *err)
     if (capture_clock_check_count(&clk, n_frames, rec.video_path, warning, sizeof warning))
         fprintf(stderr, "smalab track: warning: %s\n", warning);
     tracking_calibration cal;
+    /* No sync here: the recording's rest frames, else the stillest early window. */
+    tracking_set_rest_window(s, rec.has_rest_frames ? rec.rest_frames[0] : -1, rec.rest_frames[1],
+                             0);
     if (tracking_finish(s, &t, &cal, err)) {
         core_error_prefix(err, "%s: ", rec.video_path);
         goto done;
     }
+    app_warn_self_check("smalab track", &cal);
     if (rec.tag_family[0] && !cal.has_tag)
         fprintf(stderr,
                 "smalab track: warning: AprilTag %s id %d not found in the first frames; using "

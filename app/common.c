@@ -1,6 +1,7 @@
 /* common.c — the plumbing the subcommands share (declared in app.h). */
 #include "app.h"
 #include "core.h"
+#include "tracking.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -112,4 +113,16 @@ int app_output_dir(const char *cmd, const char *rec_dir, const char *out_opt, ch
     if (core_mkdir_p(out, &err))
         return app_fail(cmd, &err);
     return 0;
+}
+
+void app_warn_self_check(const char *cmd, const tracking_calibration *cal)
+{
+    if (cal->self_check_ok)
+        return;
+    fprintf(stderr,
+            "%s: warning: the rest shape (frames %ld-%ld) fails the self-check: chord error "
+            "%.3g mm (tolerance %g), fit residual %.3g mm (tolerance %g); every beam-frame "
+            "coordinate is suspect (check markers_mm, the calibration, calibration.rest_frames)\n",
+            cmd, cal->rest_first_frame, cal->rest_last_frame, cal->rest_chord_error_mm,
+            TRACKING_CHORD_TOL_MM, cal->rest_fit_residual_mm, TRACKING_RESIDUAL_TOL_MM);
 }

@@ -10,6 +10,7 @@
 #include "core.h"
 #include "model.h"
 #include "score.h"
+#include "tracking.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -61,10 +62,11 @@ static int model_samples(const app_measured *m, app_modelled *md, core_series **
     return 0;
 }
 
-/* The frame of the rest configuration: the last frame before the sync zero
- * with every marker tracked (else the first complete frame); and the frame
- * of maximum deformation (score/). */
-static void pick_frames(const core_marker_table *t, app_modelled *md)
+/* The frame of the rest configuration: the last complete frame of the
+ * tracker's rest frames (still, before the onset); else the last frame
+ * before the sync zero with every marker tracked (else the first complete
+ * frame); and the frame of maximum deformation (score/). */
+static void pick_frames(const core_marker_table *t, long rest_last, app_modelled *md)
 {
     size_t nm = t->n_markers, rest = (size_t)-1, first = (size_t)-1;
     for (size_t k = 0; k < t->n_frames; k++) {
@@ -75,7 +77,7 @@ static void pick_frames(const core_marker_table *t, app_modelled *md)
             continue;
         if (first == (size_t)-1)
             first = k;
-        if (t->time_s[k] < 0)
+        if (t->time_s[k] < 0 && (rest_last < 0 || (long)k <= rest_last))
             rest = k;
     }
     md->rest_frame = rest != (size_t)-1 ? rest : first;
@@ -235,7 +237,7 @@ int app_model_run(const core_recording *rec, const char *out_dir, const app_meas
     md->n_markers = m->markers->n_markers;
     md->wire_length_mm = a->wire_length_m * 1e3;
     md->is_linear = a->type == CORE_ACTUATOR_LINEAR;
-    pick_frames(m->markers, md);
+    pick_frames(m->markers, m->calibration ? m->calibration->rest_last_frame : -1, md);
     size_t n = md->n_frames * (md->is_linear ? 1 : md->n_markers);
     md->x_mm = nan_array(md->is_linear ? 0 : n);
     md->y_mm = nan_array(md->is_linear ? 0 : n);

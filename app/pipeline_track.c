@@ -79,6 +79,25 @@ static int decode_pass(capture_reader *rd, const capture_clock *clk, tracking_se
     return rc < 0 ? -1 : 0;
 }
 
+static int led_onset(app_measured *m, const char *video, sync_led_onset *led, core_error *err);
+
+/* The rest shape comes from the frames the recording names, else from the
+ * still frames before the LED's switch-on (found from the same decoding
+ * pass; without an onset, the sync stage reports why and the rest shape
+ * comes from the stillest early window). Warns when it fails its check. */
+static void choose_rest_frames(const core_recording *rec, app_measured *m,
+                               tracking_session *trk)
+{
+    long before = 0;
+    sync_led_onset led;
+    core_error led_err;
+    core_error_clear(&led_err);
+    if (!rec->has_rest_frames && led_onset(m, rec->video_path, &led, &led_err) == 0)
+        before = (long)floor(led.led_on_frame);
+    tracking_set_rest_window(trk, rec->has_rest_frames ? rec->rest_frames[0] : -1,
+                             rec->rest_frames[1], before);
+}
+
 int app_measure_video(const core_recording *rec, const char *out_dir, app_measured *m,
                       core_error *err)
 {
@@ -105,8 +124,10 @@ int app_measure_video(const core_recording *rec, const char *out_dir, app_measur
         fprintf(stderr, "smalab run: warning: %s\n", warning);
     m->width_px = capture_width(rd);
     m->height_px = capture_height(rd);
+    choose_rest_frames(rec, m, trk);
     if (tracking_finish(trk, &m->markers, m->calibration, err))
         goto done;
+    app_warn_self_check("smalab run", m->calibration);
     m->n_frames = m->markers->n_frames;
     for (size_t k = 0; k < m->n_frames; k++) /* until sync: NaN, never a guess */
         m->markers->time_s[k] = NAN;

@@ -6,6 +6,7 @@
  */
 #include "app.h"
 #include "core.h"
+#include "tracking.h"
 
 #include <cjson/cJSON.h>
 #include <dirent.h>
@@ -109,6 +110,34 @@ static cJSON *section_json(FILE *fp, const char *out_dir, const char *name, cons
     return j;
 }
 
+/* The beam frame's rest shape and its self-check (calibration.json). */
+static void write_beam_frame(FILE *fp, const char *out_dir)
+{
+    cJSON *j = section_json(fp, out_dir, "calibration.json", "Beam frame");
+    const cJSON *r = cJSON_GetObjectItemCaseSensitive(j, "rest");
+    if (!r) {
+        cJSON_Delete(j);
+        return;
+    }
+    const cJSON *m = cJSON_GetObjectItemCaseSensitive(r, "method");
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(r, "frames");
+    fprintf(fp, "| | |\n|---|---|\n| rest frames | %d-%d (%s) |\n",
+            cJSON_GetArrayItem(f, 0) ? cJSON_GetArrayItem(f, 0)->valueint : -1,
+            cJSON_GetArrayItem(f, 1) ? cJSON_GetArrayItem(f, 1)->valueint : -1,
+            cJSON_IsString(m) ? m->valuestring : "?");
+    number_row(fp, r, "frames_used", "frames combined (median)", "");
+    number_row(fp, r, "spread_px", "largest marker motion over them", "px");
+    number_row(fp, r, "fit_residual_mm", "rest-fit residual (RMS)", "mm");
+    number_row(fp, r, "chord_error_mm", "largest chord error vs markers_mm", "mm");
+    number_row(fp, r, "axis_sigma_deg", "clamp-axis uncertainty (1 sigma)", "°");
+    if (!cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(r, "self_check_ok")))
+        fprintf(fp, "\n**Warning:** the rest shape fails the self-check (chord error > %g mm or "
+                    "residual > %g mm): every beam-frame coordinate is suspect.\n",
+                TRACKING_CHORD_TOL_MM, TRACKING_RESIDUAL_TOL_MM);
+    fprintf(fp, "\n");
+    cJSON_Delete(j);
+}
+
 static void write_sync(FILE *fp, const char *out_dir)
 {
     cJSON *j = section_json(fp, out_dir, "sync.json", "Sync");
@@ -208,6 +237,7 @@ int app_report_write(const core_recording *rec, const app_run_summary *sum, core
     fprintf(f.fp, "# %s\n\n", rec->name);
     write_inputs(f.fp, rec);
     write_stages(f.fp, sum);
+    write_beam_frame(f.fp, sum->out_dir);
     write_sync(f.fp, sum->out_dir);
     write_scores(f.fp, sum->out_dir);
     write_figures(f.fp, sum->out_dir);

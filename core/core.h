@@ -331,6 +331,8 @@ typedef struct core_recording {
     int tag_id;
     double tag_size_mm;
     double mm_per_px;         /* fallback scale; 0 when not given */
+    int has_rest_frames;      /* 1: calibration.rest_frames names the frames at rest */
+    long rest_frames[2];      /* [first, last] frame index, inclusive (when has_rest_frames) */
     double ambient_C;         /* (ambient_C: 21) */
     char sensing_model_path[4096]; /* trained self-sensing model; "" when none */
     core_actuator actuator;   /* loaded from the actuator file or inline block */

@@ -148,6 +148,26 @@ static int apriltag_pair(manifest_doc *d, void *user, const char *key, yaml_node
         d, k, "unknown key 'calibration.apriltag.%s' (expected one of: family, id, size_mm)", key);
 }
 
+/* calibration.rest_frames: [FIRST, LAST], the frames known to be at rest. */
+static int rest_frames(manifest_doc *d, yaml_node_t *v, core_recording *r)
+{
+    double *f = NULL;
+    size_t n = 0;
+    if (manifest_get_number_list(d, v, "calibration.rest_frames", NONNEG, 1, &f, &n))
+        return -1;
+    int ok = n == 2 && f[0] == floor(f[0]) && f[1] == floor(f[1]) && f[0] <= f[1];
+    if (ok) {
+        r->has_rest_frames = 1;
+        r->rest_frames[0] = (long)f[0];
+        r->rest_frames[1] = (long)f[1];
+    }
+    free(f);
+    return ok ? 0
+              : manifest_fail(d, v,
+                              "calibration.rest_frames: expected [FIRST, LAST], two frame "
+                              "indices with FIRST <= LAST");
+}
+
 static int calibration_pair(manifest_doc *d, void *user, const char *key, yaml_node_t *k,
                             yaml_node_t *v)
 {
@@ -165,8 +185,11 @@ static int calibration_pair(manifest_doc *d, void *user, const char *key, yaml_n
                                  "black square edge, mm)");
         return 0;
     }
+    if (!strcmp(key, "rest_frames"))
+        return rest_frames(d, v, r);
     return manifest_fail(
-        d, k, "unknown key 'calibration.%s' (expected one of: apriltag, mm_per_px)", key);
+        d, k, "unknown key 'calibration.%s' (expected one of: apriltag, mm_per_px, rest_frames)",
+        key);
 }
 
 static int recording_pair(manifest_doc *d, void *user, const char *key, yaml_node_t *k,

@@ -211,7 +211,14 @@ static int make_plan(plan *p, const samples_options *o, core_error *err)
     if (make_sidecar(p, err) || capture_clock_from_sidecar(&p->sidecar, &p->clock, err))
         return -1;
     p->shutter_s = p->clock.shutter_s;
-    long k0 = lround(fmin(1.0, 0.15 * D) * o->fps) + (long)(samples_rng_uniform(&rng) * 8);
+    if (!(o->camera_lead_s >= 0 && o->camera_lead_s <= D - 0.5) || !(o->glint_s >= 0) ||
+        (o->leave_frame && linear) || (o->probe && o->probe_marker >= p->act.n_markers))
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "expected --camera-lead 0..duration - 0.5 s, --glint >= 0 s, "
+                              "--probe 0..%zu and --leave-frame for unimorph samples only",
+                              p->act.n_markers - 1);
+    double lead_v = o->camera_lead_s > 0 ? o->camera_lead_s : fmin(1.0, 0.15 * D);
+    long k0 = lround(lead_v * o->fps) + (long)(samples_rng_uniform(&rng) * 8);
     double phase = samples_rng_range(&rng, -0.4, 0.4) * p->shutter_s;
     p->t_on_s = capture_clock_time(&p->clock, (double)k0) + phase;
     p->lead_s = samples_rng_range(&rng, 1.0, 3.0);
@@ -619,13 +626,22 @@ static cJSON *truth_header(const plan *p, samples_scene *scene)
     cJSON_AddNumberToObject(root, "waveform_start_log_s", p->lead_s);
     cJSON_AddNumberToObject(root, "offset_s", p->lead_s - p->t_on_s);
     cJSON_AddNumberToObject(root, "log_sample_interval_s", p->interval_s);
+    if (samples_disturb_any(&p->o)) {
+        cJSON *d = cJSON_AddObjectToObject(root, "disturbances");
+        cJSON_AddNumberToObject(d, "glint_s", p->o.glint_s);
+        cJSON_AddNumberToObject(d, "probe_marker", p->o.probe ? (double)p->o.probe_marker : -1);
+        cJSON_AddBoolToObject(d, "second_object", p->o.second_object);
+        cJSON_AddBoolToObject(d, "leave_frame", p->o.leave_frame);
+        cJSON_AddNumberToObject(d, "camera_lead_s", p->o.camera_lead_s);
+    }
     return root;
 }
 
 /* The per-frame part of truth.json. Everything but the rendered centroids
  * is recomputed here from the frame index, so the render loop keeps no
  * allocations alive between frames. */
-static cJSON *truth_frames(const plan *p, const double *centroids, shape *mid)
+static cJSON *truth_frames(const plan *p, const double *centroids, const int *visible,
+                           shape *mid)
 {
     const size_t nm = p->act.n_markers;
     cJSON *frames = cJSON_CreateArray();
@@ -658,6 +674,11 @@ static cJSON *truth_frames(const plan *p, const double *centroids, shape *mid)
         cJSON_AddItemToObject(fr, "y_px", number_array(cy, nm));
         cJSON_AddItemToObject(fr, "x_mm", number_array(xs, nm));
         cJSON_AddItemToObject(fr, "y_mm", number_array(ys, nm));
+        if (visible) {
+            cJSON *vis = cJSON_AddArrayToObject(fr, "visible");
+            for (size_t j = 0; j < nm; j++)
+                cJSON_AddItemToArray(vis, cJSON_CreateBool(visible[(size_t)k * nm + j]));
+        }
         cJSON_AddItemToArray(frames, fr);
     }
     free(v);
@@ -678,7 +699,19 @@ static int write_video_and_truth(const plan *p, const char *dir, core_error *err
     shape sh[N_SUB_EXPOSURES], mid;
     memset(sh, 0, sizeof sh);
     memset(&mid, 0, sizeof mid);
-    int ok = w && img && centroids && shape_alloc(p, &mid) == 0;
+    const int disturbed = samples_disturb_any(&p->o);
+    int *visible = disturbed ? malloc((size_t)p->n_frames * nm * sizeof(int)) : NULL;
+    double *rest_px = malloc(2 * nm * sizeof(double));
+    samples_rng flicker;
+    samples_rng_seed(&flicker, p->o.seed * 31 + 5);
+    int ok = w && img && centroids && rest_px && (!disturbed || visible) &&
+             shape_alloc(p, &mid) == 0;
+    if (ok) { /* the markers at rest: the pose of the first frame */
+        samples_traj_at(&p->traj, capture_clock_time(&p->clock, 0) - p->t_on_s, &mid.st);
+        for (size_t j = 0; j < nm; j++)
+            samples_beam_to_px(&p->scene.geom, mid.st.mx[j], mid.st.my[j], &rest_px[2 * j],
+                               &rest_px[2 * j + 1]);
+    }
     for (int k = 0; ok && k < N_SUB_EXPOSURES; k++)
         ok = shape_alloc(p, &sh[k]) == 0;
     core_progress prog;
@@ -694,8 +727,16 @@ static int write_video_and_truth(const plan *p, const char *dir, core_error *err
             poses[i] = (samples_pose){sh[i].n, sh[i].x_mm, sh[i].y_mm, nm, sh[i].st.mx,
                                       sh[i].st.my, sh[i].mass_x_mm};
         }
-        samples_scene_render(scene, poses, N_SUB_EXPOSURES, led_lit_fraction(p, k), img,
-                             centroids + (size_t)k * 2 * nm);
+        double *c = centroids + (size_t)k * 2 * nm;
+        if (disturbed) {
+            samples_extras ex;
+            samples_disturb_frame(&p->o, &p->scene, rest_px, nm, t_v, &flicker, &ex);
+            samples_scene_render_extras(scene, poses, N_SUB_EXPOSURES, led_lit_fraction(p, k),
+                                        &ex, img, c);
+            samples_disturb_visible(&p->scene, &ex, c, nm, visible + (size_t)k * nm);
+        } else {
+            samples_scene_render(scene, poses, N_SUB_EXPOSURES, led_lit_fraction(p, k), img, c);
+        }
         rc = capture_writer_write(w, img, (size_t)p->o.width, err);
         if (p->o.progress)
             core_progress_update(&prog, (double)k + 1);
@@ -708,7 +749,7 @@ static int write_video_and_truth(const plan *p, const char *dir, core_error *err
         capture_writer_abort(w);
     if (!rc) {
         cJSON *root = truth_header(p, scene);
-        cJSON_AddItemToObject(root, "frames", truth_frames(p, centroids, &mid));
+        cJSON_AddItemToObject(root, "frames", truth_frames(p, centroids, visible, &mid));
         snprintf(path, sizeof path, "%s/truth.json", dir);
         rc = core_json_write(path, root, err);
         cJSON_Delete(root);
@@ -718,14 +759,40 @@ static int write_video_and_truth(const plan *p, const char *dir, core_error *err
     shape_free(&mid);
     free(img);
     free(centroids);
+    free(visible);
+    free(rest_px);
     samples_scene_destroy(scene);
     return rc;
+}
+
+/* --leave-frame: the view moved down the beam's bending side so that the
+ * tip marker's highest point in the video lies three radii past the top
+ * edge (the clamp, the tag and the LED stay in view). */
+static int place_for_leave_frame(plan *p, core_error *err)
+{
+    shape sh;
+    if (shape_alloc(p, &sh))
+        return core_error_set(err, CORE_EXIT_FAILURE, "sample: out of memory");
+    const size_t tip = p->act.n_markers - 1;
+    double top = INFINITY;
+    for (long k = 0; k < p->n_frames; k++) {
+        samples_traj_at(&p->traj, capture_clock_time(&p->clock, (double)k) - p->t_on_s, &sh.st);
+        double x, y;
+        samples_beam_to_px(&p->scene.geom, sh.st.mx[tip], sh.st.my[tip], &x, &y);
+        top = fmin(top, y);
+    }
+    shape_free(&sh);
+    double shift = top + 3 * p->scene.marker_radius_px;
+    p->scene.geom.origin_y_px -= fmin(fmax(shift, 0), p->scene.geom.origin_y_px - 60);
+    return 0;
 }
 
 int samples_generate(const samples_options *o, const char *dir, core_error *err)
 {
     plan p;
     int rc = make_plan(&p, o, err);
+    if (!rc && o->leave_frame)
+        rc = place_for_leave_frame(&p, err);
     if (!rc)
         rc = core_mkdir_p(dir, err);
     if (!rc)

@@ -75,6 +75,18 @@ typedef struct samples_options {
     double shutter_s;           /* exposure (default 1/500 s) */
     int standin_motion;         /* 1: the kinematic stand-in instead of the model */
     int progress;               /* 1: progress lines on stderr */
+    /* A real rig's disturbances (samples/disturb.c; all 0 = off, the default).
+     * With any of them truth.json's frames carry `visible` per marker. */
+    double glint_s;             /* > 0: a glint flickers beside the clamp marker for the
+                                   first glint_s seconds of the video */
+    int probe;                  /* 1: a probe rod hides marker probe_marker for the first
+                                   0.5 s (withdrawn by 0.6 s) */
+    size_t probe_marker;        /* the hidden marker, 0 = the clamp's */
+    int second_object;          /* 1: a marker-like reflective disc beside the beam */
+    int leave_frame;            /* 1 (unimorph): the tip marker leaves the top edge of the
+                                   view at the largest bend */
+    double camera_lead_s;       /* > 0: the LED (and the waveform) starts this long after the
+                                   camera; 0: the default (0.15 x duration, at most 1 s) */
 } samples_options;
 
 /* Fills the defaults for sample `name` (not checked here). */

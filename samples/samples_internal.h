@@ -135,4 +135,36 @@ void samples_scene_tag_corners(const samples_scene *s, double corners[4][2]);
 int samples_scene_render(samples_scene *s, const samples_pose *poses, size_t n_sub,
                          double led_lit, uint8_t *out, double *centroid_px);
 
+/* What a real rig adds to a frame (samples/disturb.c fills it). */
+typedef struct samples_extras {
+    int n_spots;
+    double spot[4][4];     /* glints: x, y (px), sigma (px), amplitude (DN) */
+    int n_discs;
+    double disc[4][2];     /* marker-like reflective discs (px), drawn as markers */
+    int probe;             /* 1: a dark rod in front of everything */
+    double probe_rect[4];  /* its x0, y0, x1, y1, px */
+} samples_extras;
+
+/* samples_scene_render with the extras drawn over the scene (NULL: none;
+ * then exactly samples_scene_render). */
+int samples_scene_render_extras(samples_scene *s, const samples_pose *poses, size_t n_sub,
+                                double led_lit, const samples_extras *ex, uint8_t *out,
+                                double *centroid_px);
+
+/* --- disturb.c: a real rig's disturbances (samples_options) -------------- */
+
+/* 1 when any disturbance option is set. */
+int samples_disturb_any(const samples_options *o);
+/* The extras of the frame at video time t_v (s); `marker_px` (2 per
+ * marker) the markers' positions in this frame; `rest_px` at rest. The
+ * glint's flicker comes from `rng` (a generator of its own, so that the
+ * scene's noise is the same with or without disturbances). */
+void samples_disturb_frame(const samples_options *o, const samples_scene_config *c,
+                           const double *rest_px, size_t n_markers, double t_v,
+                           samples_rng *rng, samples_extras *ex);
+/* visible[j] = 1 when marker j (centre marker_px) lies wholly inside the
+ * image and nothing of `ex` covers it. */
+void samples_disturb_visible(const samples_scene_config *c, const samples_extras *ex,
+                             const double *marker_px, size_t n_markers, int *visible);
+
 #endif

@@ -422,8 +422,44 @@ static void add_spot(samples_scene *s, double cx, double cy, double sigma, doubl
         }
 }
 
+/* A dark rod in front of everything (the probe), with its edges' pixel
+ * coverage so that it cuts a marker at sub-pixel precision. */
+static void draw_probe(samples_scene *s, const double r[4])
+{
+    const double PROBE_DN = 24.0;
+    for (int y = (int)floor(r[1]); y <= (int)ceil(r[3]); y++)
+        for (int x = (int)floor(r[0]); x <= (int)ceil(r[2]); x++) {
+            if (x < 0 || y < 0 || x >= s->c.width || y >= s->c.height)
+                continue;
+            double cx = fmin(x + 0.5, r[2]) - fmax(x - 0.5, r[0]);
+            double cy = fmin(y + 0.5, r[3]) - fmax(y - 0.5, r[1]);
+            double cov = clamp01(cx) * clamp01(cy);
+            size_t i = (size_t)y * s->c.width + x;
+            s->frame[i] = (float)(s->frame[i] * (1.0 - cov) + PROBE_DN * cov);
+        }
+}
+
+static void draw_extras(samples_scene *s, const samples_extras *ex)
+{
+    for (int k = 0; k < ex->n_discs; k++) {
+        double c[2];
+        draw_marker(s, &ex->disc[k][0], &ex->disc[k][1], 1, c);
+    }
+    for (int k = 0; k < ex->n_spots; k++)
+        add_spot(s, ex->spot[k][0], ex->spot[k][1], ex->spot[k][2], ex->spot[k][3]);
+    if (ex->probe)
+        draw_probe(s, ex->probe_rect);
+}
+
 int samples_scene_render(samples_scene *s, const samples_pose *poses, size_t n_sub,
                          double led_lit, uint8_t *out, double *centroid_px)
+{
+    return samples_scene_render_extras(s, poses, n_sub, led_lit, NULL, out, centroid_px);
+}
+
+int samples_scene_render_extras(samples_scene *s, const samples_pose *poses, size_t n_sub,
+                                double led_lit, const samples_extras *ex, uint8_t *out,
+                                double *centroid_px)
 {
     const int W = s->c.width, H = s->c.height;
     memcpy(s->frame, s->background, (size_t)W * H * sizeof(float));
@@ -451,6 +487,8 @@ int samples_scene_render(samples_scene *s, const samples_pose *poses, size_t n_s
         double u = samples_rng_uniform(&s->rng);
         add_spot(s, s->glint_px[k][0], s->glint_px[k][1], 0.8, 30.0 + 190.0 * u * u * u);
     }
+    if (ex)
+        draw_extras(s, ex);
     const size_t mask = ((size_t)1 << NOISE_TABLE_BITS) - 1;
     for (int y = 0; y < H; y++) {
         size_t off = (size_t)samples_rng_next(&s->rng) & mask;

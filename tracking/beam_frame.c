@@ -102,34 +102,12 @@ int trk_should_reverse(const core_marker_table *t, int width, int height)
     return border_distance(t, last, width, height) < border_distance(t, 0, width, height);
 }
 
-/* Mean position of every marker over the first `want` frames in which all
- * were found. Returns the number of frames averaged. */
-static size_t rest_positions(const core_marker_table *t, size_t want, double *rest)
-{
-    size_t n = t->n_markers, used = 0;
-    memset(rest, 0, 2 * n * sizeof(double));
-    for (size_t f = 0; f < t->n_frames && used < want; f++) {
-        int complete = 1;
-        for (size_t j = 0; j < n && complete; j++)
-            complete = !isnan(t->x_px[f * n + j]);
-        if (!complete)
-            continue;
-        for (size_t j = 0; j < n; j++) {
-            rest[2 * j] += t->x_px[f * n + j];
-            rest[2 * j + 1] += t->y_px[f * n + j];
-        }
-        used++;
-    }
-    for (size_t j = 0; used && j < 2 * n; j++)
-        rest[j] /= used;
-    return used;
-}
-
 /* Least-squares x(s), y(s) = a + b s + c s^2 through the rest markers in
  * the plane (mm); a constant-curvature arc to second order in s. Returns
  * the origin (s = 0), the tangent angle there and the curvature. */
 static int fit_rest_shape(const double *plane, const double *s_mm, size_t n, double origin[2],
-                          double *angle, double *curvature, core_error *err)
+                          double *angle, double *curvature, double *residual_mm,
+                          double *angle_sigma, core_error *err)
 {
     int order = n >= 3 ? 2 : 1;
     lapack_int m = (lapack_int)n, k = order + 1;
@@ -165,6 +143,19 @@ static int fit_rest_shape(const double *plane, const double *s_mm, size_t n, dou
     *angle = atan2(by, bx);
     double sp = sqrt(bx * bx + by * by);
     *curvature = (bx * 2 * cy - by * 2 * cx) / (sp * sp * sp);
+    /* dgels leaves the residual in B's rows k..m-1 and R in A: the tangent's
+     * variance is sigma^2 [(A^T A)^-1]_11 / L^2, (A^T A)^-1 = R^-1 R^-T. */
+    double rss = 0;
+    for (lapack_int i = k; i < m; i++)
+        rss += B[i * 2] * B[i * 2] + B[i * 2 + 1] * B[i * 2 + 1];
+    *residual_mm = sqrt(rss / (double)n);
+    *angle_sigma = NAN;
+    if (m > k && LAPACKE_dtrtri(LAPACK_ROW_MAJOR, 'U', 'N', k, A, k) == 0) {
+        double g = 0, sigma2 = rss / (2.0 * (double)(m - k)); /* per axis */
+        for (lapack_int j = 1; j < k; j++)
+            g += A[1 * k + j] * A[1 * k + j];
+        *angle_sigma = sqrt(sigma2 * g) / (L * sp);
+    }
     free(A);
     free(B);
     return 0;
@@ -175,6 +166,8 @@ static double tip_side(const core_marker_table *t, const tracking_calibration *c
                        const double *rest)
 {
     size_t n = t->n_markers, j = n - 1;
+    while (j > 0 && isnan(rest[2 * j])) /* the outermost marker seen at rest */
+        j--;
     double x0, y0, sum = 0;
     tracking_px_to_beam(cal, rest[2 * j], rest[2 * j + 1], &x0, &y0);
     for (size_t f = 0; f < t->n_frames; f++) {
@@ -188,37 +181,60 @@ static double tip_side(const core_marker_table *t, const tracking_calibration *c
     return sum / (double)t->n_frames;
 }
 
-int trk_beam_frame(core_marker_table *t, const double *markers_mm, size_t rest_frames,
+/* The chord self-check: the chords between neighbouring rest markers
+ * against the markers_mm spacing (a wrong spacing or scale, or a marker
+ * taken for another); a marker not seen at rest (NaN) drops out (fmax). */
+static double chord_error_mm(const double *plane, const double *s_mm, size_t n)
+{
+    double worst = 0;
+    for (size_t i = 1; i < n; i++) {
+        double d = hypot(plane[2 * i] - plane[2 * i - 2], plane[2 * i + 1] - plane[2 * i - 1]);
+        worst = fmax(worst, fabs(d - (s_mm[i] - s_mm[i - 1])));
+    }
+    return worst;
+}
+
+int trk_beam_frame(core_marker_table *t, const double *markers_mm, const double *rest,
                    tracking_calibration *cal, core_error *err)
 {
-    size_t n = t->n_markers;
-    double *rest = malloc(2 * n * sizeof(double));
+    size_t n = t->n_markers, n_seen = 0, first = n;
     double *plane = malloc(2 * n * sizeof(double));
+    double *seen = malloc(3 * n * sizeof(double)); /* the markers seen at rest: plane, s */
     int rc = -1;
-    if (!rest || !plane) {
+    if (!plane || !seen) {
         core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
         goto done;
     }
-    if (!rest_positions(t, rest_frames, rest)) {
-        core_error_set(err, CORE_EXIT_FAILURE,
-                       "no frame of the %zu tracked has all %zu markers: the rest shape (and "
-                       "the beam frame) cannot be fitted", t->n_frames, n);
-        goto done;
-    }
-    for (size_t j = 0; j < n; j++)
+    for (size_t j = 0; j < n; j++) {
         trk_homography_apply(cal->homography, rest[2 * j], rest[2 * j + 1], &plane[2 * j],
                              &plane[2 * j + 1]);
-    double kappa = 0;
-    if (fit_rest_shape(plane, markers_mm, n, cal->origin_plane_mm, &cal->axis_plane_rad, &kappa,
-                       err))
+        if (isnan(rest[2 * j]))
+            continue;
+        first = first < n ? first : j;
+        seen[2 * n_seen] = plane[2 * j];
+        seen[2 * n_seen + 1] = plane[2 * j + 1];
+        seen[2 * n + n_seen++] = markers_mm[j];
+    }
+    if (n_seen < (n < 3 ? n : 3)) {
+        core_error_set(err, CORE_EXIT_FAILURE,
+                       "only %zu of the %zu markers were seen in the frames at rest: the rest "
+                       "shape (and the beam frame) cannot be fitted", n_seen, n);
         goto done;
+    }
+    double kappa = 0;
+    if (fit_rest_shape(seen, seen + 2 * n, n_seen, cal->origin_plane_mm, &cal->axis_plane_rad,
+                       &kappa, &cal->rest_fit_residual_mm, &cal->axis_sigma_rad, err))
+        goto done;
+    cal->rest_chord_error_mm = chord_error_mm(plane, markers_mm, n);
+    cal->self_check_ok = cal->rest_chord_error_mm <= TRACKING_CHORD_TOL_MM &&
+                         cal->rest_fit_residual_mm <= TRACKING_RESIDUAL_TOL_MM;
     cal->plane_y_sign = 1;
     double side = tip_side(t, cal, rest);
     /* Motion decides the side when the tip moves on average by more than
      * half a pixel; a still beam takes the side of its fabrication bend. */
     double u0, v0, u1, v1;
-    trk_homography_apply(cal->homography, rest[0], rest[1], &u0, &v0);
-    trk_homography_apply(cal->homography, rest[0] + 0.5, rest[1], &u1, &v1);
+    trk_homography_apply(cal->homography, rest[2 * first], rest[2 * first + 1], &u0, &v0);
+    trk_homography_apply(cal->homography, rest[2 * first] + 0.5, rest[2 * first + 1], &u1, &v1);
     if (fabs(side) > hypot(u1 - u0, v1 - v0))
         cal->plane_y_sign = side > 0 ? 1 : -1;
     else if (kappa != 0)
@@ -254,7 +270,7 @@ int trk_beam_frame(core_marker_table *t, const double *markers_mm, size_t rest_f
     }
     rc = 0;
 done:
-    free(rest);
     free(plane);
+    free(seen);
     return rc;
 }

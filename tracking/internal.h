@@ -85,10 +85,22 @@ void trk_reverse_markers(core_marker_table *t);
 /* 1 when the last marker is the clamp end: it moves clearly less than the
  * first; or, when neither end moves, it is nearer the image border. */
 int trk_should_reverse(const core_marker_table *t, int width, int height);
-/* Fits the rest shape over the first `rest_frames` complete frames, fills
- * cal's origin/axis/y_sign/mm_per_px (cal->homography must be set) and
- * the table's x_mm, y_mm. */
-int trk_beam_frame(core_marker_table *t, const double *markers_mm, size_t rest_frames,
+/* Fits the rest shape through the rest positions `rest` (2 x n px), fills
+ * cal's origin/axis/y_sign/mm_per_px and self-check (cal->homography must
+ * be set) and the table's x_mm, y_mm. */
+int trk_beam_frame(core_marker_table *t, const double *markers_mm, const double *rest,
                    tracking_calibration *cal, core_error *err);
+
+/* rest.c: which frames are at rest. */
+#define TRK_STILL_PX 0.5 /* a still frame: every marker within this of the rest window */
+typedef struct trk_rest_request {
+    long first, last; /* frames named by the recording; first = -1: search */
+    long before;      /* search frames before this one (the LED onset); <= 0: no sync */
+    size_t window;    /* frames of the stillest window */
+} trk_rest_request;
+/* Fills `rest` (2 x n px, each marker's median over the frames at rest) and
+ * cal's rest_* fields; -1 with err (status 1) when no still window exists. */
+int trk_rest_select(const core_marker_table *t, const trk_rest_request *q, double *rest,
+                    tracking_calibration *cal, core_error *err);
 
 #endif

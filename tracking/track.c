@@ -25,6 +25,7 @@ void tracking_destroy(tracking_session *s)
         return;
     free(s->markers_mm);
     free(s->blobs);
+    free(s->cut_xy);
     free(s->pos);
     free(s->vel);
     free(s->last_seen);
@@ -83,6 +84,7 @@ tracking_session *tracking_create(const tracking_config *cfg, core_error *err)
     s->cfg.tag_family = s->tag_family;
     s->markers_mm = malloc(n * sizeof(double));
     s->blobs = malloc(MAX_BLOBS * sizeof(trk_blob));
+    s->cut_xy = malloc(2 * MAX_BLOBS * sizeof(double));
     s->pos = calloc(2 * n, sizeof(double));
     s->vel = calloc(2 * n, sizeof(double));
     s->last_seen = malloc(n * sizeof(long));
@@ -91,7 +93,7 @@ tracking_session *tracking_create(const tracking_config *cfg, core_error *err)
     s->assigned = malloc(n * sizeof(int));
     s->others = malloc(2 * (MAX_BLOBS + n) * sizeof(double));
     s->table = core_marker_table_create(n);
-    if (!s->markers_mm || !s->blobs || !s->pos || !s->vel || !s->last_seen || !s->radius ||
+    if (!s->markers_mm || !s->blobs || !s->cut_xy || !s->pos || !s->vel || !s->last_seen || !s->radius ||
         !s->seg_px || !s->assigned || !s->others || !s->table)
         goto oom;
     memcpy(s->markers_mm, cfg->markers_mm, n * sizeof(double));
@@ -99,6 +101,8 @@ tracking_session *tracking_create(const tracking_config *cfg, core_error *err)
     for (size_t j = 0; j < n; j++)
         s->last_seen[j] = -1;
     s->first_init_try = s->last_init_try = -1;
+    s->pending_end = -1;
+    s->rest_request = (trk_rest_request){-1, -1, 0, (size_t)s->cfg.rest_frames};
     if (!has_tag) {
         s->tag_search_done = 1;
         use_fallback_scale(s);
@@ -196,6 +200,13 @@ int trk_inside_tag(const tracking_session *s, double x, double y)
     return 1;
 }
 
+void tracking_set_rest_window(tracking_session *s, long first, long last, long before)
+{
+    s->rest_request.first = first;
+    s->rest_request.last = last;
+    s->rest_request.before = before;
+}
+
 size_t tracking_complete_frames(const tracking_session *s)
 {
     return s->complete_frames;
@@ -282,7 +293,13 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
         cal.tag_frame = -1;
     }
     memcpy(cal.homography, s->H, sizeof s->H);
-    if (trk_beam_frame(t, s->markers_mm, (size_t)s->cfg.rest_frames, &cal, err))
+    double *rest = malloc(2 * n * sizeof(double));
+    if (!rest)
+        return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+    int rc = trk_rest_select(t, &s->rest_request, rest, &cal, err) ||
+             trk_beam_frame(t, s->markers_mm, rest, &cal, err);
+    free(rest);
+    if (rc)
         return -1;
     s->complete_frames = 0;
     for (size_t f = 0; f < t->n_frames; f++) {

@@ -18,10 +18,9 @@ double trk_turn_angle(double ax, double ay, double bx, double by)
 
 /* Greedy extension of the chain starting with blobs a, b; `gap_px` are
  * the expected chord lengths. Returns the cost, or INFINITY. */
-static double extend_chain(const tracking_session *s, const int *cand, int n_cand,
+static double extend_chain(const tracking_session *s, size_t n, const int *cand, int n_cand,
                            const double *gap_px, int *chain)
 {
-    size_t n = s->cfg.n_markers;
     double cost = 0, prev_turn = NAN;
     for (size_t k = 1; k + 1 < n; k++) {
         const trk_blob *a = &s->blobs[chain[k - 1]], *b = &s->blobs[chain[k]];
@@ -74,10 +73,8 @@ static double extend_chain(const tracking_session *s, const int *cand, int n_can
     return cost + 0.2 * var_la + 0.2 * elong;
 }
 
-int trk_spacing_symmetric(const tracking_session *s)
+static int symmetric(const double *m, size_t n)
 {
-    size_t n = s->cfg.n_markers;
-    const double *m = s->markers_mm;
     for (size_t k = 0; k + 1 < n; k++) {
         double a = m[k + 1] - m[k], b = m[n - 1 - k] - m[n - 2 - k];
         if (fabs(a - b) > 0.05 * fmax(a, b))
@@ -86,12 +83,16 @@ int trk_spacing_symmetric(const tracking_session *s)
     return 1;
 }
 
-/* Finds the best chain of n_markers blobs among s->blobs; chain[] gets the
- * blob indices from the clamp end (under the spacing hypothesis). Returns
- * its cost, INFINITY when there is none. */
-static double find_chain(tracking_session *s, int *chain)
+int trk_spacing_symmetric(const tracking_session *s)
 {
-    size_t n = s->cfg.n_markers;
+    return symmetric(s->markers_mm, s->cfg.n_markers);
+}
+
+/* Finds the best chain of n blobs among s->blobs with the spacing of `mm`
+ * (n positions); chain[] gets the blob indices from the clamp end (under
+ * the spacing hypothesis). Returns its cost, INFINITY when there is none. */
+static double find_chain(tracking_session *s, size_t n, const double *mm, int *chain)
+{
     int cand[MAX_CHAIN_CANDIDATES];
     int n_cand = 0;
     for (int i = 0; i < s->n_blobs && n_cand < MAX_CHAIN_CANDIDATES; i++)
@@ -106,10 +107,10 @@ static double find_chain(tracking_session *s, int *chain)
         return INFINITY;
     }
     for (size_t k = 0; k + 1 < n; k++) {
-        gaps[k] = (s->markers_mm[k + 1] - s->markers_mm[k]) * s->px_per_mm;
-        gaps[n + k] = (s->markers_mm[n - 1 - k] - s->markers_mm[n - 2 - k]) * s->px_per_mm;
+        gaps[k] = (mm[k + 1] - mm[k]) * s->px_per_mm;
+        gaps[n + k] = (mm[n - 1 - k] - mm[n - 2 - k]) * s->px_per_mm;
     }
-    int n_orient = trk_spacing_symmetric(s) ? 1 : 2;
+    int n_orient = symmetric(mm, n) ? 1 : 2;
     double best = INFINITY;
     for (int o = 0; o < n_orient; o++) {
         const double *g = gaps + o * n;
@@ -123,7 +124,7 @@ static double find_chain(tracking_session *s, int *chain)
                     continue;
                 work[0] = cand[ia];
                 work[1] = cand[ib];
-                double c = extend_chain(s, cand, n_cand, g, work) + (ratio - 1) * (ratio - 1);
+                double c = extend_chain(s, n, cand, n_cand, g, work) + (ratio - 1) * (ratio - 1);
                 if (c < best) {
                     best = c;
                     for (size_t k = 0; k < n; k++)
@@ -137,38 +138,122 @@ static double find_chain(tracking_session *s, int *chain)
 }
 
 
+/* markers_mm without marker `missing` (missing = n: all of them). */
+static size_t hypothesis_mm(const tracking_session *s, size_t missing, double *mm)
+{
+    size_t n = s->cfg.n_markers, k = 0;
+    for (size_t j = 0; j < n; j++)
+        if (j != missing)
+            mm[k++] = s->markers_mm[j];
+    return k;
+}
+
+/* Cost added to a chain with a marker missing: a whole chain of about the
+ * same quality wins. */
+#define MISSING_COST 0.05
+
 /* Searches the frame for the chain at a few thresholds between the
  * background and the brightest things: a low one misses nothing but lets a
  * marker merge with a lit clamp edge or the strip; a high one separates
- * them. The level giving the best chain is kept (and its blobs). */
-static int find_chain_any_level(tracking_session *s, const trk_image *im, int *chain,
-                                core_error *err)
+ * them. With `allow_missing`, chains with one marker missing (hidden by a
+ * probe, out of view) compete too; `*missing` gets which (n: none). The
+ * level giving the best chain is kept (and its blobs). */
+static int find_chain_any_level(tracking_session *s, const trk_image *im, int allow_missing,
+                                int *chain, size_t *missing, core_error *err)
 {
     static const double LEVELS[] = {0.5, 0.65, 0.35, 0.8, 0.25};
     int n_levels = s->cfg.threshold_dn > 0 ? 1 : (int)(sizeof LEVELS / sizeof LEVELS[0]);
+    size_t n = s->cfg.n_markers;
+    /* With symmetric spacing a missing marker m and n-1-m are one hypothesis. */
+    size_t n_missing = !allow_missing || n < 3 ? 0 : trk_spacing_symmetric(s) ? (n + 1) / 2 : n;
+    double *mm = malloc(n * sizeof *mm);
+    int *work = malloc(n * sizeof *work);
+    if (!mm || !work) {
+        free(mm);
+        free(work);
+        return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+    }
     double best = INFINITY;
     int best_level = -1;
+    size_t best_h = n;
     for (int k = 0; k < n_levels; k++) {
         trk_set_threshold(s, LEVELS[k]);
-        if (trk_detect_full(s, im, err))
+        if (trk_detect_full(s, im, err)) {
+            free(mm);
+            free(work);
             return -1;
+        }
         if (s->n_blobs > s->most_blobs)
             s->most_blobs = s->n_blobs;
-        double c = find_chain(s, chain);
-        if (c < best) {
-            best = c;
-            best_level = k;
+        for (size_t q = 0; q <= n_missing; q++) {
+            size_t h = q == 0 ? n : q - 1; /* the whole chain first */
+            size_t nh = hypothesis_mm(s, h, mm);
+            double c = find_chain(s, nh, mm, work) + (h < n ? MISSING_COST : 0);
+            if (c < best) {
+                best = c;
+                best_level = k;
+                best_h = h;
+                memcpy(chain, work, nh * sizeof *chain);
+            }
         }
     }
-    if (best_level < 0)
-        return 0;
-    if (best_level != n_levels - 1) { /* detect again at the chosen level */
+    if (best_level >= 0 && best_level != n_levels - 1) { /* detect again at the chosen level */
         trk_set_threshold(s, LEVELS[best_level]);
-        if (trk_detect_full(s, im, err))
+        if (trk_detect_full(s, im, err)) {
+            free(mm);
+            free(work);
             return -1;
-        find_chain(s, chain);
+        }
+        find_chain(s, hypothesis_mm(s, best_h, mm), mm, chain);
     }
-    return 1;
+    *missing = best_h;
+    free(mm);
+    free(work);
+    return best_level >= 0;
+}
+
+/* When re-initialising, keep each marker's identity: the chain end nearer
+ * to the last position of the stiller end marker (the clamp, which does not
+ * move while the rest of the beam may have) takes that marker's number. */
+static void keep_identity(const tracking_session *s, int *blob_of)
+{
+    size_t n = s->cfg.n_markers;
+    if (s->last_seen[0] < 0 || s->last_seen[n - 1] < 0 || blob_of[0] < 0 || blob_of[n - 1] < 0)
+        return;
+    double v0 = hypot(s->vel[0], s->vel[1]);
+    double v1 = hypot(s->vel[2 * (n - 1)], s->vel[2 * (n - 1) + 1]);
+    size_t anchor = v0 <= v1 ? 0 : n - 1;
+    const trk_blob *first = &s->blobs[blob_of[0]], *last = &s->blobs[blob_of[n - 1]];
+    double ax = s->pos[2 * anchor], ay = s->pos[2 * anchor + 1];
+    int first_is_anchor =
+        trk_dist2(first->x, first->y, ax, ay) <= trk_dist2(last->x, last->y, ax, ay);
+    if (first_is_anchor != (anchor == 0))
+        for (size_t j = 0; j < n / 2; j++) {
+            int t = blob_of[j];
+            blob_of[j] = blob_of[n - 1 - j];
+            blob_of[n - 1 - j] = t;
+        }
+}
+
+/* Chord lengths at initialisation; a segment touching the missing marker
+ * gets its markers_mm length at the scale the found chords show. */
+static void set_segments(tracking_session *s, size_t missing)
+{
+    size_t n = s->cfg.n_markers;
+    double ratio = 0;
+    size_t k = 0;
+    for (size_t j = 0; j + 1 < n; j++) {
+        if (j == missing || j + 1 == missing)
+            continue;
+        s->seg_px[j] = sqrt(trk_dist2(s->pos[2 * j], s->pos[2 * j + 1], s->pos[2 * j + 2],
+                                      s->pos[2 * j + 3]));
+        ratio += s->seg_px[j] / (s->markers_mm[j + 1] - s->markers_mm[j]);
+        k++;
+    }
+    ratio = k ? ratio / (double)k : s->px_per_mm;
+    for (size_t j = 0; j + 1 < n; j++)
+        if (j == missing || j + 1 == missing)
+            s->seg_px[j] = ratio * (s->markers_mm[j + 1] - s->markers_mm[j]);
 }
 
 int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, core_error *err)
@@ -176,40 +261,36 @@ int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, cor
     if (s->first_init_try < 0)
         s->first_init_try = s->n_fed;
     s->last_init_try = s->n_fed;
-    size_t n = s->cfg.n_markers;
-    int *chain = s->assigned;
-    int found = find_chain_any_level(s, im, chain, err);
+    size_t n = s->cfg.n_markers, missing = n;
+    int *chain = s->assigned, *blob_of = calloc(n, sizeof *blob_of);
+    if (!blob_of)
+        return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+    /* The whole chain; failing that, the chain with one marker hidden, so
+     * that the markers in view are reported from the first frame. */
+    int found = find_chain_any_level(s, im, 0, chain, &missing, err);
+    if (found == 0)
+        found = find_chain_any_level(s, im, 1, chain, &missing, err);
     if (found <= 0) {
         s->init_failures++;
+        free(blob_of);
         return found;
     }
     s->init_failures = 0;
-    /* When re-initialising, keep each marker's identity: the chain end
-     * nearer to the last position of the stiller end marker (the clamp,
-     * which does not move while the rest of the beam may have) takes that
-     * marker's number. */
-    if (s->last_seen[0] >= 0 && s->last_seen[n - 1] >= 0) {
-        double v0 = hypot(s->vel[0], s->vel[1]);
-        double v1 = hypot(s->vel[2 * (n - 1)], s->vel[2 * (n - 1) + 1]);
-        size_t anchor = v0 <= v1 ? 0 : n - 1;
-        const trk_blob *first = &s->blobs[chain[0]], *last = &s->blobs[chain[n - 1]];
-        double ax = s->pos[2 * anchor], ay = s->pos[2 * anchor + 1];
-        int first_is_anchor = trk_dist2(first->x, first->y, ax, ay) <= trk_dist2(last->x, last->y, ax, ay);
-        if (first_is_anchor != (anchor == 0))
-            for (size_t j = 0; j < n / 2; j++) {
-                int t = chain[j];
-                chain[j] = chain[n - 1 - j];
-                chain[n - 1 - j] = t;
-            }
-    }
+    for (size_t j = 0, k = 0; j < n; j++)
+        blob_of[j] = j == missing ? -1 : chain[k++];
+    keep_identity(s, blob_of);
     double *coarse = s->others + 2 * MAX_BLOBS; /* n x 2 after the exclusion list */
     for (size_t j = 0; j < n; j++) {
-        coarse[2 * j] = s->blobs[chain[j]].x;
-        coarse[2 * j + 1] = s->blobs[chain[j]].y;
+        coarse[2 * j] = blob_of[j] < 0 ? NAN : s->blobs[blob_of[j]].x;
+        coarse[2 * j + 1] = blob_of[j] < 0 ? NAN : s->blobs[blob_of[j]].y;
     }
+    double mean_radius = 0;
     for (size_t j = 0; j < n; j++) {
-        const trk_blob *b = &s->blobs[chain[j]];
+        if (blob_of[j] < 0)
+            continue;
+        const trk_blob *b = &s->blobs[blob_of[j]];
         s->radius[j] = trk_blob_window_radius(s, b);
+        mean_radius += s->radius[j] / (double)(missing < n ? n - 1 : n);
         trk_centroid c = trk_refine_marker(s, im, j, b->x, b->y, coarse);
         if (!c.ok) {
             c.x = b->x;
@@ -222,9 +303,21 @@ int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, cor
         s->vel[2 * j] = s->vel[2 * j + 1] = 0;
         s->last_seen[j] = s->n_fed;
     }
-    for (size_t j = 0; j + 1 < n; j++)
-        s->seg_px[j] = sqrt(trk_dist2(s->pos[2 * j], s->pos[2 * j + 1], s->pos[2 * j + 2],
-                                  s->pos[2 * j + 3]));
+    /* A hidden marker comes back through the chain (reacquire). With
+     * symmetric spacing nothing tells which end a hidden end marker is at:
+     * it may turn up beyond the other end (track_follow.c relabels then). */
+    s->pending_end = -1;
+    s->init_row = (long)row;
+    if (missing < n) {
+        s->radius[missing] = mean_radius;
+        s->pos[2 * missing] = s->pos[2 * missing + 1] = NAN;
+        s->vel[2 * missing] = s->vel[2 * missing + 1] = 0;
+        s->last_seen[missing] = -1;
+        if ((missing == 0 || missing == n - 1) && trk_spacing_symmetric(s))
+            s->pending_end = (long)missing;
+    }
+    set_segments(s, missing);
+    free(blob_of);
     s->initialised = 1;
     return 0;
 }

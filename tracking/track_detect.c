@@ -46,6 +46,7 @@ int trk_detect_full(tracking_session *s, const trk_image *im, core_error *err)
         s->blobs[m++] = *b;
     }
     s->n_blobs = m;
+    s->n_cut = 0;
     return 0;
 }
 
@@ -55,6 +56,19 @@ double trk_blob_window_radius(const tracking_session *s, const trk_blob *b)
      * (a wider window only adds noise; being re-centred it adds no bias). */
     double r = sqrt(b->area / M_PI) + 1.0;
     return fmin(fmax(r, 3.0), 1.5 * s->cfg.max_radius_px + 2.0);
+}
+
+/* 1 when (x, y) lies on a marker other than j (a neighbour's region cut by
+ * j's window is that neighbour, already an excluded centre). */
+static int near_other_marker(const tracking_session *s, size_t j, double x, double y,
+                             const double *pts)
+{
+    for (size_t k = 0; k < s->cfg.n_markers; k++) {
+        double r = s->radius[k] + 1;
+        if (k != j && !isnan(pts[2 * k]) && trk_dist2(x, y, pts[2 * k], pts[2 * k + 1]) < r * r)
+            return 1;
+    }
+    return 0;
 }
 
 /* Refines the position of marker j from coarse position (x, y). The other
@@ -73,6 +87,29 @@ trk_centroid trk_refine_marker(tracking_session *s, const trk_image *im, size_t 
             continue;
         s->others[2 * n_others] = pts[2 * k];
         s->others[2 * n_others + 1] = pts[2 * k + 1];
+        n_others++;
+    }
+    /* Bright things detected beside the marker (a glint split off it) are
+     * excluded centres too; its own region is the one at (x, y). */
+    double own = 0.8 * s->radius[j];
+    for (int i = 0; i < s->n_blobs && n_others < MAX_BLOBS; i++) {
+        const trk_blob *b = &s->blobs[i];
+        double d2 = trk_dist2(b->x, b->y, x, y);
+        if (d2 <= own * own || fabs(b->x - x) > reach || fabs(b->y - y) > reach ||
+            b->area > 2.2 * M_PI * (s->radius[j] - 1) * (s->radius[j] - 1) ||
+            near_other_marker(s, j, b->x, b->y, pts))
+            continue;
+        s->others[2 * n_others] = b->x;
+        s->others[2 * n_others + 1] = b->y;
+        n_others++;
+    }
+    for (int i = 0; i < s->n_cut && n_others < MAX_BLOBS; i++) {
+        double cx = s->cut_xy[2 * i], cy = s->cut_xy[2 * i + 1];
+        if (trk_dist2(cx, cy, x, y) <= own * own || fabs(cx - x) > reach || fabs(cy - y) > reach ||
+            near_other_marker(s, j, cx, cy, pts))
+            continue;
+        s->others[2 * n_others] = cx;
+        s->others[2 * n_others + 1] = cy;
         n_others++;
     }
     return trk_refine_centroid(im, x, y, s->radius[j], s->others, n_others, &s->work);

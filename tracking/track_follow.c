@@ -39,11 +39,41 @@ static void predict(const tracking_session *s, size_t j, double *px, double *py,
     *half = gap > MAX_WINDOW_GAP ? 0 : fmin(h, 150);
 }
 
+/* A region much larger than marker j is the marker merged with something
+ * bright beside it (a glint, a lit edge): it is cut at the lowest of a few
+ * thresholds up to its peak that separates it, and its parts replace it. Returns the new count of
+ * `dst` (at most `room`). */
+static int split_merged(tracking_session *s, const trk_image *im, size_t j, trk_blob *dst,
+                        int got, int room)
+{
+    double r = s->radius[j] - 1, marker_area = M_PI * r * r;
+    int n = got;
+    for (int i = 0; i < got; i++) {
+        const trk_blob b = dst[i];
+        if (b.area < 2.2 * marker_area)
+            continue;
+        trk_blob parts[8];
+        int k = 0;
+        for (double f = 0.15; f < 0.7 && k < 2; f += 0.15) {
+            int high = (int)(s->threshold + f * (b.peak - s->threshold));
+            k = trk_detect_blobs(im, b.x0, b.y0, b.x1, b.y1, high, trk_min_area(s),
+                                 trk_max_area(s), parts, 8, &s->work);
+        }
+        if (k < 2)
+            continue;
+        dst[i] = parts[0];
+        for (int q = 1; q < k && n < room; q++)
+            dst[n++] = parts[q];
+    }
+    return n;
+}
+
 /* Windows around the predictions; blobs seen by several windows kept once. */
 static int detect_windows(tracking_session *s, const trk_image *im, double *pred, core_error *err)
 {
     size_t n = s->cfg.n_markers;
     s->n_blobs = 0;
+    s->n_cut = 0;
     for (size_t j = 0; j < n; j++) {
         double px, py, h;
         predict(s, j, &px, &py, &h);
@@ -69,14 +99,22 @@ static int detect_windows(tracking_session *s, const trk_image *im, double *pred
         }
         if (got < 0)
             return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
+        got = split_merged(s, im, j, dst, got, room);
         int kept = 0;
         for (int i = 0; i < got; i++) {
             trk_blob b = dst[i];
             /* A region cut by the window's edge is a neighbour seen whole in
              * its own window; the same region seen by two windows is kept once. */
             if ((b.x0 <= wx0 && wx0 > 0) || (b.y0 <= wy0 && wy0 > 0) ||
-                (b.x1 >= wx1 && wx1 < im->width - 1) || (b.y1 >= wy1 && wy1 < im->height - 1))
+                (b.x1 >= wx1 && wx1 < im->width - 1) || (b.y1 >= wy1 && wy1 < im->height - 1)) {
+                /* ... but still a bright thing no centroid may lean on. */
+                if (s->n_cut < MAX_BLOBS) {
+                    s->cut_xy[2 * s->n_cut] = b.x;
+                    s->cut_xy[2 * s->n_cut + 1] = b.y;
+                    s->n_cut++;
+                }
                 continue;
+            }
             int dup = 0;
             for (int k = 0; k < s->n_blobs && !dup; k++) {
                 const trk_blob *o = &s->blobs[k];
@@ -87,6 +125,23 @@ static int detect_windows(tracking_session *s, const trk_image *im, double *pred
         }
         s->n_blobs += kept;
     }
+    /* A region cut by one window and seen whole in another is that whole
+     * region, not a bright thing of its own. */
+    int m = 0;
+    for (int i = 0; i < s->n_cut; i++) {
+        double x = s->cut_xy[2 * i], y = s->cut_xy[2 * i + 1];
+        int whole = 0;
+        for (int k = 0; k < s->n_blobs && !whole; k++) {
+            const trk_blob *b = &s->blobs[k];
+            whole = x >= b->x0 - 1 && x <= b->x1 + 1 && y >= b->y0 - 1 && y <= b->y1 + 1;
+        }
+        if (!whole) {
+            s->cut_xy[2 * m] = x;
+            s->cut_xy[2 * m + 1] = y;
+            m++;
+        }
+    }
+    s->n_cut = m;
     return 0;
 }
 
@@ -153,6 +208,101 @@ static int chain_prediction(const tracking_session *s, size_t j, const double *n
     return 0;
 }
 
+/* Moves every marker's number one place (up = +1: k -> k + 1, the last
+ * number wraps to the first) in the state, in `now` and in the table rows
+ * since the chain's initialisation: the end marker hidden at initialisation
+ * turned up beyond the other end. */
+static void shift_numbers(tracking_session *s, size_t row, int up, double *now)
+{
+    size_t n = s->cfg.n_markers;
+    core_marker_table *t = s->table;
+    double *rows[3] = {t->x_px, t->y_px, t->quality};
+    for (size_t r = (size_t)s->init_row; r <= row; r++)
+        for (int a = 0; a < 3; a++) {
+            double *v = rows[a] + r * n;
+            if (up)
+                memmove(v + 1, v, (n - 1) * sizeof *v), v[0] = NAN;
+            else
+                memmove(v, v + 1, (n - 1) * sizeof *v), v[n - 1] = NAN;
+        }
+    double *pairs[3] = {s->pos, s->vel, now};
+    for (int a = 0; a < 3; a++) {
+        double *v = pairs[a], x = up ? v[2 * (n - 1)] : v[0], y = up ? v[2 * n - 1] : v[1];
+        if (up)
+            memmove(v + 2, v, 2 * (n - 1) * sizeof *v), v[0] = x, v[1] = y;
+        else
+            memmove(v, v + 2, 2 * (n - 1) * sizeof *v), v[2 * n - 2] = x, v[2 * n - 1] = y;
+    }
+    long ls = up ? s->last_seen[n - 1] : s->last_seen[0];
+    double rad = up ? s->radius[n - 1] : s->radius[0];
+    double seg = up ? s->seg_px[n - 2] : s->seg_px[0];
+    if (up) {
+        memmove(s->last_seen + 1, s->last_seen, (n - 1) * sizeof *s->last_seen);
+        memmove(s->radius + 1, s->radius, (n - 1) * sizeof *s->radius);
+        memmove(s->seg_px + 1, s->seg_px, (n - 2) * sizeof *s->seg_px);
+        s->last_seen[0] = ls, s->radius[0] = rad, s->seg_px[0] = seg;
+    } else {
+        memmove(s->last_seen, s->last_seen + 1, (n - 1) * sizeof *s->last_seen);
+        memmove(s->radius, s->radius + 1, (n - 1) * sizeof *s->radius);
+        memmove(s->seg_px, s->seg_px + 1, (n - 2) * sizeof *s->seg_px);
+        s->last_seen[n - 1] = ls, s->radius[n - 1] = rad, s->seg_px[n - 2] = seg;
+    }
+}
+
+/* The free blob nearest to (ex, ey) within `tol` px (-1: none); a blob on a
+ * marker placed this frame is taken. */
+static int nearest_free_blob(const tracking_session *s, double ex, double ey, double tol,
+                             const double *now)
+{
+    size_t n = s->cfg.n_markers;
+    int best = -1;
+    double best_d = tol * tol;
+    for (int i = 0; i < s->n_blobs; i++) {
+        const trk_blob *b = &s->blobs[i];
+        int taken = 0;
+        for (size_t q = 0; q < n && !taken; q++)
+            taken = !isnan(now[2 * q]) &&
+                    trk_dist2(b->x, b->y, now[2 * q], now[2 * q + 1]) < s->radius[q] * s->radius[q];
+        double d = trk_dist2(b->x, b->y, ex, ey);
+        if (!taken && d < best_d) {
+            best_d = d;
+            best = i;
+        }
+    }
+    return best;
+}
+
+/* The hidden end marker (s->pending_end) looked for beyond the other end:
+ * there, it is that end's neighbour and every number moves by one. */
+static void opposite_end(tracking_session *s, const trk_image *im, size_t row, double *now)
+{
+    size_t n = s->cfg.n_markers, m = (size_t)s->pending_end;
+    size_t e = m == 0 ? n - 1 : 0, e2 = m == 0 ? n - 2 : 1, e3 = m == 0 ? n - 3 : 2;
+    if (isnan(now[2 * m]) == 0 || isnan(now[2 * e]) || isnan(now[2 * e2]))
+        return;
+    double dx = now[2 * e] - now[2 * e2], dy = now[2 * e + 1] - now[2 * e2 + 1];
+    double L = hypot(dx, dy), turn = 0;
+    if (!(L > 0))
+        return;
+    if (n > 3 && !isnan(now[2 * e3]))
+        turn = trk_turn_angle(now[2 * e2] - now[2 * e3], now[2 * e2 + 1] - now[2 * e3 + 1], dx, dy);
+    double seg = s->seg_px[m == 0 ? 0 : n - 2], ct = cos(turn), st = sin(turn);
+    double ex = now[2 * e] + seg * (ct * dx - st * dy) / L;
+    double ey = now[2 * e + 1] + seg * (st * dx + ct * dy) / L;
+    int best = nearest_free_blob(s, ex, ey, 0.35 * seg, now);
+    if (best < 0)
+        return;
+    shift_numbers(s, row, m != 0, now);
+    size_t j = m == 0 ? n - 1 : 0;
+    trk_centroid c = trk_refine_marker(s, im, j, s->blobs[best].x, s->blobs[best].y, now);
+    if (!c.ok)
+        return;
+    now[2 * j] = c.x;
+    now[2 * j + 1] = c.y;
+    trk_record(s, row, j, &c);
+    s->pending_end = -1;
+}
+
 /* Full-frame fallback for the markers still missing in this frame. */
 static int reacquire(tracking_session *s, const trk_image *im, size_t row, double *now,
                      core_error *err)
@@ -170,23 +320,8 @@ static int reacquire(tracking_session *s, const trk_image *im, size_t row, doubl
             if (!chain_prediction(s, j, now, &ex, &ey))
                 continue;
             double tol = 0.35 * s->seg_px[j > 0 ? j - 1 : 0];
-            int best = -1;
-            double best_d = tol * tol;
-            for (int i = 0; i < s->n_blobs; i++) {
-                const trk_blob *b = &s->blobs[i];
-                int taken = 0;
-                for (size_t q = 0; q < n && !taken; q++)
-                    taken = !isnan(now[2 * q]) && trk_dist2(b->x, b->y, now[2 * q], now[2 * q + 1]) <
-                                                      s->radius[q] * s->radius[q];
-                if (taken || !chain_consistent(s, j, b->x, b->y, now))
-                    continue;
-                double d = trk_dist2(b->x, b->y, ex, ey);
-                if (d < best_d) {
-                    best_d = d;
-                    best = i;
-                }
-            }
-            if (best < 0)
+            int best = nearest_free_blob(s, ex, ey, tol, now);
+            if (best < 0 || !chain_consistent(s, j, s->blobs[best].x, s->blobs[best].y, now))
                 continue;
             trk_centroid c = trk_refine_marker(s, im, j, s->blobs[best].x, s->blobs[best].y, now);
             if (!c.ok)
@@ -194,9 +329,13 @@ static int reacquire(tracking_session *s, const trk_image *im, size_t row, doubl
             now[2 * j] = c.x;
             now[2 * j + 1] = c.y;
             trk_record(s, row, j, &c);
+            if ((long)j == s->pending_end)
+                s->pending_end = -1;
             progress = 1;
         }
     }
+    if (s->pending_end >= 0)
+        opposite_end(s, im, row, now);
     return 0;
 }
 
@@ -273,8 +412,9 @@ static void update_state(tracking_session *s, const double *now)
         if (isnan(now[2 * j]))
             continue;
         double gap = (double)(s->n_fed - s->last_seen[j]);
-        s->vel[2 * j] = (now[2 * j] - s->pos[2 * j]) / gap;
-        s->vel[2 * j + 1] = (now[2 * j + 1] - s->pos[2 * j + 1]) / gap;
+        int first_sight = s->last_seen[j] < 0; /* hidden since the initialisation */
+        s->vel[2 * j] = first_sight ? 0 : (now[2 * j] - s->pos[2 * j]) / gap;
+        s->vel[2 * j + 1] = first_sight ? 0 : (now[2 * j + 1] - s->pos[2 * j + 1]) / gap;
         s->pos[2 * j] = now[2 * j];
         s->pos[2 * j + 1] = now[2 * j + 1];
         s->last_seen[j] = s->n_fed;

@@ -21,6 +21,8 @@ struct tracking_session {
     trk_work work;
     trk_blob *blobs;  /* full-frame or window detections of the current frame */
     int n_blobs;
+    double *cut_xy;   /* centres of regions cut by a window's edge this frame (2 each) */
+    int n_cut;
     /* threshold */
     int have_threshold;
     double bg, noise, bright;
@@ -40,10 +42,14 @@ struct tracking_session {
     long *last_seen;     /* frame index, -1 never */
     double *radius;      /* centroid window radius per marker, px */
     double *seg_px;      /* N-1 chord lengths at initialisation, px */
+    long pending_end;    /* end marker hidden at initialisation that may turn up beyond
+                            the other end (symmetric spacing); -1: none */
+    long init_row;       /* table row of the last initialisation */
     /* per-frame scratch */
     int *assigned;       /* N: blob index or -1 */
     double *others;      /* coordinates of other centres for the centroid */
     size_t complete_frames;
+    trk_rest_request rest_request; /* where the rest shape comes from */
     core_marker_table *table;
 };
 

@@ -35,14 +35,22 @@
  *      calibrated scale (-30 %/+15 %), that turns smoothly and whose blobs
  *      are alike and round; the best chain over the thresholds wins. Blobs
  *      inside the tag, the LED and stationary glints do not form such a
- *      chain and are ignored.
+ *      chain and are ignored. When no whole chain is in view, a chain with
+ *      one marker missing (behind a probe, out of the frame) is taken, so
+ *      that the markers in view are reported from the first frame; the
+ *      missing one joins through the chain when it appears (with symmetric
+ *      spacing, a hidden end marker may turn up beyond either end: the
+ *      numbers since the initialisation are then moved by one).
  *   3. Steady state: each marker's position is predicted from its previous
  *      frames (constant velocity), blobs are searched only in a window
  *      around the prediction, and predictions and blobs are matched one to
  *      one. A marker not found is NaN for that frame; a lost marker is
  *      searched for over the full frame and re-acquired only where the
  *      chain geometry (distance to its tracked neighbours) says it belongs,
- *      so it comes back with its own identity.
+ *      so it comes back with its own identity. A window region much larger
+ *      than the marker (the marker merged with a glint beside it) is cut
+ *      at the lowest of a few higher thresholds that separates it; bright
+ *      regions beside a marker are excluded centres of its centroid.
  *   4. Sub-pixel centroid of every detection: local background (median of
  *      a ring around the blob) subtracted, intensity-weighted centroid in a
  *      soft-edged circular window re-centred until it moves < 0.005 px
@@ -53,8 +61,9 @@
  *      propagated, plus that window-growth shift.
  *   5. tracking_finish: marker 0 is the chain end that moves least (the
  *      clamp end; in a video without motion, the end nearer the image
- *      border; with uneven spacing, the spacing decides); the rest shape (mean of the first rest_frames frames in
- *      which every marker was found) is fitted by x(s), y(s) quadratic in
+ *      border; with uneven spacing, the spacing decides); the rest shape
+ *      (each marker's median over the frames at rest: tracking_set_rest_window,
+ *      tracking/rest.c) is fitted by x(s), y(s) quadratic in
  *      the arc length s of markers_mm (a constant-curvature arc to second
  *      order); the origin is that fit at s = 0 and the x axis its tangent at
  *      s = 0 (not the chord); y points to the side the tip moves to.
@@ -85,7 +94,8 @@ typedef struct tracking_config {
     double mm_per_px;          /* fallback scale when there is no tag (or it is not
                                   found); 0 = none. No tag and no fallback: an error. */
     int tag_search_frames;     /* frames searched for the tag (default 5) */
-    int rest_frames;           /* complete frames averaged for the rest shape (default 5) */
+    int rest_frames;           /* frames of the stillest window searched for the rest
+                                   shape (default 5) */
     /* Detection. */
     double threshold_dn;       /* blob threshold above the background, DN; 0 = automatic
                                   (from the first frame's background and noise) */
@@ -127,7 +137,28 @@ typedef struct tracking_calibration {
     int plane_y_sign;           /* beam y = +-(x axis turned +90°) in the tag plane */
     double rest_curvature_per_mm; /* curvature of the fitted rest shape, 1/mm (signed
                                      in the beam frame) */
+    /* The rest shape's frames and its self-check (docs/outputs.md). */
+    char rest_method[32];       /* "manifest" (calibration.rest_frames), "still_before_onset"
+                                   (sync), "stillest_early_window" (no sync) */
+    long rest_first_frame, rest_last_frame; /* first and last frame used */
+    size_t rest_frames_used;    /* frames combined (median per marker) */
+    double rest_spread_px;      /* largest distance of a marker from its rest position
+                                   over those frames, px */
+    double rest_fit_residual_mm;/* RMS distance of the rest markers from the fitted shape
+                                   (x(s), y(s) quadratic), mm */
+    double rest_chord_error_mm; /* largest |chord between neighbouring rest markers -
+                                   markers_mm spacing| (chords shorten by the rest bend,
+                                   well under this tolerance) */
+    double axis_sigma_rad;      /* 1-sigma uncertainty of the clamp axis from the fit
+                                   residual (least-squares tangent error at s = 0; NaN
+                                   with 3 markers or fewer) */
+    int self_check_ok;          /* 0: chord error > TRACKING_CHORD_TOL_MM or residual >
+                                   TRACKING_RESIDUAL_TOL_MM: the beam frame is suspect */
 } tracking_calibration;
+
+/* Self-check tolerances (mm) beyond which the run warns. */
+#define TRACKING_CHORD_TOL_MM 0.5
+#define TRACKING_RESIDUAL_TOL_MM 0.1
 
 typedef struct tracking_session tracking_session;
 
@@ -153,6 +184,14 @@ int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int heigh
  * the rest shape. */
 int tracking_finish(tracking_session *s, core_marker_table **markers_out,
                     tracking_calibration *cal_out, core_error *err);
+
+/* Where tracking_finish takes the rest shape from (call before it):
+ * frames [first, last] when first >= 0 (calibration.rest_frames); else
+ * the still frames before frame `before` (the LED onset; <= 0: no sync, the
+ * stillest window of the first quarter from the first complete frame).
+ * Default: no sync. tracking_finish fails (status 1) when no still window
+ * exists. */
+void tracking_set_rest_window(tracking_session *s, long first, long last, long before);
 
 /* Frames in which every marker was found, after tracking_finish. */
 size_t tracking_complete_frames(const tracking_session *s);

@@ -2,6 +2,7 @@
 #include "tracking.h"
 
 #include <cjson/cJSON.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -89,6 +90,17 @@ int tracking_write_calibration_json(const char *path, const tracking_calibration
     core_json_add_number(root, "axis_angle_rad", cal->axis_angle_rad);
     cJSON_AddNumberToObject(root, "y_sign", cal->y_sign);
     core_json_add_number(root, "rest_curvature_per_mm", cal->rest_curvature_per_mm);
+    cJSON *rest = cJSON_AddObjectToObject(root, "rest");
+    cJSON_AddStringToObject(rest, "method", cal->rest_method);
+    cJSON *frames = cJSON_AddArrayToObject(rest, "frames");
+    cJSON_AddItemToArray(frames, cJSON_CreateNumber((double)cal->rest_first_frame));
+    cJSON_AddItemToArray(frames, cJSON_CreateNumber((double)cal->rest_last_frame));
+    cJSON_AddNumberToObject(rest, "frames_used", (double)cal->rest_frames_used);
+    core_json_add_number(rest, "spread_px", cal->rest_spread_px);
+    core_json_add_number(rest, "fit_residual_mm", cal->rest_fit_residual_mm);
+    core_json_add_number(rest, "chord_error_mm", cal->rest_chord_error_mm);
+    core_json_add_number(rest, "axis_sigma_deg", cal->axis_sigma_rad * 180 / M_PI);
+    cJSON_AddBoolToObject(rest, "self_check_ok", cal->self_check_ok);
     cJSON_AddBoolToObject(root, "perspective", cal->perspective);
     cJSON *h = cJSON_CreateArray();
     for (int r = 0; r < 3; r++) {

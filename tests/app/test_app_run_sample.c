@@ -151,6 +151,14 @@ static void check_against_truth(const char *rec, const char *out, int only_marke
                0.002);
     double s = json_number(truth, "mm_per_px");
     check_near("mm_per_px vs truth (1 %)", json_number(cal, "mm_per_px"), s, 0.01 * s);
+    /* The rest shape: still frames before the LED switch-on only. */
+    const cJSON *rest = cJSON_GetObjectItemCaseSensitive(cal, "rest");
+    const cJSON *method = cJSON_GetObjectItemCaseSensitive(rest, "method");
+    const cJSON *last = cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(rest, "frames"), 1);
+    check_true("rest frames: still, before the LED onset",
+               cJSON_IsString(method) && !strcmp(method->valuestring, "still_before_onset") &&
+                   cJSON_IsNumber(last) &&
+                   last->valuedouble < json_number(truth, "led_on_frame"));
     marker_rms m = {cJSON_GetObjectItemCaseSensitive(truth, "frames"), only_marker,
                     only_marker >= 0 ? s : 0, 0, 0, 0};
     char path[1024];

@@ -8,6 +8,7 @@
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <unistd.h>
 
 #define W 640
@@ -25,6 +26,7 @@ typedef struct scene {
     int blackout_from, blackout_to;            /* no marker visible in [from, to) */
     double noise;
     const char *h264_path; /* non-NULL: frames go through an H.264 file first */
+    long rest_before;      /* > 0: tracking_set_rest_window(-1, -1, rest_before) (a sync) */
 } scene;
 
 static double scene_kappa(const scene *sc, int f)
@@ -50,6 +52,9 @@ typedef struct result {
     double mean_quality;
     int swaps, hidden_nan_ok;
     int status;
+    double origin_px[2], rest_rms_beam_err_mm; /* beam-frame origin; error over rest frames */
+    tracking_calibration cal;
+    char finish_error[1024];
 } result;
 
 /* Closes the writer, then decodes the video and feeds every frame. */
@@ -107,6 +112,8 @@ static result run_scene(const scene *sc, uint64_t seed)
         res.status = -1;
         return res;
     }
+    if (sc->rest_before > 0)
+        tracking_set_rest_window(s, -1, -1, sc->rest_before);
     render_canvas c = {W, H, malloc(sizeof(float) * W * H)};
     uint8_t *frame = malloc(W * H);
     double *truth = malloc(sizeof(double) * 4 * N_MARKERS * sc->n_frames);
@@ -153,11 +160,12 @@ static result run_scene(const scene *sc, uint64_t seed)
     tracking_calibration cal;
     if (res.status == 0 && tracking_finish(s, &t, &cal, &err)) {
         printf("finish: %s\n", err.message);
-        res.status = -1;
+        snprintf(res.finish_error, sizeof res.finish_error, "%s", err.message);
+        res.status = err.status ? err.status : -1;
     }
     if (res.status == 0) {
-        double ss = 0, sb = 0, sq = 0;
-        size_t n = 0, visible = 0, found = 0;
+        double ss = 0, sb = 0, sq = 0, sr = 0;
+        size_t n = 0, visible = 0, found = 0, nr = 0;
         res.hidden_nan_ok = 1;
         for (int f = 0; f < sc->n_frames; f++)
             for (int j = 0; j < N_MARKERS; j++) {
@@ -190,6 +198,10 @@ static result run_scene(const scene *sc, uint64_t seed)
                 sq += t->quality[i];
                 double eb = hypot(t->x_mm[i] - tr[2], t->y_mm[i] - tr[3]);
                 sb += eb * eb;
+                if (f < sc->rest_frames) {
+                    sr += eb * eb;
+                    nr++;
+                }
                 if (eb > res.max_beam_err_mm)
                     res.max_beam_err_mm = eb;
             }
@@ -199,6 +211,10 @@ static result run_scene(const scene *sc, uint64_t seed)
         res.rate = (double)found / visible;
         res.mm_per_px = cal.mm_per_px;
         res.axis_angle = cal.axis_angle_rad;
+        res.origin_px[0] = cal.origin_px[0];
+        res.origin_px[1] = cal.origin_px[1];
+        res.rest_rms_beam_err_mm = nr ? sqrt(sr / nr) : NAN;
+        res.cal = cal;
     }
     core_marker_table_destroy(t);
     tracking_destroy(s);
@@ -464,6 +480,50 @@ static void test_errors(void)
     free(frame);
 }
 
+/* The rest shape from the still frames before the onset, with a curl to
+ * 175° after it; the same motion from frame 0 has no still window. */
+static void test_rest_window(const scene *base)
+{
+    scene rw = *base;
+    rw.with_tag = 0;
+    rw.clamp_x = 100;
+    rw.clamp_y = 60;
+    rw.phi = 0.03;
+    rw.hidden_marker = -1;
+    rw.kappa_max = 175.0 * M_PI / 180.0 / 100.0;
+    rw.n_frames = 50;
+    rw.rest_frames = 14;
+    rw.rest_before = 14;
+    result r = run_scene(&rw, 21);
+    printf("-- rest window before the onset, curl to 175 deg: origin error %.4f px, axis error "
+           "%.5f deg, beam RMS %.4f mm (rest %.4f mm), rest frames %ld-%ld (%zu), residual "
+           "%.4f mm, chord error %.4f mm, axis sigma %.5f deg\n",
+           hypot(r.origin_px[0] - rw.clamp_x, r.origin_px[1] - rw.clamp_y),
+           (r.axis_angle - rw.phi) * 180 / M_PI, r.rms_beam_err_mm, r.rest_rms_beam_err_mm,
+           r.cal.rest_first_frame, r.cal.rest_last_frame, r.cal.rest_frames_used,
+           r.cal.rest_fit_residual_mm, r.cal.rest_chord_error_mm,
+           r.cal.axis_sigma_rad * 180 / M_PI);
+    check_near("rest window: finish", r.status, 0, 0);
+    check_below("rest window: origin error (px)",
+                hypot(r.origin_px[0] - rw.clamp_x, r.origin_px[1] - rw.clamp_y), 0.3);
+    check_below("rest window: axis error (deg)", fabs(r.axis_angle - rw.phi) * 180 / M_PI, 0.1);
+    check_below("rest window: beam-frame RMS at rest (mm)", r.rest_rms_beam_err_mm, 0.05);
+    check_below("rest window: beam-frame RMS over the curl (mm)", r.rms_beam_err_mm, 0.1);
+    check_true("rest window: only frames before the onset",
+               r.cal.rest_first_frame >= 0 && r.cal.rest_last_frame < rw.rest_before &&
+                   r.cal.rest_frames_used >= 10);
+    check_true("rest window: self-check passes", r.cal.self_check_ok);
+    /* In motion from the first frame: no still window, a clear error. */
+    scene moving = rw;
+    moving.rest_frames = 0;
+    moving.rest_before = 0;
+    r = run_scene(&moving, 22);
+    check_near("no still window: finish fails with status 1", r.status, 1, 0);
+    check_true("no still window: the message says so and names rest_frames",
+               strstr(r.finish_error, "no still window") &&
+                   strstr(r.finish_error, "rest_frames"));
+}
+
 int main(void)
 {
     scene base = {.mm_per_px = 0.2, .clamp_x = 60, .clamp_y = 120, .phi = 0.08,
@@ -517,6 +577,7 @@ int main(void)
     r = run_scene(&coded, 14);
     report("moving beam through H.264 (CRF 23)", &coded, &r, 0.08, 0.25, 0);
 
+    test_rest_window(&base);
     test_perspective();
     test_two_markers();
     test_errors();

@@ -15,8 +15,15 @@ typedef struct eval {
     const cJSON *frames; /* truth.json "frames" */
     size_t n_markers;
     double ss_px, max_px, ss_mm;
-    size_t found, rows, swaps;
+    size_t found, rows, swaps, visible, hidden_reported;
 } eval;
+
+/* truth.json's `visible` (disturbed samples only; absent: every marker). */
+static int marker_visible(const cJSON *fr, size_t j)
+{
+    const cJSON *v = cJSON_GetArrayItem(cJSON_GetObjectItem(fr, "visible"), (int)j);
+    return v ? cJSON_IsTrue(v) : 1;
+}
 
 static double item(const cJSON *obj, const char *key, size_t j)
 {
@@ -36,11 +43,17 @@ static int on_row(void *user, size_t line, size_t n_fields, const char *const *f
     double x, y, xm, ym;
     int f = atoi(fields[0]);
     size_t j = (size_t)atoi(fields[2]);
-    if (core_parse_double(fields[3], &x) || core_parse_double(fields[4], &y))
+    const cJSON *fr = cJSON_GetArrayItem(e->frames, f);
+    int seen = !core_parse_double(fields[3], &x) && !core_parse_double(fields[4], &y);
+    if (!marker_visible(fr, j)) {
+        e->hidden_reported += seen; /* a marker behind the probe or out of view */
+        return 0;
+    }
+    e->visible++;
+    if (!seen)
         return 0; /* NaN: not found */
     core_parse_double(fields[5], &xm);
     core_parse_double(fields[6], &ym);
-    const cJSON *fr = cJSON_GetArrayItem(e->frames, f);
     double d = hypot(x - item(fr, "x_px", j), y - item(fr, "y_px", j));
     if (!(d <= 3.0)) { /* another marker's position, or garbage */
         e->swaps++;
@@ -63,13 +76,20 @@ static int run(const char *cmd)
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-static void check_sample(const char *smalab, const char *name, const char *duration)
+/* `disturb`: a --disturb list or NULL; `rms_px`: the centroid RMS limit
+ * (a glint lit beside a marker adds its light to the marker's pixels);
+ * `min_detection`: of the visible markers. */
+static void check_sample(const char *smalab, const char *name, const char *duration,
+                         const char *disturb, double rms_px, double min_detection)
 {
     char dir[256], cmd[1024], path[512], label[256];
-    snprintf(dir, sizeof dir, "%s/smalab_track_%s_%ld", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp",
-             name, (long)getpid());
-    snprintf(cmd, sizeof cmd, "%s sample %s --duration %s -o %s 2>/dev/null", smalab, name,
-             duration, dir);
+    snprintf(dir, sizeof dir, "%s/smalab_track_%s_%s_%ld",
+             getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", name, disturb ? "d" : "u",
+             (long)getpid());
+    snprintf(cmd, sizeof cmd, "%s sample %s --duration %s %s%s -o %s 2>/dev/null", smalab, name,
+             duration, disturb ? "--disturb " : "", disturb ? disturb : "", dir);
+    if (disturb)
+        name = disturb;
     snprintf(label, sizeof label, "%s: smalab sample", name);
     if (!check_near(label, run(cmd), 0, 0))
         return;
@@ -85,25 +105,27 @@ static void check_sample(const char *smalab, const char *name, const char *durat
     if (check_true(label, truth && cal)) {
         eval e = {cJSON_GetObjectItem(truth, "frames"),
                   (size_t)cJSON_GetArraySize(cJSON_GetObjectItem(truth, "markers_mm")), 0, 0, 0,
-                  0, 0, 0};
+                  0, 0, 0, 0, 0};
         snprintf(path, sizeof path, "%s/out/markers.csv", dir);
         core_csv_read(path, on_row, &e, &err);
         double mm_per_px = cJSON_GetObjectItem(truth, "mm_per_px")->valuedouble;
         size_t expected = (size_t)cJSON_GetArraySize(e.frames) * e.n_markers;
-        printf("-- %s: %zu detections of %zu, RMS %.4f px, max %.4f px, beam RMS %.4f mm\n",
-               name, e.found, expected, sqrt(e.ss_px / e.found), e.max_px,
-               sqrt(e.ss_mm / e.found));
+        printf("-- %s: %zu detections of %zu visible (%zu rows), RMS %.4f px, max %.4f px, "
+               "beam RMS %.4f mm\n", name, e.found, e.visible, expected,
+               sqrt(e.ss_px / e.found), e.max_px, sqrt(e.ss_mm / e.found));
         snprintf(label, sizeof label, "%s: rows = frames x markers", name);
         check_near(label, (double)e.rows, (double)expected, 0);
-        snprintf(label, sizeof label, "%s: missed detections (fraction)", name);
-        check_below(label, 1.0 - (double)e.found / expected, 0.01);
+        snprintf(label, sizeof label, "%s: visible markers detected (fraction)", name);
+        check_true(label, (double)e.found / (double)e.visible >= min_detection);
         snprintf(label, sizeof label, "%s: identity swaps", name);
         check_near(label, (double)e.swaps, 0, 0);
+        snprintf(label, sizeof label, "%s: hidden markers reported", name);
+        check_near(label, (double)e.hidden_reported, 0, 0);
         /* Marker 0 touches the lit clamp face: it sets the RMS limit. */
         snprintf(label, sizeof label, "%s: RMS centroid error (px)", name);
-        check_below(label, sqrt(e.ss_px / e.found), 0.1);
+        check_below(label, sqrt(e.ss_px / e.found), rms_px);
         snprintf(label, sizeof label, "%s: max centroid error (px)", name);
-        check_below(label, e.max_px, 0.5);
+        check_below(label, e.max_px, disturb ? 1.5 : 0.5);
         snprintf(label, sizeof label, "%s: mm/px (0.5%%)", name);
         check_near(label, cJSON_GetObjectItem(cal, "mm_per_px")->valuedouble, mm_per_px,
                    0.005 * mm_per_px);
@@ -133,7 +155,15 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: test_tracking_samples SMALAB\n");
         return 2;
     }
-    check_sample(argv[1], "unimorph-step", "2");
-    check_sample(argv[1], "linear-step", "2");
+    check_sample(argv[1], "unimorph-step", "2", NULL, 0.1, 0.99);
+    check_sample(argv[1], "linear-step", "2", NULL, 0.1, 0.99);
+    /* A real rig's disturbances (samples/disturb.c): a glint flickering
+     * beside the clamp marker; a second marker-like object with the tip
+     * leaving the top edge and the camera started 1.5 s before the LED;
+     * a probe hiding the clamp marker for the first 0.5 s. */
+    check_sample(argv[1], "unimorph-step", "3", "glint=2", 0.2, 0.99);
+    check_sample(argv[1], "unimorph-step", "3", "second-object,leave-frame,camera-lead=1.5", 0.1,
+                 0.99);
+    check_sample(argv[1], "unimorph-step", "2", "probe=0", 0.1, 0.99);
     return check_exit_status();
 }

@@ -153,7 +153,7 @@ static int rest_frames(manifest_doc *d, yaml_node_t *v, core_recording *r)
 {
     double *f = NULL;
     size_t n = 0;
-    if (manifest_get_number_list(d, v, "calibration.rest_frames", NONNEG, 1, &f, &n))
+    if (manifest_get_number_list(d, v, "calibration.rest_frames", NONNEG, 0, &f, &n))
         return -1;
     int ok = n == 2 && f[0] == floor(f[0]) && f[1] == floor(f[1]) && f[0] <= f[1];
     if (ok) {

@@ -303,6 +303,28 @@ static void opposite_end(tracking_session *s, const trk_image *im, size_t row, d
     s->pending_end = -1;
 }
 
+/* A marker that was still (the clamp's) and is re-acquired over the full
+ * frame stays within its radius of where it was, plus what its placed
+ * neighbours moved this frame: it cannot jump onto a glint lit beside it
+ * while the beam next to it stays; it is rather not reported in that frame.
+ * A moving marker, or one unseen for more than a few frames, is not held. */
+static int plausible_step(const tracking_session *s, size_t j, const trk_centroid *c,
+                          const double *now)
+{
+    size_t n = s->cfg.n_markers;
+    double gap = (double)(s->n_fed - s->last_seen[j]);
+    if (s->last_seen[j] < 0 || gap > MAX_WINDOW_GAP ||
+        hypot(s->vel[2 * j], s->vel[2 * j + 1]) > 1.0)
+        return 1;
+    double gate = s->radius[j] + 2 + 2 * gap;
+    for (long k = (long)j - 1; k <= (long)j + 1; k += 2) {
+        if (k < 0 || k >= (long)n || isnan(now[2 * k]) || s->last_seen[k] < 0)
+            continue;
+        gate += sqrt(trk_dist2(now[2 * k], now[2 * k + 1], s->pos[2 * k], s->pos[2 * k + 1]));
+    }
+    return trk_dist2(c->x, c->y, s->pos[2 * j], s->pos[2 * j + 1]) <= gate * gate;
+}
+
 /* Full-frame fallback for the markers still missing in this frame. */
 static int reacquire(tracking_session *s, const trk_image *im, size_t row, double *now,
                      core_error *err)
@@ -324,7 +346,7 @@ static int reacquire(tracking_session *s, const trk_image *im, size_t row, doubl
             if (best < 0 || !chain_consistent(s, j, s->blobs[best].x, s->blobs[best].y, now))
                 continue;
             trk_centroid c = trk_refine_marker(s, im, j, s->blobs[best].x, s->blobs[best].y, now);
-            if (!c.ok)
+            if (!c.ok || !plausible_step(s, j, &c, now))
                 continue;
             now[2 * j] = c.x;
             now[2 * j + 1] = c.y;

@@ -201,6 +201,7 @@ static void test_recording(void)
                        "calibration:\n"
                        "  apriltag: {family: tag36h11, id: 3, size_mm: 20.0}\n"
                        "  mm_per_px: 0.0852\n"
+                       "  rest_frames: [4, 40]\n"
                        "ambient_C: 23\n"
                        "sensing_model: /abs/model.json\n"
                        "actuator: act.yaml\n";
@@ -232,6 +233,7 @@ static void test_recording(void)
     check_true("tag", !strcmp(r.tag_family, "tag36h11") && r.tag_id == 3);
     check_near("tag size", r.tag_size_mm, 20, 0);
     check_near("mm/px", r.mm_per_px, 0.0852, 0);
+    check_true("rest frames", r.has_rest_frames && r.rest_frames[0] == 4 && r.rest_frames[1] == 40);
     check_near("ambient", r.ambient_C, 23, 0);
     check_near("actuator from file", r.actuator.offset_m, 0.5e-3, 1e-15);
     snprintf(want, sizeof want, "%s/act.yaml", dir);
@@ -286,6 +288,12 @@ static void test_recording_errors(void)
                 2, "log_zero");
     check_error("tag without size", "recording.yaml",
                 "video: v.mov\ncalibration:\n  apriltag: {id: 1}\nactuator: act.yaml\n", 3, "size_mm");
+    check_error("rest frames reversed", "recording.yaml",
+                "video: v.mov\ncalibration:\n  rest_frames: [9, 2]\nactuator: act.yaml\n", 3,
+                "FIRST <= LAST");
+    check_error("rest frames not whole", "recording.yaml",
+                "video: v.mov\ncalibration: {rest_frames: [1.5, 3]}\nactuator: act.yaml\n", 2,
+                "rest_frames");
     check_error("actuator file missing", "recording.yaml", "video: v.mov\n\nactuator: none.yaml\n", 3,
                 "not found");
     check_error("error inside inline actuator", "recording.yaml",

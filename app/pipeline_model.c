@@ -12,6 +12,7 @@
 #include "fit.h"
 #include "model.h"
 #include "score.h"
+#include "tracking.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -69,7 +70,11 @@ static int check_frames_in_log(const app_measured *m, const char *log_path, core
 static fit_frames frames_of(const app_measured *m)
 {
     const core_marker_table *t = m->markers;
-    fit_frames f = {m->n_frames, t->n_markers, t->time_s, m->current_A, t->x_mm, t->y_mm};
+    /* The tracker's rest window (still frames before the onset) bounds the
+     * frame M_fab is fitted to. */
+    long rest_last = m->calibration ? m->calibration->rest_last_frame : -1;
+    fit_frames f = {m->n_frames, t->n_markers, t->time_s, m->current_A, t->x_mm, t->y_mm,
+                    rest_last >= 0 ? (size_t)rest_last + 1 : 0};
     return f;
 }
 

@@ -82,6 +82,25 @@ static int decode_pass(capture_reader *rd, const capture_clock *clk, tracking_se
     return rc < 0 ? -1 : 0;
 }
 
+static int led_onset(app_measured *m, const char *video, sync_led_onset *led, core_error *err);
+
+/* The rest shape comes from the frames the recording names, else from the
+ * still frames before the LED's switch-on (found from the same decoding
+ * pass; without an onset, the sync stage reports why and the rest shape
+ * comes from the stillest early window). Warns when it fails its check. */
+static void choose_rest_frames(const core_recording *rec, app_measured *m,
+                               tracking_session *trk)
+{
+    long before = 0;
+    sync_led_onset led;
+    core_error led_err;
+    core_error_clear(&led_err);
+    if (!rec->has_rest_frames && led_onset(m, rec->video_path, &led, &led_err) == 0)
+        before = (long)floor(led.led_on_frame);
+    tracking_set_rest_window(trk, rec->has_rest_frames ? rec->rest_frames[0] : -1,
+                             rec->rest_frames[1], before);
+}
+
 int app_measure_video(const core_recording *rec, const char *out_dir, app_measured *m,
                       core_error *err)
 {
@@ -128,8 +147,10 @@ int app_measure_video_with(const core_recording *rec, const char *out_dir,
     if (capture_clock_check_size(m->clock, m->width_px, m->height_px, rec->video_path, warning,
                                  sizeof warning))
         fprintf(stderr, "smalab run: warning: %s\n", warning);
+    choose_rest_frames(rec, m, trk);
     if (tracking_finish(trk, &m->markers, m->calibration, err))
         goto done;
+    app_warn_self_check("smalab run", m->calibration);
     m->n_frames = m->markers->n_frames;
     for (size_t k = 0; k < m->n_frames; k++) /* until sync: NaN, never a guess */
         m->markers->time_s[k] = NAN;
@@ -253,4 +274,16 @@ int app_ensure_measured(const char *cmd, const core_recording *rec, const char *
     if (app_track_and_sync(rec, out, &err))
         return app_fail(cmd, &err);
     return 0;
+}
+
+void app_warn_self_check(const char *cmd, const tracking_calibration *cal)
+{
+    if (cal->self_check_ok)
+        return;
+    fprintf(stderr,
+            "%s: warning: the rest shape (frames %ld-%ld) fails the self-check: chord error "
+            "%.3g mm (tolerance %g), fit residual %.3g mm (tolerance %g); every beam-frame "
+            "coordinate is suspect (check markers_mm, the calibration, calibration.rest_frames)\n",
+            cmd, cal->rest_first_frame, cal->rest_last_frame, cal->rest_chord_error_mm,
+            TRACKING_CHORD_TOL_MM, cal->rest_fit_residual_mm, TRACKING_RESIDUAL_TOL_MM);
 }

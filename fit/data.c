@@ -168,6 +168,6 @@ void fit_recording_free(fit_recording *r)
 
 fit_frames fit_recording_frames(const fit_recording *r)
 {
-    fit_frames f = {r->n_frames, r->n_markers, r->time_s, r->current_A, r->x_mm, r->y_mm};
+    fit_frames f = {r->n_frames, r->n_markers, r->time_s, r->current_A, r->x_mm, r->y_mm, 0};
     return f;
 }

@@ -37,14 +37,16 @@ typedef struct fit_frames {
     const double *time_s;      /* per frame, from the sync zero, s (NaN: not synced) */
     const double *current_A;   /* per frame, the log over the exposure, A (NaN: outside) */
     const double *x_mm, *y_mm; /* tracked, beam frame, n_frames x n_markers (NaN: missing) */
+    size_t rest_end;           /* the rest frame lies before this frame (one past the
+                                  tracker's still rest window); 0: no bound */
 } fit_frames;
 
 /* The model's samples: one per frame with a time and a current. */
 typedef struct fit_prediction {
     size_t n_samples;
     size_t *frame_of_sample;        /* their frame indices */
-    size_t rest_frame;              /* last complete frame before the sync zero, else the
-                                       first complete one; (size_t)-1: none */
+    size_t rest_frame;              /* last complete frame before the sync zero (and before
+                                       rest_end), else the first complete one; (size_t)-1: none */
     double moment_fab_Nm;           /* unimorph: M_fab fitted to the rest frame */
     model_unimorph_result *beam;    /* beam actuators (else NULL) */
     model_linear_result *linear;    /* linear actuator (else NULL) */

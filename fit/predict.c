@@ -30,7 +30,7 @@ size_t fit_rest_frame(const fit_frames *f)
             continue;
         if (first == (size_t)-1)
             first = k;
-        if (f->time_s[k] < 0)
+        if (f->time_s[k] < 0 && (f->rest_end == 0 || k < f->rest_end))
             rest = k;
     }
     return rest != (size_t)-1 ? rest : first;

@@ -48,6 +48,7 @@ static tracking_session *open_tracker(const core_recording *rec, core_error *err
     tracking_config_defaults(&cfg);
     cfg.n_markers = rec->actuator.n_markers;
     cfg.markers_mm = rec->actuator.markers_mm;
+    cfg.stretching_wire = rec->actuator.type == CORE_ACTUATOR_LINEAR;
     cfg.tag_family = rec->tag_family;
     cfg.tag_id = rec->tag_id;
     cfg.tag_size_mm = rec->tag_size_mm;

@@ -194,7 +194,8 @@ static double chord_error_mm(const double *plane, const double *s_mm, size_t n)
     return worst;
 }
 
-int trk_beam_frame(core_marker_table *t, const double *markers_mm, const double *rest,
+int trk_beam_frame(core_marker_table *t, const double *markers_mm, int stretching_wire,
+                   const double *rest,
                    tracking_calibration *cal, core_error *err)
 {
     size_t n = t->n_markers, n_seen = 0, first = n;
@@ -225,8 +226,9 @@ int trk_beam_frame(core_marker_table *t, const double *markers_mm, const double 
     if (fit_rest_shape(seen, seen + 2 * n, n_seen, cal->origin_plane_mm, &cal->axis_plane_rad,
                        &kappa, &cal->rest_fit_residual_mm, &cal->axis_sigma_rad, err))
         goto done;
-    cal->rest_chord_error_mm = chord_error_mm(plane, markers_mm, n);
-    cal->self_check_ok = cal->rest_chord_error_mm <= TRACKING_CHORD_TOL_MM &&
+    /* A wire hangs stretched by its bias load: only a beam keeps its spacing. */
+    cal->rest_chord_error_mm = stretching_wire ? NAN : chord_error_mm(plane, markers_mm, n);
+    cal->self_check_ok = !(cal->rest_chord_error_mm > TRACKING_CHORD_TOL_MM) &&
                          cal->rest_fit_residual_mm <= TRACKING_RESIDUAL_TOL_MM;
     cal->plane_y_sign = 1;
     double side = tip_side(t, cal, rest);

@@ -29,8 +29,8 @@ typedef struct trk_work {
     struct trk_cv *cv;             /* OpenCV's scratch images (cv_shim.h) */
     struct trk_cv_component *comp; /* components of the last labelling */
     size_t cap_comp;
-    unsigned ring_hist[256];       /* background ring: counts of each value */
-    unsigned dev_hist[511];        /* ... and of 2 |value - median| */
+    unsigned ring_hist[256]; /* background ring: counts of each value */
+    unsigned dev_hist[511];  /* ... and of 2 |value - median| */
 } trk_work;
 
 void trk_work_free(trk_work *w);
@@ -42,16 +42,15 @@ void trk_work_free(trk_work *w);
  * region's first pixel.
  * Returns the number of blobs appended, or -1 on allocation failure. */
 int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int threshold,
-                     double min_area, double max_area, trk_blob *out, int max_out,
-                     trk_work *w);
+                     double min_area, double max_area, trk_blob *out, int max_out, trk_work *w);
 
 /* The refined sub-pixel position of one marker. */
 typedef struct trk_centroid {
-    double x, y;        /* px */
-    double sigma_px;    /* 1-sigma per-axis uncertainty, px */
-    double background;  /* DN */
-    double signal;      /* background-subtracted integrated intensity, DN·px */
-    int ok;             /* 0 when the window held no positive signal */
+    double x, y;       /* px */
+    double sigma_px;   /* 1-sigma per-axis uncertainty, px */
+    double background; /* DN */
+    double signal;     /* background-subtracted integrated intensity, DN·px */
+    int ok;            /* 0 when the window held no positive signal */
 } trk_centroid;
 
 /* Background-subtracted, intensity-weighted centroid in a soft circular
@@ -91,8 +90,8 @@ int trk_should_reverse(const core_marker_table *t, int width, int height);
 /* Fits the rest shape through the rest positions `rest` (2 x n px), fills
  * cal's origin/axis/y_sign/mm_per_px and self-check (cal->homography must
  * be set) and the table's x_mm, y_mm. */
-int trk_beam_frame(core_marker_table *t, const double *markers_mm, const double *rest,
-                   tracking_calibration *cal, core_error *err);
+int trk_beam_frame(core_marker_table *t, const double *markers_mm, int stretching_wire,
+                   const double *rest, tracking_calibration *cal, core_error *err);
 
 /* rest.c: which frames are at rest. */
 #define TRK_STILL_PX 0.5 /* a still frame: every marker within this of the rest window */

@@ -298,7 +298,7 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
     if (!rest)
         return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
     int rc = trk_rest_select(t, &s->rest_request, rest, &cal, err) ||
-             trk_beam_frame(t, s->markers_mm, rest, &cal, err);
+             trk_beam_frame(t, s->markers_mm, s->cfg.stretching_wire, rest, &cal, err);
     free(rest);
     if (rc)
         return -1;

@@ -92,6 +92,9 @@ typedef struct tracking_config {
     size_t n_markers;          /* markers on the beam (actuator markers_mm); 2 to 256 */
     const double *markers_mm;  /* arc-length position of each marker from the clamp, mm,
                                   strictly increasing */
+    int stretching_wire;       /* 1: the markers sit on a wire that stretches under its
+                                  load (a linear actuator): its rest span is not the
+                                  markers_mm spacing, so the chord self-check is skipped */
     /* Calibration: an AprilTag in the beam plane, else the fallback scale. */
     const char *tag_family;    /* "tag36h11", "tag25h9", "tag16h5", "tagStandard41h12"...;
                                   NULL or "" for no tag */
@@ -154,7 +157,7 @@ typedef struct tracking_calibration {
                                    (x(s), y(s) quadratic), mm */
     double rest_chord_error_mm; /* largest |chord between neighbouring rest markers -
                                    markers_mm spacing| (chords shorten by the rest bend,
-                                   well under this tolerance) */
+                                   well under this tolerance); NaN for a stretching wire */
     double axis_sigma_rad;      /* 1-sigma uncertainty of the clamp axis from the fit
                                    residual (least-squares tangent error at s = 0; NaN
                                    with 3 markers or fewer) */

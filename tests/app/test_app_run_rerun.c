@@ -162,7 +162,14 @@ static int scale_current(double factor)
 
 static void check_model_failure_names_inputs(void)
 {
+    /* x1000 (a log in mA) is refused at sync, before the model (docs/checks.md). */
     check_true("the log's current scaled by 1000", scale_current(1000) == 0);
+    check_true("the run is 1", run("run rec -o out") == 1);
+    check_true("sync names the channel and the limit",
+               check_file_has(dir, "stderr.txt", "not a current for this actuator"));
+    /* x3.9 (0.77 A) is plausible for the wire but drives the model past its
+     * jump conditions. */
+    check_true("the log's current scaled by 3.9", scale_current(3.9) == 0);
     check_true("the run is 1", run("run rec -o out") == 1);
     check_true("the model failed", check_file_has(dir, "stderr.txt", "model failed"));
     check_true("the message names the log and its channel",

@@ -83,7 +83,9 @@ static int detect_windows(tracking_session *s, const trk_image *im, double *pred
         int room = MAX_BLOBS - s->n_blobs;
         if (room <= 0)
             break;
-        if (h <= 0)
+        /* A marker not yet seen (hidden when the chain was found) has no
+         * prediction: it joins through the chain's re-acquisition. */
+        if (!(h > 0) || !isfinite(px) || !isfinite(py))
             continue;
         trk_blob *dst = s->blobs + s->n_blobs;
         int wx0 = (int)floor(px - h), wy0 = (int)floor(py - h);

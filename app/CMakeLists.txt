@@ -17,7 +17,13 @@ target_link_libraries(smalab_commands PRIVATE smalab_core smalab_capture smalab_
                       smalab_sync smalab_model smalab_sensing smalab_score smalab_plot
                       smalab_samples smalab_fit Threads::Threads)
 # The module's copies of the stage libraries stay private to it.
-target_link_options(smalab_commands PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+target_link_options(smalab_commands PRIVATE -Wl,--exclude-libs,ALL)
+# Every symbol resolved at link time, except in sanitizer builds: clang puts
+# the sanitizer runtime in the program only (the module finds it there when
+# loaded), so the module itself has undefined __asan_/__ubsan_ symbols.
+if(NOT SMALAB_SANITIZE AND NOT SMALAB_FUZZ)
+  target_link_options(smalab_commands PRIVATE -Wl,--no-undefined)
+endif()
 set_target_properties(smalab_commands PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY
                       ${SMALAB_MODULE_OUTPUT_DIR})
 

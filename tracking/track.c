@@ -252,6 +252,27 @@ int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int heigh
     return rc;
 }
 
+/* The error when no chain was ever found: the candidates seen and the best
+ * partial chain, with the first spacing that failed. */
+static int chain_not_found(const tracking_session *s, core_error *err)
+{
+    size_t n = s->cfg.n_markers, j = s->fail_j;
+    char best[256] = "", nearest[64] = "no candidate left";
+    if (!isnan(s->fail_nearest_px))
+        snprintf(nearest, sizeof nearest, "nearest candidate at %.1f px", s->fail_nearest_px);
+    if (s->partial_len > 0)
+        snprintf(best, sizeof best,
+                 "; the best chain has %zu of %zu, spacing of markers %zu-%zu expected %.1f px "
+                 "(%.4g mm at %.4g mm/px), %s",
+                 s->partial_len, n, j, j + 1, s->fail_expected_px,
+                 s->markers_mm[j + 1] - s->markers_mm[j], 1 / s->px_per_mm, nearest);
+    return core_error_set(err, CORE_EXIT_FAILURE,
+                          "no chain of %zu markers (markers_mm) in frames %ld-%ld (every 10th "
+                          "after the first 50): at most %d candidates (bright blobs) per "
+                          "frame%s (check markers_mm, the tag size, the threshold, the lighting)",
+                          n, s->first_init_try, s->last_init_try, s->most_blobs, best);
+}
+
 int tracking_finish(tracking_session *s, core_marker_table **markers_out,
                     tracking_calibration *cal_out, core_error *err)
 {
@@ -265,13 +286,7 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
                               s->tag_family, s->cfg.tag_id, s->n_fed - 1);
     size_t n = s->cfg.n_markers;
     if (s->first_init_try >= 0 && !s->initialised && s->last_seen[0] < 0)
-        return core_error_set(err, CORE_EXIT_FAILURE,
-                              "the chain of %zu markers (markers_mm) was never found in frames "
-                              "%ld-%ld (every 10th after the first 50): at most %d bright blob(s) per frame, none %zu forming a "
-                              "chain with the expected spacing at %.4g px/mm (check markers_mm, "
-                              "the calibration, the lighting)",
-                              n, s->first_init_try, s->last_init_try, s->most_blobs, n,
-                              s->px_per_mm);
+        return chain_not_found(s, err);
     core_marker_table *t = s->table;
     /* Marker 0 is the clamp end: the end that moves least (or, in a video
      * without motion, the end nearer the image border). With uneven spacing

@@ -16,17 +16,47 @@ double trk_turn_angle(double ax, double ay, double bx, double by)
     return atan2(ax * by - ay * bx, ax * bx + ay * by);
 }
 
+/* How far distance d is from gap_px, as a ratio >= 1 (NaN for NaN). */
+static double miss_ratio(double d, double gap_px)
+{
+    return fmax(d / gap_px, gap_px / d);
+}
+
+/* Keeps the longest partial chain for the error when no chain is complete:
+ * `len` markers found, the spacing `seg` (0-based, in the search's
+ * orientation `o`) failed, `nearest_px` the candidate distance nearest to
+ * the expected `gap_px` (NaN: no candidate left). */
+static void note_partial(tracking_session *s, size_t n, int o, size_t len, size_t seg,
+                         double gap_px, double nearest_px)
+{
+    double miss = miss_ratio(nearest_px, gap_px),
+           old_miss = miss_ratio(s->fail_nearest_px, s->fail_expected_px);
+    if (len < s->partial_len || (len == s->partial_len && !(miss < old_miss)))
+        return;
+    s->partial_len = len;
+    s->fail_j = o == 0 ? seg : n - 2 - seg;
+    s->fail_expected_px = gap_px;
+    s->fail_nearest_px = nearest_px;
+}
+
+/* Of distances a (NaN: none yet) and d, the one nearer (as a ratio) to gap_px. */
+static double nearer(double a, double d, double gap_px)
+{
+    return isnan(a) || miss_ratio(d, gap_px) < miss_ratio(a, gap_px) ? d : a;
+}
+
 /* Greedy extension of the chain starting with blobs a, b; `gap_px` are
- * the expected chord lengths. Returns the cost, or INFINITY. */
-static double extend_chain(const tracking_session *s, size_t n, const int *cand, int n_cand,
-                           const double *gap_px, int *chain)
+ * the expected chord lengths. Returns the cost, or INFINITY; with `o` >= 0
+ * (the whole chain searched in orientation o) a failure is noted. */
+static double extend_chain(tracking_session *s, size_t n, const int *cand, int n_cand,
+                           const double *gap_px, int *chain, int o)
 {
     double cost = 0, prev_turn = NAN;
     for (size_t k = 1; k + 1 < n; k++) {
         const trk_blob *a = &s->blobs[chain[k - 1]], *b = &s->blobs[chain[k]];
         double dx = b->x - a->x, dy = b->y - a->y;
         int best = -1;
-        double best_cost = INFINITY, best_turn = 0;
+        double best_cost = INFINITY, best_turn = 0, nearest = NAN;
         for (int i = 0; i < n_cand; i++) {
             int ci = cand[i];
             int used = 0;
@@ -36,7 +66,8 @@ static double extend_chain(const tracking_session *s, size_t n, const int *cand,
                 continue;
             const trk_blob *c = &s->blobs[ci];
             double ex = c->x - b->x, ey = c->y - b->y;
-            double ratio = sqrt(ex * ex + ey * ey) / gap_px[k];
+            double d = sqrt(ex * ex + ey * ey), ratio = d / gap_px[k];
+            nearest = nearer(nearest, d, gap_px[k]);
             if (ratio < 0.7 || ratio > 1.15)
                 continue;
             double turn = trk_turn_angle(dx, dy, ex, ey);
@@ -50,8 +81,11 @@ static double extend_chain(const tracking_session *s, size_t n, const int *cand,
                 best_turn = turn;
             }
         }
-        if (best < 0)
+        if (best < 0) {
+            if (o >= 0)
+                note_partial(s, n, o, k + 1, k, gap_px[k], nearest);
             return INFINITY;
+        }
         chain[k + 1] = best;
         cost += best_cost;
         prev_turn = best_turn;
@@ -97,7 +131,8 @@ static double find_chain(tracking_session *s, size_t n, const double *mm, int *c
     int n_cand = 0;
     for (int i = 0; i < s->n_blobs && n_cand < MAX_CHAIN_CANDIDATES; i++)
         cand[n_cand++] = i;
-    if ((size_t)n_cand < n)
+    int whole = n == s->cfg.n_markers; /* failures of the whole chain are noted */
+    if ((size_t)n_cand < n && !whole)
         return INFINITY;
     int *work = malloc(n * sizeof(int));
     double *gaps = malloc(2 * n * sizeof(double));
@@ -114,23 +149,28 @@ static double find_chain(tracking_session *s, size_t n, const double *mm, int *c
     double best = INFINITY;
     for (int o = 0; o < n_orient; o++) {
         const double *g = gaps + o * n;
+        double nearest = NAN; /* of all pairs, to the first spacing */
         for (int ia = 0; ia < n_cand; ia++)
             for (int ib = 0; ib < n_cand; ib++) {
                 if (ia == ib)
                     continue;
                 const trk_blob *a = &s->blobs[cand[ia]], *b = &s->blobs[cand[ib]];
-                double ratio = sqrt(trk_dist2(a->x, a->y, b->x, b->y)) / g[0];
+                double d = sqrt(trk_dist2(a->x, a->y, b->x, b->y)), ratio = d / g[0];
+                nearest = nearer(nearest, d, g[0]);
                 if (ratio < 0.7 || ratio > 1.15)
                     continue;
                 work[0] = cand[ia];
                 work[1] = cand[ib];
-                double c = extend_chain(s, n, cand, n_cand, g, work) + (ratio - 1) * (ratio - 1);
+                double c = extend_chain(s, n, cand, n_cand, g, work, whole ? o : -1) +
+                           (ratio - 1) * (ratio - 1);
                 if (c < best) {
                     best = c;
                     for (size_t k = 0; k < n; k++)
                         chain[k] = o == 0 ? work[k] : work[n - 1 - k];
                 }
             }
+        if (whole)
+            note_partial(s, n, o, n_cand > 0, 0, g[0], nearest);
     }
     free(work);
     free(gaps);

@@ -38,6 +38,12 @@ struct tracking_session {
     long first_init_try, last_init_try;
     long init_failures; /* consecutive frames the chain search failed */
     int most_blobs;
+    /* the longest partial chain the whole-chain search found (for the error
+     * when none is complete): its markers, the first spacing that failed
+     * (between markers fail_j and fail_j + 1, 0-based), its expected length
+     * and the candidate distance nearest to it, px */
+    size_t partial_len, fail_j;
+    double fail_expected_px, fail_nearest_px;
     double *pos, *vel;   /* N x 2: last position, velocity px/frame */
     long *last_seen;     /* frame index, -1 never */
     double *radius;      /* centroid window radius per marker, px */

@@ -149,6 +149,47 @@ static void check_sample(const char *smalab, const char *name, const char *durat
         printf("could not remove %s\n", dir);
 }
 
+/* Bad input: actuator.yaml's markers_mm says 6 mm from marker 6 on where
+ * the rendered beam has 10 mm (50 px at 0.2 mm/px). Exit 1, no
+ * markers.csv, and the error names the candidates, the best partial chain
+ * (7 markers) and the spacing that failed with its expected 30 px. */
+static void check_wrong_spacing(const char *smalab)
+{
+    char dir[256], cmd[1024], path[512], msg[1024] = "";
+    snprintf(dir, sizeof dir, "%s/smalab_track_spacing_%ld",
+             getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", (long)getpid());
+    snprintf(cmd, sizeof cmd,
+             "%s sample unimorph-step --duration 1 -o %s >/dev/null 2>&1 && sed -i "
+             "'s/^markers_mm: .*/markers_mm: [0, 10, 20, 30, 40, 50, 60, 66, 72, 78, 84]/' "
+             "%s/actuator.yaml", smalab, dir, dir);
+    if (!check_near("wrong spacing: sample and edit", run(cmd), 0, 0))
+        return;
+    snprintf(cmd, sizeof cmd, "%s track %s 2>%s/err.txt", smalab, dir, dir);
+    check_near("wrong spacing: smalab track exits 1", run(cmd), 1, 0);
+    snprintf(path, sizeof path, "%s/err.txt", dir);
+    FILE *f = fopen(path, "r");
+    while (f && fgets(msg, sizeof msg, f) && !strstr(msg, "no chain"))
+        ;
+    if (f)
+        fclose(f);
+    printf("-- %s", msg);
+    check_true("wrong spacing: names the candidates", strstr(msg, "at most 15 candidates") != NULL);
+    check_true("wrong spacing: names the best chain", strstr(msg, "has 7 of 11") != NULL);
+    check_true("wrong spacing: names the spacing",
+               strstr(msg, "markers 6-7 expected 30.0 px (6 mm at 0.2 mm/px)") != NULL);
+    const char *near = strstr(msg, "nearest candidate at ");
+    double near_px = near ? atof(near + strlen("nearest candidate at ")) : NAN;
+    /* Outside the accepted +15 % of 30 px, and no farther than the true
+     * 10 mm chord (50 px; a glint by the clamp may be nearer). */
+    check_true("wrong spacing: nearest candidate in (34.5, 50.5] px",
+               near_px > 34.5 && near_px <= 50.5);
+    snprintf(path, sizeof path, "%s/out/markers.csv", dir);
+    check_true("wrong spacing: no markers.csv", access(path, F_OK) != 0);
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    if (system(cmd) != 0)
+        printf("could not remove %s\n", dir);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -165,5 +206,6 @@ int main(int argc, char **argv)
     check_sample(argv[1], "unimorph-step", "3", "second-object,leave-frame,camera-lead=1.5", 0.1,
                  0.99);
     check_sample(argv[1], "unimorph-step", "2", "probe=0", 0.1, 0.99);
+    check_wrong_spacing(argv[1]);
     return check_exit_status();
 }

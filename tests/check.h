@@ -89,6 +89,16 @@ static inline int check_same_bytes(const char *a, const char *b)
     return same;
 }
 
+/* Runs `smalab ARGS` in folder `dir`, stdout and stderr to dir/stdout.txt
+ * and dir/stderr.txt; its exit status (-1 when it did not exit). */
+static inline int check_run_in(const char *dir, const char *smalab, const char *args)
+{
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "cd %s && %s %s >stdout.txt 2>stderr.txt", dir, smalab, args);
+    int ws = system(cmd);
+    return WIFEXITED(ws) ? WEXITSTATUS(ws) : -1;
+}
+
 /* The names in folder `dir` that hold ".tmp." (temporary files, hidden
  * ones too); 0 when the folder does not exist. */
 static inline int check_count_temporaries(const char *dir)

@@ -3,11 +3,9 @@
  * usage: test_app_run_errors PATH/TO/smalab */
 #include "check.h"
 
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 static const char *smalab;
@@ -19,13 +17,7 @@ static void write_file(const char *rel, const char *text)
 }
 
 /* Runs `smalab ARGS` in `dir`, stderr to dir/stderr.txt; the exit status. */
-static int run(const char *args)
-{
-    char cmd[2048];
-    snprintf(cmd, sizeof cmd, "cd %s && %s %s >stdout.txt 2>stderr.txt", dir, smalab, args);
-    int ws = system(cmd);
-    return WIFEXITED(ws) ? WEXITSTATUS(ws) : -1;
-}
+static int run(const char *args) { return check_run_in(dir, smalab, args); }
 
 static int stderr_has(const char *text)
 {
@@ -37,15 +29,7 @@ static int no_temporaries(const char *rel)
 {
     char path[512];
     snprintf(path, sizeof path, "%s/%s", dir, rel);
-    DIR *d = opendir(path);
-    if (!d)
-        return 1;
-    int clean = 1;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        clean &= strstr(e->d_name, ".tmp.") == NULL;
-    closedir(d);
-    return clean;
+    return check_count_temporaries(path) == 0;
 }
 
 int main(int argc, char **argv)

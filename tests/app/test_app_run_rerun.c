@@ -23,13 +23,7 @@
 static const char *smalab;
 static char dir[] = "/tmp/smalab-app-rerun-XXXXXX";
 
-static int run(const char *args)
-{
-    char cmd[2048];
-    snprintf(cmd, sizeof cmd, "cd %s && %s %s >stdout.txt 2>stderr.txt", dir, smalab, args);
-    int ws = system(cmd);
-    return WIFEXITED(ws) ? WEXITSTATUS(ws) : -1;
-}
+static int run(const char *args) { return check_run_in(dir, smalab, args); }
 
 static int exists(const char *rel)
 {

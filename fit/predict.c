@@ -10,10 +10,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Several thermal time constants of a 0.1 mm wire (spec §3.3: "pre-roll a
- * few seconds at the recorded initial current"). */
-#define PREROLL_S 5.0
-
 static int frame_complete(const fit_frames *f, size_t k)
 {
     for (size_t j = 0; j < f->n_markers; j++)
@@ -81,11 +77,11 @@ static int predict_beam(const core_actuator *a, double ambient_C, const fit_fram
     size_t r = p->rest_frame;
     if (a->type == CORE_ACTUATOR_UNIMORPH && r != (size_t)-1 && isfinite(f->time_s[r]) &&
         model_unimorph_fit_rest_moment(a, f->x_mm + r * f->n_markers, f->y_mm + r * f->n_markers,
-                                       drive, f->time_s[r], PREROLL_S, &opt, &p->moment_fab_Nm,
-                                       err))
+                                       drive, f->time_s[r], MODEL_PREROLL_S, &opt,
+                                       &p->moment_fab_Nm, err))
         return -1;
     opt.moment_fab_Nm = p->moment_fab_Nm;
-    opt.t0_s = times[0] - PREROLL_S;
+    opt.t0_s = times[0] - MODEL_PREROLL_S;
     return model_unimorph_simulate(a, drive, times, p->n_samples, &opt, &p->beam, err);
 }
 

@@ -738,6 +738,12 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
  * index), one row per time per marker, written atomically. */
 int model_unimorph_write_csv(const model_unimorph_result *r, const char *path, core_error *err);
 
+/* How long a model driven by a recording runs before its first frame, at
+ * that frame's current, s: several thermal time constants of a 0.1 mm wire,
+ * so the wire has settled under the floor current (spec §3.3: "pre-roll a
+ * few seconds at the recorded initial current"). */
+#define MODEL_PREROLL_S 5.0
+
 /* The fabrication moment M_fab (rest curvature M_fab/EJ) that makes the
  * dynamic model's settled rest state match a tracked rest frame (markers
  * x_mm, y_mm at a->markers_mm, beam frame). (2.26) fits the whole rest bend

@@ -8,10 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The same pre-roll as `smalab run` (spec §3.3): the wire settles under the
- * recorded initial current before the first frame. */
-static const double PREROLL_S = 5.0;
-
 const char *const SENSING_PHYSICS_NAMES[SENSING_N_PHYSICS] = {
     "model:tip_x_mm",     "model:tip_y_mm",   "model:tip_angle_deg",
     "model:temperature_C", "model:stress_MPa", "model:martensite_fraction",
@@ -99,7 +95,7 @@ int sensing_features_add_physics(sensing_features *f, const core_actuator *a, do
     /* No fabrication bend: the rest shape is left to the learned residual,
      * so that training and a camera-less prediction treat it alike. */
     opt.moment_fab_Nm = 0.0;
-    opt.t0_s = current->time_s[0] - PREROLL_S;
+    opt.t0_s = current->time_s[0] - MODEL_PREROLL_S;
     if (model_unimorph_simulate(a, &drive, current->time_s, n, &opt, &r, err)) {
         core_error_prefix(err, "%s: physics features: ", source);
         goto done;

@@ -44,6 +44,8 @@ typedef struct inputs {
     int n_fit, n_holdout; /* dirs[0..n_fit) fitted, then n_holdout held out */
     const char *params, *out;
     fit_options opt;
+    fit_param p[FIT_MAX_PARAMS]; /* -p (or the default set) parsed against recording 0 */
+    size_t np;
 } inputs;
 
 static int parse_int(const char *flag, const char *v, int lo, int hi, int *out)
@@ -101,14 +103,32 @@ static int parse_inputs(int argc, char **argv, inputs *in)
     return 0;
 }
 
+/* The parameters (-p, else the default set) against the first recording's
+ * actuator: checked before any recording is tracked, so a bad name or
+ * bound costs no decoding pass. */
+static int parse_params(inputs *in, const core_recording *rec)
+{
+    const char *list = in->params ? in->params : fit_default_params(rec->actuator.type);
+    core_error err;
+    core_error_clear(&err);
+    if (fit_params_parse(list, &rec->actuator, rec->ambient_C, in->p, &in->np, FIT_MAX_PARAMS,
+                         &err))
+        return app_fail(CMD, &err);
+    return 0;
+}
+
 /* Loads every recording, tracking and syncing those without outputs. */
-static int load_all(const inputs *in, core_recording *recs, fit_recording *fr, int *loaded)
+static int load_all(inputs *in, core_recording *recs, fit_recording *fr, int *loaded)
 {
     int n = in->n_fit + in->n_holdout;
     for (*loaded = 0; *loaded < n; (*loaded)++) {
         int i = *loaded, rc;
         if ((rc = app_load_recording(CMD, in->dirs[i], &recs[i])))
             return rc;
+        if (i == 0 && (rc = parse_params(in, &recs[0]))) {
+            core_recording_free(&recs[0]);
+            return rc;
+        }
         char out[4096];
         if ((rc = app_output_dir(CMD, recs[i].dir, NULL, out, sizeof out)) ||
             (rc = app_ensure_measured(CMD, &recs[i], out, 1))) {
@@ -216,13 +236,10 @@ static int write_outputs(const inputs *in, const core_recording *recs, const fit
 
 static int fit_main(const inputs *in, const core_recording *recs, const fit_recording *fr)
 {
-    const char *list = in->params ? in->params : fit_default_params(recs[0].actuator.type);
-    fit_param p[FIT_MAX_PARAMS];
-    size_t np = 0;
+    const fit_param *p = in->p;
+    size_t np = in->np;
     core_error err;
     core_error_clear(&err);
-    if (fit_params_parse(list, &fr[0].actuator, fr[0].ambient_C, p, &np, FIT_MAX_PARAMS, &err))
-        return app_fail(CMD, &err);
     const fit_recording *fitted[APP_MAX_INPUTS];
     for (int i = 0; i < in->n_fit; i++)
         fitted[i] = &fr[i];

@@ -68,6 +68,27 @@ int manifest_get_path(manifest_doc *d, yaml_node_t *n, const char *key, const ch
 int manifest_get_number_list(manifest_doc *d, yaml_node_t *n, const char *key, manifest_range r,
                              int increasing, double **out, size_t *count);
 
+/* The numeric key tables of actuator.yaml (actuator_keys.c): one per section. */
+typedef enum manifest_key_table {
+    MANIFEST_KEYS_SMA,     /* sma.*: core_sma_params */
+    MANIFEST_KEYS_BEAM,    /* beam.*: core_actuator */
+    MANIFEST_KEYS_TOP,     /* top-level numbers: core_actuator */
+    MANIFEST_KEYS_SEGMENT, /* segments[i].*: core_segment */
+} manifest_key_table;
+/* Reads node `v` as key `key` of `table` (named `prefix` + key in messages),
+ * checks its range and plausible range, and stores it in SI at its offset in
+ * the struct `base`. Returns 1 when set, 0 when `key` is not in the table,
+ * -1 on error (d->err set). */
+int manifest_set_number_key(manifest_doc *d, manifest_key_table table, void *base, const char *key,
+                            yaml_node_t *v, const char *prefix);
+/* Writes `extra` and the table's keys, comma separated, into `buf`. */
+void manifest_list_keys(char *buf, size_t cap, manifest_key_table table, const char *extra);
+/* How many markers the default layout (every 10 mm from the clamp) puts on a
+ * beam of `length_m`. */
+size_t manifest_default_marker_count(double length_m);
+/* Replaces the markers of `a` by the default layout; -1 when out of memory. */
+int manifest_set_default_markers(core_actuator *a);
+
 /* Reads an actuator mapping (a file's root or recording.yaml's inline
  * `actuator:`) into `a`, with defaults for every key not given. */
 int manifest_actuator_parse_map(manifest_doc *d, yaml_node_t *map, core_actuator *a);

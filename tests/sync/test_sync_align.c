@@ -91,6 +91,127 @@ static void test_hinge(void)
     free(y);
 }
 
+/* --- the (1 - cos) hinge against its direct definition ---------------- */
+
+/* The COSINE hinge as first written: every evaluation sums the SSE directly
+ * over all samples, in order (two cos per sample). sync_hinge_fit keeps
+ * only what the knee determines between evaluations and skips the samples
+ * left of the knee; it must give the same bits, so that sync.json and
+ * signals.csv stay byte-identical. The search is the same golden section. */
+typedef struct ref_cosine {
+    const double *t, *y;
+    size_t n;
+    double tau, w_best;
+} ref_cosine;
+
+static double ref_cosine_sse(const ref_cosine *c, double tau, double w, double *a_out,
+                             double *b_out)
+{
+    double s1 = 0, sxx = 0, sy = 0, sxy = 0, nn = (double)c->n;
+    for (size_t i = 0; i < c->n; i++) {
+        double x = c->t[i] > tau ? 1 - cos(w * (c->t[i] - tau)) : 0;
+        s1 += x;
+        sxx += x * x;
+        sy += c->y[i];
+        sxy += x * c->y[i];
+    }
+    double det = nn * sxx - s1 * s1;
+    if (!(det > 1e-300))
+        return INFINITY;
+    double a = (sxx * sy - s1 * sxy) / det, b = (nn * sxy - s1 * sy) / det, sse = 0;
+    for (size_t i = 0; i < c->n; i++) {
+        double x = c->t[i] > tau ? 1 - cos(w * (c->t[i] - tau)) : 0;
+        double e = c->y[i] - a - b * x;
+        sse += e * e;
+    }
+    *a_out = a;
+    *b_out = b;
+    return sse;
+}
+
+static double ref_golden(double (*f)(ref_cosine *, double), ref_cosine *c, double lo, double hi,
+                         int iterations, double *f_min)
+{
+    const double g = 0.6180339887498949;
+    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo), f1 = f(c, x1), f2 = f(c, x2);
+    for (int it = 0; it < iterations && hi - lo > 1e-12 * (1 + fabs(hi)); it++) {
+        if (f1 <= f2) {
+            hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo);
+            f1 = f(c, x1);
+        } else {
+            lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo);
+            f2 = f(c, x2);
+        }
+    }
+    double x = 0.5 * (lo + hi);
+    if (f_min)
+        *f_min = f(c, x);
+    return x;
+}
+
+static double ref_at_rate(ref_cosine *c, double w)
+{
+    double a, b;
+    return ref_cosine_sse(c, c->tau, w, &a, &b);
+}
+
+static double ref_w0;
+
+static double ref_profile(ref_cosine *c, double tau)
+{
+    double sse;
+    c->tau = tau;
+    c->w_best = ref_golden(ref_at_rate, c, 0.3 * ref_w0, 3 * ref_w0, 40, &sse);
+    return sse;
+}
+
+static void test_cosine_hinge_exact(void)
+{
+    size_t n = 1500;
+    double *t = malloc(n * sizeof *t), *y = malloc(n * sizeof *y);
+    const char *names[] = {"sine rise", "sine rise starting early", "ramp", "noise only"};
+    for (int c = 0; c < 4; c++) {
+        double knee = c == 1 ? 0.05 : 0.6;
+        for (size_t i = 0; i < n; i++) {
+            t[i] = (double)i * DT;
+            double u = t[i] - knee;
+            double rise = c == 2 ? 0.2 * u : 0.08 * (1 - cos(2 * M_PI * u / 9.6));
+            y[i] = 0.038 + (u > 0 && c != 3 ? rise : 0) + 1.5e-4 * rng_gauss();
+        }
+        core_error err;
+        core_error_clear(&err);
+        sync_hinge sm, fit;
+        char label[120];
+        snprintf(label, sizeof label, "cosine hinge fits: %s", names[c]);
+        check_true(label, sync_hinge_fit(t, y, n, SYNC_HINGE_SMOOTH, &sm, &err) == 0 &&
+                              sync_hinge_fit(t, y, n, SYNC_HINGE_COSINE, &fit, &err) == 0);
+        double span = t[n - 1] - sm.knee_s;
+        ref_w0 = sm.b > 0 && sm.c < 0 ? sqrt(-12 * sm.c / sm.b) : 1.0 / span;
+        ref_cosine r = {.t = t, .y = y, .n = n};
+        double lo = fmax(t[0], sm.knee_s - 0.3 * span), hi = sm.knee_s + 0.3 * span, a, b;
+        double tau = ref_golden(ref_profile, &r, lo, hi, 45, NULL);
+        ref_profile(&r, tau);
+        double sse = ref_cosine_sse(&r, tau, r.w_best, &a, &b);
+        snprintf(label, sizeof label,
+                 "cosine hinge, %s: knee, rate, floor, amplitude, rms bit-identical to the "
+                 "direct sums",
+                 names[c]);
+        check_true(label, fit.knee_s == tau && fit.c == r.w_best && fit.floor == a &&
+                              fit.b == b && fit.rms == sqrt(sse / (double)n));
+        if (c == 0)
+            check_near("cosine hinge knee, sine rise, noise 0.15 mA (s)", fit.knee_s, knee, 2e-3);
+    }
+    y[7] = NAN;
+    core_error err;
+    core_error_clear(&err);
+    sync_hinge fit;
+    check_true("hinge fit refuses a NaN sample, naming it",
+               sync_hinge_fit(t, y, n, SYNC_HINGE_COSINE, &fit, &err) != 0 &&
+                   strstr(err.message, "sample 7"));
+    free(t);
+    free(y);
+}
+
 static void test_waveform_start(double noise_A, double limit_s)
 {
     const struct {
@@ -352,6 +473,7 @@ static void test_log_gap(void)
 int main(void)
 {
     test_hinge();
+    test_cosine_hinge_exact();
     test_waveform_start(1.5e-4, 1e-3); /* what `smalab sample` writes */
     /* A 40 s sine leaves the floor so gently that 0.1 mA of noise hides its
      * first second: measured 0.9-2 ms (near the 1 ms goal); bounded at 3 ms. */

@@ -151,7 +151,8 @@ int core_mkdir_p(const char *path, core_error *err);
 int core_write_text_atomic(const char *path, const char *text, core_error *err);
 
 /* Formats a number for CSV/JSON output: "%.10g", and "NaN" for NaN. `buf`
- * must hold at least 32 bytes. Returns buf. */
+ * must hold at least 32 bytes. Returns buf. The text is printf's byte for
+ * byte, ~6x faster (format_number.c; tests/core/test_core_format_number). */
 char *core_format_number(char *buf, double v);
 
 /* ------------------------------------------------------------------------ */

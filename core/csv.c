@@ -34,8 +34,16 @@ void core_csv_number(core_csv_writer *w, double v)
 
 void core_csv_integer(core_csv_writer *w, long long v)
 {
+    char buf[24], *p = buf + sizeof buf; /* digits from the right: printf's %lld */
+    unsigned long long m = v < 0 ? 0ull - (unsigned long long)v : (unsigned long long)v;
+    *--p = '\0';
+    do
+        *--p = (char)('0' + m % 10);
+    while (m /= 10);
+    if (v < 0)
+        *--p = '-';
     separator(w);
-    fprintf(w->file.fp, "%lld", v);
+    fputs(p, w->file.fp);
 }
 
 void core_csv_text(core_csv_writer *w, const char *text)

@@ -120,15 +120,6 @@ int core_write_text_atomic(const char *path, const char *text, core_error *err)
     return core_atomic_commit(&f, err);
 }
 
-char *core_format_number(char *buf, double v)
-{
-    if (isnan(v))
-        snprintf(buf, 32, "NaN");
-    else
-        snprintf(buf, 32, "%.10g", v);
-    return buf;
-}
-
 int core_json_write(const char *path, const cJSON *root, core_error *err)
 {
     char *text = cJSON_Print(root);

@@ -226,13 +226,13 @@ static int centroid_with_sigma(const trk_image *im, double x, double y, double r
 trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
                                  const double *others, size_t n_others, trk_work *w)
 {
-    trk_centroid c = {x, y, NAN, NAN, 0, 0};
+    trk_centroid c = {x, y, NAN, NAN, 0, 0, 0};
     double bg, noise;
     if (ring_background(im, x, y, radius_px, others, n_others, w, &bg, &noise))
         return c;
     int pulled = centroid_with_sigma(im, x, y, radius_px, bg, noise, 0.0, others, n_others, &c);
     if (pulled < 0)
-        return (trk_centroid){x, y, NAN, NAN, 0, 0};
+        return (trk_centroid){x, y, NAN, NAN, 0, 0, 0};
     if (pulled) {
         /* Something dimmer than the marker touches it: weigh only the
          * spot's upper part (measured on a marker against a lit clamp

@@ -51,6 +51,8 @@ typedef struct trk_centroid {
     double background; /* DN */
     double signal;     /* background-subtracted integrated intensity, DN·px */
     int ok;            /* 0 when the window held no positive signal */
+    int crowded;       /* 1: a bright region that is no marker lay beside it (a glint):
+                          its light may lean on the centroid (set by trk_refine_marker) */
 } trk_centroid;
 
 /* Background-subtracted, intensity-weighted centroid in a soft circular
@@ -101,8 +103,14 @@ typedef struct trk_rest_request {
     size_t window;    /* frames of the stillest window */
 } trk_rest_request;
 /* Fills `rest` (2 x n px, each marker's median over the frames at rest) and
- * cal's rest_* fields; -1 with err (status 1) when no still window exists. */
-int trk_rest_select(const core_marker_table *t, const trk_rest_request *q, double *rest,
-                    tracking_calibration *cal, core_error *err);
+ * cal's rest_* fields; -1 with err (status 1) when no still window exists.
+ * `crowded` (n_frames x n_markers, NULL: none) marks detections with a bright
+ * non-marker region beside them: they are left out of a marker's median when
+ * it has enough clean frames at rest (TRK_REST_MIN_CLEAN), and out of the
+ * stillness test. */
+#define TRK_REST_MIN_CLEAN 3
+int trk_rest_select(const core_marker_table *t, const unsigned char *crowded,
+                    const trk_rest_request *q, double *rest, tracking_calibration *cal,
+                    core_error *err);
 
 #endif

@@ -5,8 +5,12 @@
  * TRK_STILL_PX of the stillest window there, else (no sync) the stillest
  * window of the recording's first quarter (from the first frame showing
  * most markers). Each marker's rest position is its median over those
- * frames in which it was seen; a marker never seen there (behind a probe)
- * is left out of the rest-shape fit. */
+ * frames in which it was seen, leaving out the frames where a bright
+ * non-marker region (a flickering glint) lay beside it whenever at least
+ * TRK_REST_MIN_CLEAN clean ones remain (a glint lit beside the clamp marker
+ * moved the beam frame's axis by 0.06 deg, 0.1 mm at the tip; without those
+ * frames 0.003 deg); a marker never seen there (behind a probe) is left out
+ * of the rest-shape fit. */
 #include "internal.h"
 
 #include <math.h>
@@ -20,14 +24,21 @@ static int cmp_double(const void *a, const void *b)
 }
 
 /* Median of marker j's x (axis 0) or y (axis 1) over frames [f0, f1] where
- * `use` (NULL: all) is set; NaN when never seen. `buf` holds f1 - f0 + 1. */
-static double median_of(const core_marker_table *t, size_t j, int axis, size_t f0, size_t f1,
-                        const unsigned char *use, double *buf)
+ * `use` (NULL: all) is set; NaN when never seen. A glint lit beside a
+ * marker pulls its centroid, and a flickering one is lit in most frames, so
+ * the median is taken over the marker's clean (not crowded) detections
+ * when there are at least TRK_REST_MIN_CLEAN of them. `buf` holds
+ * f1 - f0 + 1. */
+static double median_of(const core_marker_table *t, const unsigned char *crowded, size_t j,
+                        int axis, size_t f0, size_t f1, const unsigned char *use, double *buf)
 {
-    size_t n = t->n_markers, m = 0;
+    size_t n = t->n_markers, m = 0, clean = 0;
     const double *v = axis ? t->y_px : t->x_px;
     for (size_t f = f0; f <= f1; f++)
-        if ((!use || use[f]) && !isnan(v[f * n + j]))
+        clean += (!use || use[f]) && !isnan(v[f * n + j]) && !(crowded && crowded[f * n + j]);
+    for (size_t f = f0; f <= f1; f++)
+        if ((!use || use[f]) && !isnan(v[f * n + j]) &&
+            !(clean >= TRK_REST_MIN_CLEAN && crowded && crowded[f * n + j]))
             buf[m++] = v[f * n + j];
     if (!m)
         return NAN;
@@ -35,16 +46,19 @@ static double median_of(const core_marker_table *t, size_t j, int axis, size_t f
     return m % 2 ? buf[m / 2] : 0.5 * (buf[m / 2 - 1] + buf[m / 2]);
 }
 
-/* Largest distance of a seen marker from `ref` in frame f; INFINITY when
- * fewer than half the markers are seen (a frame that shows too little). */
-static double frame_spread(const core_marker_table *t, size_t f, const double *ref)
+/* Largest distance of a seen marker from `ref` in frame f (a crowded
+ * detection, pulled by a glint, says nothing of the beam's motion); INFINITY
+ * when fewer than half the markers are seen (a frame that shows too little). */
+static double frame_spread(const core_marker_table *t, const unsigned char *crowded, size_t f,
+                           const double *ref)
 {
     double worst = 0;
     size_t seen = 0;
     for (size_t j = 0; j < t->n_markers; j++) {
         double x = t->x_px[f * t->n_markers + j], y = t->y_px[f * t->n_markers + j];
         if (!isnan(x) && !isnan(ref[2 * j])) {
-            worst = fmax(worst, hypot(x - ref[2 * j], y - ref[2 * j + 1]));
+            if (!(crowded && crowded[f * t->n_markers + j]))
+                worst = fmax(worst, hypot(x - ref[2 * j], y - ref[2 * j + 1]));
             seen++;
         }
     }
@@ -61,20 +75,21 @@ static int frame_shows_most(const core_marker_table *t, size_t f)
 
 /* Each marker's median over the frames; 1 when enough markers were seen
  * to fit a rest shape (at least half of them, and 3), 0 otherwise. */
-static int medians(const core_marker_table *t, size_t f0, size_t f1, const unsigned char *use,
-                   double *buf, double *rest)
+static int medians(const core_marker_table *t, const unsigned char *crowded, size_t f0,
+                   size_t f1, const unsigned char *use, double *buf, double *rest)
 {
     size_t seen = 0, n = t->n_markers;
     for (size_t j = 0; j < n; j++) {
-        rest[2 * j] = median_of(t, j, 0, f0, f1, use, buf);
-        rest[2 * j + 1] = median_of(t, j, 1, f0, f1, use, buf);
+        rest[2 * j] = median_of(t, crowded, j, 0, f0, f1, use, buf);
+        rest[2 * j + 1] = median_of(t, crowded, j, 1, f0, f1, use, buf);
         seen += !isnan(rest[2 * j]);
     }
     return 2 * seen >= n && seen >= (n < 3 ? n : 3);
 }
 
-int trk_rest_select(const core_marker_table *t, const trk_rest_request *q, double *rest,
-                    tracking_calibration *cal, core_error *err)
+int trk_rest_select(const core_marker_table *t, const unsigned char *crowded,
+                    const trk_rest_request *q, double *rest, tracking_calibration *cal,
+                    core_error *err)
 {
     size_t nf = t->n_frames, n = t->n_markers;
     double *buf = malloc((nf + 1) * sizeof *buf);
@@ -87,7 +102,7 @@ int trk_rest_select(const core_marker_table *t, const trk_rest_request *q, doubl
     }
     if (q->first >= 0) { /* named by the recording */
         size_t f0 = (size_t)q->first, f1 = (size_t)q->last < nf ? (size_t)q->last : nf - 1;
-        if ((size_t)q->first >= nf || !medians(t, f0, f1, NULL, buf, rest)) {
+        if ((size_t)q->first >= nf || !medians(t, crowded, f0, f1, NULL, buf, rest)) {
             core_error_set(err, CORE_EXIT_FAILURE,
                            "calibration.rest_frames [%ld, %ld]: %s", q->first, q->last,
                            (size_t)q->first >= nf
@@ -101,7 +116,7 @@ int trk_rest_select(const core_marker_table *t, const trk_rest_request *q, doubl
         cal->rest_frames_used = f1 - f0 + 1;
         cal->rest_spread_px = 0;
         for (size_t f = f0; f <= f1; f++)
-            cal->rest_spread_px = fmax(cal->rest_spread_px, frame_spread(t, f, rest));
+            cal->rest_spread_px = fmax(cal->rest_spread_px, frame_spread(t, crowded, f, rest));
         rc = 0;
         goto done;
     }
@@ -120,11 +135,11 @@ int trk_rest_select(const core_marker_table *t, const trk_rest_request *q, doubl
     double best = INFINITY;
     size_t best_f = 0;
     for (size_t f = start; f + w <= end; f++) {
-        if (!medians(t, f, f + w - 1, NULL, buf, ref))
+        if (!medians(t, crowded, f, f + w - 1, NULL, buf, ref))
             continue;
         double spread = 0;
         for (size_t g = f; g < f + w; g++)
-            spread = fmax(spread, frame_spread(t, g, ref));
+            spread = fmax(spread, frame_spread(t, crowded, g, ref));
         if (spread < best) {
             best = spread;
             best_f = f;
@@ -149,11 +164,11 @@ int trk_rest_select(const core_marker_table *t, const trk_rest_request *q, doubl
         goto done;
     }
     /* Every frame of the range as still as that window joins it. */
-    medians(t, best_f, best_f + w - 1, NULL, buf, ref);
+    medians(t, crowded, best_f, best_f + w - 1, NULL, buf, ref);
     long first = -1, last = -1;
     size_t used = 0;
     for (size_t f = start; f < end; f++) {
-        use[f] = frame_spread(t, f, ref) <= TRK_STILL_PX;
+        use[f] = frame_spread(t, crowded, f, ref) <= TRK_STILL_PX;
         if (!use[f])
             continue;
         if (first < 0)
@@ -161,7 +176,7 @@ int trk_rest_select(const core_marker_table *t, const trk_rest_request *q, doubl
         last = (long)f;
         used++;
     }
-    medians(t, start, end - 1, use, buf, rest);
+    medians(t, crowded, start, end - 1, use, buf, rest);
     snprintf(cal->rest_method, sizeof cal->rest_method, "%s",
              q->before > 0 ? "still_before_onset" : "stillest_early_window");
     cal->rest_first_frame = first;
@@ -170,7 +185,7 @@ int trk_rest_select(const core_marker_table *t, const trk_rest_request *q, doubl
     cal->rest_spread_px = 0;
     for (size_t f = start; f < end; f++)
         if (use[f])
-            cal->rest_spread_px = fmax(cal->rest_spread_px, frame_spread(t, f, rest));
+            cal->rest_spread_px = fmax(cal->rest_spread_px, frame_spread(t, crowded, f, rest));
     rc = 0;
 done:
     free(buf);

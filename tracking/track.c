@@ -35,6 +35,7 @@ void tracking_destroy(tracking_session *s)
     free(s->others);
     trk_work_free(&s->work);
     core_marker_table_destroy(s->table);
+    free(s->crowded);
     free(s);
 }
 
@@ -231,7 +232,7 @@ int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int heigh
     if (calibrate_step(s, &im, err))
         return -1;
     size_t row = core_marker_table_append(s->table, NAN);
-    if (row == (size_t)-1)
+    if (row == (size_t)-1 || trk_crowded_grow(s))
         return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
     int rc = 0;
     if (s->scale_known) {
@@ -291,8 +292,15 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
     /* Marker 0 is the clamp end: the end that moves least (or, in a video
      * without motion, the end nearer the image border). With uneven spacing
      * the chain search already fixed the direction. */
-    if (trk_spacing_symmetric(s) && trk_should_reverse(t, s->width, s->height))
+    if (trk_spacing_symmetric(s) && trk_should_reverse(t, s->width, s->height)) {
         trk_reverse_markers(t);
+        for (size_t f = 0; f < t->n_frames; f++)
+            for (size_t j = 0; j < n / 2; j++) {
+                unsigned char *a = s->crowded + f * n + j, *b = s->crowded + f * n + n - 1 - j;
+                unsigned char c = *a;
+                *a = *b, *b = c;
+            }
+    }
     tracking_calibration cal;
     memset(&cal, 0, sizeof cal);
     if (s->tag_found) {
@@ -312,7 +320,7 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
     double *rest = malloc(2 * n * sizeof(double));
     if (!rest)
         return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
-    int rc = trk_rest_select(t, &s->rest_request, rest, &cal, err) ||
+    int rc = trk_rest_select(t, s->crowded, &s->rest_request, rest, &cal, err) ||
              trk_beam_frame(t, s->markers_mm, s->cfg.stretching_wire, rest, &cal, err);
     free(rest);
     if (rc)
@@ -327,5 +335,7 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
     *cal_out = cal;
     *markers_out = t;
     s->table = core_marker_table_create(n); /* the session keeps an empty one */
+    if (s->crowded)
+        memset(s->crowded, 0, s->crowded_rows * n);
     return 0;
 }

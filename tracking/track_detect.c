@@ -89,6 +89,7 @@ trk_centroid trk_refine_marker(tracking_session *s, const trk_image *im, size_t 
         s->others[2 * n_others + 1] = pts[2 * k + 1];
         n_others++;
     }
+    size_t n_markers_near = n_others;
     /* Bright things detected beside the marker (a glint split off it) are
      * excluded centres too; its own region is the one at (x, y). */
     double own = 0.8 * s->radius[j];
@@ -112,7 +113,9 @@ trk_centroid trk_refine_marker(tracking_session *s, const trk_image *im, size_t 
         s->others[2 * n_others + 1] = cy;
         n_others++;
     }
-    return trk_refine_centroid(im, x, y, s->radius[j], s->others, n_others, &s->work);
+    trk_centroid c = trk_refine_centroid(im, x, y, s->radius[j], s->others, n_others, &s->work);
+    c.crowded = n_others > n_markers_near;
+    return c;
 }
 
 double trk_dist2(double ax, double ay, double bx, double by)
@@ -127,4 +130,23 @@ void trk_record(tracking_session *s, size_t row, size_t j, const trk_centroid *c
     t->x_px[i] = c->x;
     t->y_px[i] = c->y;
     t->quality[i] = c->sigma_px;
+    if (row < s->crowded_rows)
+        s->crowded[i] = (unsigned char)c->crowded;
+}
+
+int trk_crowded_grow(tracking_session *s)
+{
+    size_t rows = s->table->n_frames, n = s->cfg.n_markers;
+    if (rows <= s->crowded_rows)
+        return 0;
+    size_t cap = s->crowded_rows ? 2 * s->crowded_rows : 256;
+    while (cap < rows)
+        cap *= 2;
+    unsigned char *p = realloc(s->crowded, cap * n);
+    if (!p)
+        return -1;
+    memset(p + s->crowded_rows * n, 0, (cap - s->crowded_rows) * n);
+    s->crowded = p;
+    s->crowded_rows = cap;
+    return 0;
 }

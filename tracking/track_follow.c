@@ -227,6 +227,13 @@ static void shift_numbers(tracking_session *s, size_t row, int up, double *now)
             else
                 memmove(v, v + 1, (n - 1) * sizeof *v), v[n - 1] = NAN;
         }
+    for (size_t r = (size_t)s->init_row; r <= row; r++) {
+        unsigned char *v = s->crowded + r * n;
+        if (up)
+            memmove(v + 1, v, n - 1), v[0] = 0;
+        else
+            memmove(v, v + 1, n - 1), v[n - 1] = 0;
+    }
     double *pairs[3] = {s->pos, s->vel, now};
     for (int a = 0; a < 3; a++) {
         double *v = pairs[a], x = up ? v[2 * (n - 1)] : v[0], y = up ? v[2 * n - 1] : v[1];

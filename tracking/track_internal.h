@@ -57,6 +57,9 @@ struct tracking_session {
     size_t complete_frames;
     trk_rest_request rest_request; /* where the rest shape comes from */
     core_marker_table *table;
+    unsigned char *crowded; /* table-shaped (row x marker): trk_centroid.crowded of each
+                               detection, for the rest shape */
+    size_t crowded_rows;    /* rows allocated in `crowded` */
 };
 
 /* track.c */
@@ -77,6 +80,8 @@ trk_centroid trk_refine_marker(tracking_session *s, const trk_image *im, size_t 
 double trk_dist2(double ax, double ay, double bx, double by);
 /* Stores marker j's refined position in table row `row`. */
 void trk_record(tracking_session *s, size_t row, size_t j, const trk_centroid *c);
+/* Grows `crowded` to the table's rows (new rows clean); -1 when out of memory. */
+int trk_crowded_grow(tracking_session *s);
 
 /* track_chain.c */
 double trk_turn_angle(double ax, double ay, double bx, double by);

@@ -69,7 +69,8 @@
  *      clamp end; in a video without motion, the end nearer the image
  *      border; with uneven spacing, the spacing decides); the rest shape
  *      (each marker's median over the frames at rest: tracking_set_rest_window,
- *      tracking/rest.c) is fitted by x(s), y(s) quadratic in
+ *      tracking/rest.c; detections with a glint or other bright non-marker
+ *      region beside them are left out when the marker has clean ones) is fitted by x(s), y(s) quadratic in
  *      the arc length s of markers_mm (a constant-curvature arc to second
  *      order); the origin is that fit at s = 0 and the x axis its tangent at
  *      s = 0 (not the chord); y points to the side the tip moves to.

@@ -16,6 +16,9 @@ typedef struct eval {
     size_t n_markers;
     double ss_px, max_px, ss_mm;
     size_t found, rows, swaps, visible, hidden_reported;
+    long onset;          /* truth's led_on_frame: the frames before it are at rest */
+    double ss_mm_rest;   /* beam-frame squared error over the detections at rest */
+    size_t found_rest;
 } eval;
 
 /* truth.json's `visible` (disturbed samples only; absent: every marker). */
@@ -65,6 +68,10 @@ static int on_row(void *user, size_t line, size_t n_fields, const char *const *f
         e->max_px = d;
     double dm = hypot(xm - item(fr, "x_mm", j), ym - item(fr, "y_mm", j));
     e->ss_mm += dm * dm;
+    if (f < e->onset) {
+        e->ss_mm_rest += dm * dm;
+        e->found_rest++;
+    }
     return 0;
 }
 
@@ -105,14 +112,16 @@ static void check_sample(const char *smalab, const char *name, const char *durat
     if (check_true(label, truth && cal)) {
         eval e = {cJSON_GetObjectItem(truth, "frames"),
                   (size_t)cJSON_GetArraySize(cJSON_GetObjectItem(truth, "markers_mm")), 0, 0, 0,
-                  0, 0, 0, 0, 0};
+                  0, 0, 0, 0, 0,
+                  (long)cJSON_GetObjectItem(truth, "led_on_frame")->valuedouble, 0, 0};
         snprintf(path, sizeof path, "%s/out/markers.csv", dir);
         core_csv_read(path, on_row, &e, &err);
         double mm_per_px = cJSON_GetObjectItem(truth, "mm_per_px")->valuedouble;
         size_t expected = (size_t)cJSON_GetArraySize(e.frames) * e.n_markers;
         printf("-- %s: %zu detections of %zu visible (%zu rows), RMS %.4f px, max %.4f px, "
-               "beam RMS %.4f mm\n", name, e.found, e.visible, expected,
-               sqrt(e.ss_px / e.found), e.max_px, sqrt(e.ss_mm / e.found));
+               "beam RMS %.4f mm (%.4f mm at rest, frames 0-%ld)\n", name, e.found, e.visible,
+               expected, sqrt(e.ss_px / e.found), e.max_px, sqrt(e.ss_mm / e.found),
+               sqrt(e.ss_mm_rest / e.found_rest), e.onset - 1);
         snprintf(label, sizeof label, "%s: rows = frames x markers", name);
         check_near(label, (double)e.rows, (double)expected, 0);
         snprintf(label, sizeof label, "%s: visible markers detected (fraction)", name);
@@ -141,6 +150,11 @@ static void check_sample(const char *smalab, const char *name, const char *durat
                    cJSON_GetObjectItem(truth, "axis_angle_rad")->valuedouble, 2e-3);
         snprintf(label, sizeof label, "%s: beam-frame RMS error (mm, <= 0.5 px)", name);
         check_below(label, sqrt(e.ss_mm / e.found), 0.5 * mm_per_px);
+        /* issue #14's goal at rest, with a glint lit beside the clamp
+         * marker too (its crowded detections stay out of the rest shape) */
+        snprintf(label, sizeof label, "%s: beam-frame RMS error at rest (mm)", name);
+        if (mm_per_px < 0.5)
+            check_below(label, sqrt(e.ss_mm_rest / e.found_rest), 0.05);
     }
     cJSON_Delete(truth);
     cJSON_Delete(cal);

@@ -8,8 +8,8 @@
  *   second_object  a marker-like reflective disc one marker spacing from
  *                  the beam's middle, on the side it bends to;
  *   leave_frame    the view shifted so that the tip marker leaves the top
- *                  edge at the largest bend (sample.c moves the origin);
- *   camera_lead_s  the camera started that long before the LED (sample.c). */
+ *                  edge at the largest bend (plan.c moves the origin);
+ *   camera_lead_s  the camera started that long before the LED (plan.c). */
 #include "samples_internal.h"
 
 #include <math.h>

@@ -234,6 +234,11 @@ void app_modelled_free(app_modelled *md);
 int app_sensing_run(const core_recording *rec, const char *out_dir, double *flagged_share,
                     core_error *err);
 
+/* A hybrid model runs its own actuator's physics: a recording of another
+ * actuator type is refused (status 2, naming both types) before anything is
+ * run or written; a model that does not load fails with its own error. */
+int app_sensing_check(const char *model_path, const core_recording *rec, core_error *err);
+
 /* OUT/plots/sensing.png: the prediction in OUT/sensing.csv vs the tracked tip. */
 int app_plot_sensing(const core_recording *rec, const char *out_dir, const app_measured *m,
                      core_error *err);

@@ -127,6 +127,11 @@ static int run_one(const app_args *a, const app_run_options *opt, int i, char *w
         core_recording_free(&rec);
         return app_fail("run", &err);
     }
+    if (rec.sensing_model_path[0] && app_sensing_check(rec.sensing_model_path, &rec, &err)) {
+        snprintf(why, cap, "sensing: %s", err.message);
+        core_recording_free(&rec);
+        return app_fail("run", &err);
+    }
     static app_run_summary sum; /* large: not on the stack */
     memset(&sum, 0, sizeof sum);
     snprintf(sum.recording, sizeof sum.recording, "%s", dir);

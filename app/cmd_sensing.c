@@ -232,30 +232,6 @@ static int train(int argc, char **argv)
     return rc;
 }
 
-static const char *type_name(core_actuator_type t)
-{
-    return t == CORE_ACTUATOR_LINEAR ? "linear" : t == CORE_ACTUATOR_UNIMORPH ? "unimorph" : "series";
-}
-
-/* A hybrid model runs its own actuator's physics: a recording of another
- * actuator type is refused (status 2) before anything is written. */
-static int check_actuator(const char *model_path, const core_recording *rec, core_error *err)
-{
-    sensing_model *m = sensing_model_load(model_path, err);
-    if (!m)
-        return -1;
-    const core_actuator *a = sensing_model_actuator(m);
-    int rc = 0;
-    if (a && a->type != rec->actuator.type)
-        rc = core_error_set(err, CORE_EXIT_USAGE,
-                            "%s: the hybrid sensing model's feature model:* needs a %s actuator, "
-                            "the recording's is %s", rec->manifest_path,
-                            type_name(a->type),
-                            type_name(rec->actuator.type));
-    sensing_model_destroy(m);
-    return rc;
-}
-
 /* Splits one CSV line of numbers in place at commas (no quoting: the stream
  * carries numbers and a header of plain names); returns the field count. */
 static size_t split_fields(char *line, char **fields, size_t max)
@@ -381,7 +357,7 @@ static int predict(int argc, char **argv)
         snprintf(signals, sizeof signals, "%s/signals.csv", out);
         snprintf(sensing_csv, sizeof sensing_csv, "%s/sensing.csv", out);
         double flagged = NAN;
-        if (check_actuator(a.positional[0], &rec, &err) ||
+        if (app_sensing_check(a.positional[0], &rec, &err) ||
             sensing_predict_file(a.positional[0], signals, sensing_csv, &flagged, &err))
             rc = app_fail(cmd, &err);
         else

@@ -27,6 +27,27 @@ int app_sensing_run(const core_recording *rec, const char *out_dir, double *flag
     return 0;
 }
 
+static const char *type_name(core_actuator_type t)
+{
+    return t == CORE_ACTUATOR_LINEAR ? "linear" : t == CORE_ACTUATOR_UNIMORPH ? "unimorph" : "series";
+}
+
+int app_sensing_check(const char *model_path, const core_recording *rec, core_error *err)
+{
+    sensing_model *m = sensing_model_load(model_path, err);
+    if (!m)
+        return -1;
+    const core_actuator *a = sensing_model_actuator(m);
+    int rc = 0;
+    if (a && a->type != rec->actuator.type)
+        rc = core_error_set(err, CORE_EXIT_USAGE,
+                            "%s: the hybrid sensing model %s: its feature model:* needs a %s "
+                            "actuator, the recording's is %s", rec->manifest_path, model_path,
+                            type_name(a->type), type_name(rec->actuator.type));
+    sensing_model_destroy(m);
+    return rc;
+}
+
 /* The tracked tip (last marker) and tip angle (direction of the last two
  * markers, degrees), as sensing defines its targets. */
 static int tracked_tip(const core_marker_table *t, double **x, double **y, double **angle)

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 static const char *smalab;
 static char base[] = "/tmp/smalab-app-sensing-XXXXXX";
@@ -103,6 +104,24 @@ int main(int argc, char **argv)
     char cmd[1200];
     snprintf(cmd, sizeof cmd, "grep -q '^| sensing | done |' %s/out/report.md", step);
     check_true("report.md: sensing done", system(cmd) == 0);
+    /* A hybrid model trained on a unimorph, named by a linear recording:
+     * refused before tracking (exit 2, no markers.csv), naming both types. */
+    char lin[600];
+    snprintf(lin, sizeof lin, "%s/linear-step", base);
+    check_true("sample linear", run("sample linear-step -o %s %s", lin, opts) == 0);
+    snprintf(path, sizeof path, "%s/recording.yaml", lin);
+    if ((fp = fopen(path, "a"))) {
+        fprintf(fp, "sensing_model: %s/model\n", base);
+        fclose(fp);
+    }
+    snprintf(path, sizeof path, "%s/stderr.txt", base);
+    remove(path);
+    check_true("run: another actuator type -> exit 2", run("run %s%s", lin, "") == 2);
+    snprintf(cmd, sizeof cmd, "grep -q 'needs a unimorph actuator, the recording.s is linear' %s",
+             path);
+    check_true("run: the message names both actuator types", system(cmd) == 0);
+    snprintf(path, sizeof path, "%s/out/markers.csv", lin);
+    check_true("run: nothing tracked", access(path, F_OK) != 0);
     int status = check_exit_status();
     snprintf(cmd, sizeof cmd, "%s -rf %s", status ? "echo kept" : "rm", base);
     if (system(cmd) != 0)

@@ -1,678 +1,11 @@
 /* unimorph_dynamic.c — the dynamic Cosserat unimorph coupled monolithically
  * to the hybrid SMA model (spec §2.13-2.14): one KINSOL solve per time step
  * on z = (n1(0), n2(0), m(0), sigma, T). */
-#include "beam_internal.h"
-#include "model.h"
+#include "unimorph_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* BDF-alpha history of one scalar (3.42). */
-typedef struct scalar_hist {
-    double h1, h2, hr; /* y(i-1), y(i-2), y_t(i-1) */
-} scalar_hist;
-
-static double hist_rate(const model_cosserat *r, const scalar_hist *h, double y)
-{
-    return r->c0 * y + r->c1 * h->h1 + r->c2 * h->h2 + r->d1 * h->hr;
-}
-
-static void hist_push(const model_cosserat *r, scalar_hist *h, double y)
-{
-    double y_t = hist_rate(r, h, y);
-    h->h2 = h->h1;
-    h->h1 = y;
-    h->hr = y_t;
-}
-
-static void hist_rest(scalar_hist *h, double y)
-{
-    h->h1 = h->h2 = y;
-    h->hr = 0.0;
-}
-
-enum { H_T, H_SIGMA, H_XI, H_WORK, N_HIST }; /* per wire group */
-#define SIGMA_SCALE 1e8 /* Pa: KINSOL's unknowns are O(1) */
-#define TEMP_SCALE 10.0 /* °C */
-#define MAX_GROUPS CORE_ACTUATOR_MAX_WIRE_GROUPS /* wire groups (wiring: per_segment) */
-#define MAX_HOLDERS (CORE_ACTUATOR_MAX_HOLDERS + 1) /* wire points: the holders and the tip anchor */
-#define MAX_Z (3 + 2 * MAX_GROUPS + MAX_HOLDERS)
-
-/* One wire group with its own hybrid SMA state: the whole wire (unimorph, or
- * one continuous series wire), or one segment's group (wiring: per_segment,
- * spec §4.3 alternative), anchored at both ends of its span. */
-typedef struct wire_group {
-    double s0, s1;           /* span along the beam */
-    double h;                /* constant signed offset (per-segment groups, unimorph) */
-    double l0;               /* unstrained length of one run */
-    double eps_step;         /* wire strain of the last committed step */
-    model_sma_mode mode;
-    double xi0;
-    scalar_hist hist[N_HIST];
-    double h_c;              /* convection coefficient over the span (lagged one step) */
-    double eps, area, xi, T, sigma, W; /* the last residual evaluation */
-} wire_group;
-
-typedef struct unimorph {
-    model_cosserat *rod;
-    model_sma_params sp;
-    double h, d0, lb;
-    int runs;
-    const core_segment *seg; /* series wire (spec §4.3): segments, or NULL */
-    size_t n_seg;
-    int cut;                 /* the wire acts through the section cut of §4.1 inside the
-                                rod (series, or glued holders), not as a tip moment */
-    int per_segment;         /* one wire group per segment (wiring: per_segment) */
-    /* glued holders (§4.2 "Offset"): the wire path in pieces between the nodes and the
-     * segment junctions, [piece_s[i], piece_s[i+1]] with h and h_s at the midpoint */
-    size_t n_piece;
-    double *piece_s, *piece_h, *piece_hs;
-    size_t n_groups;
-    wire_group g[MAX_GROUPS];
-    size_t nh;               /* discrete holders: wire points (rod->nh), 0 for none */
-    double phi_ok[MAX_HOLDERS]; /* the chord angles of the last committed step */
-    scalar_hist tip;         /* tip angle history (local error control) */
-    double current_A;        /* the same current through every group (in series) */
-    beam_newton nw;
-    size_t nz;               /* unknowns: n1(0), n2(0), m(0), (sigma, T) per group, then
-                                the chord angles with discrete holders */
-    double tol;
-    int naive;        /* baseline: cold start, fresh Jacobian */
-    double z_last[MAX_Z]; /* unknowns of the last residual evaluation */
-    double z_prev[2][MAX_Z]; /* solutions of the last two steps (predictor) */
-    int n_prev;
-    double z_init[MAX_Z]; /* the initial state's unknowns (cold start) */
-    double rod_ok[3];     /* the rod's scaled clamp unknowns of the last solution: a failed
-                             solve leaves its last trial (maybe NaN) in the rod */
-} unimorph;
-
-static double wire_area(const unimorph *u, double eps)
-{
-    double d = u->d0 * (1.0 - u->sp.mat.nu_P * eps); /* d = d0 (1 - nu_P eps) */
-    return M_PI * d * d / 4.0;
-}
-
-/* The run length along glued holders (§4.1): l_run = int |p_s| ds with
- * p_s = R [1 - h u3, h_s], piece by piece as sqrt((ds - h d theta)^2 + (h_s ds)^2),
- * the midpoint rule in h of int h d theta (exact for a constant h), over the
- * pieces inside [s0, s1]. */
-static double glued_run_length(const unimorph *u, double s0, double s1)
-{
-    double l = 0.0, th0 = 0.0;
-    size_t i = 0;
-    while (i < u->n_piece && u->piece_s[i + 1] <= s0 + 1e-12)
-        i++;
-    if (i < u->n_piece)
-        th0 = cosserat_theta_at(u->rod, u->piece_s[i]);
-    for (; i < u->n_piece && u->piece_s[i] < s1 - 1e-12; i++) {
-        double ds = u->piece_s[i + 1] - u->piece_s[i];
-        double th1 = cosserat_theta_at(u->rod, u->piece_s[i + 1]);
-        l += hypot(ds - u->piece_h[i] * (th1 - th0), u->piece_hs[i] * ds);
-        th0 = th1;
-    }
-    return l;
-}
-
-/* The pieces of glued_run_length: the nodes and the segment junctions. */
-static int glued_pieces(unimorph *u, const model_cosserat_params *cp)
-{
-    size_t nodes = cp->nodes, cap = nodes + u->n_seg + 1;
-    u->piece_s = malloc(cap * sizeof *u->piece_s);
-    u->piece_h = malloc(cap * sizeof *u->piece_h);
-    u->piece_hs = malloc(cap * sizeof *u->piece_hs);
-    if (!u->piece_s || !u->piece_h || !u->piece_hs)
-        return -1;
-    double ds = u->lb / (double)(nodes - 1), end = 0.0;
-    size_t n = 0, k = 0;
-    for (size_t i = 0; i + 1 < u->n_seg; i++) {
-        end += u->seg[i].length_m;
-        for (; k < nodes && ds * (double)k < end - 1e-9 * ds; k++)
-            u->piece_s[n++] = ds * (double)k;
-        if (!(k < nodes && fabs(ds * (double)k - end) <= 1e-9 * ds))
-            u->piece_s[n++] = end; /* a junction between nodes */
-    }
-    for (; k < nodes; k++)
-        u->piece_s[n++] = ds * (double)k;
-    u->piece_s[n - 1] = u->lb;
-    u->n_piece = n - 1;
-    for (size_t i = 0; i < u->n_piece; i++) {
-        double mid = 0.5 * (u->piece_s[i] + u->piece_s[i + 1]);
-        u->piece_h[i] = model_beam_wire_offset(&cp->holders, cp->profile, cp->n_profile,
-                                               u->seg, u->n_seg, u->h, mid, &u->piece_hs[i]);
-    }
-    return 0;
-}
-
-/* The run length of wire group g (§2.13): l_b - h theta(L) for one group at
- * constant offset; for a continuous series wire l_b - sum_k h_k (theta(end_k) -
- * theta(start_k)) (spec §4.3; the constant crossing length is left out, it
- * only shifts l0); a per-segment group (s1 - s0) - h (theta(s1) - theta(s0));
- * along glued holders glued_run_length. */
-static double wire_run_length(const unimorph *u, const wire_group *g, double tip_theta)
-{
-    if (u->nh) { /* discrete holders: the chords sum |P_{j+1} - P_j| (§4.2) */
-        const double *P = u->rod->hP;
-        double l = 0.0;
-        for (size_t j = 0; j < u->nh; j++)
-            l += hypot(P[2 * j + 2] - P[2 * j], P[2 * j + 3] - P[2 * j + 1]);
-        return l;
-    }
-    if (u->n_piece)
-        return glued_run_length(u, g->s0, g->s1);
-    if (u->per_segment) {
-        double th0 = cosserat_theta_at(u->rod, g->s0), th1 = cosserat_theta_at(u->rod, g->s1);
-        return (g->s1 - g->s0) - g->h * (th1 - th0);
-    }
-    if (!u->n_seg)
-        return u->lb - u->h * tip_theta;
-    double l = u->lb, s0 = 0.0, th0 = 0.0;
-    for (size_t i = 0; i < u->n_seg; i++) {
-        double s1 = i + 1 == u->n_seg ? u->lb : s0 + u->seg[i].length_m;
-        double th1 = cosserat_theta_at(u->rod, s1);
-        l -= u->seg[i].side * u->seg[i].offset_m * (th1 - th0);
-        s0 = s1, th0 = th1;
-    }
-    return l;
-}
-
-/* The wire's tip moment: (3.46) for one group at constant offset; none
- * for a series wire, whose section cut (§4.1) acts inside the rod through
- * rod->wire_T (set before the shooting pass). */
-static double wire_tip_moment(const unimorph *u, double tension_N)
-{
-    return u->cut ? 0.0 : tension_N * u->h; /* (3.46) */
-}
-
-/* Hands the groups' tensions to the rod's section cut (§4.1) before a pass;
- * `eps` of each group gives its area. */
-static void set_cut_tensions(unimorph *u, const double *sigma, const double *eps)
-{
-    if (u->per_segment) {
-        for (size_t k = 0; k < u->n_groups; k++)
-            u->rod->group_T[k] = u->runs * sigma[k] * wire_area(u, eps[k]);
-    } else if (u->cut) {
-        u->rod->wire_T = u->runs * sigma[0] * wire_area(u, eps[0]);
-    }
-}
-
-/* (3.13) solved for dT/dt, per unit wire volume, with the Delta-l power
- * term W = sigma A eps l0 (spec §2.6); l = l_run, the lumped wire. */
-static double heat_rate(const unimorph *u, const wire_group *g, double T, double xi, double xi_t,
-                        double W_t, double eps, double A, double l_run)
-{
-    const core_sma_params *m = &u->sp.mat;
-    double d = u->d0 * (1.0 - m->nu_P * eps);
-    double joule = model_sma_resistivity(&u->sp, xi, T) * u->current_A * u->current_A / (A * A);
-    double convection = g->h_c * M_PI * d * (T - u->sp.ambient_C) / A;
-    double latent = m->rho_kg_m3 * m->latent_J_kg * xi_t;
-    double work = W_t / (A * l_run);
-    return (joule - convection + latent - work) / (m->rho_kg_m3 * m->c_p_J_kgK);
-}
-
-/* The constitutive law (3.1) and the heat balance (3.13) of group g at its
- * unknowns (sigma, T), after the shooting pass: the residuals res[0..1]. */
-static int group_residual(unimorph *u, wire_group *g, double sigma, double T, double tip_theta,
-                          double *res)
-{
-    model_cosserat *r = u->rod;
-    /* §2.13: only the tip angle (the span's end angles) enters the wire strain. */
-    double l_run = wire_run_length(u, g, tip_theta);
-    double eps = (l_run - g->l0) / g->l0;
-    double A = wire_area(u, eps);
-    model_sma_fraction f;
-    if (model_sma_fraction_of(&u->sp, g->mode, g->xi0, T, sigma > 0 ? sigma : 0.0, &f))
-        return 1;
-    double sigma_law = fmax(0.0, model_sma_stress(&u->sp, eps, f.xi)); /* (3.1); slack: 0 */
-    res[0] = (sigma - sigma_law) / SIGMA_SCALE;
-    /* (3.13) by BDF-alpha: T_t, xi_t and the work rate from their histories. */
-    double W = sigma * A * eps * g->l0;
-    double T_t = hist_rate(r, &g->hist[H_T], T);
-    double xi_t = hist_rate(r, &g->hist[H_XI], f.xi);
-    double W_t = hist_rate(r, &g->hist[H_WORK], W);
-    res[1] = r->dt * (T_t - heat_rate(u, g, T, f.xi, xi_t, W_t, eps, A, l_run)) / TEMP_SCALE;
-    g->eps = eps, g->area = A, g->xi = f.xi, g->T = T, g->sigma = sigma, g->W = W;
-    return 0;
-}
-
-/* Discrete holders (§4.2): the tip anchor's load F = -T e_last and moment
- * (h_N b(L) x F) . k, and one residual per chord, e_j parallel to
- * P_{j+1} - P_j (the sine of the angle between them). */
-static void holder_tip_load(const unimorph *u, double tip_theta, double *force, double *moment,
-                            double *res)
-{
-    const model_cosserat *r = u->rod;
-    double T = r->hT, e1 = cos(r->hphi[u->nh - 1]), e2 = sin(r->hphi[u->nh - 1]);
-    force[0] = -T * e1;
-    force[1] = -T * e2;
-    *moment = r->hh[u->nh - 1] * (-sin(tip_theta) * force[1] - cos(tip_theta) * force[0]);
-    for (size_t j = 0; j < u->nh; j++) {
-        const double *P = r->hP + 2 * j;
-        double dx = P[2] - P[0], dy = P[3] - P[1];
-        res[j] = (cos(r->hphi[j]) * dy - sin(r->hphi[j]) * dx) / hypot(dx, dy);
-    }
-}
-
-/* The chord angles of the holder points the last pass recorded. */
-static void holder_chords(const unimorph *u, double *phi)
-{
-    const double *P = u->rod->hP;
-    for (size_t j = 0; j < u->nh; j++)
-        phi[j] = atan2(P[2 * j + 3] - P[2 * j + 1], P[2 * j + 2] - P[2 * j]);
-}
-
-/* The coupled residual: the rod's free-tip BCs with the SMA moment (3.46)
- * (or the section cut inside the rod), then per wire group the constitutive
- * law (3.1) for sigma and the heat balance (3.13). */
-static int coupled_residual(const double *zs, double *res, void *user)
-{
-    unimorph *u = user;
-    model_cosserat *r = u->rod;
-    double z[3], sigma[MAX_GROUPS], eps_step[MAX_GROUPS];
-    cosserat_unscale(r, zs, z);
-    for (size_t k = 0; k < u->n_groups; k++) {
-        sigma[k] = zs[3 + 2 * k] * SIGMA_SCALE;
-        eps_step[k] = u->g[k].eps_step;
-    }
-    cosserat_tip tip;
-    set_cut_tensions(u, sigma, eps_step); /* A at the last step's strain: T before the pass */
-    const double *phi = zs + 3 + 2 * u->n_groups;
-    if (u->nh) {
-        r->hT = u->runs * sigma[0] * wire_area(u, eps_step[0]);
-        memcpy(r->hphi, phi, u->nh * sizeof *phi);
-    }
-    cosserat_shoot(r, z, &tip);
-    for (size_t k = 0; k < u->n_groups; k++)
-        if (group_residual(u, &u->g[k], sigma[k], zs[4 + 2 * k] * TEMP_SCALE, tip.theta,
-                           res + 3 + 2 * k))
-            return 1;
-    double force[2] = {0.0, 0.0};
-    double moment = wire_tip_moment(u, u->runs * sigma[0] * u->g[0].area);
-    if (u->nh)
-        holder_tip_load(u, tip.theta, force, &moment, res + 3 + 2 * u->n_groups);
-    cosserat_tip_residual(r, &tip, force, moment, res);
-    memcpy(u->z_last, zs, u->nz * sizeof *zs);
-    for (size_t i = 0; i < u->nz; i++)
-        if (!isfinite(res[i]))
-            return 1;
-    return 0;
-}
-
-/* Spec §2.7 proposal: the length-average of the local law over the group's
- * span of the beam's shape, for a beam hanging from its clamp (local
- * inclination phi = asin|cos theta| from the horizontal), sampled at 11
- * points; the vertical law with the span's length. */
-static double mean_convection(const unimorph *u, const wire_group *g, double T)
-{
-    double sum = 0.0, span = g->s1 - g->s0;
-    double d = u->d0 * (1.0 - u->sp.mat.nu_P * g->eps);
-    double h_vertical = model_convection_vertical(&u->sp, T, span, d);
-    for (int j = 0; j <= 10; j++) {
-        double th;
-        model_cosserat_point(u->rod, g->s0 + span * j / 10.0, NULL, NULL, &th);
-        double phi = asin(fmin(1.0, fabs(cos(th))));
-        sum += model_convection_blend(&u->sp, T, phi, h_vertical, d) * (j == 0 || j == 10 ? 0.5 : 1.0);
-    }
-    return sum / 10.0;
-}
-
-/* Records the rod's clamp unknowns of the solution its last pass computed. */
-static void keep_rod_solution(unimorph *u)
-{
-    const model_cosserat *r = u->rod;
-    double z[3] = {r->Y[ROD_N1], r->Y[ROD_N2], r->Y[ROD_M]};
-    cosserat_scale(r, z, u->rod_ok);
-}
-
-/* The start of a solve: the extrapolation of the last two steps, or the
- * last solution (the rod's) with the committed sigma, T and chord angles. */
-static void guess(const unimorph *u, double *zs)
-{
-    if (u->naive) {
-        memcpy(zs, u->z_init, u->nz * sizeof *zs);
-        return;
-    }
-    if (u->n_prev >= 2) { /* linear extrapolation of the last two steps */
-        for (size_t i = 0; i < u->nz; i++)
-            zs[i] = 2.0 * u->z_prev[0][i] - u->z_prev[1][i];
-        return;
-    }
-    memcpy(zs, u->rod_ok, sizeof u->rod_ok);
-    for (size_t k = 0; k < u->n_groups; k++) {
-        zs[3 + 2 * k] = u->g[k].hist[H_SIGMA].h1 / SIGMA_SCALE;
-        zs[4 + 2 * k] = u->g[k].hist[H_T].h1 / TEMP_SCALE;
-    }
-    memcpy(zs + 3 + 2 * u->n_groups, u->phi_ok, u->nh * sizeof *zs);
-}
-
-/* Solves the current step (dt, drive current and coefficients already set):
- * warm start, one retry with a fresh Jacobian; 0 on success. */
-static int solve_step(unimorph *u, long *iterations)
-{
-    double zs[MAX_Z];
-    guess(u, zs);
-    if (u->naive)
-        beam_newton_reset_jacobian(&u->nw);
-    int rc = beam_newton_solve(&u->nw, zs, u->tol);
-    *iterations += u->nw.iterations;
-    if (rc) {
-        beam_newton_reset_jacobian(&u->nw);
-        u->n_prev = 0; /* retry from the last solution, not the extrapolation */
-        guess(u, zs);
-        rc = beam_newton_solve(&u->nw, zs, u->tol);
-        *iterations += u->nw.iterations;
-    }
-    if (rc)
-        return -1;
-    if (memcmp(zs, u->z_last, u->nz * sizeof *zs)) {
-        double res[MAX_Z];
-        coupled_residual(zs, res, u); /* leave the solution in the rod and u */
-    }
-    keep_rod_solution(u);
-    return 0;
-}
-
-static void commit(unimorph *u)
-{
-    model_cosserat *r = u->rod;
-    memcpy(u->z_prev[1], u->z_prev[0], sizeof u->z_prev[0]);
-    memcpy(u->z_prev[0], u->z_last, sizeof u->z_last);
-    u->n_prev++;
-    for (size_t k = 0; k < u->n_groups; k++) {
-        wire_group *g = &u->g[k];
-        g->eps_step = g->eps;
-        hist_push(r, &g->hist[H_T], g->T);
-        hist_push(r, &g->hist[H_SIGMA], g->sigma);
-        hist_push(r, &g->hist[H_XI], g->xi);
-        hist_push(r, &g->hist[H_WORK], g->W);
-    }
-    memcpy(u->phi_ok, u->z_last + 3 + 2 * u->n_groups, u->nh * sizeof *u->phi_ok);
-    double th;
-    model_cosserat_tip(r, &th, NULL);
-    hist_push(r, &u->tip, th);
-    cosserat_commit(r);
-}
-
-static void hist_set_dt(scalar_hist *h, double dt)
-{
-    h->h2 = h->h1 - dt * h->hr;
-}
-
-static void set_dt(unimorph *u, double dt)
-{
-    if (dt == u->rod->dt)
-        return;
-    u->n_prev = 0; /* the predictor assumes equal steps */
-    for (size_t k = 0; k < u->n_groups; k++)
-        for (int i = 0; i < N_HIST; i++)
-            hist_set_dt(&u->g[k].hist[i], dt);
-    hist_set_dt(&u->tip, dt);
-    cosserat_set_dt(u->rod, dt);
-}
-
-typedef struct counters {
-    long steps, iterations, switches, retries, refined;
-} counters;
-
-/* Local error indicator of the step just solved: the tip's distance from
- * the extrapolation of its history, y(i-2) + 2 dt y_t(i-1) (the quadratic
- * through y(i-2), y(i-1) and y_t(i-1)), as an arc L |theta - theta_pred|
- * in mm. Large at kinks (switch-on/off, mode jumps) and fast transients. */
-static double tip_error_mm(const unimorph *u)
-{
-    const scalar_hist *h = &u->tip;
-    double th;
-    model_cosserat_tip(u->rod, &th, NULL);
-    return 1e3 * u->lb * fabs(th - (h->h2 + 2.0 * u->rod->dt * h->hr));
-}
-
-/* One step to t_new: solve, check the switching rule, on a jump re-solve
- * from the jumped state (spec §2.14 step 4), commit. A step that starts on
- * a kink (`kink`: a drive breakpoint) or at a jump is taken with backward
- * Euler (cosserat_use_euler). Returns 0 (committed), -1 (no convergence)
- * or 1 (rejected by the local error control: tol_mm > 0 and may_refine);
- * `*euler` tells whether the coefficients were switched. */
-static int step_solve(unimorph *u, const model_drive *drive, double t_new, double dead_band,
-                      double tol_mm, int may_refine, int kink, int *euler, counters *c)
-{
-    if (kink)
-        cosserat_use_euler(u->rod, 1);
-    *euler = kink;
-    /* The current over the step (t_new - dt, t_new]: its left limit at
-     * t_new, so that a step ending on a switch-on/off breakpoint does not
-     * shift the input by a whole step. */
-    u->current_A = model_drive_current(drive, t_new - 1e-6 * u->rod->dt);
-    model_sma_mode mode0[MAX_GROUPS];
-    double xi0_0[MAX_GROUPS];
-    for (size_t k = 0; k < u->n_groups; k++)
-        mode0[k] = u->g[k].mode, xi0_0[k] = u->g[k].xi0;
-    if (solve_step(u, &c->iterations))
-        return -1;
-    model_cosserat *r = u->rod;
-    const core_sma_params *m = &u->sp.mat;
-    int switched = 0;
-    for (size_t k = 0; k < u->n_groups; k++) { /* each group's automaton (§2.5) */
-        wire_group *g = &u->g[k];
-        double T_t = hist_rate(r, &g->hist[H_T], g->T);
-        double s_t = hist_rate(r, &g->hist[H_SIGMA], g->sigma);
-        model_sma_mode to = model_sma_switch(&u->sp, g->mode, T_t - s_t / m->C_A_Pa_per_C,
-                                             T_t - s_t / m->C_M_Pa_per_C, dead_band);
-        if (to == g->mode)
-            continue;
-        /* The jump keeps xi continuous at the start-of-step state. */
-        model_sma_state st = {g->hist[H_T].h1, g->hist[H_SIGMA].h1, g->mode, g->xi0,
-                              g->hist[H_XI].h1};
-        if (!model_sma_jump(&u->sp, &st, to)) {
-            g->mode = st.mode;
-            g->xi0 = st.xi0;
-            switched = 1;
-        }
-    }
-    if (switched) {
-        beam_newton_reset_jacobian(&u->nw);
-        cosserat_use_euler(r, 1); /* the jump is a kink at the step's start */
-        *euler = 1;
-        if (solve_step(u, &c->iterations)) {
-            for (size_t k = 0; k < u->n_groups; k++)
-                u->g[k].mode = mode0[k], u->g[k].xi0 = xi0_0[k];
-            return -1;
-        }
-    }
-    if (may_refine && tol_mm > 0 && !*euler && tip_error_mm(u) > tol_mm)
-        return 1;
-    c->switches += switched;
-    commit(u);
-    c->steps++;
-    return 0;
-}
-
-static int step_once(unimorph *u, const model_drive *drive, double t_new, double dead_band,
-                     double tol_mm, int may_refine, int kink, counters *c)
-{
-    int euler = 0;
-    int rc = step_solve(u, drive, t_new, dead_band, tol_mm, may_refine, kink, &euler, c);
-    if (euler)
-        cosserat_use_euler(u->rod, 0);
-    return rc;
-}
-
-/* Advances from t by dt; a step that fails to converge, or whose local
- * error exceeds o->tol_mm, is redone as two half steps, up to
- * o->max_halvings times. */
-static int advance(unimorph *u, const model_drive *drive, double t, double dt, int depth,
-                   int kink, const model_unimorph_options *o, counters *c, double *t_fail)
-{
-    set_dt(u, dt);
-    int rc = step_once(u, drive, t + dt, o->dead_band, o->tol_mm, depth > 0, kink, c);
-    if (!rc)
-        return 0;
-    if (depth <= 0) {
-        *t_fail = t + dt;
-        return -1;
-    }
-    if (rc < 0) {
-        c->retries++;
-        beam_newton_reset_jacobian(&u->nw);
-    } else {
-        c->refined++;
-    }
-    if (advance(u, drive, t, dt / 2, depth - 1, kink, o, c, t_fail))
-        return -1;
-    return advance(u, drive, t + dt / 2, dt / 2, depth - 1, 0, o, c, t_fail);
-}
-
-/* Advances from t_prev to t_new, splitting the step at the drive's
- * breakpoints inside it (the input is not smooth there). */
-static int advance_split(unimorph *u, const model_drive *drive, double t_prev, double t_new,
-                         const double *bp, size_t n_bp, const model_unimorph_options *o,
-                         counters *c, double *t_fail)
-{
-    double margin = 1e-6 * (t_new - t_prev), t = t_prev;
-    int kink = 0; /* does the step start on a breakpoint? */
-    for (size_t i = 0; i < n_bp; i++)
-        kink |= fabs(bp[i] - t) <= margin;
-    for (size_t i = 0; i < n_bp; i++) {
-        if (bp[i] > t + margin && bp[i] < t_new - margin) {
-            if (advance(u, drive, t, bp[i] - t, o->max_halvings, kink, o, c, t_fail))
-                return -1;
-            t = bp[i];
-            kink = 1;
-        }
-    }
-    return advance(u, drive, t, t_new - t, o->max_halvings, kink, o, c, t_fail);
-}
-
-void model_unimorph_options_default(model_unimorph_options *o)
-{
-    memset(o, 0, sizeof *o);
-    o->nodes = 101;
-    o->dt_s = 0.025;
-    o->alpha_B = -0.2;
-    o->ambient_C = 21.0;
-    o->T0_C = NAN;
-    o->sigma0_Pa = NAN;
-    o->moment_fab_Nm = 0.0;
-    o->t0_s = NAN;
-    o->dead_band = 1e-3;
-    o->max_halvings = 4;
-    o->tol_mm = 0.0;
-}
-
-void model_unimorph_result_destroy(model_unimorph_result *r)
-{
-    if (!r)
-        return;
-    free(r->time_s);
-    free(r->marker_s_m);
-    free(r->x_mm);
-    free(r->y_mm);
-    free(r->tip_x_mm);
-    free(r->tip_y_mm);
-    free(r->tip_angle_rad);
-    free(r->max_curvature_per_m);
-    free(r->resistance_ohm);
-    for (size_t g = 1; r->group_sma && g < r->n_groups; g++)
-        model_sma_trace_destroy(r->group_sma[g]);
-    free(r->group_sma);
-    model_sma_trace_destroy(r->sma);
-    free(r);
-}
-
-static model_unimorph_result *result_create(size_t n, size_t n_markers, size_t n_groups)
-{
-    model_unimorph_result *r = calloc(1, sizeof *r);
-    if (!r)
-        return NULL;
-    r->n_times = n;
-    r->n_markers = n_markers;
-    size_t nm = (n * n_markers) > 0 ? n * n_markers : 1;
-    r->time_s = calloc(n ? n : 1, sizeof *r->time_s);
-    r->marker_s_m = calloc(n_markers ? n_markers : 1, sizeof *r->marker_s_m);
-    r->x_mm = calloc(nm, sizeof *r->x_mm);
-    r->y_mm = calloc(nm, sizeof *r->y_mm);
-    r->tip_x_mm = calloc(n ? n : 1, sizeof *r->tip_x_mm);
-    r->tip_y_mm = calloc(n ? n : 1, sizeof *r->tip_y_mm);
-    r->tip_angle_rad = calloc(n ? n : 1, sizeof *r->tip_angle_rad);
-    r->max_curvature_per_m = calloc(n ? n : 1, sizeof *r->max_curvature_per_m);
-    r->resistance_ohm = calloc(n ? n : 1, sizeof *r->resistance_ohm);
-    r->sma = model_sma_trace_create(n);
-    r->group_sma = calloc(n_groups, sizeof *r->group_sma);
-    int groups_ok = r->group_sma != NULL;
-    if (groups_ok) {
-        r->n_groups = n_groups;
-        r->group_sma[0] = r->sma;
-        for (size_t g = 1; g < n_groups; g++)
-            groups_ok &= (r->group_sma[g] = model_sma_trace_create(n)) != NULL;
-    }
-    if (!r->time_s || !r->marker_s_m || !r->x_mm || !r->y_mm || !r->tip_x_mm || !r->tip_y_mm ||
-        !r->tip_angle_rad || !r->max_curvature_per_m || !r->resistance_ohm || !r->sma ||
-        !groups_ok) {
-        model_unimorph_result_destroy(r);
-        return NULL;
-    }
-    return r;
-}
-
-/* One sampled level: marker positions, tip, SMA state. */
-typedef struct level {
-    double t;
-    double *xy; /* 2 * (n_markers + 1): markers then the tip */
-    double tip_angle, max_curvature, resistance;
-    double T[MAX_GROUPS], sigma[MAX_GROUPS], xi[MAX_GROUPS];
-    model_sma_mode mode[MAX_GROUPS];
-} level;
-
-static void sample_level(const unimorph *u, const model_unimorph_result *res, double t,
-                         level *lv)
-{
-    size_t nm = res->n_markers;
-    lv->t = t;
-    for (size_t j = 0; j < nm; j++)
-        model_cosserat_point(u->rod, res->marker_s_m[j], &lv->xy[2 * j], &lv->xy[2 * j + 1],
-                             NULL);
-    model_cosserat_point(u->rod, u->lb, &lv->xy[2 * nm], &lv->xy[2 * nm + 1], &lv->tip_angle);
-    lv->max_curvature = 0.0;
-    for (size_t k = 0; k < u->rod->n; k++) {
-        double a = fabs(u->rod->u[k]);
-        lv->max_curvature = a > lv->max_curvature ? a : lv->max_curvature;
-    }
-    lv->resistance = 0.0;
-    for (size_t k = 0; k < u->n_groups; k++) {
-        const wire_group *g = &u->g[k];
-        lv->T[k] = g->hist[H_T].h1;
-        lv->sigma[k] = g->hist[H_SIGMA].h1;
-        lv->xi[k] = g->hist[H_XI].h1;
-        lv->mode[k] = g->mode;
-        /* R = n_w rho_e l / A_cs per group (runs in series), R_total the sum (§4.3) */
-        lv->resistance += u->runs * model_sma_resistivity(&u->sp, g->xi, g->T) * g->l0 *
-                          (1.0 + g->eps) / g->area;
-    }
-}
-
-/* Writes output k by linear interpolation between levels a and b. */
-static void emit(model_unimorph_result *res, size_t k, double t, const level *a, const level *b)
-{
-    double w = b->t > a->t ? (t - a->t) / (b->t - a->t) : 1.0;
-    w = w < 0 ? 0 : (w > 1 ? 1 : w);
-    size_t nm = res->n_markers;
-    for (size_t j = 0; j < nm; j++) {
-        res->x_mm[k * nm + j] = 1e3 * ((1 - w) * a->xy[2 * j] + w * b->xy[2 * j]);
-        res->y_mm[k * nm + j] = 1e3 * ((1 - w) * a->xy[2 * j + 1] + w * b->xy[2 * j + 1]);
-    }
-    res->tip_x_mm[k] = 1e3 * ((1 - w) * a->xy[2 * nm] + w * b->xy[2 * nm]);
-    res->tip_y_mm[k] = 1e3 * ((1 - w) * a->xy[2 * nm + 1] + w * b->xy[2 * nm + 1]);
-    res->tip_angle_rad[k] = (1 - w) * a->tip_angle + w * b->tip_angle;
-    res->max_curvature_per_m[k] = (1 - w) * a->max_curvature + w * b->max_curvature;
-    res->resistance_ohm[k] = (1 - w) * a->resistance + w * b->resistance;
-    for (size_t g = 0; g < res->n_groups; g++) {
-        model_sma_trace *tr = res->group_sma[g];
-        tr->time_s[k] = t;
-        tr->temperature_C[k] = (1 - w) * a->T[g] + w * b->T[g];
-        tr->stress_Pa[k] = (1 - w) * a->sigma[g] + w * b->sigma[g];
-        tr->xi[k] = (1 - w) * a->xi[g] + w * b->xi[g];
-        tr->mode[k] = w < 1 ? a->mode[g] : b->mode[g];
-    }
-}
 
 /* The static rod with holders (q = omega = 0): the free-tip BCs under the tip
  * anchor's load and one residual per chord, on (n1, n2, m)(0) and the chord
@@ -686,7 +19,7 @@ static int rest_residual(const double *zs, double *res, void *user)
     memcpy(r->hphi, zs + 3, u->nh * sizeof *zs);
     cosserat_tip tip;
     cosserat_shoot(r, z, &tip);
-    holder_tip_load(u, tip.theta, force, &moment, res + 3);
+    unimorph_holder_tip_load(u, tip.theta, force, &moment, res + 3);
     cosserat_tip_residual(r, &tip, force, moment, res);
     for (size_t i = 0; i < 3 + u->nh; i++)
         if (!isfinite(res[i]))
@@ -714,7 +47,7 @@ static int holders_rest(unimorph *u, double tension, core_error *err)
             r->hP[2 * j] = r->ds * (double)r->hn[j - 1];
             r->hP[2 * j + 1] = r->hh[j - 1];
         }
-        holder_chords(u, zs + 3);
+        unimorph_holder_chords(u, zs + 3);
         rc = 0;
         for (int k = 1; k <= steps && !rc; k++) {
             r->hT = tension * k / steps;
@@ -752,11 +85,11 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
     double force[2] = {0, 0}, sig[MAX_GROUPS], eps[MAX_GROUPS];
     for (size_t k = 0; k < u->n_groups; k++)
         sig[k] = sigma0, eps[k] = eps0;
-    double tension = u->runs * sigma0 * wire_area(u, eps0);
-    set_cut_tensions(u, sig, eps);
+    double tension = u->runs * sigma0 * unimorph_wire_area(u, eps0);
+    unimorph_set_cut_tensions(u, sig, eps);
     double th = 0.0;
     if (u->nh ? holders_rest(u, tension, err)
-              : model_cosserat_solve_static(u->rod, force, wire_tip_moment(u, tension), err))
+              : model_cosserat_solve_static(u->rod, force, unimorph_wire_tip_moment(u, tension), err))
         return -1;
     model_cosserat_tip(u->rod, &th, NULL);
     for (size_t k = 0; k < u->n_groups; k++) {
@@ -764,9 +97,9 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
         g->mode = MODEL_SMA_MA;
         g->xi0 = 1.0;
         g->eps_step = eps0;
-        g->l0 = wire_run_length(u, g, th) / (1.0 + eps0);
+        g->l0 = unimorph_wire_run_length(u, g, th) / (1.0 + eps0);
         g->eps = eps0, g->T = T0, g->sigma = sigma0, g->xi = f.xi;
-        g->area = wire_area(u, eps0);
+        g->area = unimorph_wire_area(u, eps0);
         g->W = sigma0 * g->area * eps0 * g->l0;
         hist_rest(&g->hist[H_T], T0);
         hist_rest(&g->hist[H_SIGMA], sigma0);
@@ -774,8 +107,8 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
         hist_rest(&g->hist[H_WORK], g->W);
     }
     hist_rest(&u->tip, th);
-    keep_rod_solution(u);
-    guess(u, u->z_init);
+    unimorph_keep_rod_solution(u);
+    unimorph_guess(u, u->z_init);
     return 0;
 }
 
@@ -870,20 +203,20 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     cp.nodes = o.nodes;
     cp.alpha_B = o.alpha_B;
     cp.rest_curvature_per_m = o.moment_fab_Nm / cp.EJ_Nm2;
-    model_unimorph_result *res = result_create(n, a->n_markers, u.n_groups);
+    model_unimorph_result *res = unimorph_result_create(n, a->n_markers, u.n_groups);
     size_t nm = a->n_markers;
     double *levels = malloc(4 * (nm + 1) * sizeof *levels);
     u.rod = res && levels ? model_cosserat_create(&cp, o.dt_s, err) : NULL;
     int rc = -1;
     if (res && levels && !u.rod)
         goto done; /* the rod said why */
-    if (!res || !levels || (cp.holders.glued && glued_pieces(&u, &cp))) {
+    if (!res || !levels || (cp.holders.glued && unimorph_glued_pieces(&u, &cp))) {
         core_error_set(err, CORE_EXIT_FAILURE, "unimorph: out of memory");
         goto done;
     }
     u.nh = u.rod->nh;
     u.nz += u.nh;
-    if (beam_newton_create(&u.nw, u.nz, coupled_residual, &u, 1)) {
+    if (beam_newton_create(&u.nw, u.nz, unimorph_coupled_residual, &u, 1)) {
         core_error_set(err, CORE_EXIT_FAILURE, "unimorph: out of memory");
         goto done;
     }
@@ -895,11 +228,11 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     double t0 = isfinite(o.t0_s) ? o.t0_s : (n && times_s[0] < 0 ? times_s[0] : 0.0);
     double t_end = n ? times_s[n - 1] : t0;
     level prev = {.xy = levels}, cur = {.xy = levels + 2 * (nm + 1)};
-    sample_level(&u, res, t0, &prev);
+    unimorph_sample_level(&u, res, t0, &prev);
     size_t k = 0;
     for (; k < n && times_s[k] <= t0; k++) {
         res->time_s[k] = times_s[k];
-        emit(res, k, times_s[k], &prev, &prev);
+        unimorph_emit(res, k, times_s[k], &prev, &prev);
     }
     counters c = {0, 0, 0, 0, 0};
     double bp[8];
@@ -909,9 +242,9 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     for (long i = 1; i <= total_steps; i++) {
         double t_prev = t0 + (double)(i - 1) * o.dt_s, t_new = t0 + (double)i * o.dt_s;
         for (size_t g = 0; g < u.n_groups; g++) /* lagged one step */
-            u.g[g].h_c = mean_convection(&u, &u.g[g], u.g[g].hist[H_T].h1);
+            u.g[g].h_c = unimorph_mean_convection(&u, &u.g[g], u.g[g].hist[H_T].h1);
         double t_fail = t_new;
-        if (advance_split(&u, drive, t_prev, t_new, bp, n_bp, &o, &c, &t_fail)) {
+        if (unimorph_advance_split(&u, drive, t_prev, t_new, bp, n_bp, &o, &c, &t_fail)) {
             core_error_set(err, CORE_EXIT_FAILURE,
                            "unimorph: time step did not converge at t = %.6g s (dt down to "
                            "%g s; I = %g A, T = %.6g C, sigma = %.6g MPa, mode %s)", t_fail,
@@ -920,10 +253,10 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
                            u.g[0].hist[H_SIGMA].h1 * 1e-6, model_sma_mode_name(u.g[0].mode));
             goto done;
         }
-        sample_level(&u, res, t_new, &cur);
+        unimorph_sample_level(&u, res, t_new, &cur);
         for (; k < n && times_s[k] <= t_new + 1e-12; k++) {
             res->time_s[k] = times_s[k];
-            emit(res, k, times_s[k], &prev, &cur);
+            unimorph_emit(res, k, times_s[k], &prev, &cur);
         }
         level tmp = prev;
         prev = cur;
@@ -948,25 +281,4 @@ done:
     free(u.piece_h);
     free(u.piece_hs);
     return rc;
-}
-
-int model_unimorph_write_csv(const model_unimorph_result *r, const char *path, core_error *err)
-{
-    static const char *const cols[] = {"frame", "time_s", "marker", "x_mm", "y_mm"};
-    core_csv_writer w;
-    if (core_csv_open(&w, path, cols, 5, err))
-        return -1;
-    for (size_t k = 0; k < r->n_times; k++)
-        for (size_t j = 0; j < r->n_markers; j++) {
-            core_csv_integer(&w, (long long)k);
-            core_csv_number(&w, r->time_s[k]);
-            core_csv_integer(&w, (long long)j);
-            core_csv_number(&w, r->x_mm[k * r->n_markers + j]);
-            core_csv_number(&w, r->y_mm[k * r->n_markers + j]);
-            if (core_csv_end_row(&w, err)) {
-                core_csv_abort(&w);
-                return -1;
-            }
-        }
-    return core_csv_close(&w, err);
 }

@@ -1,0 +1,153 @@
+/* unimorph_result.c — the dynamic unimorph's outputs: the options' defaults,
+ * the result, its sampled levels interpolated to the requested times, and
+ * model.csv. */
+#include "unimorph_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void model_unimorph_options_default(model_unimorph_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->nodes = 101;
+    o->dt_s = 0.025;
+    o->alpha_B = -0.2;
+    o->ambient_C = 21.0;
+    o->T0_C = NAN;
+    o->sigma0_Pa = NAN;
+    o->moment_fab_Nm = 0.0;
+    o->t0_s = NAN;
+    o->dead_band = 1e-3;
+    o->max_halvings = 4;
+    o->tol_mm = 0.0;
+}
+
+void model_unimorph_result_destroy(model_unimorph_result *r)
+{
+    if (!r)
+        return;
+    free(r->time_s);
+    free(r->marker_s_m);
+    free(r->x_mm);
+    free(r->y_mm);
+    free(r->tip_x_mm);
+    free(r->tip_y_mm);
+    free(r->tip_angle_rad);
+    free(r->max_curvature_per_m);
+    free(r->resistance_ohm);
+    for (size_t g = 1; r->group_sma && g < r->n_groups; g++)
+        model_sma_trace_destroy(r->group_sma[g]);
+    free(r->group_sma);
+    model_sma_trace_destroy(r->sma);
+    free(r);
+}
+
+model_unimorph_result *unimorph_result_create(size_t n, size_t n_markers, size_t n_groups)
+{
+    model_unimorph_result *r = calloc(1, sizeof *r);
+    if (!r)
+        return NULL;
+    r->n_times = n;
+    r->n_markers = n_markers;
+    size_t nm = (n * n_markers) > 0 ? n * n_markers : 1;
+    r->time_s = calloc(n ? n : 1, sizeof *r->time_s);
+    r->marker_s_m = calloc(n_markers ? n_markers : 1, sizeof *r->marker_s_m);
+    r->x_mm = calloc(nm, sizeof *r->x_mm);
+    r->y_mm = calloc(nm, sizeof *r->y_mm);
+    r->tip_x_mm = calloc(n ? n : 1, sizeof *r->tip_x_mm);
+    r->tip_y_mm = calloc(n ? n : 1, sizeof *r->tip_y_mm);
+    r->tip_angle_rad = calloc(n ? n : 1, sizeof *r->tip_angle_rad);
+    r->max_curvature_per_m = calloc(n ? n : 1, sizeof *r->max_curvature_per_m);
+    r->resistance_ohm = calloc(n ? n : 1, sizeof *r->resistance_ohm);
+    r->sma = model_sma_trace_create(n);
+    r->group_sma = calloc(n_groups, sizeof *r->group_sma);
+    int groups_ok = r->group_sma != NULL;
+    if (groups_ok) {
+        r->n_groups = n_groups;
+        r->group_sma[0] = r->sma;
+        for (size_t g = 1; g < n_groups; g++)
+            groups_ok &= (r->group_sma[g] = model_sma_trace_create(n)) != NULL;
+    }
+    if (!r->time_s || !r->marker_s_m || !r->x_mm || !r->y_mm || !r->tip_x_mm || !r->tip_y_mm ||
+        !r->tip_angle_rad || !r->max_curvature_per_m || !r->resistance_ohm || !r->sma ||
+        !groups_ok) {
+        model_unimorph_result_destroy(r);
+        return NULL;
+    }
+    return r;
+}
+
+void unimorph_sample_level(const unimorph *u, const model_unimorph_result *res, double t,
+                         level *lv)
+{
+    size_t nm = res->n_markers;
+    lv->t = t;
+    for (size_t j = 0; j < nm; j++)
+        model_cosserat_point(u->rod, res->marker_s_m[j], &lv->xy[2 * j], &lv->xy[2 * j + 1],
+                             NULL);
+    model_cosserat_point(u->rod, u->lb, &lv->xy[2 * nm], &lv->xy[2 * nm + 1], &lv->tip_angle);
+    lv->max_curvature = 0.0;
+    for (size_t k = 0; k < u->rod->n; k++) {
+        double a = fabs(u->rod->u[k]);
+        lv->max_curvature = a > lv->max_curvature ? a : lv->max_curvature;
+    }
+    lv->resistance = 0.0;
+    for (size_t k = 0; k < u->n_groups; k++) {
+        const wire_group *g = &u->g[k];
+        lv->T[k] = g->hist[H_T].h1;
+        lv->sigma[k] = g->hist[H_SIGMA].h1;
+        lv->xi[k] = g->hist[H_XI].h1;
+        lv->mode[k] = g->mode;
+        /* R = n_w rho_e l / A_cs per group (runs in series), R_total the sum (§4.3) */
+        lv->resistance += u->runs * model_sma_resistivity(&u->sp, g->xi, g->T) * g->l0 *
+                          (1.0 + g->eps) / g->area;
+    }
+}
+
+/* Writes output k by linear interpolation between levels a and b. */
+void unimorph_emit(model_unimorph_result *res, size_t k, double t, const level *a, const level *b)
+{
+    double w = b->t > a->t ? (t - a->t) / (b->t - a->t) : 1.0;
+    w = w < 0 ? 0 : (w > 1 ? 1 : w);
+    size_t nm = res->n_markers;
+    for (size_t j = 0; j < nm; j++) {
+        res->x_mm[k * nm + j] = 1e3 * ((1 - w) * a->xy[2 * j] + w * b->xy[2 * j]);
+        res->y_mm[k * nm + j] = 1e3 * ((1 - w) * a->xy[2 * j + 1] + w * b->xy[2 * j + 1]);
+    }
+    res->tip_x_mm[k] = 1e3 * ((1 - w) * a->xy[2 * nm] + w * b->xy[2 * nm]);
+    res->tip_y_mm[k] = 1e3 * ((1 - w) * a->xy[2 * nm + 1] + w * b->xy[2 * nm + 1]);
+    res->tip_angle_rad[k] = (1 - w) * a->tip_angle + w * b->tip_angle;
+    res->max_curvature_per_m[k] = (1 - w) * a->max_curvature + w * b->max_curvature;
+    res->resistance_ohm[k] = (1 - w) * a->resistance + w * b->resistance;
+    for (size_t g = 0; g < res->n_groups; g++) {
+        model_sma_trace *tr = res->group_sma[g];
+        tr->time_s[k] = t;
+        tr->temperature_C[k] = (1 - w) * a->T[g] + w * b->T[g];
+        tr->stress_Pa[k] = (1 - w) * a->sigma[g] + w * b->sigma[g];
+        tr->xi[k] = (1 - w) * a->xi[g] + w * b->xi[g];
+        tr->mode[k] = w < 1 ? a->mode[g] : b->mode[g];
+    }
+}
+
+int model_unimorph_write_csv(const model_unimorph_result *r, const char *path, core_error *err)
+{
+    static const char *const cols[] = {"frame", "time_s", "marker", "x_mm", "y_mm"};
+    core_csv_writer w;
+    if (core_csv_open(&w, path, cols, 5, err))
+        return -1;
+    for (size_t k = 0; k < r->n_times; k++)
+        for (size_t j = 0; j < r->n_markers; j++) {
+            core_csv_integer(&w, (long long)k);
+            core_csv_number(&w, r->time_s[k]);
+            core_csv_integer(&w, (long long)j);
+            core_csv_number(&w, r->x_mm[k * r->n_markers + j]);
+            core_csv_number(&w, r->y_mm[k * r->n_markers + j]);
+            if (core_csv_end_row(&w, err)) {
+                core_csv_abort(&w);
+                return -1;
+            }
+        }
+    return core_csv_close(&w, err);
+}
+

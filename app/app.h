@@ -276,6 +276,25 @@ typedef struct app_run_summary {
 
 /* "track", "sync", ... */
 const char *app_stage_name(app_stage s);
+
+/* Stage masks for app_remove_outputs: bit 1u << s for stage s. */
+#define APP_STAGES_ALL ((1u << APP_STAGE_COUNT) - 1u)
+/* What `smalab track` or `sync` alone replaces besides its own files: the
+ * products of a whole run, computed from the measurements (model, sensing,
+ * scores, figures, report). */
+#define APP_STAGES_PRODUCTS                                                                \
+    ((1u << APP_STAGE_MODEL) | (1u << APP_STAGE_SENSING) | (1u << APP_STAGE_SCORE) |        \
+     (1u << APP_STAGE_PLOT) | (1u << APP_STAGE_REPORT))
+
+/* A command owns what it writes: removes from `out_dir` every file an
+ * earlier run wrote there for the stages in the mask `stages` (only the
+ * names smalab writes, and plots/ *.png for the plot stage; OUT may hold
+ * other files), so that a stage that fails or is not reached this time
+ * leaves none of an earlier run's beside this run's. `removed` (capacity
+ * `removed_cap`; may be NULL) receives the names removed, ", "-separated.
+ * Call it holding the folder's lock. 0, or -1 with `err` set (status 1). */
+int app_remove_outputs(const char *out_dir, unsigned stages, char *removed, size_t removed_cap,
+                       core_error *err);
 /* "done", "skipped", ... */
 const char *app_stage_state_name(app_stage_state s);
 

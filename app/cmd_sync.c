@@ -87,6 +87,22 @@ static int find_led(const core_recording *rec, const capture_clock *clk, sync_le
     return rc ? -1 : 0;
 }
 
+/* This run owns what it writes: the earlier run's sync.json and
+ * signals.csv go first (a failed sync leaves none), and so do the products
+ * made from them (the model, scores, figures and report: named on stderr).
+ * 0, or the exit status with the error printed. */
+static int remove_earlier_outputs(const char *out_dir, core_error *err)
+{
+    char removed[2048];
+    if (app_remove_outputs(out_dir, 1u << APP_STAGE_SYNC, NULL, 0, err) ||
+        app_remove_outputs(out_dir, APP_STAGES_PRODUCTS, removed, sizeof removed, err))
+        return app_fail("sync", err);
+    if (removed[0])
+        fprintf(stderr, "smalab sync: removed the earlier run's %s from %s (made from the sync "
+                        "this run replaces)\n", removed, out_dir);
+    return 0;
+}
+
 int app_cmd_sync(int argc, char **argv)
 {
     if (app_wants_help(argc, argv)) {
@@ -110,6 +126,8 @@ int app_cmd_sync(int argc, char **argv)
     int status = app_output_dir("sync", rec.dir, a.out, out_dir, sizeof out_dir);
     core_error err;
     core_error_clear(&err);
+    if (!status)
+        status = remove_earlier_outputs(out_dir, &err);
     capture_clock clk;
     sync_led_onset led;
     sync_outputs o;

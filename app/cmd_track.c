@@ -143,9 +143,6 @@ static int write_outputs(const char *out_dir, const core_marker_table *t, int he
                          const tracking_calibration *cal, core_error *err)
 {
     char path[4352];
-    if (core_mkdir_p(out_dir, err) || core_output_lock(out_dir, err) ||
-        core_remove_stale_temporaries(out_dir, NULL, err))
-        return -1;
     if (output_path(path, sizeof path, out_dir, "markers.csv", err) ||
         tracking_write_markers_csv(path, t, err))
         return -1;
@@ -155,6 +152,24 @@ static int write_outputs(const char *out_dir, const core_marker_table *t, int he
     if (output_path(path, sizeof path, out_dir, "calibration.json", err))
         return -1;
     return tracking_write_calibration_json(path, cal, err);
+}
+
+/* The output folder, locked, before the video is read: this run owns what
+ * it writes, so the earlier run's tracks go first (a failed track leaves
+ * none), and so do the products made from them (the model, scores, figures
+ * and report: named on stderr). */
+static int open_output_dir(const char *out_dir, core_error *err)
+{
+    char removed[2048];
+    if (core_mkdir_p(out_dir, err) || core_output_lock(out_dir, err) ||
+        core_remove_stale_temporaries(out_dir, NULL, err) ||
+        app_remove_outputs(out_dir, 1u << APP_STAGE_TRACK, NULL, 0, err) ||
+        app_remove_outputs(out_dir, APP_STAGES_PRODUCTS, removed, sizeof removed, err))
+        return -1;
+    if (removed[0])
+        fprintf(stderr, "smalab track: removed the earlier run's %s from %s (made from the "
+                        "tracks this run replaces)\n", removed, out_dir);
+    return 0;
 }
 
 static int run_track(const track_args *a, core_error *err)
@@ -167,7 +182,13 @@ static int run_track(const track_args *a, core_error *err)
     tracking_session *s = NULL;
     core_marker_table *t = NULL;
     capture_clock clk;
-    if (capture_clock_for_video(rec.video_path, rec.capture_fps, &clk, err))
+    char out_dir[4200];
+    if (a->out)
+        snprintf(out_dir, sizeof out_dir, "%s", a->out);
+    else if (output_path(out_dir, sizeof out_dir, rec.dir, "out", err))
+        goto done;
+    if (open_output_dir(out_dir, err) ||
+        capture_clock_for_video(rec.video_path, rec.capture_fps, &clk, err))
         goto done;
     tracking_config cfg;
     config_from_recording(&rec, &cfg);
@@ -199,11 +220,6 @@ static int run_track(const track_args *a, core_error *err)
                 rec.tag_family, rec.tag_id, rec.mm_per_px);
     for (size_t f = 0; f < t->n_frames; f++)
         t->time_s[f] = capture_clock_time(&clk, (double)f);
-    char out_dir[4200];
-    if (a->out)
-        snprintf(out_dir, sizeof out_dir, "%s", a->out);
-    else if (output_path(out_dir, sizeof out_dir, rec.dir, "out", err))
-        goto done;
     if (write_outputs(out_dir, t, height, &cal, err))
         goto done;
     fprintf(stderr,

@@ -185,28 +185,32 @@ static int stage_sensing(void *ctx, app_run_summary *sum, core_error *err)
     return 0;
 }
 
-/* Every file a run writes at the top of its output folder (docs/outputs.md;
- * a new output belongs here too, tests/app/test_app_run_rerun.c checks it). */
-static const char *const RUN_OUTPUTS[] = {
-    "markers.csv", "xypts.csv",  "calibration.json", "sync.json", "signals.csv", "model.csv",
-    "sma_state.csv", "sensing.csv", "errors.csv", "scores.json", "overlay.mp4", "report.md",
+/* Every file a run writes at the top of its output folder, by the stage
+ * that writes it (docs/outputs.md; a new output belongs here too,
+ * tests/app/test_app_run_rerun.c checks it). */
+static const struct {
+    const char *name;
+    app_stage stage;
+} RUN_OUTPUTS[] = {
+    {"markers.csv", APP_STAGE_TRACK},  {"xypts.csv", APP_STAGE_TRACK},
+    {"calibration.json", APP_STAGE_TRACK}, {"sync.json", APP_STAGE_SYNC},
+    {"signals.csv", APP_STAGE_SYNC},   {"model.csv", APP_STAGE_MODEL},
+    {"sma_state.csv", APP_STAGE_MODEL}, {"sensing.csv", APP_STAGE_SENSING},
+    {"errors.csv", APP_STAGE_SCORE},   {"scores.json", APP_STAGE_SCORE},
+    {"overlay.mp4", APP_STAGE_PLOT},   {"report.md", APP_STAGE_REPORT},
 };
 
-/* A run owns its output folder: what an earlier run wrote there goes first,
- * so that a stage that fails or is not reached this time leaves no file of
- * the earlier run beside this run's (and report.md, which reads sync.json,
- * scores.json and plots/, shows this run only). Only the names a run writes
- * are removed (OUT may be a folder with other files), and every figure in
- * plots/ (the report shows every figure there). */
-static int clear_previous_outputs(const char *out_dir, core_error *err)
+/* Appends `name` to the list in `removed` ("a, b"). */
+static void note_removed(char *removed, size_t cap, const char *name)
+{
+    size_t n = strlen(removed);
+    if (n + 1 < cap)
+        snprintf(removed + n, cap - n, "%s%s", n ? ", " : "", name);
+}
+
+static int remove_figures(const char *out_dir, char *removed, size_t cap, core_error *err)
 {
     char path[8400];
-    for (size_t i = 0; i < sizeof RUN_OUTPUTS / sizeof RUN_OUTPUTS[0]; i++) {
-        snprintf(path, sizeof path, "%s/%s", out_dir, RUN_OUTPUTS[i]);
-        if (remove(path) != 0 && errno != ENOENT)
-            return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot remove the previous "
-                                  "run's file: %s", path, strerror(errno));
-    }
     snprintf(path, sizeof path, "%s/plots", out_dir);
     DIR *d = opendir(path);
     if (!d)
@@ -218,12 +222,34 @@ static int clear_previous_outputs(const char *out_dir, core_error *err)
         if (len <= 4 || strcmp(e->d_name + len - 4, ".png"))
             continue;
         snprintf(path, sizeof path, "%s/plots/%s", out_dir, e->d_name);
-        if (remove(path) != 0 && errno != ENOENT)
+        if (remove(path) == 0)
+            note_removed(removed, cap, path + strlen(out_dir) + 1);
+        else if (errno != ENOENT)
             rc = core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot remove the previous run's "
                                 "figure: %s", path, strerror(errno));
     }
     closedir(d);
     return rc;
+}
+
+int app_remove_outputs(const char *out_dir, unsigned stages, char *removed, size_t removed_cap,
+                       core_error *err)
+{
+    char path[8400], none[1];
+    if (!removed || !removed_cap)
+        removed = none, removed_cap = sizeof none;
+    removed[0] = '\0';
+    for (size_t i = 0; i < sizeof RUN_OUTPUTS / sizeof RUN_OUTPUTS[0]; i++) {
+        if (!(stages & (1u << RUN_OUTPUTS[i].stage)))
+            continue;
+        snprintf(path, sizeof path, "%s/%s", out_dir, RUN_OUTPUTS[i].name);
+        if (remove(path) == 0)
+            note_removed(removed, removed_cap, RUN_OUTPUTS[i].name);
+        else if (errno != ENOENT)
+            return core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot remove the previous "
+                                  "run's file: %s", path, strerror(errno));
+    }
+    return stages & (1u << APP_STAGE_PLOT) ? remove_figures(out_dir, removed, removed_cap, err) : 0;
 }
 
 int app_pipeline_run(const core_recording *rec, const char *out_dir, app_run_summary *sum)
@@ -244,7 +270,11 @@ int app_pipeline_run_with(const core_recording *rec, const char *out_dir,
         p.video = opt->video;
     core_error err;
     core_error_clear(&err);
-    if (clear_previous_outputs(out_dir, &err)) {
+    /* A run owns its output folder: what an earlier run wrote there goes
+     * first, so that a stage that fails or is not reached this time leaves
+     * no file of the earlier run beside this run's (and report.md, which
+     * reads sync.json, scores.json and plots/, shows this run only). */
+    if (app_remove_outputs(out_dir, APP_STAGES_ALL, NULL, 0, &err)) {
         fprintf(stderr, "smalab run: %s\n", err.message);
         return CORE_EXIT_FAILURE;
     }

@@ -2,7 +2,9 @@
  * power log was emptied leaves none of the first run's model/score/sync
  * files and its report shows only this run; temporaries a killed run left
  * are removed; a second run into a locked folder exits 1 naming the
- * holder's pid; SIGTERM mid-run leaves no temporary; a model that fails
+ * holder's pid; `track` or `sync` alone into a run's folder replaces its
+ * own files and removes the run's products made from them (a failed sync
+ * leaves no sync.json); SIGTERM mid-run leaves no temporary; a model that fails
  * on a current 1000 times too large names the log, its channel and the
  * actuator file.
  * usage: test_app_run_rerun PATH/TO/smalab */
@@ -96,6 +98,34 @@ static void check_lock(void)
         close(fd);
     check_true("once released, the run goes through", run("run rec -o out") == 0);
     check_true("its sync.json is back", exists("out/sync.json") && exists("out/scores.json"));
+}
+
+/* After a whole run: `track` alone replaces the tracks and removes what was
+ * made from the old ones (model, scores, figures, report), naming them,
+ * and keeps sync's files; `sync` on an empty log fails leaving no sync.json
+ * or signals.csv of the earlier run, and keeps the tracks. */
+static void check_stage_commands_own_outputs(void)
+{
+    check_true("a whole run first", run("run rec -o out") == 0 && exists("out/report.md") &&
+                                        exists("out/plots/strain.png"));
+    check_true("track alone is 0", run("track rec -o out") == 0);
+    char ls[2048];
+    listing("out", ls, sizeof ls);
+    printf("     out after track: %s\n", ls);
+    check_true("track: its files and sync's remain, the run's products are gone",
+               !strcmp(ls, ".smalab.lock calibration.json markers.csv plots signals.csv sync.json "
+                           "xypts.csv "));
+    listing("out/plots", ls, sizeof ls);
+    check_true("track: no figure of the old tracks", !strcmp(ls, ""));
+    check_true("track: stderr names what it removed",
+               check_file_has(dir, "stderr.txt", "removed the earlier run's model.csv") &&
+                   check_file_has(dir, "stderr.txt", "report.md"));
+    check_write_file(dir, "rec/datalog.csv", "");
+    check_true("sync alone on an empty log is 1", run("sync rec -o out") == 1);
+    listing("out", ls, sizeof ls);
+    printf("     out after the failed sync: %s\n", ls);
+    check_true("sync: no sync.json or signals.csv of the earlier run, the tracks stay",
+               !strcmp(ls, ".smalab.lock calibration.json markers.csv plots xypts.csv "));
 }
 
 static int temporaries_in(const char *rel)
@@ -194,6 +224,10 @@ int main(int argc, char **argv)
     if (system(cmd) != 0)
         return 1;
     check_lock();
+    check_stage_commands_own_outputs();
+    snprintf(cmd, sizeof cmd, "cp %s/log.bak %s/rec/datalog.csv", dir, dir);
+    if (system(cmd) != 0)
+        return 1;
     for (long us = 300000; us <= 1500000; us += 600000)
         check_sigterm(us);
     check_model_failure_names_inputs();

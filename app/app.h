@@ -110,6 +110,8 @@ int app_path(char *out, size_t cap, const char *dir, const char *name, core_erro
 
 /* ---- Measurement: track + sync (app/pipeline_track.c) ------------------ */
 
+enum { APP_MAX_WARNINGS = 8 }; /* warnings kept for report.md; more go to stderr only */
+
 /* What the track and sync stages measured for one recording. Owned arrays;
  * release with app_measured_free. */
 typedef struct app_measured {
@@ -130,6 +132,10 @@ typedef struct app_measured {
     long frames_indexed;        /* frames the video's container lists (-1: unknown) */
     char video_note[1200];      /* how the video ended: "" (after all its frames), or
                                    the decoding failure that cut it (--allow-truncated) */
+    size_t n_warnings;          /* what the track stage warned about (also on stderr):
+                                   a truncated video, the sidecar's frame count or
+                                   size against the video's */
+    char warnings[APP_MAX_WARNINGS][1200];
     /* Internal, between the two stages. */
     struct capture_clock *clock;
     struct tracking_calibration *calibration;
@@ -271,6 +277,9 @@ typedef struct app_run_summary {
     char recording[4096]; /* the folder or manifest given on the command line */
     char out_dir[4096];
     app_stage_record stages[APP_STAGE_COUNT];
+    size_t n_warnings;    /* the stages' warnings (app_measured), for the report's
+                             Warnings section (with the log's gaps from sync.json) */
+    char warnings[APP_MAX_WARNINGS][1200];
     int status; /* exit status of the first failed stage (2: a usage/manifest error); 0: none */
 } app_run_summary;
 

@@ -83,7 +83,11 @@ typedef struct pipeline {
 static int stage_track(void *ctx, app_run_summary *sum, core_error *err)
 {
     pipeline *p = ctx;
-    if (app_measure_video_with(p->rec, p->out_dir, &p->video, &p->m, err))
+    int rc = app_measure_video_with(p->rec, p->out_dir, &p->video, &p->m, err);
+    for (size_t i = 0; i < p->m.n_warnings && sum->n_warnings < APP_MAX_WARNINGS; i++)
+        snprintf(sum->warnings[sum->n_warnings++], sizeof sum->warnings[0], "%s",
+                 p->m.warnings[i]);
+    if (rc)
         return -1;
     p->tracked = 1;
     char used[1400];

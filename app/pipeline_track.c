@@ -13,6 +13,7 @@
 #include "tracking.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -102,6 +103,20 @@ static void choose_rest_frames(const core_recording *rec, app_measured *m,
                              rec->rest_frames[1], before);
 }
 
+/* A warning on stderr, kept in m->warnings for report.md. */
+static void warn(app_measured *m, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void warn(app_measured *m, const char *fmt, ...)
+{
+    char text[sizeof m->warnings[0]];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(text, sizeof text, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "smalab run: warning: %s\n", text);
+    if (m->n_warnings < APP_MAX_WARNINGS)
+        snprintf(m->warnings[m->n_warnings++], sizeof m->warnings[0], "%s", text);
+}
+
 int app_measure_video(const core_recording *rec, const char *out_dir, app_measured *m,
                       core_error *err)
 {
@@ -137,17 +152,16 @@ int app_measure_video_with(const core_recording *rec, const char *out_dir,
         goto done;
     snprintf(m->video_note, sizeof m->video_note, "%s", capture_truncation(rd));
     if (m->video_note[0])
-        fprintf(stderr, "smalab run: warning: %s; the video is used up to there "
-                        "(--allow-truncated)\n", m->video_note);
+        warn(m, "%.1000s; the video is used up to there (--allow-truncated)", m->video_note);
     char warning[1024];
     if (capture_clock_check_count(m->clock, capture_frames_read(rd), rec->video_path, warning,
                                   sizeof warning))
-        fprintf(stderr, "smalab run: warning: %s\n", warning);
+        warn(m, "%s", warning);
     m->width_px = capture_width(rd);
     m->height_px = capture_height(rd);
     if (capture_clock_check_size(m->clock, m->width_px, m->height_px, rec->video_path, warning,
                                  sizeof warning))
-        fprintf(stderr, "smalab run: warning: %s\n", warning);
+        warn(m, "%s", warning);
     choose_rest_frames(rec, m, trk);
     if (tracking_finish(trk, &m->markers, m->calibration, err))
         goto done;

@@ -6,10 +6,12 @@
  */
 #include "app.h"
 #include "core.h"
+#include "sync.h"
 #include "tracking.h"
 
 #include <cjson/cJSON.h>
 #include <dirent.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -79,6 +81,70 @@ static void write_stages(FILE *fp, const app_run_summary *sum)
         fprintf(fp, " |\n");
     }
     fprintf(fp, "\n");
+}
+
+static double json_number(const cJSON *obj, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, key);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+/* The power log's gaps and the frames it does not cover, from sync.json:
+ * 0, 1 or 2 warnings to `fp` (a line "- ..." each), counted in *n. */
+static void sync_warnings(const char *out_dir, FILE *fp, int *n)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/sync.json", out_dir);
+    if (!file_exists(path))
+        return;
+    core_error err;
+    core_error_clear(&err);
+    cJSON *j = core_json_read(path, &err);
+    const cJSON *g = cJSON_GetObjectItemCaseSensitive(j, "log_gaps");
+    const cJSON *log = cJSON_GetObjectItemCaseSensitive(j, "log");
+    const cJSON *lp = cJSON_GetObjectItemCaseSensitive(log, "path");
+    const char *name = cJSON_IsString(lp) ? lp->valuestring : "the power log";
+    if (cJSON_IsObject(g)) {
+        fprintf(fp, "- `%s`: %.0f gap(s) longer than the limit of %d sample intervals (%.6g s); "
+                    "the longest is %.6g s (log time %.6g to %.6g s). The %.0f frames whose "
+                    "exposure touches a gap are NaN in signals.csv, not interpolated, and are "
+                    "not modelled or scored (sync.json `log_gaps`).\n",
+                name, json_number(g, "count"), SYNC_GAP_INTERVALS, json_number(g, "limit_s"),
+                json_number(g, "longest_s"), json_number(g, "longest_from_s"),
+                json_number(g, "longest_to_s"), json_number(g, "frames"));
+        (*n)++;
+    }
+    double frames = json_number(j, "frames"), covered = json_number(j, "frames_covered");
+    if (covered < frames) {
+        fprintf(fp, "- only %.0f of %.0f frames lie inside `%s` and outside its gaps; the "
+                    "others are NaN in signals.csv (sync.json `frames_covered`).\n",
+                covered, frames, name);
+        (*n)++;
+    }
+    cJSON_Delete(j);
+}
+
+/* Everything the stages warned about (stderr said it too), so that no
+ * warning passes with the run: the sidecar against the video, a truncated
+ * video, the log's gaps and coverage. No section when there is none. */
+static void write_warnings(FILE *fp, const app_run_summary *sum)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    if (!mem)
+        return;
+    int n = 0;
+    for (size_t i = 0; i < sum->n_warnings; i++, n++) {
+        fputs("- ", mem);
+        cell(mem, sum->warnings[i]);
+        fputs("\n", mem);
+    }
+    sync_warnings(sum->out_dir, mem, &n);
+    fclose(mem);
+    if (n)
+        fprintf(fp, "## Warnings\n\n%s\n", text);
+    free(text);
 }
 
 /* Prints the number `key` of `obj` as a table row ("—" when absent/null). */
@@ -240,6 +306,7 @@ int app_report_write(const core_recording *rec, const app_run_summary *sum, core
     fprintf(f.fp, "# %s\n\n", rec->name);
     write_inputs(f.fp, rec);
     write_stages(f.fp, sum);
+    write_warnings(f.fp, sum);
     write_beam_frame(f.fp, sum->out_dir);
     write_sync(f.fp, sum->out_dir);
     write_scores(f.fp, sum->out_dir);

@@ -20,10 +20,6 @@ typedef struct average_state {
     double gap_from_s, gap_to_s; /* the longest gap */
 } average_state;
 
-/* A log that skips more than this many sample intervals has a gap: the line
- * through its two ends is no measurement of what happened inside. */
-#define SYNC_GAP_INTERVALS 5
-
 static void mark_gap(average_state *st, double t0, double t1)
 {
     if (st->n_gaps++ == 0 || t1 - t0 > st->gap_to_s - st->gap_from_s)
@@ -76,7 +72,7 @@ static int average_chunk(void *user, const sync_log_chunk *c, core_error *err)
 
 int sync_average_windows(const sync_log_info *info, const int *columns, size_t n_selected,
                          const double *win_start_s, const double *win_end_s, size_t n_frames,
-                         double *out, size_t *covered, core_error *err)
+                         double *out, size_t *covered, sync_log_gaps *gaps, core_error *err)
 {
     for (size_t k = 0; k < n_frames; k++)
         if (!(win_end_s[k] > win_start_s[k]) || (k && win_start_s[k] < win_start_s[k - 1]))
@@ -120,6 +116,11 @@ int sync_average_windows(const sync_log_info *info, const int *columns, size_t n
                 st.gap_to_s - st.gap_from_s, st.gap_from_s, st.gap_to_s, gapped);
     if (covered)
         *covered = inside;
+    if (gaps)
+        *gaps = (sync_log_gaps){.count = st.n_gaps, .limit_s = st.gap_limit_s,
+                                .longest_s = st.n_gaps ? st.gap_to_s - st.gap_from_s : 0,
+                                .longest_from_s = st.gap_from_s, .longest_to_s = st.gap_to_s,
+                                .frames = gapped};
     return 0;
 }
 
@@ -152,7 +153,7 @@ int sync_log_zero(const sync_log_info *info, int current, core_log_zero_mode mod
 int sync_signals_at_frames(const sync_log_info *info, const int *columns, size_t n_selected,
                            sync_frame_time_fn frame_time, void *user, double offset_s,
                            double window_s, size_t n_frames, double *out, size_t *covered,
-                           core_error *err)
+                           sync_log_gaps *gaps, core_error *err)
 {
     if (!(window_s > 0))
         return core_error_set(err, CORE_EXIT_FAILURE, "exposure window %.3g s: expected > 0",
@@ -167,7 +168,8 @@ int sync_signals_at_frames(const sync_log_info *info, const int *columns, size_t
         we[k] = c + 0.5 * window_s;
     }
     size_t inside = 0;
-    int rc = sync_average_windows(info, columns, n_selected, ws, we, n_frames, out, &inside, err);
+    int rc = sync_average_windows(info, columns, n_selected, ws, we, n_frames, out, &inside, gaps,
+                                  err);
     if (!rc && inside < n_frames) {
         size_t first = n_frames, last = 0;
         for (size_t k = 0; k < n_frames; k++)
@@ -178,7 +180,7 @@ int sync_signals_at_frames(const sync_log_info *info, const int *columns, size_t
         if (first == n_frames)
             fprintf(stderr, "warning: %s: the log covers none of the %zu frames\n", info->path,
                     n_frames);
-        else
+        else if (first > 0 || last + 1 < n_frames) /* else only gaps, said above */
             fprintf(stderr,
                     "warning: %s: the log covers frames %zu to %zu only (log time %.6g to "
                     "%.6g s) of %zu; signals are NaN outside\n",
@@ -223,6 +225,15 @@ int sync_write_json(const char *path, const sync_result *r, const sync_waveform_
     core_json_add_number(root, "log_last_s", r->log_last_s);
     core_json_add_number(root, "frames", (double)r->frames);
     core_json_add_number(root, "frames_covered", (double)r->frames_covered);
+    if (r->gaps.count) {
+        cJSON *g = cJSON_AddObjectToObject(root, "log_gaps");
+        core_json_add_number(g, "count", (double)r->gaps.count);
+        core_json_add_number(g, "limit_s", r->gaps.limit_s);
+        core_json_add_number(g, "longest_s", r->gaps.longest_s);
+        core_json_add_number(g, "longest_from_s", r->gaps.longest_from_s);
+        core_json_add_number(g, "longest_to_s", r->gaps.longest_to_s);
+        core_json_add_number(g, "frames", (double)r->gaps.frames);
+    }
     if (led) {
         cJSON *l = cJSON_AddObjectToObject(root, "led");
         cJSON *box = cJSON_AddArrayToObject(l, "box_px");

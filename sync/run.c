@@ -96,7 +96,7 @@ int sync_align(const core_recording *rec, const sync_led_onset *led, sync_frame_
     sync_frame_times(frame_time, user, led->led_on_frame, n_frames, out->time_s);
     size_t covered = 0;
     if (sync_signals_at_frames(&out->log, cols, width, frame_time, user, r->offset_s,
-                               r->shutter_s, n_frames, out->values, &covered, err))
+                               r->shutter_s, n_frames, out->values, &covered, &r->gaps, err))
         return -1;
     r->frames_covered = (long)covered;
     out->current_column = cols[0];

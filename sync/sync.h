@@ -300,6 +300,18 @@ double sync_led_place_step(const double *brightness, size_t n, long first_frame,
  * lives in capture/ (per rate segment). */
 typedef double (*sync_frame_time_fn)(void *user, double frame);
 
+/* Gaps in a power log: two consecutive samples more than SYNC_GAP_INTERVALS
+ * sample intervals apart (the line through them is no measurement of what
+ * happened inside). */
+#define SYNC_GAP_INTERVALS 5
+typedef struct sync_log_gaps {
+    size_t count;              /* gaps over the span the frames' windows read */
+    double limit_s;            /* SYNC_GAP_INTERVALS sample intervals, s */
+    double longest_s;          /* the longest gap, s (0 when none) */
+    double longest_from_s, longest_to_s; /* its ends, log time, s */
+    size_t frames;             /* frames whose exposure touches a gap (NaN) */
+} sync_log_gaps;
+
 typedef struct sync_result {
     double led_on_frame;   /* fractional frame of the LED switch-on */
     double capture_fps;    /* capture rate at the switch-on, frames/s */
@@ -310,7 +322,9 @@ typedef struct sync_result {
     const char *log_zero_method; /* "waveform", "trigger" or "seconds" */
     double log_first_s, log_last_s; /* span of the log, s */
     long frames;           /* frames in the video */
-    long frames_covered;   /* frames whose whole exposure lies inside the log */
+    long frames_covered;   /* frames whose whole exposure lies inside the log
+                              and touches no gap */
+    sync_log_gaps gaps;    /* the log's gaps under the frames */
 } sync_result;
 
 /* Averages columns[0..n_selected) over each frame's exposure window in one
@@ -323,10 +337,10 @@ typedef struct sync_result {
  * stderr gives the gaps, the longest and the limit; docs/checks.md); windows
  * must be longer than zero (use one frame period when the shutter is unknown).
  * `covered` (may be NULL) receives the number of frames inside the log and
- * outside its gaps. */
+ * outside its gaps, `gaps` (may be NULL) what the gaps were. */
 int sync_average_windows(const sync_log_info *info, const int *columns, size_t n_selected,
                          const double *win_start_s, const double *win_end_s, size_t n_frames,
-                         double *out, size_t *covered, core_error *err);
+                         double *out, size_t *covered, sync_log_gaps *gaps, core_error *err);
 
 /* The log zero (log time, s) by the manifest's `log_zero` mode: the waveform
  * start (a streamed scan of column `current`, then the hinge; `ws` filled),
@@ -341,18 +355,19 @@ int sync_log_zero(const sync_log_info *info, int current, core_log_zero_mode mod
  * (window_s: the shutter time, or one frame period when it is unknown).
  * out[k * n_selected + j] as for sync_average_windows. When the log ends
  * before the video (or starts after it) a warning with the covered span goes
- * to stderr. */
+ * to stderr. `covered` and `gaps` (may be NULL) as for sync_average_windows. */
 int sync_signals_at_frames(const sync_log_info *info, const int *columns, size_t n_selected,
                            sync_frame_time_fn frame_time, void *user, double offset_s,
                            double window_s, size_t n_frames, double *out, size_t *covered,
-                           core_error *err);
+                           sync_log_gaps *gaps, core_error *err);
 
 /* Frame times: time_s[k] = t_video(k) − t_video(led_on_frame) for k < n. */
 void sync_frame_times(sync_frame_time_fn frame_time, void *user, double led_on_frame, size_t n,
                       double *time_s);
 
 /* Writes sync.json (led_on_frame, capture_fps, log_zero_s, offset_s,
- * confidence, and the fields of sync_result that explain them). */
+ * confidence, and the fields of sync_result that explain them; a
+ * `log_gaps` object only when the log has gaps under the frames). */
 int sync_write_json(const char *path, const sync_result *r, const sync_waveform_start *ws,
                     const sync_led_onset *led, const sync_log_info *log, core_error *err);
 

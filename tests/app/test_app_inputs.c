@@ -1,7 +1,9 @@
 /* The checks a lab expects on a recording's inputs (issue 19 item 7), end to
  * end on a small rendered sample: a sidecar whose frame size is not the
- * video's (a warning naming both sizes), and channels.current pointing at a
- * voltage column (exit 1 naming the column, the value and the limit). */
+ * video's (a warning naming both sizes), a gap in the power log (report.md's
+ * Warnings name it with its length and the limit, as does the sidecar's
+ * size), and channels.current pointing at a voltage column (exit 1 naming
+ * the column, the value and the limit). */
 #include "check.h"
 
 #include <stdio.h>
@@ -45,6 +47,26 @@ int main(int argc, char **argv)
     sh("sed -i 's/^Horizontal:\\t1280\\t/Horizontal:\\t160\\t/' rec/slomo_*.txt");
     run("track rec -o out1b");
     check_true("matching sizes: no warning", !check_file_has(dir, "stderr.txt", "is it this video"));
+    check_true("run without a warning", run("run rec -o out0") == 0);
+    check_true("report.md: no Warnings section", !check_file_has(dir, "out0/report.md", "## Warnings"));
+
+    /* 100 samples (1500-1599) cut from the 1 kHz log: a gap of 101 intervals
+     * of 1.00352 ms (the header's) = 0.101356 s, over the limit of 5
+     * intervals = 0.0050176 s; and the sidecar's size wrong again */
+    check_true("log cut", sh("cp rec/datalog.csv log.bak && (awk -F, 'NR <= 8 || $1 + 0 < 1500 "
+                             "|| $1 + 0 >= 1600' log.bak > rec/datalog.csv)") == 0);
+    sh("sed -i 's/^Horizontal:\t160\t/Horizontal:\t1280\t/' rec/slomo_*.txt");
+    check_true("run with a log gap and a wrong sidecar size is 0", run("run rec -o out3") == 0);
+    check_true("report.md has a Warnings section", check_file_has(dir, "out3/report.md", "## Warnings"));
+    check_true("report.md: the gap, its length and the limit",
+               check_file_has(dir, "out3/report.md", "1 gap(s) longer than the limit of 5 sample "
+                                                     "intervals (0.0050176 s); the longest is "
+                                                     "0.101356 s"));
+    check_true("report.md: the sidecar's size against the video's",
+               check_file_has(dir, "out3/report.md", "1280 x 128 px but the video is 160 x 128 px"));
+    check_true("sync.json: log_gaps", check_file_has(dir, "out3/sync.json", "\"log_gaps\""));
+    sh("sed -i 's/^Horizontal:\t1280\t/Horizontal:\t160\t/' rec/slomo_*.txt && "
+       "cp log.bak rec/datalog.csv");
 
     /* channels.current on the total-voltage column (~0.8 V idle, ~4.5 V heating) */
     sh("sed -i 's/^  current: 1$/  current: \"Volt avg 1\"/' rec/recording.yaml");

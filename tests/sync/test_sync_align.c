@@ -309,7 +309,7 @@ static void test_alignment(double fps, double s, wave_kind kind, const char *nam
         double *out = malloc((size_t)frames * 2 * sizeof *out);
         size_t covered = 0;
         if (sync_signals_at_frames(&info, cols, 2, video_time, &f, offset, s / fps, (size_t)frames,
-                                   out, &covered, &err) == 0) {
+                                   out, &covered, NULL, &err) == 0) {
             for (long k = 0; k < frames; k++) {
                 double c = 0; /* truth: the mean of the true current over the exposure */
                 for (int i = 0; i < 400; i++)
@@ -344,7 +344,7 @@ static void test_log_ends_early(void)
     int col = 0;
     /* frames at log time k/100 + 0.2, window 10 ms: the log (0..~1.0 s) ends first */
     int rc = sync_signals_at_frames(&info, &col, 1, video_time, &fps, 0.2, 0.01, 200, out,
-                                    &covered, &err);
+                                    &covered, NULL, &err);
     /* last sample: floor(1.0 / DT) * DT; frame k inside when 0.2 + k/100 + 0.005 <= it */
     double last = floor(1.0 / DT) * DT;
     double want = floor((last - 0.205) * 100 + 1e-9) + 1;
@@ -462,7 +462,14 @@ static void test_log_gap(void)
     double ws[4] = {0.5, 0.995, 1.05, 1.5005}, we[4] = {0.51, 0.9995, 1.06, 1.5015}, out[4];
     size_t covered = 0;
     int col = 0;
-    check_true("gap: no error", sync_average_windows(&info, &col, 1, ws, we, 4, out, &covered, &err) == 0);
+    sync_log_gaps gaps;
+    check_true("gap: no error",
+               sync_average_windows(&info, &col, 1, ws, we, 4, out, &covered, &gaps, &err) == 0);
+    check_near("gap: one gap over 5 intervals (the 3-interval hole is none)", (double)gaps.count, 1, 0);
+    check_near("gap: the limit, 5 intervals (s)", gaps.limit_s, 0.005, 1e-12);
+    check_near("gap: the longest, 1.000 to 1.100 s (s)", gaps.longest_s, 0.1, 1e-9);
+    check_near("gap: it starts at 1.000 s", gaps.longest_from_s, 1.0, 1e-12);
+    check_near("gap: one frame touches it", (double)gaps.frames, 1, 0);
     check_near("gap: before it, the centre", out[0], 0.505, 1e-9);
     check_near("gap: a window ending just before it", out[1], 0.99725, 1e-9);
     check_true("gap: a window inside the 100-interval gap is NaN", isnan(out[2]));

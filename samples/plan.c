@@ -79,7 +79,7 @@ int samples_plan_make(samples_plan *p, const samples_options *o, core_error *err
         return core_error_set(err, CORE_EXIT_USAGE,
                               "sample '%s': unknown; expected one of unimorph-step, "
                               "unimorph-sine, unimorph-trapezoid, linear-step, linear-sine, "
-                              "linear-trapezoid",
+                              "linear-trapezoid, unimorph-curl",
                               o->name);
     const double max_fps = fmax(o->fps, o->post_fps);
     if (!(o->fps >= 10 && o->fps <= 100000) || !(o->post_fps == 0 || (o->post_fps >= 10 && o->post_fps <= 100000)) ||
@@ -102,6 +102,11 @@ int samples_plan_make(samples_plan *p, const samples_options *o, core_error *err
     samples_rng_seed(&rng, o->seed);
     const int linear = p->def->linear;
     core_actuator_defaults(&p->act, linear ? CORE_ACTUATOR_LINEAR : CORE_ACTUATOR_UNIMORPH);
+    if (p->def->length_mm > 0 && !linear) {
+        p->act.length_m = p->def->length_mm * 1e-3;
+        for (size_t j = 0; j < p->act.n_markers; j++)
+            p->act.markers_mm[j] = p->def->length_mm * (double)j / (double)(p->act.n_markers - 1);
+    }
     free(p->act.taps_mm);
     p->act.n_taps = 3;
     p->act.taps_mm = malloc(3 * sizeof(double));
@@ -120,7 +125,7 @@ int samples_plan_make(samples_plan *p, const samples_options *o, core_error *err
     const double D = o->duration_s;
     samples_wave *w = &p->wave;
     w->floor_A = 0.038;
-    w->peak_A = 0.198;
+    w->peak_A = p->def->peak_A > 0 ? p->def->peak_A : 0.198;
     if (p->def->wave_kind == 0)
         snprintf(w->spec, sizeof w->spec, "step:floor=%g,peak=%g,start=0,width=%g", w->floor_A,
                  w->peak_A, 0.5 * D);
@@ -172,7 +177,7 @@ int samples_plan_make(samples_plan *p, const samples_options *o, core_error *err
         c->led_px[0] = 80 * scale;
         c->led_px[1] = 470 * scale;
     } else {
-        c->geom.mm_per_px = 0.2 / scale;
+        c->geom.mm_per_px = (p->def->mm_per_px > 0 ? p->def->mm_per_px : 0.2) / scale;
         c->geom.origin_x_px = (95 + samples_rng_range(&rng, -6, 6)) * scale;
         c->geom.origin_y_px = (345 + samples_rng_range(&rng, -6, 6)) * scale;
         c->geom.axis_angle_rad = roll;
@@ -184,7 +189,7 @@ int samples_plan_make(samples_plan *p, const samples_options *o, core_error *err
         c->led_px[0] = 45 * scale;
         c->led_px[1] = 478 * scale;
         double theta_fab = p->as_built.fabrication_bend_deg * M_PI / 180;
-        double theta_max = 80.0 * M_PI / 180;
+        double theta_max = (p->def->standin_max_deg > 0 ? p->def->standin_max_deg : 80.0) * M_PI / 180;
         p->kappa_fab = theta_fab / len_mm;
         p->kappa_act = (theta_max - theta_fab) / len_mm;
     }

@@ -11,12 +11,17 @@
 #include <string.h>
 
 static const samples_def SAMPLES[] = {
-    {"unimorph-step", 0, 0, "100 mm steel unimorph, 198 mA step (the default)"},
-    {"unimorph-sine", 0, 1, "100 mm steel unimorph, one 38-198 mA sine cycle"},
-    {"unimorph-trapezoid", 0, 2, "100 mm steel unimorph, 38-198 mA trapezoid"},
-    {"linear-step", 1, 0, "272 mm vertical wire lifting 57 g, 198 mA step"},
-    {"linear-sine", 1, 1, "272 mm vertical wire lifting 57 g, one sine cycle"},
-    {"linear-trapezoid", 1, 2, "272 mm vertical wire lifting 57 g, trapezoid"},
+    {"unimorph-step", 0, 0, "100 mm steel unimorph, 198 mA step (the default)", 0, 0, 0, 0},
+    {"unimorph-sine", 0, 1, "100 mm steel unimorph, one 38-198 mA sine cycle", 0, 0, 0, 0},
+    {"unimorph-trapezoid", 0, 2, "100 mm steel unimorph, 38-198 mA trapezoid", 0, 0, 0, 0},
+    {"linear-step", 1, 0, "272 mm vertical wire lifting 57 g, 198 mA step", 0, 0, 0, 0},
+    {"linear-sine", 1, 1, "272 mm vertical wire lifting 57 g, one sine cycle", 0, 0, 0, 0},
+    {"linear-trapezoid", 1, 2, "272 mm vertical wire lifting 57 g, trapezoid", 0, 0, 0, 0},
+    /* The curl of issue #14's rig: a 135 mm beam of the same section at
+     * 240 mA (the model: 198 mA curls it to ~100 deg, 230 mA ~150 deg,
+     * 250 mA ~190 deg), filmed at 0.3 mm/px so that it stays in view. */
+    {"unimorph-curl", 0, 0, "135 mm steel unimorph, 240 mA step: curls to about 180 deg", 135,
+     0.240, 0.3, 175},
 };
 #define N_SAMPLES (sizeof SAMPLES / sizeof SAMPLES[0])
 

@@ -13,6 +13,11 @@ typedef struct samples_def {
     int linear;
     int wave_kind; /* 0 step, 1 sine, 2 trapezoid */
     const char *description;
+    /* A beam other than the project default's (0: the default's): */
+    double length_mm;    /* beam length; the 11 markers spread evenly along it */
+    double peak_A;       /* drive peak current (0: 0.198 A) */
+    double mm_per_px;    /* view scale on the 640 x 512 reference (0: 0.2) */
+    double standin_max_deg; /* the stand-in motion's tip angle at full drive (0: 80) */
 } samples_def;
 
 /* The catalogue entry named `name`, NULL when unknown. */

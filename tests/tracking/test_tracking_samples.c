@@ -87,7 +87,8 @@ static int run(const char *cmd)
  * (a glint lit beside a marker adds its light to the marker's pixels);
  * `min_detection`: of the visible markers. */
 static void check_sample(const char *smalab, const char *name, const char *duration,
-                         const char *disturb, double rms_px, double min_detection)
+                         const char *disturb, double rms_px, double min_detection,
+                         double rest_limit_mm)
 {
     char dir[256], cmd[1024], path[512], label[256];
     snprintf(dir, sizeof dir, "%s/smalab_track_%s_%s_%ld",
@@ -153,8 +154,20 @@ static void check_sample(const char *smalab, const char *name, const char *durat
         /* issue #14's goal at rest, with a glint lit beside the clamp
          * marker too (its crowded detections stay out of the rest shape) */
         snprintf(label, sizeof label, "%s: beam-frame RMS error at rest (mm)", name);
-        if (mm_per_px < 0.5)
-            check_below(label, sqrt(e.ss_mm_rest / e.found_rest), 0.05);
+        if (rest_limit_mm > 0)
+            check_below(label, sqrt(e.ss_mm_rest / e.found_rest), rest_limit_mm);
+        double tip_deg = 0;
+        for (const cJSON *fr = e.frames->child; fr; fr = fr->next) {
+            const cJSON *a = cJSON_GetObjectItem(fr, "tip_angle_deg");
+            if (cJSON_IsNumber(a) && fabs(a->valuedouble) > tip_deg)
+                tip_deg = fabs(a->valuedouble);
+        }
+        if (!strcmp(name, "unimorph-curl")) { /* issue #14's goal over a near-180 deg curl */
+            check_true("unimorph-curl: the tip curls past 170 deg", tip_deg > 170);
+            check_below("unimorph-curl: beam-frame RMS error over the curl (mm)",
+                        sqrt(e.ss_mm / e.found), 0.1);
+        }
+        printf("-- %s: largest tip angle %.1f deg\n", name, tip_deg);
     }
     cJSON_Delete(truth);
     cJSON_Delete(cal);
@@ -210,16 +223,19 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: test_tracking_samples SMALAB\n");
         return 2;
     }
-    check_sample(argv[1], "unimorph-step", "2", NULL, 0.1, 0.99);
-    check_sample(argv[1], "linear-step", "2", NULL, 0.1, 0.99);
+    /* rest limit: issue #14's 0.05 mm goal on the 0.2 mm/px unimorph views */
+    check_sample(argv[1], "unimorph-step", "2", NULL, 0.1, 0.99, 0.05);
+    check_sample(argv[1], "linear-step", "2", NULL, 0.1, 0.99, 0);
+    /* a 135 mm beam curling to ~175 deg at 0.3 mm/px */
+    check_sample(argv[1], "unimorph-curl", "6", NULL, 0.1, 0.99, 0);
     /* A real rig's disturbances (samples/disturb.c): a glint flickering
      * beside the clamp marker; a second marker-like object with the tip
      * leaving the top edge and the camera started 1.5 s before the LED;
      * a probe hiding the clamp marker for the first 0.5 s. */
-    check_sample(argv[1], "unimorph-step", "3", "glint=2", 0.2, 0.99);
+    check_sample(argv[1], "unimorph-step", "3", "glint=2", 0.2, 0.99, 0.05);
     check_sample(argv[1], "unimorph-step", "3", "second-object,leave-frame,camera-lead=1.5", 0.1,
-                 0.99);
-    check_sample(argv[1], "unimorph-step", "2", "probe=0", 0.1, 0.99);
+                 0.99, 0.05);
+    check_sample(argv[1], "unimorph-step", "2", "probe=0", 0.1, 0.99, 0.05);
     check_wrong_spacing(argv[1]);
     return check_exit_status();
 }

@@ -239,6 +239,51 @@ int app_sensing_run(const core_recording *rec, const char *out_dir, double *flag
  * run or written; a model that does not load fails with its own error. */
 int app_sensing_check(const char *model_path, const core_recording *rec, core_error *err);
 
+/* The input of `sensing predict --stream` (app/stream_input.c). */
+enum { APP_STREAM_MAX_COLUMNS = 64, APP_STREAM_MAX_VOLTAGES = 16 };
+
+/* --channels: the logger channels of the current and of each named voltage,
+ * as recording.yaml's channels: (output number or column name). */
+typedef struct app_stream_channels {
+    int given; /* 0: no --channels (a logger export header is then refused) */
+    core_channel_ref current;
+    size_t n_voltages;
+    core_named_channel voltages[APP_STREAM_MAX_VOLTAGES];
+} app_stream_channels;
+
+/* SPEC is a recording folder or manifest (its channels:) or an inline list
+ * "current=1,total=1,tap1=Volt avg 2" (KEY=output number or column name).
+ * Status 2 on a bad list or manifest. */
+int app_stream_channels_parse(const char *spec, app_stream_channels *c, core_error *err);
+
+/* How stdin's lines become the predictor's samples. */
+typedef struct app_stream_input {
+    int raw;                  /* 1: a power-log export header (N6705 / 14585A CSV) */
+    size_t header_lines;      /* lines read by app_stream_input_open */
+    size_t n_fields;          /* fields per data line */
+    size_t n_columns;         /* predictor columns: names[i] from field field_of[i] */
+    char names[APP_STREAM_MAX_COLUMNS][64]; /* raw: time_s, current_A, voltage labels */
+    int field_of[APP_STREAM_MAX_COLUMNS];
+    int sample_time;          /* N6705: time_s = (Sample - trigger_sample) x interval_s */
+    double interval_s;
+    long long trigger_sample;
+} app_stream_input;
+
+/* Reads the header from `fp`: a first line naming time_s passes every
+ * column through by name; else, within 20 lines, an export's column header
+ * ("Sample,..." or "Time,...") read with the preamble as sync reads the log,
+ * its channels mapped by `c` (status 2 without --channels or when a channel
+ * is not in the header, naming it). */
+int app_stream_input_open(app_stream_input *in, FILE *fp, const app_stream_channels *c,
+                          core_error *err);
+/* One data line (modified) -> values[n_columns]; -1 (status 1) with the
+ * reason when a field count or number does not parse. */
+int app_stream_input_values(const app_stream_input *in, char *line, double *values,
+                            core_error *err);
+/* Splits a CSV line of numbers or plain names in place at commas (quotes and
+ * spaces around a field and the line end dropped); returns the field count. */
+size_t app_split_fields(char *line, char **fields, size_t max);
+
 /* OUT/plots/sensing.png: the prediction in OUT/sensing.csv vs the tracked tip. */
 int app_plot_sensing(const core_recording *rec, const char *out_dir, const app_measured *m,
                      core_error *err);

@@ -18,7 +18,7 @@ static void sensing_usage(FILE *out)
             "                                            [--rate HZ] [--select worst|pooled]\n"
             "                                            [--physics on|off] [--actuator FILE]\n"
             "       smalab sensing predict MODEL DIR [-o OUT]\n"
-            "       smalab sensing predict MODEL --stream < samples.csv\n"
+            "       smalab sensing predict MODEL --stream [--channels SPEC] < samples.csv\n"
             "\n"
             "train: learns the actuator's configuration from its SMA voltages. Each DIR is a\n"
             "recording folder; its track and sync outputs (DIR/out/markers.csv, signals.csv)\n"
@@ -49,7 +49,11 @@ static void sensing_usage(FILE *out)
             "track and sync first when it is missing. A model whose features the recording\n"
             "lacks (a voltage, another actuator type) is refused with exit 2.\n"
             "--stream: reads a header line (time_s,current_A,<the model's voltage names>;\n"
-            "other columns ignored) and one log sample per line on stdin, writes one\n"
+            "other columns ignored), or a power-log export as the logger wrote it (N6705\n"
+            "CSV \"Sample,\"Curr avg 1\",...\" or 14585A CSV \"Time,...\", with its preamble) whose\n"
+            "channels --channels names: a recording folder or recording.yaml (its channels:)\n"
+            "or current=1,total=1,tap1=2,... (output numbers or column names), and one log\n"
+            "sample per line on stdin, writes one\n"
             "prediction per line (sample,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,\n"
             "tip_sigma_mm,out_of_range,latency_us). A line that does not parse is reported\n"
             "with its line number on stderr and skipped; a NaN sample gives NaN, flagged.\n"
@@ -232,30 +236,6 @@ static int train(int argc, char **argv)
     return rc;
 }
 
-/* Splits one CSV line of numbers in place at commas (no quoting: the stream
- * carries numbers and a header of plain names); returns the field count. */
-static size_t split_fields(char *line, char **fields, size_t max)
-{
-    size_t n = 0;
-    line[strcspn(line, "\r\n")] = '\0';
-    for (char *p = line; n < max;) {
-        while (*p == ' ' || *p == '"')
-            p++;
-        fields[n++] = p;
-        char *comma = strchr(p, ',');
-        char *end = comma ? comma : p + strlen(p);
-        while (end > p && (end[-1] == ' ' || end[-1] == '"'))
-            end--;
-        if (!comma) {
-            *end = '\0';
-            break;
-        }
-        *end = '\0';
-        p = comma + 1;
-    }
-    return n;
-}
-
 static double now_us(void)
 {
     struct timespec ts;
@@ -263,57 +243,47 @@ static double now_us(void)
     return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
 }
 
-enum { STREAM_MAX_COLUMNS = 64 };
-
-/* One stdin line of numbers through the stream; 0, or -1 with err set. */
-static int stream_line(sensing_stream *st, char *line, size_t n_cols, double *row,
-                       core_error *err)
-{
-    char *fields[STREAM_MAX_COLUMNS];
-    double v[STREAM_MAX_COLUMNS];
-    size_t n = split_fields(line, fields, STREAM_MAX_COLUMNS);
-    if (n != n_cols)
-        return core_error_set(err, CORE_EXIT_FAILURE, "%zu fields, the header has %zu", n, n_cols);
-    for (size_t i = 0; i < n; i++) {
-        char *end = NULL;
-        v[i] = strtod(fields[i], &end);
-        if (end == fields[i] || *end)
-            return core_error_set(err, CORE_EXIT_FAILURE, "field %zu '%s' is not a number", i + 1,
-                                  fields[i]);
-    }
-    return sensing_stream_push(st, v, row, err);
-}
-
-/* predict MODEL --stream: a header line naming the columns, then one sample
- * per line on stdin; one prediction per line on stdout with its latency. */
-static int predict_stream(const char *cmd, const char *model_path)
+/* predict MODEL --stream [--channels SPEC]: a header (signals.csv-style
+ * names, or a power-log export's header and preamble), then one sample per
+ * line on stdin; one prediction per line on stdout with its latency. */
+static int predict_stream(const char *cmd, const char *model_path, const char *channels)
 {
     core_error err;
     core_error_clear(&err);
+    app_stream_channels ch;
+    memset(&ch, 0, sizeof ch);
+    if (channels && app_stream_channels_parse(channels, &ch, &err))
+        return app_fail(cmd, &err);
     sensing_model *m = sensing_model_load(model_path, &err);
     if (!m)
         return app_fail(cmd, &err);
-    char line[8192], *names[STREAM_MAX_COLUMNS];
-    size_t n_cols = 0, line_no = 1;
-    if (!fgets(line, sizeof line, stdin)) {
+    app_stream_input in;
+    if (app_stream_input_open(&in, stdin, &ch, &err)) {
         sensing_model_destroy(m);
-        return app_usage_error(cmd, "--stream: stdin is empty, expected a header line "
-                                    "(time_s,current_A,<voltages>)");
+        return app_fail(cmd, &err);
     }
-    n_cols = split_fields(line, names, STREAM_MAX_COLUMNS);
-    sensing_stream *st = sensing_stream_create(m, (const char *const *)names, n_cols, &err);
+    const char *names[APP_STREAM_MAX_COLUMNS];
+    for (size_t i = 0; i < in.n_columns; i++)
+        names[i] = in.names[i];
+    sensing_stream *st = sensing_stream_create(m, names, in.n_columns, &err);
     if (!st) {
+        if (in.raw) /* the columns are the ones --channels names */
+            core_error_prefix(&err, "--channels %s: ", channels);
         sensing_model_destroy(m);
         return app_fail(cmd, &err);
     }
     printf("sample,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,tip_sigma_mm,out_of_range,latency_us\n");
     fflush(stdout);
-    double row[SENSING_PREDICTION_COLUMNS];
+    double row[SENSING_PREDICTION_COLUMNS], v[APP_STREAM_MAX_COLUMNS];
+    char line[8192];
+    size_t line_no = in.header_lines;
     while (fgets(line, sizeof line, stdin)) {
         line_no++;
+        if (line[strspn(line, " \r\n")] == '\0')
+            continue; /* blank (an export's trailing line) */
         double t0 = now_us();
         core_error_clear(&err);
-        if (stream_line(st, line, n_cols, row, &err)) {
+        if (app_stream_input_values(&in, line, v, &err) || sensing_stream_push(st, v, row, &err)) {
             fprintf(stderr, "smalab %s: stdin:%zu: %s (line skipped)\n", cmd, line_no, err.message);
             continue;
         }
@@ -330,18 +300,38 @@ static int predict_stream(const char *cmd, const char *model_path)
 static int predict(int argc, char **argv)
 {
     const char *cmd = "sensing predict";
-    static const char *const OWN[] = {"--stream", NULL};
+    /* --stream (a flag) and --channels SPEC are ours; the rest is the common
+     * parser's. */
+    int stream = 0;
+    const char *channels = NULL;
+    char *rest[APP_MAX_INPUTS + 8];
+    int n_rest = 0;
+    for (int i = 0; i < argc; i++) {
+        if (i > 0 && !strcmp(argv[i], "--stream")) {
+            stream = 1;
+        } else if (i > 0 && !strcmp(argv[i], "--channels")) {
+            if (++i >= argc)
+                return app_usage_error(cmd, "--channels needs a value");
+            channels = argv[i];
+        } else if (n_rest < (int)(sizeof rest / sizeof rest[0])) {
+            rest[n_rest++] = argv[i];
+        } else {
+            return app_usage_error(cmd, "too many arguments");
+        }
+    }
     app_args a;
-    int rc = app_parse_args(cmd, argc, argv, OWN, 0, &a);
+    int rc = app_parse_args(cmd, n_rest, rest, NULL, 0, &a);
     if (rc)
         return rc;
-    for (int i = 1; i < argc; i++)
-        if (!strcmp(argv[i], "--stream")) {
-            if (a.n_positional != 1)
-                return app_usage_error(cmd, "--stream: expected MODEL only, found %d "
-                                            "argument(s)", a.n_positional);
-            return predict_stream(cmd, a.positional[0]);
-        }
+    if (channels && !stream)
+        return app_usage_error(cmd, "--channels goes with --stream (a recording's own "
+                                    "channels: are used otherwise)");
+    if (stream) {
+        if (a.n_positional != 1)
+            return app_usage_error(cmd, "--stream: expected MODEL only, found %d argument(s)",
+                                   a.n_positional);
+        return predict_stream(cmd, a.positional[0], channels);
+    }
     if (a.n_positional != 2)
         return app_usage_error(cmd, "expected MODEL DIR, found %d argument(s)", a.n_positional);
     core_recording rec;

@@ -110,6 +110,8 @@ int app_path(char *out, size_t cap, const char *dir, const char *name, core_erro
 
 /* ---- Measurement: track + sync (app/pipeline_track.c) ------------------ */
 
+enum { APP_MAX_WARNINGS = 8 }; /* warnings kept for report.md; more go to stderr only */
+
 /* What the track and sync stages measured for one recording. Owned arrays;
  * release with app_measured_free. */
 typedef struct app_measured {
@@ -130,6 +132,10 @@ typedef struct app_measured {
     long frames_indexed;        /* frames the video's container lists (-1: unknown) */
     char video_note[1200];      /* how the video ended: "" (after all its frames), or
                                    the decoding failure that cut it (--allow-truncated) */
+    size_t n_warnings;          /* what the track stage warned about (also on stderr):
+                                   a truncated video, the sidecar's frame count or
+                                   size against the video's */
+    char warnings[APP_MAX_WARNINGS][1200];
     /* Internal, between the two stages. */
     struct capture_clock *clock;
     struct tracking_calibration *calibration;
@@ -239,6 +245,51 @@ int app_sensing_run(const core_recording *rec, const char *out_dir, double *flag
  * run or written; a model that does not load fails with its own error. */
 int app_sensing_check(const char *model_path, const core_recording *rec, core_error *err);
 
+/* The input of `sensing predict --stream` (app/stream_input.c). */
+enum { APP_STREAM_MAX_COLUMNS = 64, APP_STREAM_MAX_VOLTAGES = 16 };
+
+/* --channels: the logger channels of the current and of each named voltage,
+ * as recording.yaml's channels: (output number or column name). */
+typedef struct app_stream_channels {
+    int given; /* 0: no --channels (a logger export header is then refused) */
+    core_channel_ref current;
+    size_t n_voltages;
+    core_named_channel voltages[APP_STREAM_MAX_VOLTAGES];
+} app_stream_channels;
+
+/* SPEC is a recording folder or manifest (its channels:) or an inline list
+ * "current=1,total=1,tap1=Volt avg 2" (KEY=output number or column name).
+ * Status 2 on a bad list or manifest. */
+int app_stream_channels_parse(const char *spec, app_stream_channels *c, core_error *err);
+
+/* How stdin's lines become the predictor's samples. */
+typedef struct app_stream_input {
+    int raw;                  /* 1: a power-log export header (N6705 / 14585A CSV) */
+    size_t header_lines;      /* lines read by app_stream_input_open */
+    size_t n_fields;          /* fields per data line */
+    size_t n_columns;         /* predictor columns: names[i] from field field_of[i] */
+    char names[APP_STREAM_MAX_COLUMNS][64]; /* raw: time_s, current_A, voltage labels */
+    int field_of[APP_STREAM_MAX_COLUMNS];
+    int sample_time;          /* N6705: time_s = (Sample - trigger_sample) x interval_s */
+    double interval_s;
+    long long trigger_sample;
+} app_stream_input;
+
+/* Reads the header from `fp`: a first line naming time_s passes every
+ * column through by name; else, within 20 lines, an export's column header
+ * ("Sample,..." or "Time,...") read with the preamble as sync reads the log,
+ * its channels mapped by `c` (status 2 without --channels or when a channel
+ * is not in the header, naming it). */
+int app_stream_input_open(app_stream_input *in, FILE *fp, const app_stream_channels *c,
+                          core_error *err);
+/* One data line (modified) -> values[n_columns]; -1 (status 1) with the
+ * reason when a field count or number does not parse. */
+int app_stream_input_values(const app_stream_input *in, char *line, double *values,
+                            core_error *err);
+/* Splits a CSV line of numbers or plain names in place at commas (quotes and
+ * spaces around a field and the line end dropped); returns the field count. */
+size_t app_split_fields(char *line, char **fields, size_t max);
+
 /* OUT/plots/sensing.png: the prediction in OUT/sensing.csv vs the tracked tip. */
 int app_plot_sensing(const core_recording *rec, const char *out_dir, const app_measured *m,
                      core_error *err);
@@ -276,11 +327,33 @@ typedef struct app_run_summary {
     char recording[4096]; /* the folder or manifest given on the command line */
     char out_dir[4096];
     app_stage_record stages[APP_STAGE_COUNT];
+    size_t n_warnings;    /* the stages' warnings (app_measured), for the report's
+                             Warnings section (with the log's gaps from sync.json) */
+    char warnings[APP_MAX_WARNINGS][1200];
     int status; /* exit status of the first failed stage (2: a usage/manifest error); 0: none */
 } app_run_summary;
 
 /* "track", "sync", ... */
 const char *app_stage_name(app_stage s);
+
+/* Stage masks for app_remove_outputs: bit 1u << s for stage s. */
+#define APP_STAGES_ALL ((1u << APP_STAGE_COUNT) - 1u)
+/* What `smalab track` or `sync` alone replaces besides its own files: the
+ * products of a whole run, computed from the measurements (model, sensing,
+ * scores, figures, report). */
+#define APP_STAGES_PRODUCTS                                                                \
+    ((1u << APP_STAGE_MODEL) | (1u << APP_STAGE_SENSING) | (1u << APP_STAGE_SCORE) |        \
+     (1u << APP_STAGE_PLOT) | (1u << APP_STAGE_REPORT))
+
+/* A command owns what it writes: removes from `out_dir` every file an
+ * earlier run wrote there for the stages in the mask `stages` (only the
+ * names smalab writes, and plots/ *.png for the plot stage; OUT may hold
+ * other files), so that a stage that fails or is not reached this time
+ * leaves none of an earlier run's beside this run's. `removed` (capacity
+ * `removed_cap`; may be NULL) receives the names removed, ", "-separated.
+ * Call it holding the folder's lock. 0, or -1 with `err` set (status 1). */
+int app_remove_outputs(const char *out_dir, unsigned stages, char *removed, size_t removed_cap,
+                       core_error *err);
 /* "done", "skipped", ... */
 const char *app_stage_state_name(app_stage_state s);
 

@@ -285,6 +285,8 @@ typedef struct app_run_summary {
 
 /* "track", "sync", ... */
 const char *app_stage_name(app_stage s);
+/* "done", "skipped", ... */
+const char *app_stage_state_name(app_stage_state s);
 
 /* Stage masks for app_remove_outputs: bit 1u << s for stage s. */
 #define APP_STAGES_ALL ((1u << APP_STAGE_COUNT) - 1u)
@@ -304,8 +306,6 @@ const char *app_stage_name(app_stage s);
  * Call it holding the folder's lock. 0, or -1 with `err` set (status 1). */
 int app_remove_outputs(const char *out_dir, unsigned stages, char *removed, size_t removed_cap,
                        core_error *err);
-/* "done", "skipped", ... */
-const char *app_stage_state_name(app_stage_state s);
 
 /* Runs every stage on the loaded recording `rec`, writing into `out_dir`
  * (which exists). Fills `sum` and returns the exit status: 0 when every

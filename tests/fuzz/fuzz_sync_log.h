@@ -2,7 +2,7 @@
  * read from memory (sync_log_open_buffer: no file system in the loop), must
  * read or fail with a message naming the file, never crash or leak.
  * Every input is opened, streamed and scanned (the log zero at the trigger);
- * the waveform-start fit runs on a fixed share of the inputs only. */
+ * the waveform-start fit runs on a share of the inputs only. */
 #ifndef SMALAB_FUZZ_SYNC_LOG_H
 #define SMALAB_FUZZ_SYNC_LOG_H
 
@@ -30,21 +30,24 @@ static void fuzz_expect_named(const core_error *err, const char *path)
         __builtin_trap(); /* every error names the file */
 }
 
-/* The waveform-start fit is a nested search of ~2000 evaluations: 1-2 ms
- * even on a log of 100 samples, 50 times the parse. It runs on 1 input in
- * FUZZ_FIT_SHARE, chosen by a hash of the bytes (the same input always
- * takes the same path, so a crash reproduces), and the parser runs at
- * full rate. FUZZ_FIT_SHARE=1 at build time fuzzes the fit on every input. */
+/* The waveform-start fit is a nested search of ~2000 evaluations over the
+ * log's samples: under the fuzzer's instrumentation ~8 ms for a log of 32
+ * samples and ~130 ms for one of 512, against ~50 us for the parse. It runs
+ * on 1 input in FUZZ_FIT_SHARE x (1 + samples / 16), a share that shrinks
+ * as the log grows so that the fit costs each execution ~50 us on average,
+ * chosen by a hash of the bytes (the same input always takes the same path,
+ * so a crash reproduces); the parser runs at full rate. FUZZ_FIT_SHARE=0 at
+ * build time fuzzes the fit on every input that opens. */
 #ifndef FUZZ_FIT_SHARE
-#define FUZZ_FIT_SHARE 16
+#define FUZZ_FIT_SHARE 64
 #endif
 
-static int fuzz_runs_fit(const uint8_t *data, size_t size)
+static int fuzz_runs_fit(const uint8_t *data, size_t size, size_t samples)
 {
     uint32_t h = 2166136261u; /* FNV-1a */
     for (size_t i = 0; i < size; i++)
         h = (h ^ data[i]) * 16777619u;
-    return h % FUZZ_FIT_SHARE == 0;
+    return FUZZ_FIT_SHARE == 0 || h % (FUZZ_FIT_SHARE * (1 + samples / 16)) == 0;
 }
 
 static int fuzz_sync_log(const char *tag, const uint8_t *data, size_t size)
@@ -68,7 +71,7 @@ static int fuzz_sync_log(const char *tag, const uint8_t *data, size_t size)
     double zero, first, last;
     sync_waveform_start ws;
     core_log_zero_mode mode =
-        fuzz_runs_fit(data, size) ? CORE_LOG_ZERO_WAVEFORM : CORE_LOG_ZERO_TRIGGER;
+        fuzz_runs_fit(data, size, n) ? CORE_LOG_ZERO_WAVEFORM : CORE_LOG_ZERO_TRIGGER;
     if (sync_log_zero(&info, 0, mode, 0, &zero, &ws, &first, &last, &err) == 0) {
         if (!isfinite(zero) || !(first <= zero && zero <= last))
             __builtin_trap();

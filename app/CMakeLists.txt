@@ -6,7 +6,7 @@ file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 # command is in the MODULE smalab_commands (lib/smalab_commands.so), loaded
 # by core_module_function when one of them runs (app.h).
 set(APP_PROGRAM_SOURCES main.c module_calls.c common.c cmd_simulate.c cmd_simulate_beam.c
-    cmd_simulate_static.c)
+    cmd_simulate_static.c simulate_stream.c)
 list(TRANSFORM APP_PROGRAM_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 set(APP_MODULE_SOURCES ${APP_SOURCES})
 list(REMOVE_ITEM APP_MODULE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.c

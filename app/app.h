@@ -29,6 +29,19 @@ int app_fit_plots(const char *out_dir, const struct fit_recording *recs, size_t 
 /* `smalab simulate` for beam actuators (unimorph, series), argv as for
  * app_cmd_simulate; called by app_cmd_simulate (app/cmd_simulate_beam.c). */
 int app_simulate_beam(int argc, char **argv);
+/* OUT/model.csv of a dynamic beam run written on a second thread while the
+ * model runs (app/simulate_stream.c): _start opens the file (temporary name)
+ * and starts the writer for n samples of n_markers at the caller's times_s
+ * (kept until _finish); app_model_csv_stream_sample is the model's
+ * on_sample with the stream as its user; _finish(model_ok) waits for the
+ * writer, which commits the file after the last sample, or discards it when
+ * the model failed, and frees the stream. Both return -1 with `err` set. */
+typedef struct app_model_csv_stream app_model_csv_stream;
+app_model_csv_stream *app_model_csv_stream_start(const char *path, const double *times_s,
+                                                 size_t n, size_t n_markers, core_error *err);
+void app_model_csv_stream_sample(void *stream, size_t k, const double *x_mm, const double *y_mm,
+                                 size_t n_markers);
+int app_model_csv_stream_finish(app_model_csv_stream *s, int model_ok, core_error *err);
 /* `simulate --static` (app/cmd_simulate_static.c): prints the static state of
  * any beam design and writes OUT/model.csv (one frame) and OUT/static.json. */
 int app_simulate_static(const core_actuator *a, const char *out_dir, core_error *err);

@@ -242,15 +242,21 @@ static int run_dynamic(const core_actuator *a, const options *o, const char *out
     model_unimorph_options mo = ds.mo;
     fprintf(stderr, "smalab simulate: %s, %.1f s at dt %g s, %zu nodes\n", o->actuator,
             duration, mo.dt_s, mo.nodes);
+    char path[4096];
+    app_model_csv_stream *csv = NULL; /* model.csv, written while the model runs */
+    if (app_path(path, sizeof path, out_dir, "model.csv", err) ||
+        !(csv = app_model_csv_stream_start(path, times, n, a->n_markers, err)))
+        goto done;
+    mo.on_sample = app_model_csv_stream_sample;
+    mo.on_sample_user = csv;
     if (model_unimorph_simulate(a, &drive, times, n, &mo, &res, err)) {
+        app_model_csv_stream_finish(csv, 0, err);
         core_error_prefix(err, "%s: ", o->actuator);
         goto done;
     }
-    char path[4096];
-    if (app_path(path, sizeof path, out_dir, "model.csv", err) ||
-        model_unimorph_write_csv(res, path, err) ||
-        app_path(path, sizeof path, out_dir, "sma_state.csv", err) ||
-        model_sma_traces_write_csv(res->group_sma, res->n_groups, path, err))
+    int csv_rc = app_path(path, sizeof path, out_dir, "sma_state.csv", err) ||
+                 model_sma_traces_write_csv(res->group_sma, res->n_groups, path, err);
+    if (app_model_csv_stream_finish(csv, 1, err) || csv_rc)
         goto done;
     size_t last = n - 1;
     fprintf(stderr, "smalab simulate: %ld steps (%ld Newton iterations, %ld mode switches, "

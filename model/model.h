@@ -682,6 +682,13 @@ typedef struct model_unimorph_options {
     int naive_newton;   /* 1: a fresh Jacobian at every solve and a cold start from the
                            initial state instead of the previous step (the benchmark's
                            baseline); 0 (default): warm start, Jacobian reused */
+    /* Called on the simulating thread as each requested time is sampled, in order
+     * k = 0, 1, ..., n - 1, with that sample's marker positions (n_markers each, mm,
+     * beam frame): the values the result will hold, valid during the call only. Lets
+     * the caller write model.csv while the model runs. NULL (default): not called. */
+    void (*on_sample)(void *user, size_t k, const double *x_mm, const double *y_mm,
+                      size_t n_markers);
+    void *on_sample_user;
 } model_unimorph_options;
 
 void model_unimorph_options_default(model_unimorph_options *o);
@@ -737,6 +744,15 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
 /* model.csv for a beam: frame,time_s,marker,x_mm,y_mm (frame = sample
  * index), one row per time per marker, written atomically. */
 int model_unimorph_write_csv(const model_unimorph_result *r, const char *path, core_error *err);
+
+/* The same file in parts: model_unimorph_csv_open opens it (temporary name
+ * until core_csv_close) with its header; model_unimorph_csv_rows writes
+ * samples k0..k1-1, time_s[k] and the n_markers positions x_mm, y_mm at
+ * [k * n_markers + j]. On an error the caller aborts the writer. */
+int model_unimorph_csv_open(core_csv_writer *w, const char *path, core_error *err);
+int model_unimorph_csv_rows(core_csv_writer *w, const double *time_s, const double *x_mm,
+                            const double *y_mm, size_t n_markers, size_t k0, size_t k1,
+                            core_error *err);
 
 /* How long a model driven by a recording runs before its first frame, at
  * that frame's current, s: several thermal time constants of a 0.1 mm wire,

@@ -168,6 +168,16 @@ static int check_inputs(const core_actuator *a, const double *times, size_t n,
     return 0;
 }
 
+/* Output k, and the caller told of it (options->on_sample). */
+static void output(model_unimorph_result *res, const model_unimorph_options *o, size_t k,
+                   double t, const level *a, const level *b)
+{
+    unimorph_emit(res, k, t, a, b);
+    size_t nm = res->n_markers;
+    if (o->on_sample)
+        o->on_sample(o->on_sample_user, k, res->x_mm + k * nm, res->y_mm + k * nm, nm);
+}
+
 int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
                             const double *times_s, size_t n,
                             const model_unimorph_options *options,
@@ -232,7 +242,7 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
     size_t k = 0;
     for (; k < n && times_s[k] <= t0; k++) {
         res->time_s[k] = times_s[k];
-        unimorph_emit(res, k, times_s[k], &prev, &prev);
+        output(res, &o, k, times_s[k], &prev, &prev);
     }
     counters c = {0, 0, 0, 0, 0};
     double bp[8];
@@ -256,7 +266,7 @@ int model_unimorph_simulate(const core_actuator *a, const model_drive *drive,
         unimorph_sample_level(&u, res, t_new, &cur);
         for (; k < n && times_s[k] <= t_new + 1e-12; k++) {
             res->time_s[k] = times_s[k];
-            unimorph_emit(res, k, times_s[k], &prev, &cur);
+            output(res, &o, k, times_s[k], &prev, &cur);
         }
         level tmp = prev;
         prev = cur;

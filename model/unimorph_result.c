@@ -130,24 +130,38 @@ void unimorph_emit(model_unimorph_result *res, size_t k, double t, const level *
     }
 }
 
-int model_unimorph_write_csv(const model_unimorph_result *r, const char *path, core_error *err)
+int model_unimorph_csv_open(core_csv_writer *w, const char *path, core_error *err)
 {
     static const char *const cols[] = {"frame", "time_s", "marker", "x_mm", "y_mm"};
-    core_csv_writer w;
-    if (core_csv_open(&w, path, cols, 5, err))
-        return -1;
-    for (size_t k = 0; k < r->n_times; k++)
-        for (size_t j = 0; j < r->n_markers; j++) {
-            core_csv_integer(&w, (long long)k);
-            core_csv_number(&w, r->time_s[k]);
-            core_csv_integer(&w, (long long)j);
-            core_csv_number(&w, r->x_mm[k * r->n_markers + j]);
-            core_csv_number(&w, r->y_mm[k * r->n_markers + j]);
-            if (core_csv_end_row(&w, err)) {
-                core_csv_abort(&w);
-                return -1;
-            }
-        }
-    return core_csv_close(&w, err);
+    return core_csv_open(w, path, cols, 5, err);
 }
 
+int model_unimorph_csv_rows(core_csv_writer *w, const double *time_s, const double *x_mm,
+                            const double *y_mm, size_t n_markers, size_t k0, size_t k1,
+                            core_error *err)
+{
+    for (size_t k = k0; k < k1; k++)
+        for (size_t j = 0; j < n_markers; j++) {
+            core_csv_integer(w, (long long)k);
+            core_csv_number(w, time_s[k]);
+            core_csv_integer(w, (long long)j);
+            core_csv_number(w, x_mm[k * n_markers + j]);
+            core_csv_number(w, y_mm[k * n_markers + j]);
+            if (core_csv_end_row(w, err))
+                return -1;
+        }
+    return 0;
+}
+
+int model_unimorph_write_csv(const model_unimorph_result *r, const char *path, core_error *err)
+{
+    core_csv_writer w;
+    if (model_unimorph_csv_open(&w, path, err))
+        return -1;
+    if (model_unimorph_csv_rows(&w, r->time_s, r->x_mm, r->y_mm, r->n_markers, 0, r->n_times,
+                                err)) {
+        core_csv_abort(&w);
+        return -1;
+    }
+    return core_csv_close(&w, err);
+}

@@ -31,3 +31,9 @@ add_executable(test_app_inputs test_app_inputs.c)
 target_include_directories(test_app_inputs PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_test(NAME app_inputs COMMAND test_app_inputs $<TARGET_FILE:smalab>)
 set_tests_properties(app_inputs PROPERTIES TIMEOUT 120)
+add_executable(test_app_simulate_stream test_app_simulate_stream.c
+               ${PROJECT_SOURCE_DIR}/app/simulate_stream.c)
+target_include_directories(test_app_simulate_stream PRIVATE ${PROJECT_SOURCE_DIR}/tests
+                           ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(test_app_simulate_stream PRIVATE smalab_model Threads::Threads)
+add_test(NAME app_simulate_stream COMMAND test_app_simulate_stream $<TARGET_FILE:smalab>)

@@ -102,7 +102,7 @@ static int ten_digits(double m, uint64_t *N, int *X)
         s = dd_div(s, 10.0), x++;
     if (dd_below(s, 1e9) || !dd_below(s, 1e10))
         return 0;
-    double f = (double)(uint64_t)s.hi, frac = (s.hi - f) + s.lo; /* s.hi - f is exact */
+    double f = (double)(int64_t)s.hi, frac = (s.hi - f) + s.lo; /* s.hi - f is exact */
     if (frac < 0.0)
         f -= 1.0, frac += 1.0;
     else if (frac >= 1.0)

@@ -35,3 +35,9 @@ add_executable(test_app_sensing_stream test_app_sensing_stream.c)
 target_include_directories(test_app_sensing_stream PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_test(NAME app_sensing_stream COMMAND test_app_sensing_stream $<TARGET_FILE:smalab>)
 set_tests_properties(app_sensing_stream PROPERTIES TIMEOUT 180)
+add_executable(test_app_simulate_stream test_app_simulate_stream.c
+               ${PROJECT_SOURCE_DIR}/app/simulate_stream.c)
+target_include_directories(test_app_simulate_stream PRIVATE ${PROJECT_SOURCE_DIR}/tests
+                           ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(test_app_simulate_stream PRIVATE smalab_model Threads::Threads)
+add_test(NAME app_simulate_stream COMMAND test_app_simulate_stream $<TARGET_FILE:smalab>)

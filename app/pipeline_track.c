@@ -281,10 +281,19 @@ void app_warn_self_check(const char *cmd, const tracking_calibration *cal)
 {
     if (cal->self_check_ok)
         return;
-    fprintf(stderr,
+    if (cal->rest_chord_error_mm > TRACKING_CHORD_TOL_MM ||
+        !(cal->rest_fit_residual_mm <= TRACKING_RESIDUAL_TOL_MM))
+        fprintf(stderr,
             "%s: warning: the rest shape (frames %ld-%ld) fails the self-check: chord error "
             "%.3g mm (tolerance %g), fit residual %.3g mm (tolerance %g); every beam-frame "
             "coordinate is suspect (check markers_mm, the calibration, calibration.rest_frames)\n",
             cmd, cal->rest_first_frame, cal->rest_last_frame, cal->rest_chord_error_mm,
             TRACKING_CHORD_TOL_MM, cal->rest_fit_residual_mm, TRACKING_RESIDUAL_TOL_MM);
+    if (cal->chain_candidates != cal->markers_declared || cal->markers_never_seen)
+        fprintf(stderr,
+                "%s: warning: marker count: %zu bright candidates on the marker chain's line "
+                "(frame %ld) and %zu of the markers never seen, where markers_mm declares %zu "
+                "markers (check markers_mm against the markers in the video)\n",
+                cmd, cal->chain_candidates, cal->chain_frame, cal->markers_never_seen,
+                cal->markers_declared);
 }

@@ -110,6 +110,15 @@ static cJSON *section_json(FILE *fp, const char *out_dir, const char *name, cons
     return j;
 }
 
+/* 1 when the rest shape's chord error or fit residual is beyond tolerance. */
+static int rest_shape_fails(const cJSON *rest)
+{
+    const cJSON *c = cJSON_GetObjectItemCaseSensitive(rest, "chord_error_mm");
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(rest, "fit_residual_mm");
+    return (cJSON_IsNumber(c) && c->valuedouble > TRACKING_CHORD_TOL_MM) ||
+           !cJSON_IsNumber(f) || !(f->valuedouble <= TRACKING_RESIDUAL_TOL_MM);
+}
+
 /* The beam frame's rest shape and its self-check (calibration.json). */
 static void write_beam_frame(FILE *fp, const char *out_dir)
 {
@@ -130,7 +139,21 @@ static void write_beam_frame(FILE *fp, const char *out_dir)
     number_row(fp, r, "fit_residual_mm", "rest-fit residual (RMS)", "mm");
     number_row(fp, r, "chord_error_mm", "largest chord error vs markers_mm", "mm");
     number_row(fp, r, "axis_sigma_deg", "clamp-axis uncertainty (1 sigma)", "°");
-    if (!cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(r, "self_check_ok")))
+    number_row(fp, r, "markers_declared", "markers declared (markers_mm)", "");
+    number_row(fp, r, "chain_candidates", "bright candidates on the chain's line", "");
+    number_row(fp, r, "markers_never_seen", "declared markers never seen", "");
+    const cJSON *nd = cJSON_GetObjectItemCaseSensitive(r, "markers_declared");
+    const cJSON *nc = cJSON_GetObjectItemCaseSensitive(r, "chain_candidates");
+    const cJSON *nn = cJSON_GetObjectItemCaseSensitive(r, "markers_never_seen");
+    int count_ok = !cJSON_IsNumber(nd) || !cJSON_IsNumber(nc) || !cJSON_IsNumber(nn) ||
+                   (nc->valueint == nd->valueint && nn->valueint == 0);
+    if (!count_ok)
+        fprintf(fp, "\n**Warning:** marker count: %d bright candidates on the marker chain's "
+                    "line and %d of the markers never seen, where markers_mm declares %d: "
+                    "check markers_mm; every beam-frame coordinate is suspect.\n",
+                nc->valueint, nn->valueint, nd->valueint);
+    if (!cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(r, "self_check_ok")) &&
+        (count_ok || rest_shape_fails(r)))
         fprintf(fp, "\n**Warning:** the rest shape fails the self-check (chord error > %g mm or "
                     "residual > %g mm): every beam-frame coordinate is suspect.\n",
                 TRACKING_CHORD_TOL_MM, TRACKING_RESIDUAL_TOL_MM);

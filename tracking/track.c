@@ -103,6 +103,7 @@ tracking_session *tracking_create(const tracking_config *cfg, core_error *err)
         s->last_seen[j] = -1;
     s->first_init_try = s->last_init_try = -1;
     s->pending_end = -1;
+    s->chain_frame = -1;
     s->rest_request = (trk_rest_request){-1, -1, 0, (size_t)s->cfg.rest_frames};
     if (!has_tag) {
         s->tag_search_done = 1;
@@ -332,6 +333,20 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
             complete = !isnan(t->x_px[f * n + j]);
         s->complete_frames += complete;
     }
+    /* The marker count self-check: markers_mm declaring fewer markers than
+     * continue the chain, or markers never seen (declaring too many). */
+    cal.markers_declared = n;
+    cal.chain_frame = s->chain_frame;
+    cal.chain_candidates = s->chain_candidates;
+    cal.markers_never_seen = 0;
+    for (size_t j = 0; j < n; j++) {
+        size_t f = 0;
+        while (f < t->n_frames && isnan(t->x_px[f * n + j]))
+            f++;
+        cal.markers_never_seen += f == t->n_frames;
+    }
+    if (cal.chain_candidates != n || cal.markers_never_seen > 0)
+        cal.self_check_ok = 0;
     *cal_out = cal;
     *markers_out = t;
     s->table = core_marker_table_create(n); /* the session keeps an empty one */

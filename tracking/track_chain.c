@@ -296,6 +296,60 @@ static void set_segments(tracking_session *s, size_t missing)
             s->seg_px[j] = ratio * (s->markers_mm[j + 1] - s->markers_mm[j]);
 }
 
+/* Marker-like candidates continuing the chain beyond its end marker e
+ * (blob index, its neighbour nb): one chord further each, turned as the last
+ * chord turned, within 35 % of a chord, of a marker's area (0.4..2.5 x the
+ * chain's mean). More markers in view than markers_mm declares show here. */
+static size_t count_beyond(const tracking_session *s, const int *blob_of, int e, int nb,
+                           double mean_area)
+{
+    size_t n = s->cfg.n_markers, count = 0;
+    double px = s->blobs[nb].x, py = s->blobs[nb].y, x = s->blobs[e].x, y = s->blobs[e].y;
+    for (int step = 0; step < 256; step++) {
+        double dx = x - px, dy = y - py, L = hypot(dx, dy);
+        double ex = x + dx, ey = y + dy;
+        int best = -1;
+        double best_d = 0.35 * L;
+        for (int i = 0; i < s->n_blobs; i++) {
+            const trk_blob *b = &s->blobs[i];
+            int in_chain = 0;
+            for (size_t j = 0; j < n && !in_chain; j++)
+                in_chain = blob_of[j] == i;
+            double d = hypot(b->x - ex, b->y - ey);
+            if (in_chain || d >= best_d || b->area < 0.4 * mean_area || b->area > 2.5 * mean_area)
+                continue;
+            best = i;
+            best_d = d;
+        }
+        if (best < 0)
+            return count;
+        count++;
+        px = x, py = y;
+        x = s->blobs[best].x, y = s->blobs[best].y;
+    }
+    return count;
+}
+
+/* The chain's markers in view plus the candidates continuing it beyond
+ * either end (tracking_calibration.chain_candidates). */
+static size_t chain_candidates(const tracking_session *s, const int *blob_of)
+{
+    size_t n = s->cfg.n_markers, in_view = 0;
+    double mean_area = 0;
+    for (size_t j = 0; j < n; j++)
+        if (blob_of[j] >= 0) {
+            mean_area += s->blobs[blob_of[j]].area;
+            in_view++;
+        }
+    mean_area /= (double)in_view;
+    size_t count = in_view;
+    if (blob_of[0] >= 0 && blob_of[1] >= 0)
+        count += count_beyond(s, blob_of, blob_of[0], blob_of[1], mean_area);
+    if (blob_of[n - 1] >= 0 && blob_of[n - 2] >= 0)
+        count += count_beyond(s, blob_of, blob_of[n - 1], blob_of[n - 2], mean_area);
+    return count;
+}
+
 int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, core_error *err)
 {
     if (s->first_init_try < 0)
@@ -319,6 +373,10 @@ int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, cor
     for (size_t j = 0, k = 0; j < n; j++)
         blob_of[j] = j == missing ? -1 : chain[k++];
     keep_identity(s, blob_of);
+    if (s->chain_frame < 0) { /* the first initialisation: the beam is in view at rest */
+        s->chain_frame = s->n_fed;
+        s->chain_candidates = chain_candidates(s, blob_of);
+    }
     double *coarse = s->others + 2 * MAX_BLOBS; /* n x 2 after the exclusion list */
     for (size_t j = 0; j < n; j++) {
         coarse[2 * j] = blob_of[j] < 0 ? NAN : s->blobs[blob_of[j]].x;

@@ -51,6 +51,8 @@ struct tracking_session {
     long pending_end;    /* end marker hidden at initialisation that may turn up beyond
                             the other end (symmetric spacing); -1: none */
     long init_row;       /* table row of the last initialisation */
+    long chain_frame;    /* frame of the first initialisation, -1 before */
+    size_t chain_candidates; /* tracking_calibration.chain_candidates, found then */
     /* per-frame scratch */
     int *assigned;       /* N: blob index or -1 */
     double *others;      /* coordinates of other centres for the centroid */

@@ -162,8 +162,18 @@ typedef struct tracking_calibration {
     double axis_sigma_rad;      /* 1-sigma uncertainty of the clamp axis from the fit
                                    residual (least-squares tangent error at s = 0; NaN
                                    with 3 markers or fewer) */
-    int self_check_ok;          /* 0: chord error > TRACKING_CHORD_TOL_MM or residual >
-                                   TRACKING_RESIDUAL_TOL_MM: the beam frame is suspect */
+    /* The marker count self-check: a markers_mm that declares fewer markers
+     * than the video shows matches a sub-chain, one that declares one too
+     * many a chain with a marker "hidden"; both would track silently. */
+    size_t markers_declared;    /* n_markers (markers_mm) */
+    long chain_frame;           /* frame where the chain was first found */
+    size_t chain_candidates;    /* marker-like bright candidates on the chain line then: the
+                                   chain's markers in view plus those continuing it beyond
+                                   either end, a chord further each (should be n_markers) */
+    size_t markers_never_seen;  /* declared markers detected in no frame (should be 0) */
+    int self_check_ok;          /* 0: chord error > TRACKING_CHORD_TOL_MM, residual >
+                                   TRACKING_RESIDUAL_TOL_MM, chain_candidates != n_markers
+                                   or a marker never seen: the beam frame is suspect */
 } tracking_calibration;
 
 /* Self-check tolerances (mm) beyond which the run warns. */

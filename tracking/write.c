@@ -100,6 +100,10 @@ int tracking_write_calibration_json(const char *path, const tracking_calibration
     core_json_add_number(rest, "fit_residual_mm", cal->rest_fit_residual_mm);
     core_json_add_number(rest, "chord_error_mm", cal->rest_chord_error_mm);
     core_json_add_number(rest, "axis_sigma_deg", cal->axis_sigma_rad * 180 / M_PI);
+    cJSON_AddNumberToObject(rest, "markers_declared", (double)cal->markers_declared);
+    cJSON_AddNumberToObject(rest, "chain_frame", (double)cal->chain_frame);
+    cJSON_AddNumberToObject(rest, "chain_candidates", (double)cal->chain_candidates);
+    cJSON_AddNumberToObject(rest, "markers_never_seen", (double)cal->markers_never_seen);
     cJSON_AddBoolToObject(rest, "self_check_ok", cal->self_check_ok);
     cJSON_AddBoolToObject(root, "perspective", cal->perspective);
     cJSON *h = cJSON_CreateArray();

@@ -217,6 +217,75 @@ static void check_wrong_spacing(const char *smalab)
         printf("could not remove %s\n", dir);
 }
 
+/* 1 when file `path` contains `text`. */
+static int file_has(const char *path, const char *text)
+{
+    char line[2048];
+    int found = 0;
+    FILE *f = fopen(path, "r");
+    while (f && !found && fgets(line, sizeof line, f))
+        found = strstr(line, text) != NULL;
+    if (f)
+        fclose(f);
+    return found;
+}
+
+/* A wrong marker count must not pass silently: actuator.yaml's markers_mm
+ * declares 3 markers, or 12 (on a 110 mm beam), where the rendered beam
+ * has 11. The 3-marker chain matches 3 of the 11 and the 12-marker one
+ * matches 11 with one "hidden": both track, and the self-check must say
+ * so with the numbers, on stderr, in calibration.json and in report.md. */
+static void check_wrong_count(const char *smalab, const char *markers, const char *length,
+                              int declared, int candidates, int never_seen, int with_run)
+{
+    char dir[256], cmd[1400], path[512], want[256], label[256];
+    snprintf(dir, sizeof dir, "%s/smalab_track_count%d_%ld",
+             getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", declared, (long)getpid());
+    snprintf(cmd, sizeof cmd,
+             "%s sample unimorph-step --duration 1.5 -o %s >/dev/null 2>&1 && sed -i "
+             "'s/^markers_mm: .*/markers_mm: [%s]/; s/length_mm: 100,/length_mm: %s,/' "
+             "%s/actuator.yaml", smalab, dir, markers, length, dir);
+    snprintf(label, sizeof label, "%d markers declared: sample and edit", declared);
+    if (!check_near(label, run(cmd), 0, 0))
+        return;
+    snprintf(cmd, sizeof cmd, "%s %s %s 2>%s/err.txt >/dev/null", smalab,
+             with_run ? "run" : "track", dir, dir);
+    snprintf(label, sizeof label, "%d markers declared: exit 0 (it tracks)", declared);
+    check_near(label, run(cmd), 0, 0);
+    snprintf(path, sizeof path, "%s/err.txt", dir);
+    snprintf(want, sizeof want,
+             "marker count: %d bright candidates on the marker chain's line (frame 0) and %d "
+             "of the markers never seen, where markers_mm declares %d markers",
+             candidates, never_seen, declared);
+    snprintf(label, sizeof label, "%d markers declared: the warning on stderr gives the counts",
+             declared);
+    check_true(label, file_has(path, want));
+    core_error err;
+    core_error_clear(&err);
+    snprintf(path, sizeof path, "%s/out/calibration.json", dir);
+    cJSON *cal = core_json_read(path, &err);
+    const cJSON *rest = cJSON_GetObjectItem(cal, "rest");
+    snprintf(label, sizeof label, "%d markers declared: calibration.json counts", declared);
+    check_true(label, rest &&
+                          cJSON_GetObjectItem(rest, "chain_candidates")->valueint == candidates &&
+                          cJSON_GetObjectItem(rest, "markers_never_seen")->valueint == never_seen &&
+                          cJSON_IsFalse(cJSON_GetObjectItem(rest, "self_check_ok")));
+    cJSON_Delete(cal);
+    if (with_run) {
+        snprintf(path, sizeof path, "%s/out/report.md", dir);
+        snprintf(want, sizeof want,
+                 "**Warning:** marker count: %d bright candidates on the marker chain's line and "
+                 "%d of the markers never seen, where markers_mm declares %d", candidates,
+                 never_seen, declared);
+        snprintf(label, sizeof label, "%d markers declared: report.md warns with the counts",
+                 declared);
+        check_true(label, file_has(path, want));
+    }
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    if (system(cmd) != 0)
+        printf("could not remove %s\n", dir);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -237,5 +306,8 @@ int main(int argc, char **argv)
                  0.99, 0.05);
     check_sample(argv[1], "unimorph-step", "2", "probe=0", 0.1, 0.99, 0.05);
     check_wrong_spacing(argv[1]);
+    check_wrong_count(argv[1], "0, 10, 20", "100", 3, 11, 0, 1);
+    check_wrong_count(argv[1], "0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110", "110", 12, 11,
+                      1, 0);
     return check_exit_status();
 }

@@ -34,7 +34,8 @@ static void print_help(void)
            "high quality) and speed preset (ultrafast .. medium .. placebo); docs/samples.md.\n"
            "--disturb LIST adds a real rig's disturbances (comma-separated): glint=S (a glint\n"
            "flickering beside the clamp marker for the first S s), probe=J (a probe hides\n"
-           "marker J for the first 0.5 s), second-object (a marker-like disc beside the beam),\n"
+           "marker J for the first 0.5 s; probe=J-K a wider one markers J to K), second-object\n"
+           "(a marker-like disc beside the beam),\n"
            "leave-frame (the tip marker leaves the top edge), camera-lead=S (the LED starts\n"
            "S s after the camera); truth.json then says which markers are visible.\n"
            "Defaults: --seed 1 --log dlog --fps 100 --duration 12 --size 640x512 --shutter 1/500\n"
@@ -42,6 +43,18 @@ static void print_help(void)
            "Samples:\n");
     for (const char *const *n = samples_names(); *n; n++)
         printf("  %-20s %s\n", *n, samples_describe(*n));
+}
+
+/* probe=J-K: a wider probe over markers J to K. */
+static int probe_range(const char *text, samples_options *o)
+{
+    unsigned a, b;
+    char extra;
+    if (sscanf(text, "%u-%u%c", &a, &b, &extra) != 2 || b < a)
+        return 0;
+    o->probe_marker = a;
+    o->probe_last_marker = b;
+    return 1;
 }
 
 /* --disturb LIST: comma-separated glint=S, probe=J, second-object,
@@ -61,6 +74,8 @@ static int parse_disturb(const char *text, samples_options *o)
             o->glint_s = v;
         else if (!strcmp(tok, "probe") && has_number && v == floor(v))
             o->probe = 1, o->probe_marker = (size_t)v;
+        else if (!strcmp(tok, "probe") && eq && probe_range(eq + 1, o))
+            o->probe = 1;
         else if (!strcmp(tok, "camera-lead") && has_number)
             o->camera_lead_s = v;
         else if (!strcmp(tok, "second-object") && !eq)
@@ -69,7 +84,7 @@ static int parse_disturb(const char *text, samples_options *o)
             o->leave_frame = 1;
         else
             return app_usage_error("sample",
-                                   "--disturb: expected glint=S, probe=MARKER, second-object, "
+                                   "--disturb: expected glint=S, probe=MARKER or probe=FIRST-LAST, second-object, "
                                    "leave-frame or camera-lead=S (comma-separated), found '%s'",
                                    text);
     }

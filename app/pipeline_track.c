@@ -289,7 +289,7 @@ void app_warn_self_check(const char *cmd, const tracking_calibration *cal)
             "coordinate is suspect (check markers_mm, the calibration, calibration.rest_frames)\n",
             cmd, cal->rest_first_frame, cal->rest_last_frame, cal->rest_chord_error_mm,
             TRACKING_CHORD_TOL_MM, cal->rest_fit_residual_mm, TRACKING_RESIDUAL_TOL_MM);
-    if (cal->chain_candidates != cal->markers_declared || cal->markers_never_seen)
+    if (cal->chain_candidates > cal->markers_declared || cal->markers_never_seen)
         fprintf(stderr,
                 "%s: warning: marker count: %zu bright candidates on the marker chain's line "
                 "(frame %ld) and %zu of the markers never seen, where markers_mm declares %zu "

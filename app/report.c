@@ -146,7 +146,7 @@ static void write_beam_frame(FILE *fp, const char *out_dir)
     const cJSON *nc = cJSON_GetObjectItemCaseSensitive(r, "chain_candidates");
     const cJSON *nn = cJSON_GetObjectItemCaseSensitive(r, "markers_never_seen");
     int count_ok = !cJSON_IsNumber(nd) || !cJSON_IsNumber(nc) || !cJSON_IsNumber(nn) ||
-                   (nc->valueint == nd->valueint && nn->valueint == 0);
+                   (nc->valueint <= nd->valueint && nn->valueint == 0);
     if (!count_ok)
         fprintf(fp, "\n**Warning:** marker count: %d bright candidates on the marker chain's "
                     "line and %d of the markers never seen, where markers_mm declares %d: "

@@ -4,7 +4,8 @@
  *   glint_s        a specular glint beside the clamp marker (light off a
  *                  clamp screw) flickering over the first glint_s seconds;
  *   probe          a dark probe rod, from the top edge, in front of one
- *                  marker from the first frame for 0.5 s, withdrawn by 0.6 s;
+ *                  marker (or a wider one over several) from the first frame
+ *                  for 0.5 s, withdrawn by 0.6 s;
  *   second_object  a marker-like reflective disc one marker spacing from
  *                  the beam's middle, on the side it bends to;
  *   leave_frame    the view shifted so that the tip marker leaves the top
@@ -57,14 +58,16 @@ void samples_disturb_frame(const samples_options *o, const samples_scene_config 
         g[3] = 150.0 + 300.0 * v;
     }
     if (o->probe && o->probe_marker < n_markers && t_v < PROBE_GONE_S) {
-        const double *m = rest_px + 2 * o->probe_marker;
-        double reach = m[1] + 2.5 * R; /* the rod's end, below the marker */
+        size_t last = o->probe_last_marker > o->probe_marker && o->probe_last_marker < n_markers
+                          ? o->probe_last_marker : o->probe_marker;
+        const double *m = rest_px + 2 * o->probe_marker, *l = rest_px + 2 * last;
+        double reach = fmax(m[1], l[1]) + 2.5 * R; /* the rod's end, below the markers */
         if (t_v > PROBE_COVER_S)
             reach -= (reach + 1) * (t_v - PROBE_COVER_S) / (PROBE_GONE_S - PROBE_COVER_S);
         ex->probe = 1;
-        ex->probe_rect[0] = m[0] - 1.8 * R;
+        ex->probe_rect[0] = fmin(m[0], l[0]) - 1.8 * R;
         ex->probe_rect[1] = -1;
-        ex->probe_rect[2] = m[0] + 1.8 * R;
+        ex->probe_rect[2] = fmax(m[0], l[0]) + 1.8 * R;
         ex->probe_rect[3] = reach;
     }
     if (o->second_object) {

@@ -144,7 +144,8 @@ int samples_plan_make(samples_plan *p, const samples_options *o, core_error *err
         return -1;
     p->shutter_s = p->clock.shutter_s;
     if (!(o->camera_lead_s >= 0 && o->camera_lead_s <= D - 0.5) || !(o->glint_s >= 0) ||
-        (o->leave_frame && linear) || (o->probe && o->probe_marker >= p->act.n_markers))
+        (o->leave_frame && linear) || (o->probe && (o->probe_marker >= p->act.n_markers ||
+                      o->probe_last_marker >= p->act.n_markers)))
         return core_error_set(err, CORE_EXIT_USAGE,
                               "expected --camera-lead 0..duration - 0.5 s, --glint >= 0 s, "
                               "--probe 0..%zu and --leave-frame for unimorph samples only",

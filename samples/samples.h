@@ -92,6 +92,8 @@ typedef struct samples_options {
     int probe;                  /* 1: a probe rod hides marker probe_marker for the first
                                    0.5 s (withdrawn by 0.6 s) */
     size_t probe_marker;        /* the hidden marker, 0 = the clamp's */
+    size_t probe_last_marker;   /* > probe_marker: a wider probe hides markers probe_marker
+                                   to probe_last_marker (0: just probe_marker) */
     int second_object;          /* 1: a marker-like reflective disc beside the beam */
     int leave_frame;            /* 1 (unimorph): the tip marker leaves the top edge of the
                                    view at the largest bend */

@@ -91,6 +91,8 @@ static cJSON *truth_header(const samples_plan *p, samples_scene *scene)
         cJSON *d = cJSON_AddObjectToObject(root, "disturbances");
         cJSON_AddNumberToObject(d, "glint_s", p->o.glint_s);
         cJSON_AddNumberToObject(d, "probe_marker", p->o.probe ? (double)p->o.probe_marker : -1);
+        if (p->o.probe && p->o.probe_last_marker > p->o.probe_marker)
+            cJSON_AddNumberToObject(d, "probe_last_marker", (double)p->o.probe_last_marker);
         cJSON_AddBoolToObject(d, "second_object", p->o.second_object);
         cJSON_AddBoolToObject(d, "leave_frame", p->o.leave_frame);
         cJSON_AddNumberToObject(d, "camera_lead_s", p->o.camera_lead_s);

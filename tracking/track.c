@@ -345,7 +345,7 @@ int tracking_finish(tracking_session *s, core_marker_table **markers_out,
             f++;
         cal.markers_never_seen += f == t->n_frames;
     }
-    if (cal.chain_candidates != n || cal.markers_never_seen > 0)
+    if (cal.chain_candidates > n || cal.markers_never_seen > 0) /* fewer: some hidden then */
         cal.self_check_ok = 0;
     *cal_out = cal;
     *markers_out = t;

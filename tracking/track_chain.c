@@ -178,61 +178,122 @@ static double find_chain(tracking_session *s, size_t n, const double *mm, int *c
 }
 
 
-/* markers_mm without marker `missing` (missing = n: all of them). */
-static size_t hypothesis_mm(const tracking_session *s, size_t missing, double *mm)
+/* A hypothesis of which markers are hidden: `n_hidden` (0..TRK_MAX_HIDDEN)
+ * marker numbers, increasing. */
+typedef struct hidden_set {
+    size_t n_hidden;
+    size_t j[TRK_MAX_HIDDEN];
+} hidden_set;
+
+static int is_hidden(const hidden_set *h, size_t j)
+{
+    for (size_t q = 0; q < h->n_hidden; q++)
+        if (h->j[q] == j)
+            return 1;
+    return 0;
+}
+
+/* markers_mm without the hidden markers. */
+static size_t hypothesis_mm(const tracking_session *s, const hidden_set *h, double *mm)
 {
     size_t n = s->cfg.n_markers, k = 0;
     for (size_t j = 0; j < n; j++)
-        if (j != missing)
+        if (!is_hidden(h, j))
             mm[k++] = s->markers_mm[j];
     return k;
 }
 
-/* Cost added to a chain with a marker missing: a whole chain of about the
- * same quality wins. */
+/* The hypotheses with exactly `k` hidden markers, in order; with symmetric
+ * spacing a set and its mirror (j -> n-1-j) are one hypothesis, the one
+ * listed first kept. Returns the count written to `out` (room `cap`). */
+static size_t hidden_sets(size_t n, size_t k, int symmetric_spacing, hidden_set *out, size_t cap)
+{
+    size_t m = 0;
+    if (k == 0) {
+        out[0].n_hidden = 0;
+        return 1;
+    }
+    for (size_t a = 0; a < n; a++)
+        for (size_t b = k == 2 ? a + 1 : a; b < n; b++) {
+            hidden_set h = {k, {a, b}};
+            if (symmetric_spacing) { /* the mirror (n-1-b, n-1-a) comes first? */
+                size_t ma = n - 1 - b, mb = n - 1 - a;
+                if (k == 1 ? n - 1 - a < a : (ma < a || (ma == a && mb < b)))
+                    continue;
+            }
+            if (m < cap)
+                out[m++] = h;
+            if (k == 1)
+                break; /* b = a only */
+        }
+    return m;
+}
+
+/* Cost added per hidden marker: a chain with fewer hidden markers of
+ * about the same quality wins. */
 #define MISSING_COST 0.05
+/* With two hidden, a wrong markers_mm finds a chain too easily within the
+ * chain search's -30 %/+15 % (one that allows for the curl's shorter
+ * chords): every chord must then match markers_mm within this. */
+#define TWO_HIDDEN_CHORD_TOL 0.1
+
+/* Largest |chord / markers_mm spacing - 1| of `chain` (n blobs, spacing mm). */
+static double chord_misfit(const tracking_session *s, const int *chain, size_t n, const double *mm)
+{
+    double worst = 0;
+    for (size_t k = 0; k + 1 < n; k++) {
+        const trk_blob *a = &s->blobs[chain[k]], *b = &s->blobs[chain[k + 1]];
+        double gap = (mm[k + 1] - mm[k]) * s->px_per_mm;
+        worst = fmax(worst, fabs(sqrt(trk_dist2(a->x, a->y, b->x, b->y)) / gap - 1));
+    }
+    return worst;
+}
 
 /* Searches the frame for the chain at a few thresholds between the
  * background and the brightest things: a low one misses nothing but lets a
  * marker merge with a lit clamp edge or the strip; a high one separates
- * them. With `allow_missing`, chains with one marker missing (hidden by a
- * probe, out of view) compete too; `*missing` gets which (n: none). The
- * level giving the best chain is kept (and its blobs). */
-static int find_chain_any_level(tracking_session *s, const trk_image *im, int allow_missing,
-                                int *chain, size_t *missing, core_error *err)
+ * them. Chains with `n_hidden` markers missing (hidden by a probe, out of
+ * view; 0 = the whole chain) compete; `*hidden` gets which. The level giving
+ * the best chain is kept (and its blobs). */
+static int find_chain_any_level(tracking_session *s, const trk_image *im, size_t n_hidden,
+                                int *chain, hidden_set *hidden, core_error *err)
 {
     static const double LEVELS[] = {0.5, 0.65, 0.35, 0.8, 0.25};
     int n_levels = s->cfg.threshold_dn > 0 ? 1 : (int)(sizeof LEVELS / sizeof LEVELS[0]);
     size_t n = s->cfg.n_markers;
-    /* With symmetric spacing a missing marker m and n-1-m are one hypothesis. */
-    size_t n_missing = !allow_missing || n < 3 ? 0 : trk_spacing_symmetric(s) ? (n + 1) / 2 : n;
+    size_t cap = n * n + 1, n_sets = 0;
     double *mm = malloc(n * sizeof *mm);
     int *work = malloc(n * sizeof *work);
-    if (!mm || !work) {
+    hidden_set *sets = malloc(cap * sizeof *sets);
+    if (!mm || !work || !sets) {
         free(mm);
         free(work);
+        free(sets);
         return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
     }
+    n_sets = hidden_sets(n, n_hidden, trk_spacing_symmetric(s), sets, cap);
     double best = INFINITY;
     int best_level = -1;
-    size_t best_h = n;
+    size_t best_h = 0;
     for (int k = 0; k < n_levels; k++) {
         trk_set_threshold(s, LEVELS[k]);
         if (trk_detect_full(s, im, err)) {
             free(mm);
             free(work);
+            free(sets);
             return -1;
         }
         if (s->n_blobs > s->most_blobs)
             s->most_blobs = s->n_blobs;
-        for (size_t q = 0; q <= n_missing; q++) {
-            size_t h = q == 0 ? n : q - 1; /* the whole chain first */
-            size_t nh = hypothesis_mm(s, h, mm);
-            double c = find_chain(s, nh, mm, work) + (h < n ? MISSING_COST : 0);
+        for (size_t q = 0; q < n_sets; q++) {
+            size_t nh = hypothesis_mm(s, &sets[q], mm);
+            double c = find_chain(s, nh, mm, work) + MISSING_COST * (double)n_hidden;
+            if (n_hidden >= 2 && isfinite(c) && chord_misfit(s, work, nh, mm) > TWO_HIDDEN_CHORD_TOL)
+                continue;
             if (c < best) {
                 best = c;
                 best_level = k;
-                best_h = h;
+                best_h = q;
                 memcpy(chain, work, nh * sizeof *chain);
             }
         }
@@ -242,13 +303,15 @@ static int find_chain_any_level(tracking_session *s, const trk_image *im, int al
         if (trk_detect_full(s, im, err)) {
             free(mm);
             free(work);
+            free(sets);
             return -1;
         }
-        find_chain(s, hypothesis_mm(s, best_h, mm), mm, chain);
+        find_chain(s, hypothesis_mm(s, &sets[best_h], mm), mm, chain);
     }
-    *missing = best_h;
+    *hidden = sets[best_h];
     free(mm);
     free(work);
+    free(sets);
     return best_level >= 0;
 }
 
@@ -275,15 +338,15 @@ static void keep_identity(const tracking_session *s, int *blob_of)
         }
 }
 
-/* Chord lengths at initialisation; a segment touching the missing marker
+/* Chord lengths at initialisation; a segment touching a hidden marker
  * gets its markers_mm length at the scale the found chords show. */
-static void set_segments(tracking_session *s, size_t missing)
+static void set_segments(tracking_session *s, const hidden_set *hidden)
 {
     size_t n = s->cfg.n_markers;
     double ratio = 0;
     size_t k = 0;
     for (size_t j = 0; j + 1 < n; j++) {
-        if (j == missing || j + 1 == missing)
+        if (is_hidden(hidden, j) || is_hidden(hidden, j + 1))
             continue;
         s->seg_px[j] = sqrt(trk_dist2(s->pos[2 * j], s->pos[2 * j + 1], s->pos[2 * j + 2],
                                       s->pos[2 * j + 3]));
@@ -292,7 +355,7 @@ static void set_segments(tracking_session *s, size_t missing)
     }
     ratio = k ? ratio / (double)k : s->px_per_mm;
     for (size_t j = 0; j + 1 < n; j++)
-        if (j == missing || j + 1 == missing)
+        if (is_hidden(hidden, j) || is_hidden(hidden, j + 1))
             s->seg_px[j] = ratio * (s->markers_mm[j + 1] - s->markers_mm[j]);
 }
 
@@ -350,20 +413,43 @@ static size_t chain_candidates(const tracking_session *s, const int *blob_of)
     return count;
 }
 
+/* A hidden marker comes back through the chain (reacquire). With
+ * symmetric spacing nothing tells which end the markers hidden at one end
+ * are at: they may turn up beyond the other end (track_follow.c relabels
+ * then, one place per marker that turns up). */
+static void set_pending_end(tracking_session *s, const hidden_set *h)
+{
+    size_t n = s->cfg.n_markers, at0 = 0, at1 = 0;
+    s->pending_end = -1;
+    s->pending_count = 0;
+    while (at0 < n && is_hidden(h, at0))
+        at0++;
+    while (at1 < n && is_hidden(h, n - 1 - at1))
+        at1++;
+    if (!trk_spacing_symmetric(s) || (at0 > 0) == (at1 > 0))
+        return; /* no end hidden, or both: no shift to fear */
+    s->pending_end = at0 ? 0 : (long)n - 1;
+    s->pending_count = at0 ? at0 : at1;
+}
+
 int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, core_error *err)
 {
     if (s->first_init_try < 0)
         s->first_init_try = s->n_fed;
     s->last_init_try = s->n_fed;
-    size_t n = s->cfg.n_markers, missing = n;
+    size_t n = s->cfg.n_markers;
+    hidden_set hidden = {0, {0, 0}};
     int *chain = s->assigned, *blob_of = calloc(n, sizeof *blob_of);
     if (!blob_of)
         return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
-    /* The whole chain; failing that, the chain with one marker hidden, so
-     * that the markers in view are reported from the first frame. */
-    int found = find_chain_any_level(s, im, 0, chain, &missing, err);
-    if (found == 0)
-        found = find_chain_any_level(s, im, 1, chain, &missing, err);
+    /* The whole chain; failing that, the chain with one marker hidden, then
+     * with two (a probe over two markers, one hidden and one out of view),
+     * so that the markers in view are reported from the first frame. Two
+     * hidden need 5 left to make a chain. */
+    int found = 0;
+    for (size_t k = 0; k <= TRK_MAX_HIDDEN && found == 0; k++)
+        if (k == 0 || n >= (k == 1 ? 3 : k + 5))
+            found = find_chain_any_level(s, im, k, chain, &hidden, err);
     if (found <= 0) {
         s->init_failures++;
         free(blob_of);
@@ -371,7 +457,7 @@ int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, cor
     }
     s->init_failures = 0;
     for (size_t j = 0, k = 0; j < n; j++)
-        blob_of[j] = j == missing ? -1 : chain[k++];
+        blob_of[j] = is_hidden(&hidden, j) ? -1 : chain[k++];
     keep_identity(s, blob_of);
     if (s->chain_frame < 0) { /* the first initialisation: the beam is in view at rest */
         s->chain_frame = s->n_fed;
@@ -388,7 +474,7 @@ int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, cor
             continue;
         const trk_blob *b = &s->blobs[blob_of[j]];
         s->radius[j] = trk_blob_window_radius(s, b);
-        mean_radius += s->radius[j] / (double)(missing < n ? n - 1 : n);
+        mean_radius += s->radius[j] / (double)(n - hidden.n_hidden);
         trk_centroid c = trk_refine_marker(s, im, j, b->x, b->y, coarse);
         if (!c.ok) {
             c.x = b->x;
@@ -401,20 +487,16 @@ int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, cor
         s->vel[2 * j] = s->vel[2 * j + 1] = 0;
         s->last_seen[j] = s->n_fed;
     }
-    /* A hidden marker comes back through the chain (reacquire). With
-     * symmetric spacing nothing tells which end a hidden end marker is at:
-     * it may turn up beyond the other end (track_follow.c relabels then). */
-    s->pending_end = -1;
     s->init_row = (long)row;
-    if (missing < n) {
-        s->radius[missing] = mean_radius;
-        s->pos[2 * missing] = s->pos[2 * missing + 1] = NAN;
-        s->vel[2 * missing] = s->vel[2 * missing + 1] = 0;
-        s->last_seen[missing] = -1;
-        if ((missing == 0 || missing == n - 1) && trk_spacing_symmetric(s))
-            s->pending_end = (long)missing;
+    for (size_t q = 0; q < hidden.n_hidden; q++) {
+        size_t m = hidden.j[q];
+        s->radius[m] = mean_radius;
+        s->pos[2 * m] = s->pos[2 * m + 1] = NAN;
+        s->vel[2 * m] = s->vel[2 * m + 1] = 0;
+        s->last_seen[m] = -1;
     }
-    set_segments(s, missing);
+    set_pending_end(s, &hidden);
+    set_segments(s, &hidden);
     free(blob_of);
     s->initialised = 1;
     return 0;

@@ -281,13 +281,23 @@ static int nearest_free_blob(const tracking_session *s, double ex, double ey, do
     return best;
 }
 
-/* The hidden end marker (s->pending_end) looked for beyond the other end:
- * there, it is that end's neighbour and every number moves by one. */
+/* 1 when marker j is one of the markers hidden at the pending end. */
+static int is_pending(const tracking_session *s, size_t j)
+{
+    size_t n = s->cfg.n_markers;
+    return s->pending_end == 0 ? j < s->pending_count
+                               : s->pending_end > 0 && j + s->pending_count >= n;
+}
+
+/* The markers hidden at one end (s->pending_end) looked for beyond the
+ * other end: one found there is that end's neighbour, and every number
+ * moves by one (once per marker that turns up there). */
 static void opposite_end(tracking_session *s, const trk_image *im, size_t row, double *now)
 {
     size_t n = s->cfg.n_markers, m = (size_t)s->pending_end;
     size_t e = m == 0 ? n - 1 : 0, e2 = m == 0 ? n - 2 : 1, e3 = m == 0 ? n - 3 : 2;
-    if (isnan(now[2 * m]) == 0 || isnan(now[2 * e]) || isnan(now[2 * e2]))
+    size_t inner = m == 0 ? s->pending_count - 1 : n - s->pending_count; /* next to the chain */
+    if (isnan(now[2 * inner]) == 0 || isnan(now[2 * e]) || isnan(now[2 * e2]))
         return;
     double dx = now[2 * e] - now[2 * e2], dy = now[2 * e + 1] - now[2 * e2 + 1];
     double L = hypot(dx, dy), turn = 0;
@@ -302,6 +312,8 @@ static void opposite_end(tracking_session *s, const trk_image *im, size_t row, d
     if (best < 0)
         return;
     shift_numbers(s, row, m != 0, now);
+    if (--s->pending_count == 0)
+        s->pending_end = -1;
     size_t j = m == 0 ? n - 1 : 0;
     trk_centroid c = trk_refine_marker(s, im, j, s->blobs[best].x, s->blobs[best].y, now);
     if (!c.ok)
@@ -309,7 +321,6 @@ static void opposite_end(tracking_session *s, const trk_image *im, size_t row, d
     now[2 * j] = c.x;
     now[2 * j + 1] = c.y;
     trk_record(s, row, j, &c);
-    s->pending_end = -1;
 }
 
 /* A marker that was still (the clamp's) and is re-acquired over the full
@@ -360,7 +371,7 @@ static int reacquire(tracking_session *s, const trk_image *im, size_t row, doubl
             now[2 * j] = c.x;
             now[2 * j + 1] = c.y;
             trk_record(s, row, j, &c);
-            if ((long)j == s->pending_end)
+            if (is_pending(s, j)) /* it came back beside the chain: the numbers hold */
                 s->pending_end = -1;
             progress = 1;
         }

@@ -11,6 +11,7 @@
 #define MAX_BLOBS 512
 #define MAX_CHAIN_CANDIDATES 160
 #define MAX_WINDOW_GAP 3 /* frames a window keeps following an unseen marker */
+#define TRK_MAX_HIDDEN 2 /* markers that may be hidden when the chain is first found */
 
 struct tracking_session {
     tracking_config cfg;
@@ -48,8 +49,10 @@ struct tracking_session {
     long *last_seen;     /* frame index, -1 never */
     double *radius;      /* centroid window radius per marker, px */
     double *seg_px;      /* N-1 chord lengths at initialisation, px */
-    long pending_end;    /* end marker hidden at initialisation that may turn up beyond
-                            the other end (symmetric spacing); -1: none */
+    long pending_end;    /* end (0 or N-1) whose markers were hidden at initialisation
+                            and may turn up beyond the other end (symmetric spacing);
+                            -1: none */
+    size_t pending_count; /* how many hidden there, from that end (1..TRK_MAX_HIDDEN) */
     long init_row;       /* table row of the last initialisation */
     long chain_frame;    /* frame of the first initialisation, -1 before */
     size_t chain_candidates; /* tracking_calibration.chain_candidates, found then */

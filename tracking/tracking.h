@@ -169,10 +169,11 @@ typedef struct tracking_calibration {
     long chain_frame;           /* frame where the chain was first found */
     size_t chain_candidates;    /* marker-like bright candidates on the chain line then: the
                                    chain's markers in view plus those continuing it beyond
-                                   either end, a chord further each (should be n_markers) */
+                                   either end, a chord further each (at most n_markers;
+                                   fewer when some were hidden then) */
     size_t markers_never_seen;  /* declared markers detected in no frame (should be 0) */
     int self_check_ok;          /* 0: chord error > TRACKING_CHORD_TOL_MM, residual >
-                                   TRACKING_RESIDUAL_TOL_MM, chain_candidates != n_markers
+                                   TRACKING_RESIDUAL_TOL_MM, chain_candidates > n_markers
                                    or a marker never seen: the beam frame is suspect */
 } tracking_calibration;
 

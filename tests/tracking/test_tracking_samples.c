@@ -153,6 +153,10 @@ static void check_sample(const char *smalab, const char *name, const char *durat
         check_below(label, sqrt(e.ss_mm / e.found), 0.5 * mm_per_px);
         /* issue #14's goal at rest, with a glint lit beside the clamp
          * marker too (its crowded detections stay out of the rest shape) */
+        /* a right recording passes its self-check (no false warning) */
+        snprintf(label, sizeof label, "%s: the self-check passes", name);
+        check_true(label, cJSON_IsTrue(cJSON_GetObjectItem(cJSON_GetObjectItem(cal, "rest"),
+                                                           "self_check_ok")));
         snprintf(label, sizeof label, "%s: beam-frame RMS error at rest (mm)", name);
         if (rest_limit_mm > 0)
             check_below(label, sqrt(e.ss_mm_rest / e.found_rest), rest_limit_mm);
@@ -305,6 +309,10 @@ int main(int argc, char **argv)
     check_sample(argv[1], "unimorph-step", "3", "second-object,leave-frame,camera-lead=1.5", 0.1,
                  0.99, 0.05);
     check_sample(argv[1], "unimorph-step", "2", "probe=0", 0.1, 0.99, 0.05);
+    /* two markers hidden when the chain is first found: the clamp end's two
+     * (symmetric spacing: they might be either end's) and two in the middle */
+    check_sample(argv[1], "unimorph-step", "2", "probe=0-1", 0.1, 0.99, 0.05);
+    check_sample(argv[1], "unimorph-step", "2", "probe=4-5", 0.1, 0.99, 0.05);
     check_wrong_spacing(argv[1]);
     check_wrong_count(argv[1], "0, 10, 20", "100", 3, 11, 0, 1);
     check_wrong_count(argv[1], "0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110", "110", 12, 11,

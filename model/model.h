@@ -759,6 +759,65 @@ int model_unimorph_fit_rest_moment(const core_actuator *a, const double *x_mm, c
                                    const model_unimorph_options *options, double *moment_Nm,
                                    core_error *err);
 
+/* --- Incremental stepper (issue 16: streaming sensing and the observer) --- */
+
+/* The coupled unimorph of model_unimorph_simulate stepped one fixed step at
+ * a time under a current the caller gives per step, so that a stream of log
+ * samples can drive it without knowing the future, and so that a state
+ * estimator can copy it, correct its thermal/phase state and step the copies
+ * (finite-difference Jacobians). Opaque; create/destroy. */
+typedef struct model_unimorph_stepper model_unimorph_stepper;
+
+/* The model of actuator `a` (borrowed: keep it alive) at rest at time t0_s
+ * (spec §3.3 initial state), with `options` (NULL: defaults; t0_s is
+ * ignored; the step is options->dt_s). NULL with `err` set on failure. */
+model_unimorph_stepper *model_unimorph_stepper_create(const core_actuator *a,
+                                                      const model_unimorph_options *options,
+                                                      double t0_s, core_error *err);
+void model_unimorph_stepper_destroy(model_unimorph_stepper *s);
+/* Copies the whole state (time, wire, rod and its histories) of `src` into
+ * `dst`, a stepper created with the same actuator and options. The solvers'
+ * reused Jacobians are not copied: a copy's next step agrees with the
+ * source's to the solver tolerance (1e-9), not bit for bit. */
+void model_unimorph_stepper_copy(model_unimorph_stepper *dst, const model_unimorph_stepper *src);
+/* One step of dt_s from time() under the constant current `current_A` (the
+ * caller's zero-order hold); halved up to max_halvings times on failure. */
+int model_unimorph_stepper_step(model_unimorph_stepper *s, double current_A, core_error *err);
+/* The time of the state, s, and the step, s. */
+double model_unimorph_stepper_time(const model_unimorph_stepper *s);
+double model_unimorph_stepper_dt(const model_unimorph_stepper *s);
+
+/* The state read out after a step (the first wire group). */
+typedef struct model_unimorph_state {
+    double tip_x_mm, tip_y_mm, tip_angle_rad; /* beam frame */
+    double temperature_C, stress_Pa, xi;      /* the wire's hybrid SMA state */
+    double xi0;                               /* its phase history variable */
+    model_sma_mode mode;
+    double resistance_ohm;                    /* R_total as model_unimorph_result's */
+} model_unimorph_state;
+
+void model_unimorph_stepper_state(const model_unimorph_stepper *s, model_unimorph_state *out);
+/* Positions (mm, beam frame) at arc lengths s_m[0..n-1]. */
+void model_unimorph_stepper_points(const model_unimorph_stepper *s, const double *s_m, size_t n,
+                                   double *x_mm, double *y_mm);
+/* Sets the first wire group's temperature and martensite fraction (a state
+ * estimator's correction): T shifts the temperature history as a whole (its
+ * rate is kept), xi is reached through the phase history variable xi0 at the
+ * current mode, T and stress (xi is affine in xi0 there; where xi does not
+ * depend on xi0, e.g. deep in austenite, xi stays what T and the stress give);
+ * xi NaN: xi0 is kept and xi follows the kinetics at the new T. The rod and
+ * the stress follow at the next step. */
+void model_unimorph_stepper_set_thermal(model_unimorph_stepper *s, double temperature_C,
+                                        double xi);
+/* The factor on the convection coefficient h_c of every later step (1: the
+ * law of spec §2.7 as it is), and its present value. */
+void model_unimorph_stepper_set_convection_scale(model_unimorph_stepper *s, double scale);
+double model_unimorph_stepper_convection_scale(const model_unimorph_stepper *s);
+/* R_total at the present geometry and stress with the wire at (T, xi), Ohm
+ * (xi NaN: the kinetics' xi at T, xi0 kept). */
+double model_unimorph_stepper_resistance_at(const model_unimorph_stepper *s,
+                                            double temperature_C, double xi);
+
 /* (end of part 2) */
 
 #ifdef __cplusplus

@@ -654,6 +654,7 @@ int unimorph_open(unimorph *u, const core_actuator *a, const model_unimorph_opti
         u->n_seg = a->n_segments;
     }
     u->tol = 1e-9;
+    u->convection_scale = 1.0;
     model_cosserat_params cp;
     model_cosserat_params_from_layout(&cp, a);
     if (a->type != CORE_ACTUATOR_SERIES)
@@ -702,6 +703,6 @@ int unimorph_advance_step(unimorph *u, const model_drive *drive, double t_prev, 
                           counters *c, double *t_fail)
 {
     for (size_t g = 0; g < u->n_groups; g++) /* lagged one step */
-        u->g[g].h_c = mean_convection(u, &u->g[g], u->g[g].hist[H_T].h1);
+        u->g[g].h_c = u->convection_scale * mean_convection(u, &u->g[g], u->g[g].hist[H_T].h1);
     return advance_split(u, drive, t_prev, t_new, bp, n_bp, o, c, t_fail);
 }

@@ -57,6 +57,7 @@ typedef struct unimorph {
     double phi_ok[MAX_HOLDERS]; /* the chord angles of the last committed step */
     scalar_hist tip;         /* tip angle history (local error control) */
     double current_A;        /* the same current through every group (in series) */
+    double convection_scale; /* h_c = scale x the law (1; a state estimator's parameter) */
     beam_newton nw;
     size_t nz;               /* unknowns: n1(0), n2(0), m(0), (sigma, T) per group, then
                                 the chord angles with discrete holders */

@@ -5,6 +5,7 @@
 
 #include "sensing.h"
 #include "internal.h"
+#include "observer_internal.h"
 
 enum { MAX_COMPONENTS = 6, NAME_SIZE = 64, N_REQUIRED = 3 };
 
@@ -39,6 +40,7 @@ struct sensing_model {
     /* uncertainty and range (fitted on every training row) */
     double *feature_min, *feature_max; /* n_features each */
     double heldout_tip_rmse_mm; /* the saved algorithm's worst held-out tip RMSE */
+    sensing_observer_params observer; /* algorithm SENSING_OBSERVER: its parameters */
 };
 
 /* One row of predictions (SENSING_PREDICTION_COLUMNS, frame and time already
@@ -81,5 +83,28 @@ int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double 
 size_t sensing_model_n_outputs(const sensing_model *m);
 /* The regressor's file name inside a model folder. */
 const char *sensing_regressor_file(sensing_algorithm a);
+
+/* The observer as a sensing model (observer_model.c): its rows of the
+ * comparison table (one per held-out group of `groups`, then "all"), with
+ * the pooled and worst held-out tip RMSE, and its refit on every recording
+ * into m->observer; needs m->actuator, m->total, m->ambient_C. */
+int sensing_observer_cross_validate(sensing_model *m, const sensing_recording_ref *recs,
+                                    size_t n_recs, const char (*groups)[NAME_SIZE],
+                                    size_t n_groups, sensing_cv_row *rows, size_t *n_rows,
+                                    double *pooled, double *worst, core_error *err);
+/* Every frame of `signals` (rows: n_rows x SENSING_PREDICTION_COLUMNS). */
+int sensing_observer_predict(const sensing_model *m, const sensing_table *signals,
+                             const char *source, double *rows, core_error *err);
+/* One sample at a time, as sensing_observer_predict (identical rows). */
+typedef struct sensing_observer_stream sensing_observer_stream;
+sensing_observer_stream *sensing_observer_stream_create(const sensing_model *m, core_error *err);
+void sensing_observer_stream_destroy(sensing_observer_stream *os);
+/* row[1..6] from one sample (row[0] is the caller's); 0, or -1 on a model failure. */
+int sensing_observer_stream_push(sensing_observer_stream *os, double t, double current_A,
+                                 double v_total_V, double *row, core_error *err);
+/* sensing_model.json's "observer" object. */
+void sensing_observer_to_json(const sensing_observer_params *op, struct cJSON *root);
+int sensing_observer_from_json(sensing_observer_params *op, const struct cJSON *root,
+                               const char *path, core_error *err);
 
 #endif

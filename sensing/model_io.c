@@ -65,7 +65,9 @@ size_t sensing_model_n_outputs(const sensing_model *m)
 
 const char *sensing_regressor_file(sensing_algorithm a)
 {
-    return a == SENSING_BOOSTING || a == SENSING_FOREST ? "regressor.ubj" : "regressor.json";
+    return a == SENSING_OBSERVER ? ""
+           : a == SENSING_BOOSTING || a == SENSING_FOREST ? "regressor.ubj"
+                                                           : "regressor.json";
 }
 
 static cJSON *string_array(const char (*names)[NAME_SIZE], size_t n)
@@ -112,6 +114,8 @@ static cJSON *model_json(const sensing_model *m)
         cJSON_AddNumberToObject(ph, "ambient_C", m->ambient_C);
         cJSON_AddStringToObject(ph, "targets", "tip residual: tracked - model");
     }
+    if (m->algorithm == SENSING_OBSERVER)
+        sensing_observer_to_json(&m->observer, root);
     cJSON_AddNumberToObject(root, "seed", m->options.seed);
     cJSON_AddNumberToObject(root, "train_rate_hz", m->options.train_rate_hz);
     cJSON_AddItemToObject(root, "voltage_columns", string_array(m->voltages, m->n_voltages));
@@ -186,7 +190,7 @@ int sensing_model_save(const sensing_model *m, const char *dir, core_error *err)
         return -1;
     char path[4200];
     snprintf(path, sizeof path, "%s/%s", dir, sensing_regressor_file(m->algorithm));
-    if (sensing_regressor_save(m->regressor, path, err))
+    if (m->algorithm != SENSING_OBSERVER && sensing_regressor_save(m->regressor, path, err))
         return -1;
     if (m->physics && copy_actuator(m, dir, err))
         return -1;
@@ -244,7 +248,7 @@ static int model_from_json(sensing_model *m, const cJSON *root, const char *path
     int a = cJSON_IsString(alg) ? sensing_algorithm_parse(alg->valuestring) : -1;
     if (a < 0 || !cJSON_IsString(total) || !cJSON_IsObject(t))
         return core_error_set(err, CORE_EXIT_FAILURE,
-                              "%s: needs algorithm (ols|ridge|knn|boosting|forest), "
+                              "%s: needs algorithm (ols|ridge|knn|boosting|forest|observer), "
                               "total_voltage and targets", path);
     m->algorithm = (sensing_algorithm)a;
     snprintf(m->total, sizeof m->total, "%s", total->valuestring);
@@ -321,8 +325,12 @@ sensing_model *sensing_model_load(const char *path, core_error *err)
                 : model_from_json(m, root, json_path, err);
     if (!rc)
         rc = physics_from_json(m, root, dir, json_path, err);
+    if (!rc && m->algorithm == SENSING_OBSERVER)
+        rc = !m->physics ? core_error_set(err, CORE_EXIT_FAILURE, "%s: an observer model needs "
+                                          "'physics' (its actuator)", json_path)
+                         : sensing_observer_from_json(&m->observer, root, json_path, err);
     cJSON_Delete(root);
-    if (!rc) {
+    if (!rc && m->algorithm != SENSING_OBSERVER) {
         char reg_path[8400];
         snprintf(reg_path, sizeof reg_path, "%s/%s", dir, sensing_regressor_file(m->algorithm));
         m->regressor = sensing_regressor_load(reg_path, m->algorithm, err);

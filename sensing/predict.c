@@ -72,6 +72,19 @@ int sensing_model_predict(const sensing_model *m, const sensing_table *signals,
                               "%s: lacks column(s) %s that the sensing model's features need "
                               "(trained on voltages named in its sensing_model.json)",
                               source, missing);
+    if (m->algorithm == SENSING_OBSERVER) {
+        double *rows = malloc((signals->n_rows ? signals->n_rows : 1) *
+                              SENSING_PREDICTION_COLUMNS * sizeof *rows);
+        if (!rows)
+            return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+        if (sensing_observer_predict(m, signals, source, rows, err)) {
+            free(rows);
+            return -1;
+        }
+        *rows_out = rows;
+        *n_frames = signals->n_rows;
+        return 0;
+    }
     sensing_table sel;
     if (select_columns(m, signals, &sel, err))
         return -1;

@@ -13,8 +13,8 @@
 #include <xgboost/c_api.h>
 
 
-static const char *const ALGORITHM_NAMES[SENSING_N_ALGORITHMS] = {"ols", "ridge", "knn",
-                                                                  "boosting", "forest"};
+static const char *const ALGORITHM_NAMES[SENSING_N_ALGORITHMS] = {
+    "ols", "ridge", "knn", "boosting", "forest", "observer"};
 
 const char *sensing_algorithm_name(sensing_algorithm a)
 {
@@ -70,7 +70,7 @@ void sensing_regressor_defaults(sensing_regressor_params *p, sensing_algorithm a
 
 sensing_regressor *sensing_regressor_create(const sensing_regressor_params *p, core_error *err)
 {
-    if ((unsigned)p->algorithm >= SENSING_N_ALGORITHMS) {
+    if ((unsigned)p->algorithm >= SENSING_N_ALGORITHMS || p->algorithm == SENSING_OBSERVER) {
         core_error_set(err, CORE_EXIT_FAILURE, "sensing: unknown algorithm %d", p->algorithm);
         return NULL;
     }

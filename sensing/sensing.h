@@ -170,10 +170,12 @@ typedef enum sensing_algorithm {
     SENSING_KNN = 2,      /* k nearest neighbours on standardised features */
     SENSING_BOOSTING = 3, /* gradient-boosted trees (XGBoost) */
     SENSING_FOREST = 4,   /* random forest (XGBoost, num_parallel_tree, one round) */
-    SENSING_N_ALGORITHMS = 5
+    SENSING_OBSERVER = 5, /* no regressor: the hybrid model's state corrected from R_tot by
+                             an extended Kalman filter (hybrid models only; observer.c) */
+    SENSING_N_ALGORITHMS = 6
 } sensing_algorithm;
 
-/* "ols", "ridge", "knn", "boosting", "forest". */
+/* "ols", "ridge", "knn", "boosting", "forest", "observer". */
 const char *sensing_algorithm_name(sensing_algorithm a);
 /* Parses a name as above; -1 when unknown. */
 int sensing_algorithm_parse(const char *name);

@@ -345,7 +345,17 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
             continue;
         m->algorithm = (sensing_algorithm)a;
         double pooled = INFINITY, worst = -INFINITY;
-        if (cross_validate(m, &d, rows, &n_rows, &pooled, &worst, err))
+        if (a == SENSING_OBSERVER && !m->physics) {
+            if (!o->algorithms)
+                continue; /* the default set: only for hybrid models */
+            core_error_set(err, CORE_EXIT_USAGE, "sensing train: the observer needs the hybrid "
+                           "model (--physics on with a beam actuator)");
+            goto fail;
+        }
+        if (a == SENSING_OBSERVER
+                ? sensing_observer_cross_validate(m, recs, n_recs, d.groups, d.n_groups, rows,
+                                                  &n_rows, &pooled, &worst, err)
+                : cross_validate(m, &d, rows, &n_rows, &pooled, &worst, err))
             goto fail;
         double tip = o->select_pooled ? pooled : worst;
         if (tip < best) {
@@ -364,7 +374,14 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
         goto fail;
     for (size_t i = 0; i < d.n; i++)
         all[i] = i;
-    int rc = fit_and_score(m, &d, all, d.n, NULL, 0, NULL, err);
+    int rc = 0;
+    if (m->algorithm == SENSING_OBSERVER) { /* refitted in its cross-validation */
+        sensing_regressor_destroy(m->regressor);
+        m->regressor = NULL;
+        rc = fit_components(m, &d, all, d.n, err); /* the saved targets' layout */
+    } else {
+        rc = fit_and_score(m, &d, all, d.n, NULL, 0, NULL, err);
+    }
     free(all);
     if (rc || model_keep_range(m, &d, rows, n_rows, err))
         goto fail;

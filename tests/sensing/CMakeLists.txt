@@ -10,3 +10,12 @@ target_include_directories(test_sensing_e2e PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_sensing_e2e PRIVATE smalab_sensing smalab_core ${MATH_LIBRARY})
 add_test(NAME sensing_e2e COMMAND test_sensing_e2e $<TARGET_FILE:smalab>)
 set_tests_properties(sensing_e2e PROPERTIES TIMEOUT 300)
+# The observer: the Kalman filter against the Riccati closed form, and on
+# rendered as-built samples against their truth (runs the built program).
+add_executable(test_sensing_observer test_sensing_observer.c)
+target_include_directories(test_sensing_observer PRIVATE ${PROJECT_SOURCE_DIR}/tests
+                           ${PROJECT_SOURCE_DIR}/sensing)
+target_link_libraries(test_sensing_observer PRIVATE smalab_sensing smalab_core PkgConfig::CJSON
+                      ${MATH_LIBRARY})
+add_test(NAME sensing_observer COMMAND test_sensing_observer $<TARGET_FILE:smalab>)
+set_tests_properties(sensing_observer PROPERTIES TIMEOUT 300)

@@ -200,6 +200,8 @@ int main(void)
     }
     int by_worst = 0, by_pooled = 0;
     for (int a = 1; a < SENSING_N_ALGORITHMS; a++) {
+        if (pooled_of[a] == INFINITY)
+            continue; /* not trained (the observer needs a hybrid model) */
         by_worst = worst_of[a] < worst_of[by_worst] ? a : by_worst;
         by_pooled = pooled_of[a] < pooled_of[by_pooled] ? a : by_pooled;
     }

@@ -35,7 +35,10 @@ static void sensing_usage(FILE *out)
             "resistance as features, and the regressors learn the tip residual.\n"
             "Algorithms (--algorithms, comma separated; default all): ols, ridge (degree-2\n"
             "polynomial), knn (k = 5, standardised), boosting and forest (XGBoost; forest =\n"
-            "100 trees, 5-row leaves, 0.632 row subsample). Prints and writes the comparison\n"
+            "100 trees, 5-row leaves, 0.632 row subsample), and with the hybrid model the\n"
+            "observer (an extended Kalman filter of the wire's temperature and convection\n"
+            "from R_tot; the tip from the model's shape, tip_sigma_mm from its covariance;\n"
+            "no regressor). Prints and writes the comparison\n"
             "table (MODEL/sensing_cv.csv: tip RMSE mm, tip angle RMSE deg, configuration\n"
             "RMSE mm, max tip error mm per algorithm and held-out waveform), the ranking by\n"
             "worst held-out waveform and pooled, and saves the algorithm with the lowest\n"
@@ -53,7 +56,9 @@ static void sensing_usage(FILE *out)
             "prediction per line (sample,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,\n"
             "tip_sigma_mm,out_of_range,latency_us). A line that does not parse is reported\n"
             "with its line number on stderr and skipped; a NaN sample gives NaN, flagged.\n"
-            "Needs a model trained with --physics off.\n"
+            "Hybrid models and the observer stream too: the model is stepped sample by\n"
+            "sample (its current taken at each 25 ms step's start), so the rows equal the\n"
+            "batch predict's on the same samples.\n"
             "\n"
             "Exit status: 0 success, 2 bad usage or manifest, 1 any other failure.\n");
 }
@@ -82,7 +87,7 @@ static int own_options(const char *cmd, int argc, char **argv, sensing_train_opt
             o->algorithms = parse_algorithms(v);
             if (!o->algorithms)
                 return app_usage_error(cmd, "--algorithms: expected a comma separated list of "
-                                            "ols, ridge, knn, boosting, forest; found '%s'", v);
+                                            "ols, ridge, knn, boosting, forest, observer; found '%s'", v);
         } else if (!strcmp(argv[i], "--seed")) {
             unsigned long s = strtoul(v, &end, 10);
             if (end == v || *end)

@@ -23,6 +23,9 @@ struct sensing_stream {
     double energy, r_max, r_min, t_change;
     int last_trend;
     double *x; /* one feature row */
+    size_t n_base;                 /* features before the physics ones */
+    sensing_physics_stream *ps;    /* hybrid: the model's features, sample by sample */
+    sensing_observer_stream *os;   /* the observer */
 };
 
 static int column_of(const char *const *names, size_t n, const char *name)
@@ -36,13 +39,6 @@ static int column_of(const char *const *names, size_t n, const char *name)
 sensing_stream *sensing_stream_create(const sensing_model *m, const char *const *columns,
                                       size_t n_columns, core_error *err)
 {
-    if (m->physics) {
-        core_error_set(err, CORE_EXIT_USAGE,
-                       "--stream: this is a hybrid model (its model:* features need the whole "
-                       "current history run through the actuator model); train one with "
-                       "--physics off for streaming");
-        return NULL;
-    }
     sensing_stream *s = calloc(1, sizeof *s);
     if (!s || !(s->c_v = calloc(m->n_voltages + 1, sizeof *s->c_v)) ||
         !(s->x = calloc(m->n_features + 1, sizeof *s->x))) {
@@ -52,9 +48,17 @@ sensing_stream *sensing_stream_create(const sensing_model *m, const char *const 
     }
     s->m = m;
     s->n_v = m->n_voltages;
-    if (m->n_features != 3 * s->n_v + 2 * SENSING_N_LAGS + 5) {
+    s->n_base = 3 * s->n_v + 2 * SENSING_N_LAGS + 5;
+    size_t want = s->n_base + (m->physics && m->algorithm != SENSING_OBSERVER ? SENSING_N_PHYSICS : 0);
+    if (m->algorithm != SENSING_OBSERVER && m->n_features != want) {
         core_error_set(err, CORE_EXIT_FAILURE, "sensing: the model has %zu features, the stream "
-                       "computes %zu", m->n_features, 3 * s->n_v + 2 * SENSING_N_LAGS + 5);
+                       "computes %zu", m->n_features, want);
+        sensing_stream_destroy(s);
+        return NULL;
+    }
+    if (m->algorithm == SENSING_OBSERVER ? !(s->os = sensing_observer_stream_create(m, err))
+        : m->physics && !(s->ps = sensing_physics_stream_create(&m->actuator, m->ambient_C, NULL,
+                                                                 NULL, 0, err))) {
         sensing_stream_destroy(s);
         return NULL;
     }
@@ -89,6 +93,8 @@ void sensing_stream_destroy(sensing_stream *s)
     if (!s)
         return;
     free(s->c_v), free(s->t), free(s->I), free(s->R), free(s->x);
+    sensing_physics_stream_destroy(s->ps);
+    sensing_observer_stream_destroy(s->os);
     free(s);
 }
 
@@ -200,6 +206,14 @@ int sensing_stream_push(sensing_stream *s, const double *values, double *row, co
     row[1] = t;
     row[2] = row[3] = row[4] = row[5] = NAN;
     row[6] = 1.0;
+    if (s->os) /* the observer: its rows as sensing_model_predict's */
+        return sensing_observer_stream_push(s->os, t, I, vt, row, err);
+    if (s->ps) { /* every sample drives the model, as the batch's frames do */
+        sensing_physics_out o;
+        if (sensing_physics_stream_push(s->ps, t, I, NAN, &o, err) < 0)
+            return -1;
+        sensing_physics_row(&o, x[1 + s->n_v + s->total], x + s->n_base);
+    }
     int ok = 1;
     for (size_t i = 0; i < m->n_features; i++)
         ok &= isfinite(x[i]) != 0;

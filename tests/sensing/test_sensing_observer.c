@@ -147,6 +147,77 @@ static void errors(const sensing_observer_params *op, const sensing_physics_out 
     *T_rmse = sqrt(te / (double)n);
 }
 
+/* The stream (sensing_stream_push, one sample at a time) against the batch
+ * (sensing_model_predict) on the same rows of signals.csv: the largest
+ * difference of the numbers, relative to max(1, |batch|). */
+static double stream_vs_batch(const sensing_model *m, const char *dir, int *flags_differ)
+{
+    char path[1100];
+    snprintf(path, sizeof path, "%.900s/out/signals.csv", dir);
+    sensing_table s;
+    core_error err;
+    double *rows = NULL, worst = 0.0, r[SENSING_PREDICTION_COLUMNS];
+    size_t n = 0;
+    if (sensing_table_read(path, &s, &err) || sensing_model_predict(m, &s, path, &rows, &n, &err))
+        return INFINITY;
+    sensing_stream *st = sensing_stream_create(m, (const char *const *)s.names, s.n_cols, &err);
+    *flags_differ = 0;
+    for (size_t k = 0; st && k < n; k++) {
+        if (sensing_stream_push(st, s.values + k * s.n_cols, r, &err))
+            worst = INFINITY;
+        const double *b = rows + k * SENSING_PREDICTION_COLUMNS;
+        for (int c = 2; c < 6; c++)
+            if (isfinite(b[c]) || isfinite(r[c]))
+                worst = fmax(worst, fabs(r[c] - b[c]) / fmax(1.0, fabs(b[c])));
+        *flags_differ += r[6] != b[6];
+    }
+    if (!st)
+        worst = INFINITY;
+    sensing_stream_destroy(st);
+    sensing_table_free(&s);
+    free(rows);
+    return worst;
+}
+
+/* Hybrid models stream (issue 16): the observer and a hybrid regressor,
+ * trained on sine and trapezoid, streamed over the step. */
+static void streaming(char dirs[3][512], const core_actuator *a, const char *actuator_file)
+{
+    char outs[3][600];
+    sensing_recording_ref refs[2];
+    for (int w = 0; w < 3; w++)
+        snprintf(outs[w], sizeof outs[w], "%.500s/out", dirs[w]);
+    refs[0] = (sensing_recording_ref){"sine", outs[1], NULL};
+    refs[1] = (sensing_recording_ref){"trapezoid", outs[2], NULL};
+    static const sensing_algorithm ALGS[2] = {SENSING_OBSERVER, SENSING_OLS};
+    for (int i = 0; i < 2; i++) {
+        sensing_train_options o;
+        sensing_train_defaults(&o);
+        o.quiet = 1;
+        o.actuator = a;
+        o.actuator_file = actuator_file;
+        o.algorithms = 1u << ALGS[i];
+        sensing_cv_row *rows = NULL;
+        size_t n_rows = 0;
+        core_error err;
+        sensing_model *m = sensing_train(refs, 2, &o, &rows, &n_rows, &err);
+        if (!check_true("sensing_train (hybrid)", m != NULL))
+            return;
+        int flags = -1;
+        double d = stream_vs_batch(m, dirs[0], &flags);
+        char name[128];
+        snprintf(name, sizeof name, "%s: stream = batch predict (relative difference)",
+                 sensing_algorithm_name(ALGS[i]));
+        if (ALGS[i] == SENSING_OBSERVER)
+            check_near(name, d, 0.0, 0.0); /* the same code path: bit for bit */
+        else
+            check_below(name, d, 1e-9);
+        check_true("stream flags = batch flags", flags == 0);
+        sensing_model_destroy(m);
+        free(rows);
+    }
+}
+
 static void as_built(const char *given)
 {
     static const char *const W[3] = {"step", "sine", "trapezoid"};
@@ -160,13 +231,16 @@ static void as_built(const char *given)
                  "320x256 --as-built offset_mm=x1.05,sma.convection_scale=1.2,"
                  "fabrication_bend_deg=4", W[w], dirs[w]);
         check_true("smalab sample --as-built", run_smalab(args) == 0);
+        snprintf(args, sizeof args, "track %s", dirs[w]);
+        check_true("smalab track", run_smalab(args) == 0);
         snprintf(args, sizeof args, "sync %s", dirs[w]);
         check_true("smalab sync", run_smalab(args) == 0);
     }
     sensing_observer_data d[3];
     truth t[3];
     for (int w = 0; w < 3; w++)
-        if (load(dirs[w], &d[w], &t[w]))
+        if (!check_true("recording read (signals.csv, markers.csv, truth.json)",
+                        load(dirs[w], &d[w], &t[w]) == 0))
             return;
     core_actuator a;
     core_error err;
@@ -197,6 +271,7 @@ static void as_built(const char *given)
     check_below("observer tip RMSE / open loop (held-out step, truth)", tip_o / tip_l, 0.7);
     check_below("observer T RMSE / open loop (held-out step, truth)", T_o / T_l, 0.7);
     free(o);
+    streaming(dirs, &a, path);
     core_actuator_free(&a);
 }
 
@@ -211,5 +286,11 @@ int main(int argc, char **argv)
     if (argc < 3 && !mkdtemp(base))
         return 1;
     as_built(argc >= 3 ? argv[2] : NULL);
+    if (argc < 3) {
+        char cmd[128];
+        snprintf(cmd, sizeof cmd, "rm -rf %s", base);
+        if (system(cmd) != 0)
+            printf("could not remove %s\n", base);
+    }
     return check_failures ? 1 : 0;
 }

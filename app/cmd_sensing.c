@@ -15,7 +15,7 @@ static void sensing_usage(FILE *out)
 {
     fprintf(out,
             "usage: smalab sensing train DIR... -o MODEL [--algorithms LIST] [--seed N]\n"
-            "                                            [--rate HZ] [--select worst|pooled]\n"
+            "                                            [--rate HZ] [--select worst|pooled|max]\n"
             "                                            [--physics on|off] [--actuator FILE]\n"
             "       smalab sensing predict MODEL DIR [-o OUT]\n"
             "       smalab sensing predict MODEL --stream [--channels SPEC] < samples.csv\n"
@@ -39,7 +39,8 @@ static void sensing_usage(FILE *out)
             "table (MODEL/sensing_cv.csv: tip RMSE mm, tip angle RMSE deg, configuration\n"
             "RMSE mm, max tip error mm per algorithm and held-out waveform), the ranking by\n"
             "worst held-out waveform and pooled, and saves the algorithm with the lowest\n"
-            "worst-case tip RMSE (--select pooled: pooled), refitted on every recording, into\n"
+            "worst-case tip RMSE (--select pooled: pooled; max: the lowest largest held-out\n"
+            "frame error), refitted on every recording, into\n"
             "the folder MODEL\n"
             "(sensing_model.json + regressor.ubj or regressor.json). --rate: training rows\n"
             "per second of recording (default 25; scoring uses every frame).\n"
@@ -93,9 +94,11 @@ static int own_options(const char *cmd, int argc, char **argv, sensing_train_opt
                 return app_usage_error(cmd, "--seed: expected a non-negative integer, found '%s'", v);
             o->seed = (unsigned)s;
         } else if (!strcmp(argv[i], "--select")) {
-            if (strcmp(v, "pooled") && strcmp(v, "worst"))
-                return app_usage_error(cmd, "--select: expected pooled or worst, found '%s'", v);
+            if (strcmp(v, "pooled") && strcmp(v, "worst") && strcmp(v, "max"))
+                return app_usage_error(cmd, "--select: expected worst, pooled or max, found '%s'",
+                                       v);
             o->select_pooled = !strcmp(v, "pooled");
+            o->select_max = !strcmp(v, "max");
         } else if (!strcmp(argv[i], "--rate")) {
             double r = strtod(v, &end);
             if (end == v || *end || !(r > 0.0))
@@ -215,8 +218,10 @@ static int train(int argc, char **argv)
     }
     if (rc == 0) {
         sensing_cv_table_print(stdout, rows, n_rows);
-        printf("\nranking (saved: %s held-out tip RMSE; --select pooled|worst):\n",
-               o.select_pooled ? "lowest pooled" : "lowest worst-case");
+        printf("\nranking (saved: %s; --select worst|pooled|max):\n",
+               o.select_max      ? "lowest largest held-out frame error"
+               : o.select_pooled ? "lowest pooled held-out tip RMSE"
+                                 : "lowest worst-case held-out tip RMSE");
         sensing_cv_ranking_print(stdout, rows, n_rows, sensing_model_algorithm(m));
         print_linear_baselines(recs, outs, n);
         char table[8200];

@@ -1,5 +1,5 @@
 # Voltage self-sensing: length theory, features, regressors (LAPACKE, XGBoost).
-add_library(smalab_sensing STATIC length.c features.c regressor.c regressor_trees.c dataset.c train.c model_io.c predict.c physics.c stream.c)
+add_library(smalab_sensing STATIC length.c features.c regressor.c regressor_trees.c dataset.c train.c model_io.c predict.c physics.c stream.c calibration.c)
 target_include_directories(smalab_sensing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            PRIVATE ${XGBOOST_INCLUDE_DIR})
 target_compile_definitions(smalab_sensing PRIVATE SMALAB_VERSION="${PROJECT_VERSION}")

@@ -6,7 +6,7 @@
 #include "sensing.h"
 #include "internal.h"
 
-enum { MAX_COMPONENTS = 6, NAME_SIZE = 64, N_REQUIRED = 3 };
+enum { MAX_COMPONENTS = 6, NAME_SIZE = 64, N_REQUIRED = 3, MAX_CALIBRATION = 8 };
 
 struct sensing_model {
     sensing_algorithm algorithm;
@@ -36,6 +36,13 @@ struct sensing_model {
     core_actuator actuator; /* owned copy when physics */
     double ambient_C;
     long phys_col[3];
+    /* hybrid: the linear calibration of the model's tip fitted before the
+     * regressor (calibration.c): tip += coef[o] + sum_c coef[(1 + c) 3 + o] z_c,
+     * z_c = (x[calib_col[c]] - calib_mean[c]) / calib_scale[c]; n_calib 0: none */
+    size_t n_calib;
+    long calib_col[MAX_CALIBRATION];
+    double calib_mean[MAX_CALIBRATION], calib_scale[MAX_CALIBRATION];
+    double calib_coef[(1 + MAX_CALIBRATION) * 3];
     /* uncertainty and range (fitted on every training row) */
     double *feature_min, *feature_max; /* n_features each */
     double heldout_tip_rmse_mm; /* the saved algorithm's worst held-out tip RMSE */
@@ -76,6 +83,17 @@ void sensing_dataset_free(dataset *d);
  * at `rate_hz`; `*frames_used` gets the recording's row count. */
 int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double rate_hz,
                            size_t *frames_used, core_error *err);
+
+/* The hybrid calibration (calibration.c): sets calib_col from the feature
+ * names (fails when one is missing); fits it by least squares to the tip
+ * residuals of dataset rows `rows` (no-op without physics); adds it to the
+ * tip outputs y[0..2) (and y[2] with an angle) of feature row x; the name of
+ * calibration feature c. */
+int sensing_calibration_columns(sensing_model *m, core_error *err);
+int sensing_calibration_fit(sensing_model *m, const dataset *d, const size_t *rows, size_t n,
+                            core_error *err);
+void sensing_calibration_apply(const sensing_model *m, const double *x, double *y);
+const char *sensing_calibration_feature(size_t c);
 
 /* Regressor outputs: tip x, y, (angle), then the principal components. */
 size_t sensing_model_n_outputs(const sensing_model *m);

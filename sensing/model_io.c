@@ -3,6 +3,7 @@
 #include "model_internal.h"
 
 #include <cjson/cJSON.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -55,6 +56,8 @@ void sensing_model_restore_tip(const sensing_model *m, const double *x, double *
     y[1] += x[m->phys_col[1]];
     if (m->has_angle)
         y[2] += x[m->phys_col[2]];
+    if (m->n_calib)
+        sensing_calibration_apply(m, x, y);
 }
 
 size_t sensing_model_n_outputs(const sensing_model *m)
@@ -103,14 +106,27 @@ static cJSON *model_json(const sensing_model *m)
     cJSON_AddStringToObject(root, "algorithm", sensing_algorithm_name(m->algorithm));
     cJSON_AddStringToObject(root, "regressor_file", sensing_regressor_file(m->algorithm));
     cJSON_AddStringToObject(root, "selected_by",
-                            m->options.select_pooled
+                            m->options.select_max
+                                ? "lowest largest frame tip error over the held-out waveforms"
+                            : m->options.select_pooled
                                 ? "lowest tip RMSE pooled over the held-out waveforms"
                                 : "lowest worst-case tip RMSE over the held-out waveforms");
     if (m->physics) {
         cJSON *ph = cJSON_AddObjectToObject(root, "physics");
         cJSON_AddStringToObject(ph, "actuator_file", "actuator.yaml");
         cJSON_AddNumberToObject(ph, "ambient_C", m->ambient_C);
-        cJSON_AddStringToObject(ph, "targets", "tip residual: tracked - model");
+        cJSON_AddStringToObject(ph, "targets",
+                                "tip residual: tracked - (model + linear calibration)");
+        if (m->n_calib) {
+            cJSON *cal = cJSON_AddObjectToObject(ph, "calibration");
+            cJSON *names = cJSON_AddArrayToObject(cal, "features");
+            for (size_t c = 0; c < m->n_calib; c++)
+                cJSON_AddItemToArray(names, cJSON_CreateString(sensing_calibration_feature(c)));
+            cJSON_AddItemToObject(cal, "mean", sensing_json_numbers(m->calib_mean, m->n_calib));
+            cJSON_AddItemToObject(cal, "scale", sensing_json_numbers(m->calib_scale, m->n_calib));
+            cJSON_AddItemToObject(cal, "coef_tip_x_y_angle",
+                                  sensing_json_numbers(m->calib_coef, 3 * (1 + m->n_calib)));
+        }
     }
     cJSON_AddNumberToObject(root, "seed", m->options.seed);
     cJSON_AddNumberToObject(root, "train_rate_hz", m->options.train_rate_hz);
@@ -295,7 +311,34 @@ static int physics_from_json(sensing_model *m, const cJSON *root, const char *di
     if (core_actuator_load(&m->actuator, act, err))
         return -1;
     m->physics = 1;
-    return sensing_model_find_physics(m, err);
+    if (sensing_model_find_physics(m, err))
+        return -1;
+    /* The calibration (absent in models of earlier versions: none). */
+    const cJSON *cal = cJSON_GetObjectItemCaseSensitive(ph, "calibration");
+    if (!cal)
+        return 0;
+    const cJSON *names = cJSON_GetObjectItemCaseSensitive(cal, "features");
+    if (sensing_calibration_columns(m, err))
+        return -1;
+    if (!cJSON_IsArray(names) || (size_t)cJSON_GetArraySize(names) != m->n_calib)
+        return core_error_set(err, CORE_EXIT_FAILURE,
+                              "%s: physics.calibration.features must name %zu features", path,
+                              m->n_calib);
+    size_t c = 0;
+    for (const cJSON *e = names->child; e; e = e->next, c++)
+        if (!cJSON_IsString(e) || strcmp(e->valuestring, sensing_calibration_feature(c)))
+            return core_error_set(err, CORE_EXIT_FAILURE,
+                                  "%s: physics.calibration.features[%zu] must be %s", path, c,
+                                  sensing_calibration_feature(c));
+    if (load_array(cal, "mean", m->n_calib, m->calib_mean, path, err) ||
+        load_array(cal, "scale", m->n_calib, m->calib_scale, path, err) ||
+        load_array(cal, "coef_tip_x_y_angle", 3 * (1 + m->n_calib), m->calib_coef, path, err))
+        return -1;
+    for (c = 0; c < m->n_calib; c++)
+        if (!(m->calib_scale[c] > 0.0) || !isfinite(m->calib_scale[c]))
+            return core_error_set(err, CORE_EXIT_FAILURE,
+                                  "%s: physics.calibration.scale[%zu] must be positive", path, c);
+    return 0;
 }
 
 sensing_model *sensing_model_load(const char *path, core_error *err)

@@ -239,14 +239,15 @@ static const sensing_cv_row *worst_fold(const sensing_cv_row *rows, size_t n_row
 void sensing_cv_ranking_print(FILE *out, const sensing_cv_row *rows, size_t n_rows,
                               sensing_algorithm selected)
 {
-    fprintf(out, "%-9s %16s %16s  %s\n", "algorithm", "pooled tip mm", "worst tip mm",
-            "worst held-out");
+    fprintf(out, "%-9s %16s %16s %16s  %s\n", "algorithm", "pooled tip mm", "worst tip mm",
+            "worst max mm", "worst held-out");
     for (size_t i = 0; i < n_rows; i++) {
         if (strcmp(rows[i].held_out, "all"))
             continue;
         const sensing_cv_row *w = worst_fold(rows, n_rows, rows[i].algorithm);
-        fprintf(out, "%-9s %16.3f %16.3f  %s%s\n", sensing_algorithm_name(rows[i].algorithm),
+        fprintf(out, "%-9s %16.3f %16.3f %16.3f  %s%s\n", sensing_algorithm_name(rows[i].algorithm),
                 rows[i].scores.tip_rmse_mm, w ? w->scores.tip_rmse_mm : NAN,
-                w ? w->held_out : "-", rows[i].algorithm == selected ? "  <- saved" : "");
+                rows[i].scores.tip_max_mm, w ? w->held_out : "-",
+                rows[i].algorithm == selected ? "  <- saved" : "");
     }
 }

@@ -322,6 +322,9 @@ typedef struct sensing_train_options {
     double ambient_C;         /* the model's ambient temperature (21) */
     int select_pooled;        /* 1: save the algorithm of lowest pooled tip RMSE; 0
                                  (default): the lowest worst held-out-waveform tip RMSE */
+    int select_max;           /* 1: save the algorithm of lowest worst held-out max frame
+                                 tip error (the minimax choice, for control; overrides
+                                 select_pooled) */
 } sensing_train_options;
 
 void sensing_train_defaults(sensing_train_options *o);
@@ -418,7 +421,8 @@ int sensing_cv_table_write(const char *path, const sensing_cv_row *rows, size_t 
                            core_error *err);
 void sensing_cv_table_print(FILE *out, const sensing_cv_row *rows, size_t n_rows);
 /* The ranking behind model selection: per algorithm its pooled tip RMSE
- * (every held-out frame) and its worst held-out waveform's, marking `selected`. */
+ * (every held-out frame), its worst held-out waveform's and the largest
+ * held-out frame error, marking `selected`. */
 void sensing_cv_ranking_print(FILE *out, const sensing_cv_row *rows, size_t n_rows,
                               sensing_algorithm selected);
 

@@ -70,11 +70,12 @@ static int fit_components(sensing_model *m, const dataset *d, const size_t *idx,
 static void encode_targets(const sensing_model *m, const dataset *d, size_t row, double *y)
 {
     size_t dim = 2 * m->n_markers, o = 0;
-    const double *x = d->X + row * d->n_features;
-    y[o++] = d->tip[row * 3] - (m->physics ? x[m->phys_col[0]] : 0.0);
-    y[o++] = d->tip[row * 3 + 1] - (m->physics ? x[m->phys_col[1]] : 0.0);
+    double base[3] = {0.0, 0.0, 0.0}; /* the calibrated model's tip (0 without physics) */
+    sensing_model_restore_tip(m, d->X + row * d->n_features, base);
+    y[o++] = d->tip[row * 3] - base[0];
+    y[o++] = d->tip[row * 3 + 1] - base[1];
     if (m->has_angle)
-        y[o++] = d->tip[row * 3 + 2] - (m->physics ? x[m->phys_col[2]] : 0.0);
+        y[o++] = d->tip[row * 3 + 2] - base[2];
     for (size_t c = 0; c < m->n_pc; c++) {
         double s = 0.0;
         for (size_t j = 0; j < dim; j++)
@@ -143,7 +144,8 @@ static int fit_and_score(sensing_model *m, const dataset *d, const size_t *train
         free(rows);
         return core_error_set(err, CORE_EXIT_FAILURE, "sensing: %zu training rows, need >= 2", n);
     }
-    if (fit_components(m, d, rows, n, err)) {
+    if (fit_components(m, d, rows, n, err) ||
+        sensing_calibration_fit(m, d, rows, n, err)) {
         free(rows);
         return -1;
     }
@@ -201,7 +203,8 @@ static int model_copy_columns(sensing_model *m, const dataset *d, core_error *er
 }
 
 static int cross_validate(sensing_model *m, const dataset *d, sensing_cv_row *rows,
-                          size_t *n_rows, double *pooled_tip, double *worst_tip, core_error *err)
+                          size_t *n_rows, double *pooled_tip, double *worst_tip,
+                          double *worst_max, core_error *err)
 {
     size_t *train = malloc(d->n * sizeof *train), *test = malloc(d->n * sizeof *test);
     if (!train || !test) {
@@ -226,6 +229,8 @@ static int cross_validate(sensing_model *m, const dataset *d, sensing_cv_row *ro
         r->scores = score_final(&fold, m->has_angle);
         if (!(r->scores.tip_rmse_mm <= *worst_tip))
             *worst_tip = r->scores.tip_rmse_mm; /* NaN is worst */
+        if (!(r->scores.tip_max_mm <= *worst_max))
+            *worst_max = r->scores.tip_max_mm;
         all.tip_se += fold.tip_se, all.angle_se += fold.angle_se;
         all.cfg_sum += fold.cfg_sum, all.n += fold.n;
         all.tip_max = fmax(all.tip_max, fold.tip_max);
@@ -344,10 +349,10 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
         if (!(mask & (1u << a)))
             continue;
         m->algorithm = (sensing_algorithm)a;
-        double pooled = INFINITY, worst = -INFINITY;
-        if (cross_validate(m, &d, rows, &n_rows, &pooled, &worst, err))
+        double pooled = INFINITY, worst = -INFINITY, worst_max = -INFINITY;
+        if (cross_validate(m, &d, rows, &n_rows, &pooled, &worst, &worst_max, err))
             goto fail;
-        double tip = o->select_pooled ? pooled : worst;
+        double tip = o->select_max ? worst_max : o->select_pooled ? pooled : worst;
         if (tip < best) {
             best = tip;
             best_a = a;

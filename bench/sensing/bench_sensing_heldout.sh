@@ -9,7 +9,8 @@
 # RMSE <= 0.5x scikit-learn's. Then `sensing predict --stream` of a forest trained
 # with --physics off on the step recording's log resampled to 1 kHz: CPU per sample
 # and the latency distribution (goal <= 1 ms per sample on one core).
-# Environment: AS_BUILT (the perturbation),
+# Environment: AS_BUILT (the perturbation), SELECT (worst, pooled or max: sensing
+# train --select; default worst),
 # SAMPLE_ARGS (rendering size; default small, for a shared machine).
 set -euo pipefail
 SMALAB=@PROJECT_BINARY_DIR@/smalab
@@ -24,7 +25,8 @@ for w in step sine trapezoid; do
 done
 echo "as built: $AS_BUILT ($SAMPLE_ARGS)"
 start=$(date +%s.%N)
-"$SMALAB" sensing train "$W/step" "$W/sine" "$W/trapezoid" -o "$W/model" 2>/dev/null >"$W/train.txt"
+"$SMALAB" sensing train "$W/step" "$W/sine" "$W/trapezoid" -o "$W/model" --select "${SELECT:-worst}" \
+  2>/dev/null >"$W/train.txt"
 end=$(date +%s.%N)
 sed -n '/^ranking/,$p' "$W/train.txt"
 alg=$(sed -n 's/^saved \([a-z]*\) model.*/\1/p' "$W/train.txt")
@@ -53,6 +55,10 @@ for w in step sine trapezoid; do
   printf '%-10s %9.3f %9.3f %9s %9s %10s %8s  %s (%s)\n' "$w" "$rmse" "$maxe" "$ratio" "${skl:-NaN}" "$vs" "$frames" "$ok" "$alg"
 done
 [ "$fail" = 0 ] && echo "all goals met" || echo "some goals NOT met"
+echo "every algorithm (held-out: RMSE mm / max mm, max/RMSE, RMSE / sklearn's):"
+awk -F, 'FNR == NR {skl[$2] = $3; next}
+  FNR > 1 && $2 != "all" {printf "  %-9s %-10s %6.3f / %6.3f  %5.2fx  %6.3f\n", $1, $2, $3, $7, $7 / $3,
+                          ($2 in skl) ? $3 / skl[$2] : "NaN"}' FS=' ' "$W/sk.txt" FS=, "$W/model/sensing_cv.csv"
 
 "$SMALAB" sensing train "$W/step" "$W/sine" "$W/trapezoid" -o "$W/plain" --physics off \
   --algorithms forest >/dev/null 2>&1

@@ -199,6 +199,7 @@ int main(void)
             pooled_of[rows[i].algorithm] = rows[i].scores.tip_rmse_mm;
     }
     int by_worst = 0, by_pooled = 0;
+    double max_of_best = INFINITY;
     for (int a = 1; a < SENSING_N_ALGORITHMS; a++) {
         by_worst = worst_of[a] < worst_of[by_worst] ? a : by_worst;
         by_pooled = pooled_of[a] < pooled_of[by_pooled] ? a : by_pooled;
@@ -215,6 +216,21 @@ int main(void)
     sensing_model *mp = sensing_train(recs, 3, &op, &rows_p, &n_rows_p, &err);
     check_true("--select pooled: the lowest pooled tip RMSE",
                mp && (int)sensing_model_algorithm(mp) == by_pooled);
+    sensing_model_destroy(mp);
+    free(rows_p);
+    /* --select max: the lowest largest held-out frame error (the "all" row's
+     * tip_max_mm is the largest over the folds). */
+    int by_max = -1;
+    for (size_t i = 0; i < n_rows; i++)
+        if (!strcmp(rows[i].held_out, "all") &&
+            (by_max < 0 || rows[i].scores.tip_max_mm < max_of_best))
+            by_max = (int)rows[i].algorithm, max_of_best = rows[i].scores.tip_max_mm;
+    op.select_pooled = 0;
+    op.select_max = 1;
+    op.algorithms = (1u << by_max) | (1u << by_worst) | (1u << SENSING_OLS);
+    mp = sensing_train(recs, 3, &op, &rows_p, &n_rows_p, &err);
+    check_true("--select max: the lowest largest held-out frame error",
+               mp && (int)sensing_model_algorithm(mp) == by_max);
     sensing_model_destroy(mp);
     free(rows_p);
 

@@ -232,10 +232,17 @@ static size_t hidden_sets(size_t n, size_t k, int symmetric_spacing, hidden_set 
 /* Cost added per hidden marker: a chain with fewer hidden markers of
  * about the same quality wins. */
 #define MISSING_COST 0.05
-/* With two hidden, a wrong markers_mm finds a chain too easily within the
- * chain search's -30 %/+15 % (one that allows for the curl's shorter
- * chords): every chord must then match markers_mm within this. */
-#define TWO_HIDDEN_CHORD_TOL 0.1
+/* With markers hidden, a wrong markers_mm, or a glint standing in for a
+ * hidden marker, finds a chain too easily within the chain search's
+ * -30 %/+15 % (which allows for a curl's shorter chords): every chord must
+ * then match markers_mm within this, with two hidden always, with one when
+ * the chain is first found (the beam at rest). */
+#define HIDDEN_CHORD_TOL 0.1
+
+static int strict_chords(const tracking_session *s, size_t n_hidden)
+{
+    return n_hidden >= 2 || (n_hidden == 1 && s->chain_frame < 0);
+}
 
 /* Largest |chord / markers_mm spacing - 1| of `chain` (n blobs, spacing mm). */
 static double chord_misfit(const tracking_session *s, const int *chain, size_t n, const double *mm)
@@ -288,7 +295,8 @@ static int find_chain_any_level(tracking_session *s, const trk_image *im, size_t
         for (size_t q = 0; q < n_sets; q++) {
             size_t nh = hypothesis_mm(s, &sets[q], mm);
             double c = find_chain(s, nh, mm, work) + MISSING_COST * (double)n_hidden;
-            if (n_hidden >= 2 && isfinite(c) && chord_misfit(s, work, nh, mm) > TWO_HIDDEN_CHORD_TOL)
+            if (strict_chords(s, n_hidden) && isfinite(c) &&
+                chord_misfit(s, work, nh, mm) > HIDDEN_CHORD_TOL)
                 continue;
             if (c < best) {
                 best = c;

@@ -36,11 +36,14 @@
  *      are alike and round; the best chain over the thresholds wins. Blobs
  *      inside the tag, the LED and stationary glints do not form such a
  *      chain and are ignored. When no whole chain is in view, a chain with
- *      one marker missing (behind a probe, out of the frame) is taken, so
+ *      one marker missing (behind a probe, out of the frame) is taken, then
+ *      one with two missing (every chord within 10 % of markers_mm), so
  *      that the markers in view are reported from the first frame; the
- *      missing one joins through the chain when it appears (with symmetric
- *      spacing, a hidden end marker may turn up beyond either end: the
- *      numbers since the initialisation are then moved by one).
+ *      missing ones join through the chain when they appear (with symmetric
+ *      spacing, markers hidden at one end may turn up beyond the other end:
+ *      the numbers since the initialisation are then moved by one for each).
+ *      The candidates continuing the chain beyond its ends are counted then
+ *      (the marker-count self-check, tracking_calibration.chain_candidates).
  *   3. Steady state: each marker's position is predicted from its previous
  *      frames (constant velocity), blobs are searched only in a window
  *      around the prediction, and predictions and blobs are matched one to

@@ -313,6 +313,9 @@ int main(int argc, char **argv)
      * (symmetric spacing: they might be either end's) and two in the middle */
     check_sample(argv[1], "unimorph-step", "2", "probe=0-1", 0.1, 0.99, 0.05);
     check_sample(argv[1], "unimorph-step", "2", "probe=4-5", 0.1, 0.99, 0.05);
+    /* at the curl's 0.3 mm/px a clamp glint lies a hidden-marker gap from
+     * marker 2: with markers 0 and 1 hidden it must not stand in for them */
+    check_sample(argv[1], "unimorph-curl", "3", "probe=0-1", 0.1, 0.99, 0);
     check_wrong_spacing(argv[1]);
     check_wrong_count(argv[1], "0, 10, 20", "100", 3, 11, 0, 1);
     check_wrong_count(argv[1], "0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110", "110", 12, 11,

@@ -60,4 +60,8 @@ typedef struct capture_av_api {
 /* The table; NULL with `msg` set when the FFmpeg side cannot be loaded. */
 const capture_av_api *capture_av(char *msg, size_t msg_size);
 
+/* Limited-range luma (Y 16..235) stretched to full range 0..255:
+ * dst[x] = lround((src[x] - 16) 255 / 219) clamped, for n pixels. */
+void capture_av_stretch_luma(const uint8_t *src, uint8_t *dst, size_t n);
+
 #endif

@@ -220,6 +220,18 @@ static int has_luma_plane(enum AVPixelFormat f)
            d->comp[0].shift == 0 && d->comp[0].offset == 0;
 }
 
+void capture_av_stretch_luma(const uint8_t *restrict src, uint8_t *restrict dst, size_t n)
+{
+    /* lround((Y - 16) 255 / 219) clamped to 0..255, in 11-bit fixed point
+     * (the same value for every Y, tested): the compiler vectorises this,
+     * where a table look-up goes a byte at a time (0.9 ms per 1280x1024 frame). */
+    for (size_t x = 0; x < n; x++) {
+        unsigned v = ((unsigned)(src[x] < 16 ? 16 : src[x]) - 16) * 2385u + 986u;
+        v >>= 11;
+        dst[x] = (uint8_t)(v > 255 ? 255 : v);
+    }
+}
+
 /* Full-range luma: limited-range video (Y 16..235, the default for YUV)
  * is stretched to 0..255, as a viewer displays it. */
 static void luma_to_gray(const AVFrame *f, uint8_t *dst, size_t stride)
@@ -227,19 +239,13 @@ static void luma_to_gray(const AVFrame *f, uint8_t *dst, size_t stride)
     int full = f->color_range == AVCOL_RANGE_JPEG || f->format == AV_PIX_FMT_GRAY8 ||
                f->format == AV_PIX_FMT_YUVJ420P || f->format == AV_PIX_FMT_YUVJ422P ||
                f->format == AV_PIX_FMT_YUVJ444P || f->format == AV_PIX_FMT_YUVJ440P;
-    uint8_t lut[256];
-    for (int i = 0; i < 256; i++) {
-        int y = full ? i : (int)lround((i - 16) * 255.0 / 219.0);
-        lut[i] = (uint8_t)(y < 0 ? 0 : y > 255 ? 255 : y);
-    }
     for (int y = 0; y < f->height; y++) {
         const uint8_t *src = f->data[0] + (ptrdiff_t)y * f->linesize[0];
         uint8_t *out = dst + (size_t)y * stride;
         if (full)
             memcpy(out, src, (size_t)f->width);
         else
-            for (int x = 0; x < f->width; x++)
-                out[x] = lut[src[x]];
+            capture_av_stretch_luma(src, out, (size_t)f->width);
     }
 }
 

@@ -646,8 +646,34 @@ static void test_errors(void)
     check_true("sidecar path", strcmp(side, "a/b.c/slomo_1.txt") == 0);
 }
 
+/* Limited-range luma to full range: every Y against the closed form
+ * lround((Y - 16) 255 / 219) clamped to 0..255 (BT.601 levels), in a row
+ * long enough for the vectorised loop and its scalar tail. */
+static void test_stretch_luma(void)
+{
+    enum { N = 256 * 3 + 7 };
+    uint8_t src[N], dst[N];
+    for (int i = 0; i < N; i++)
+        src[i] = (uint8_t)((i * 7) % 256); /* every value, in no particular order */
+    capture_av_stretch_luma(src, dst, N);
+    int wrong = 0;
+    for (int i = 0; i < N; i++) {
+        long want = lround((src[i] - 16) * 255.0 / 219.0);
+        want = want < 0 ? 0 : want > 255 ? 255 : want;
+        wrong += dst[i] != want;
+    }
+    check_true("limited-range luma stretched exactly as lround((Y - 16) 255 / 219), all Y",
+               wrong == 0);
+    const uint8_t levels[4] = {16, 235, 126, 0};
+    uint8_t out[4];
+    capture_av_stretch_luma(levels, out, 4);
+    check_true("... black 16 -> 0, white 235 -> 255, 126 -> 128, 0 -> 0",
+               out[0] == 0 && out[1] == 255 && out[2] == 128 && out[3] == 0);
+}
+
 int main(void)
 {
+    test_stretch_luma();
     snprintf(dir, sizeof dir, "/tmp/smalab_test_capture.%ld", (long)getpid());
     mkdir(dir, 0777);
     test_old_schema();

@@ -3,8 +3,10 @@
  *
  * The video: 1280x1024 H.264 (capture's writer), 1000 frames by default,
  * a beam with 11 reflective markers (radius 5 px) bending to 90° and back
- * every 250 frames, a blinking LED, sensor noise. Written once to
- * /tmp/smalab_bench_track_1280x1024_<N>.mov and reused when present.
+ * every 250 frames, a blinking LED, sensor noise. Written from RGB, so in
+ * limited-range BT.601 YUV as cameras write it (the reader stretches the
+ * luma to 0..255), once to /tmp/smalab_bench_track_1280x1024_<N>_tv.mov,
+ * and reused when present.
  *
  * Three passes over the file, each decoding through capture_read (whose
  * read-ahead thread decodes while the caller works):
@@ -16,8 +18,12 @@
  *             tracking's OpenCV shim (one OpenCV thread, as in tracking).
  * Each pass runs 3 times, in turn with the others, and its best round is
  * kept. Goals (issue 17): track >= 0.95 x decode, track >= 2.5 x baseline.
+ * Each pass also reports its CPU time per frame (all threads), which a
+ * shared machine disturbs far less than the wall clock: on 2 cores that
+ * both passes keep busy, decode CPU / track CPU bounds the throughput ratio.
  *
- * usage: bench_track [N_FRAMES] */
+ * usage: bench_track [N_FRAMES [DECODER_THREADS]] — threads 0 (default):
+ * FFmpeg's choice, as `smalab track` of one recording. */
 #include "capture.h"
 #include "cv_shim.h"
 #include "tracking.h"
@@ -37,6 +43,13 @@
 #define ROUNDS 3
 
 static const double MARKERS_MM[N_MARKERS] = {0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100};
+
+static double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static double now_s(void)
 {
@@ -86,13 +99,13 @@ static int write_video(const char *path, long n_frames)
 {
     core_error err;
     core_error_clear(&err);
-    capture_writer *w = capture_writer_open(path, W, H, 1, 30, &err);
+    capture_writer *w = capture_writer_open(path, W, H, 3, 30, &err);
     if (!w) {
         fprintf(stderr, "bench_track: %s\n", err.message);
         return -1;
     }
     /* Three noisy backgrounds in turn: unevenly lit, sigma ~2 DN. */
-    uint8_t *bg[3], *frame = malloc((size_t)W * H);
+    uint8_t *bg[3], *frame = malloc((size_t)W * H), *rgb = malloc((size_t)W * H * 3);
     uint64_t seed = 12345;
     for (int k = 0; k < 3; k++) {
         bg[k] = malloc((size_t)W * H);
@@ -114,7 +127,9 @@ static int write_video(const char *path, long n_frames)
             beam_marker(f, j, &x, &y);
             add_disc(frame, x, y, 5.0, 170);
         }
-        rc = capture_writer_write(w, frame, W, &err);
+        for (size_t i = 0; i < (size_t)W * H; i++)
+            rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = frame[i];
+        rc = capture_writer_write(w, rgb, (size_t)W * 3, &err);
     }
     if (rc == 0)
         rc = capture_writer_close(w, &err);
@@ -125,6 +140,7 @@ static int write_video(const char *path, long n_frames)
     for (int k = 0; k < 3; k++)
         free(bg[k]);
     free(frame);
+    free(rgb);
     return rc;
 }
 
@@ -138,14 +154,21 @@ static int write_video(const char *path, long n_frames)
 
 enum { PASS_DECODE, PASS_TRACK, PASS_BASELINE };
 
+static int decoder_threads; /* capture_read_options.decoder_threads of every pass */
+
 /* Frames per second of one pass; *work_s gets the time spent in the
- * per-frame work alone (outside capture_read). */
+ * per-frame work alone (outside capture_read), *cpu_s the process's CPU
+ * time over the pass (every thread: decoder, read-ahead, caller). */
 static double run_pass(const char *path, int pass, long *frames_out, double *track_err_px,
-                       double *work_s)
+                       double *work_s, double *cpu_s_out)
 {
     core_error err;
     core_error_clear(&err);
-    capture_reader *r = capture_open(path, &err);
+    capture_read_options ro;
+    capture_read_options_defaults(&ro);
+    ro.decoder_threads = decoder_threads;
+    double cpu0 = cpu_s();
+    capture_reader *r = capture_open_with(path, &ro, &err);
     if (!r) {
         fprintf(stderr, "bench_track: %s\n", err.message);
         return -1;
@@ -187,6 +210,7 @@ static double run_pass(const char *path, int pass, long *frames_out, double *tra
     if (rc >= 0 && pass == PASS_TRACK && tracking_finish(s, &t, &cal, &err))
         rc = -1;
     double elapsed = now_s() - t0;
+    *cpu_s_out = cpu_s() - cpu0;
     *frames_out = capture_frames_read(r);
     if (rc < 0)
         fprintf(stderr, "bench_track: %s\n", err.message);
@@ -219,12 +243,13 @@ static double run_pass(const char *path, int pass, long *frames_out, double *tra
 int main(int argc, char **argv)
 {
     long n_frames = argc > 1 ? atol(argv[1]) : 1000;
+    decoder_threads = argc > 2 ? atoi(argv[2]) : 0;
     if (n_frames < 10) {
         fprintf(stderr, "usage: bench_track [N_FRAMES >= 10]\n");
         return 2;
     }
     char path[256];
-    snprintf(path, sizeof path, "/tmp/smalab_bench_track_%dx%d_%ld.mov", W, H, n_frames);
+    snprintf(path, sizeof path, "/tmp/smalab_bench_track_%dx%d_%ld_tv.mov", W, H, n_frames);
     struct stat st;
     if (stat(path, &st) != 0) {
         printf("writing %s (%ld frames)...\n", path, n_frames);
@@ -237,23 +262,27 @@ int main(int argc, char **argv)
     /* Rounds of the three passes in turn; each pass's best round is kept:
      * on a shared machine the slow rounds measure the neighbours. */
     long nd = 0, nt = 0, nb = 0;
-    double err_px = NAN, work_d, work_t = 0, work_b = 0;
+    double err_px = NAN, work_d, work_t = 0, work_b = 0, c;
     double fps_decode = 0, fps_track = 0, fps_base = 0;
-    run_pass(path, PASS_DECODE, &nd, &err_px, &work_d); /* warm the file cache */
+    double cpu_decode = INFINITY, cpu_track = INFINITY, cpu_base = INFINITY; /* min, s */
+    run_pass(path, PASS_DECODE, &nd, &err_px, &work_d, &c); /* warm the file cache */
     for (int round = 0; round < ROUNDS; round++) {
-        double w, f = run_pass(path, PASS_DECODE, &nd, &err_px, &w);
+        double w, f = run_pass(path, PASS_DECODE, &nd, &err_px, &w, &c);
         if (f > fps_decode)
             fps_decode = f;
-        f = run_pass(path, PASS_TRACK, &nt, &err_px, &w);
+        cpu_decode = fmin(cpu_decode, c);
+        f = run_pass(path, PASS_TRACK, &nt, &err_px, &w, &c);
         if (f > fps_track) {
             fps_track = f;
             work_t = w;
         }
-        f = run_pass(path, PASS_BASELINE, &nb, &err_px, &w);
+        cpu_track = fmin(cpu_track, c);
+        f = run_pass(path, PASS_BASELINE, &nb, &err_px, &w, &c);
         if (f > fps_base) {
             fps_base = f;
             work_b = w;
         }
+        cpu_base = fmin(cpu_base, c);
         if (fps_decode <= 0 || fps_track <= 0 || fps_base <= 0)
             return 1;
     }
@@ -262,7 +291,8 @@ int main(int argc, char **argv)
     double fps_base_serial = 1.0 / (1.0 / fps_decode + work_b / (double)nb);
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
-    printf("video: %s, %dx%d, %ld frames\n", path, W, H, nd);
+    printf("video: %s, %dx%d, %ld frames, decoder threads %d%s\n", path, W, H, nd,
+           decoder_threads, decoder_threads ? "" : " (FFmpeg's choice)");
     printf("best of %d rounds of each pass:\n", ROUNDS);
     printf("decode only:                    %8.1f frames/s\n", fps_decode);
     printf("decode + tracking:              %8.1f frames/s (tracking %.3f ms/frame)\n", fps_track,
@@ -271,7 +301,11 @@ int main(int argc, char **argv)
            fps_base_serial, 1e3 * work_b / (double)nb);
     printf("decode + full-frame CC, overlapped by capture's read-ahead: %8.1f frames/s\n",
            fps_base);
-    printf("ratio tracking / decode:            %.3f (goal >= 0.95)\n", fps_track / fps_decode);
+    printf("CPU per frame, all threads (best round): decode %.3f ms, track %.3f ms, "
+           "full-frame CC %.3f ms\n", 1e3 * cpu_decode / (double)nd, 1e3 * cpu_track / (double)nt,
+           1e3 * cpu_base / (double)nb);
+    printf("ratio tracking / decode:            %.3f (goal >= 0.95); by CPU time %.3f\n",
+           fps_track / fps_decode, (cpu_decode / (double)nd) / (cpu_track / (double)nt));
     printf("ratio tracking / baseline (serial): %.3f (goal >= 2.5)\n", fps_track / fps_base_serial);
     printf("ratio tracking / baseline (overlapped): %.3f\n", fps_track / fps_base);
     printf("peak memory (ru_maxrss): %ld KiB\n", ru.ru_maxrss);

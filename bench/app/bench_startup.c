@@ -4,7 +4,9 @@
  *   simulate, 40 s linear trapezoid    (goal <= 0.05 s)
  * against, in the same run, `smalab track --help`: the same kind of call
  * that loads the commands module (FFmpeg, OSMesa/LLVM, XGBoost...), i.e.
- * what every call paid before the module split. Median of N runs each.
+ * what every call paid before the module split. Median of N runs each, and
+ * the least CPU time (user + system, all threads) of a run: on a shared
+ * machine the wall clock measures the neighbours too.
  *
  * usage: bench_startup [SMALAB] [N] — default the build tree's smalab, 21. */
 #include <fcntl.h>
@@ -12,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -30,8 +33,9 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* One run of argv with stdout and stderr to /dev/null: wall s, -1 on failure. */
-static double run_once(char *const *argv)
+/* One run of argv with stdout and stderr to /dev/null: wall s, -1 on
+ * failure; *cpu_s its CPU time. */
+static double run_once(char *const *argv, double *cpu_s)
 {
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
@@ -44,8 +48,11 @@ static double run_once(char *const *argv)
     if (rc != 0)
         return -1;
     int ws;
-    waitpid(pid, &ws, 0);
+    struct rusage ru;
+    wait4(pid, &ws, 0, &ru);
     double t = now_s() - t0;
+    *cpu_s = (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+             1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     return WIFEXITED(ws) && WEXITSTATUS(ws) == 0 ? t : -1;
 }
 
@@ -55,14 +62,18 @@ static int cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static double median_s(char *const *argv, int n)
+/* Median wall time of n runs; *cpu_min_s the least CPU time of one. */
+static double median_s(char *const *argv, int n, double *cpu_min_s)
 {
-    double *t = malloc(sizeof *t * (size_t)n);
-    for (int i = 0; i < n; i++)
-        if ((t[i] = run_once(argv)) < 0) {
+    double *t = malloc(sizeof *t * (size_t)n), cpu;
+    *cpu_min_s = 1e9;
+    for (int i = 0; i < n; i++) {
+        if ((t[i] = run_once(argv, &cpu)) < 0) {
             free(t);
             return -1;
         }
+        *cpu_min_s = cpu < *cpu_min_s ? cpu : *cpu_min_s;
+    }
     qsort(t, (size_t)n, sizeof *t, cmp);
     double m = t[n / 2];
     free(t);
@@ -110,14 +121,19 @@ int main(int argc, char **argv)
     char *trap[] = {smalab, "simulate", lin, "--waveform",
                     "trapezoid:floor=0.038,peak=0.198,start=2,rise=8,hold=10,fall=8",
                     "--duration", "40", "-o", out_l, NULL};
-    double t_help = median_s(help, n), t_module = median_s(module_help, n);
-    double t_step = median_s(step, n), t_trap = median_s(trap, n);
-    printf("program: %s, median of %d runs each\n", smalab, n);
-    printf("smalab --help:                          %8.1f ms (goal <= 30 ms)\n", 1e3 * t_help);
-    printf("smalab track --help (loads the module): %8.1f ms\n", 1e3 * t_module);
+    double c_help, c_module, c_step, c_trap;
+    double t_help = median_s(help, n, &c_help), t_module = median_s(module_help, n, &c_module);
+    double t_step = median_s(step, n, &c_step), t_trap = median_s(trap, n, &c_trap);
+    printf("program: %s, median wall of %d runs each (least CPU of a run)\n", smalab, n);
+    printf("smalab --help:                          %8.1f ms (CPU %6.1f ms) (goal <= 30 ms)\n",
+           1e3 * t_help, 1e3 * c_help);
+    printf("smalab track --help (loads the module): %8.1f ms (CPU %6.1f ms)\n", 1e3 * t_module,
+           1e3 * c_module);
     printf("ratio --help / track --help:            %8.3f\n", t_help / t_module);
-    printf("simulate, 75 s unimorph step:           %8.1f ms (goal <= 100 ms)\n", 1e3 * t_step);
-    printf("simulate, 40 s linear trapezoid:        %8.1f ms (goal <= 50 ms)\n", 1e3 * t_trap);
+    printf("simulate, 75 s unimorph step:           %8.1f ms (CPU %6.1f ms, 2 threads) "
+           "(goal <= 100 ms)\n", 1e3 * t_step, 1e3 * c_step);
+    printf("simulate, 40 s linear trapezoid:        %8.1f ms (CPU %6.1f ms) (goal <= 50 ms)\n",
+           1e3 * t_trap, 1e3 * c_trap);
     char cmd[200];
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     if (system(cmd) != 0)

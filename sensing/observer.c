@@ -234,6 +234,12 @@ static int start(sensing_physics_stream *s, double t, double I, core_error *err)
     return predict_next(s, err);
 }
 
+/* The read-out between two grid levels, as model_unimorph_simulate's. */
+static double mix(double a, double b, double w)
+{
+    return (1 - w) * a + w * b;
+}
+
 static void nan_out(sensing_physics_out *out, size_t nm)
 {
     out->tip_x_mm = out->tip_y_mm = out->tip_angle_deg = NAN;
@@ -259,20 +265,19 @@ int sensing_physics_stream_push(sensing_physics_stream *s, double t, double curr
     const level *a = &s->lc, *b = &s->ln;
     double w = b->t > a->t ? (t - a->t) / (b->t - a->t) : 1.0;
     w = w < 0 ? 0 : (w > 1 ? 1 : w);
-#define MIX(f) ((1 - w) * a->f + w * b->f)
-    out->tip_x_mm = MIX(st.tip_x_mm);
-    out->tip_y_mm = MIX(st.tip_y_mm);
-    out->tip_angle_deg = MIX(st.tip_angle_rad) * 180.0 / M_PI;
-    out->temperature_C = MIX(st.temperature_C);
-    out->stress_MPa = MIX(st.stress_Pa) * 1e-6;
-    out->xi = MIX(st.xi);
-    out->resistance_ohm = MIX(st.resistance_ohm);
+    out->tip_x_mm = mix(a->st.tip_x_mm, b->st.tip_x_mm, w);
+    out->tip_y_mm = mix(a->st.tip_y_mm, b->st.tip_y_mm, w);
+    out->tip_angle_deg = mix(a->st.tip_angle_rad, b->st.tip_angle_rad, w) * 180.0 / M_PI;
+    out->temperature_C = mix(a->st.temperature_C, b->st.temperature_C, w);
+    out->stress_MPa = mix(a->st.stress_Pa, b->st.stress_Pa, w) * 1e-6;
+    out->xi = mix(a->st.xi, b->st.xi, w);
+    out->resistance_ohm = mix(a->st.resistance_ohm, b->st.resistance_ohm, w);
     if (s->op.enabled)
-        out->tip_sigma_mm = sqrt(fmax(0.0, MIX(tip_cov[0]) + MIX(tip_cov[3])));
+        out->tip_sigma_mm = sqrt(fmax(0.0, mix(a->tip_cov[0], b->tip_cov[0], w) +
+                                               mix(a->tip_cov[3], b->tip_cov[3], w)));
     for (size_t j = 0; j < s->nm; j++) {
-        out->x_mm[j] = MIX(x_mm[j]);
-        out->y_mm[j] = MIX(y_mm[j]);
+        out->x_mm[j] = mix(a->x_mm[j], b->x_mm[j], w);
+        out->y_mm[j] = mix(a->y_mm[j], b->y_mm[j], w);
     }
-#undef MIX
     return 0;
 }

@@ -30,6 +30,8 @@ typedef struct sensing_observer_params {
                                misses under deformation), Ohm */
     double q_T_C2_s;        /* process noise density of the wire temperature, °C^2/s */
     double q_scale_s;       /* ... of the convection scale, 1/s */
+    double train_tip_rmse_mm; /* its tip RMSE on the training recordings: the shape
+                               model's own error, which the state covariance lacks */
     double moment_fab_Nm;   /* the fabrication bend (2.26) the model runs with (observer:
                                fitted to the training rest frames; physics features: 0) */
     /* what the model's rest shape misses: mean tracked - model over the training
@@ -117,9 +119,10 @@ int sensing_observer_score(const core_actuator *a, double ambient_C,
                            const sensing_observer_params *op, const sensing_observer_data *d,
                            sensing_observer_sums *sums, core_error *err);
 /* One frame's prediction row (SENSING_PREDICTION_COLUMNS from column 2 on:
- * tip x, y, angle, sigma, out_of_range) from the observer's read-out. */
+ * tip x, y, angle, sigma, out_of_range) from the observer's read-out:
+ * tip_sigma_mm = sqrt(sigma_cov^2 + train_tip_rmse_mm^2), the state
+ * covariance carried to the tip and the shape model's training error. */
 void sensing_observer_fill_row(const sensing_observer_params *op, const sensing_physics_out *o,
-                               double current_A, double r_ohm, double floor_sigma_mm,
-                               double *row);
+                               double current_A, double r_ohm, double *row);
 
 #endif

@@ -158,8 +158,7 @@ int sensing_observer_stream_push(sensing_observer_stream *os, double t, double c
     if (rc < 0)
         return -1;
     if (rc == 0)
-        sensing_observer_fill_row(&os->m->observer, &o, current_A, r,
-                                  os->m->heldout_tip_rmse_mm, row);
+        sensing_observer_fill_row(&os->m->observer, &o, current_A, r, row);
     return 0;
 }
 
@@ -175,6 +174,7 @@ void sensing_observer_to_json(const sensing_observer_params *op, struct cJSON *r
     cJSON_AddItemToObject(o, "q_temperature_C2_per_s", sensing_json_numbers(&op->q_T_C2_s, 1));
     cJSON_AddItemToObject(o, "q_convection_scale_per_s", sensing_json_numbers(&op->q_scale_s, 1));
     cJSON_AddItemToObject(o, "moment_fab_Nm", sensing_json_numbers(&op->moment_fab_Nm, 1));
+    cJSON_AddItemToObject(o, "train_tip_rmse_mm", sensing_json_numbers(&op->train_tip_rmse_mm, 1));
     cJSON_AddNumberToObject(o, "n_markers", (double)op->n_markers);
     cJSON_AddItemToObject(o, "offsets", sensing_json_numbers(op->offset, 3 + 2 * op->n_markers));
     double range[4] = {op->current_min_A, op->current_max_A, op->r_min_ohm, op->r_max_ohm};
@@ -209,6 +209,7 @@ int sensing_observer_from_json(sensing_observer_params *op, const struct cJSON *
         one_number(o, "q_temperature_C2_per_s", &op->q_T_C2_s, path, err) ||
         one_number(o, "q_convection_scale_per_s", &op->q_scale_s, path, err) ||
         one_number(o, "moment_fab_Nm", &op->moment_fab_Nm, path, err) ||
+        one_number(o, "train_tip_rmse_mm", &op->train_tip_rmse_mm, path, err) ||
         sensing_json_read_numbers(o, "offsets", 3 + 2 * op->n_markers, &off, path, err) ||
         sensing_json_read_numbers(o, "range_current_A_r_ohm", 4, &range, path, err)) {
         free(off);

@@ -379,6 +379,7 @@ int sensing_observer_fit(const core_actuator *a, double ambient_C,
                 best = mse;
                 op->q_T_C2_s = trial.q_T_C2_s;
                 op->bias_ohm = trial.bias_ohm;
+                op->train_tip_rmse_mm = sqrt(mse);
             }
         }
     rc = 0;
@@ -426,17 +427,14 @@ static int outside(double v, double lo, double hi)
 }
 
 void sensing_observer_fill_row(const sensing_observer_params *op, const sensing_physics_out *o,
-                               double current_A, double r_ohm, double floor_sigma_mm,
-                               double *row)
+                               double current_A, double r_ohm, double *row)
 {
     double tip[3];
     observer_prediction(op, o, tip, NULL);
     row[2] = tip[0];
     row[3] = tip[1];
     row[4] = tip[2];
-    /* the state covariance carried to the tip, never below the held-out error
-     * (the shape model's own error is not in the covariance) */
-    row[5] = isfinite(o->tip_sigma_mm) ? fmax(o->tip_sigma_mm, floor_sigma_mm) : NAN;
+    row[5] = hypot(o->tip_sigma_mm, op->train_tip_rmse_mm);
     row[6] = !isfinite(row[2]) || outside(current_A, op->current_min_A, op->current_max_A) ||
              outside(r_ohm, op->r_min_ohm, op->r_max_ohm);
 }

@@ -374,9 +374,11 @@ size_t sensing_model_missing_columns(const sensing_model *m, const sensing_table
  * uncertainty of the tip: the ensemble's spread (forest trees, the k nearest
  * neighbours' targets) combined over x and y, never below the saved
  * algorithm's worst held-out tip RMSE (the only figure for ols, ridge and
- * boosting). out_of_range is 1 when a feature lies beyond its training range
- * by more than 5 % of that range, or the row cannot be predicted (then the
- * numbers are NaN), else 0. */
+ * boosting); the observer's: its state covariance carried to the tip and its
+ * training tip RMSE, in quadrature. out_of_range is 1 when a feature (the
+ * observer: the current or R_tot) lies beyond its training range by more than
+ * 5 % of that range, or the row cannot be predicted (then the numbers are
+ * NaN), else 0. */
 enum { SENSING_PREDICTION_COLUMNS = 7 };
 
 /* Predicts every frame of a signals table: n_frames rows of
@@ -397,8 +399,10 @@ int sensing_predict_file(const char *model_path, const char *signals_csv,
  * sensing_features_compute computed one sample at a time (identical values
  * for the same samples), keeping the last second of samples. `columns` names
  * the input columns (time_s, current_A and the model's voltages are needed,
- * others are ignored); a missing one fails with status 2 naming it, and so does
- * a hybrid model (its physics needs the whole current history). */
+ * others are ignored); a missing one fails with status 2 naming it. A hybrid
+ * model's physics features and the observer step the actuator model sample by
+ * sample (causal: each 25 ms step takes the current at its start), as the
+ * batch does, so their rows equal sensing_model_predict's on the same samples. */
 typedef struct sensing_stream sensing_stream;
 sensing_stream *sensing_stream_create(const sensing_model *m, const char *const *columns,
                                       size_t n_columns, core_error *err);

@@ -41,7 +41,8 @@ sensing_stream *sensing_stream_create(const sensing_model *m, const char *const 
 {
     sensing_stream *s = calloc(1, sizeof *s);
     if (!s || !(s->c_v = calloc(m->n_voltages + 1, sizeof *s->c_v)) ||
-        !(s->x = calloc(m->n_features + 1, sizeof *s->x))) {
+        !(s->x = calloc(m->n_features + 3 * m->n_voltages + 2 * SENSING_N_LAGS + 5 +
+                            SENSING_N_PHYSICS, sizeof *s->x))) {
         sensing_stream_destroy(s);
         core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
         return NULL;

@@ -8,7 +8,8 @@
 # Goals per held-out waveform: tip RMSE <= 2.0 mm, max frame error <= 4x that RMSE,
 # RMSE <= 0.5x scikit-learn's. Then `sensing predict --stream` of a forest trained
 # with --physics off on the step recording's log resampled to 1 kHz: CPU per sample
-# and the latency distribution (goal <= 1 ms per sample on one core).
+# and the latency distribution (goal <= 1 ms per sample on one core); then the
+# same for the saved hybrid model and the observer.
 # Environment: AS_BUILT (the perturbation),
 # SAMPLE_ARGS (rendering size; default small, for a shared machine).
 set -euo pipefail
@@ -73,3 +74,18 @@ awk -F, 'NR > 1 {print $8}' "$W/stream_out.csv" | sort -g | awk -v cpu="$cpu" '
               NR, (c[1] + c[2]) * 1e6 / NR, a[int(NR / 2)], a[int(NR * 0.99)], a[NR],
               ((c[1] + c[2]) * 1e6 / NR <= 1000 ? "met (CPU)" : "NOT met")}'
 
+
+# Hybrid models stream too (the actuator model stepped sample by sample): the
+# saved hybrid model and the observer, trained on all three, on the same input.
+"$SMALAB" sensing train "$W/step" "$W/sine" "$W/trapezoid" -o "$W/observer" \
+  --algorithms observer >/dev/null 2>&1
+for m in model observer; do
+  cpu=$( { time taskset -c 0 "$SMALAB" sensing predict "$W/$m" --stream <"$W/stream_in.csv" \
+           >"$W/stream_$m.csv" 2>/dev/null; } 2>&1 )
+  awk -F, 'NR > 1 {print $8}' "$W/stream_$m.csv" | sort -g | awk -v cpu="$cpu" -v m="$m" '
+    {a[NR] = $1}
+    END {split(cpu, c, " ")
+         printf "stream (%s, 1 kHz input, one core): %d samples, CPU %.1f us/sample (incl. start-up and the 5 s pre-roll), latency median %.1f us, p99 %.1f us, max %.1f us -> goal 1 ms: %s\n",
+                m, NR, (c[1] + c[2]) * 1e6 / NR, a[int(NR / 2)], a[int(NR * 0.99)], a[NR],
+                ((c[1] + c[2]) * 1e6 / NR <= 1000 ? "met (CPU)" : "NOT met")}'
+done

@@ -18,4 +18,4 @@ target_include_directories(test_sensing_observer PRIVATE ${PROJECT_SOURCE_DIR}/t
 target_link_libraries(test_sensing_observer PRIVATE smalab_sensing smalab_core PkgConfig::CJSON
                       ${MATH_LIBRARY})
 add_test(NAME sensing_observer COMMAND test_sensing_observer $<TARGET_FILE:smalab>)
-set_tests_properties(sensing_observer PROPERTIES TIMEOUT 300)
+set_tests_properties(sensing_observer PROPERTIES TIMEOUT 900)

@@ -7,7 +7,7 @@
  * (truth.json), each against the open-loop model with the same offsets.
  * usage: test_sensing_observer PATH/TO/smalab */
 #include "check.h"
-#include "observer_internal.h"
+#include "model_internal.h"
 
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -132,7 +132,7 @@ static void errors(const sensing_observer_params *op, const sensing_physics_out 
         if (!d->tracked[k] || !isfinite(o[k].tip_x_mm))
             continue;
         double row[SENSING_PREDICTION_COLUMNS];
-        sensing_observer_fill_row(op, &o[k], d->current_A[k], d->r_ohm[k], 0.0, row);
+        sensing_observer_fill_row(op, &o[k], d->current_A[k], d->r_ohm[k], row);
         double e = hypot(row[2] - d->tip[3 * k], row[3] - d->tip[3 * k + 1]);
         se += e * e;
         mx = fmax(mx, e);
@@ -179,18 +179,44 @@ static double stream_vs_batch(const sensing_model *m, const char *dir, int *flag
     return worst;
 }
 
-/* Hybrid models stream (issue 16): the observer and a hybrid regressor,
- * trained on sine and trapezoid, streamed over the step. */
-static void streaming(char dirs[3][512], const core_actuator *a, const char *actuator_file)
+/* The observer of `op` as a sensing model (what sensing_train saves). */
+static sensing_model *observer_model(const core_actuator *a, const sensing_observer_params *op)
 {
+    sensing_model *m = calloc(1, sizeof *m);
+    m->voltages = calloc(1, sizeof *m->voltages);
+    if (!m->voltages || core_actuator_copy(&m->actuator, a)) {
+        free(m);
+        return NULL;
+    }
+    m->algorithm = SENSING_OBSERVER;
+    m->n_voltages = 1;
+    snprintf(m->voltages[0], sizeof m->voltages[0], "total");
+    snprintf(m->total, sizeof m->total, "total");
+    m->physics = 1;
+    m->ambient_C = 21.0;
+    m->observer = *op;
+    return m;
+}
+
+/* Hybrid models stream (issue 16): the observer fitted on sine and
+ * trapezoid, and a hybrid regressor trained on them, streamed over the step. */
+static void streaming(char dirs[3][512], const core_actuator *a, const char *actuator_file,
+                      const sensing_observer_params *op)
+{
+    sensing_model *mo = observer_model(a, op);
+    int flags = -1;
+    check_near("observer: stream = batch predict (relative difference)",
+               mo ? stream_vs_batch(mo, dirs[0], &flags) : NAN, 0.0, 0.0); /* bit for bit */
+    check_true("stream flags = batch flags", flags == 0);
+    sensing_model_destroy(mo);
     char outs[3][600];
     sensing_recording_ref refs[2];
     for (int w = 0; w < 3; w++)
         snprintf(outs[w], sizeof outs[w], "%.500s/out", dirs[w]);
     refs[0] = (sensing_recording_ref){"sine", outs[1], NULL};
     refs[1] = (sensing_recording_ref){"trapezoid", outs[2], NULL};
-    static const sensing_algorithm ALGS[2] = {SENSING_OBSERVER, SENSING_OLS};
-    for (int i = 0; i < 2; i++) {
+    static const sensing_algorithm ALGS[1] = {SENSING_OLS};
+    for (int i = 0; i < 1; i++) {
         sensing_train_options o;
         sensing_train_defaults(&o);
         o.quiet = 1;
@@ -203,15 +229,8 @@ static void streaming(char dirs[3][512], const core_actuator *a, const char *act
         sensing_model *m = sensing_train(refs, 2, &o, &rows, &n_rows, &err);
         if (!check_true("sensing_train (hybrid)", m != NULL))
             return;
-        int flags = -1;
         double d = stream_vs_batch(m, dirs[0], &flags);
-        char name[128];
-        snprintf(name, sizeof name, "%s: stream = batch predict (relative difference)",
-                 sensing_algorithm_name(ALGS[i]));
-        if (ALGS[i] == SENSING_OBSERVER)
-            check_near(name, d, 0.0, 0.0); /* the same code path: bit for bit */
-        else
-            check_below(name, d, 1e-9);
+        check_below("hybrid ols: stream = batch predict (relative difference)", d, 1e-9);
         check_true("stream flags = batch flags", flags == 0);
         sensing_model_destroy(m);
         free(rows);
@@ -271,12 +290,17 @@ static void as_built(const char *given)
     check_below("observer tip RMSE / open loop (held-out step, truth)", tip_o / tip_l, 0.7);
     check_below("observer T RMSE / open loop (held-out step, truth)", T_o / T_l, 0.7);
     free(o);
-    streaming(dirs, &a, path);
+    streaming(dirs, &a, path, &obs);
     core_actuator_free(&a);
+    for (int w = 0; w < 3; w++) {
+        sensing_observer_data_free(&d[w]);
+        free(t[w].T), free(t[w].x), free(t[w].y);
+    }
 }
 
 int main(int argc, char **argv)
 {
+    setvbuf(stdout, NULL, _IOLBF, 0);
     riccati_scalar();
     if (argc < 2) {
         fprintf(stderr, "usage: %s PATH/TO/smalab [RECORDINGS]\n", argv[0]);

@@ -148,6 +148,29 @@ int main(int argc, char **argv)
     ok = ok && sensing_table_read(path, &sig, &err) == 0;
     check_true("sensing.csv: one row per signals.csv row, 7 columns",
                ok && pred.n_rows == sig.n_rows && pred.n_cols == 7);
+    /* On a recording it was trained on, the saved model (its regressor, the
+     * physics features and their calibration, loaded from the folder) gives
+     * the tracked tip back: the calibration alone moves the tip by mm. */
+    sensing_targets tt;
+    snprintf(path, sizeof path, "%s/out/markers.csv", dirs[1]);
+    double se = 0.0;
+    size_t n_tip = 0;
+    if (ok && sensing_targets_read(path, &tt, &err) == 0) {
+        for (size_t r = 0; r < pred.n_rows; r++) {
+            long i = (long)pred.values[r * 7] - tt.frame[0];
+            double dx = i >= 0 && (size_t)i < tt.n_frames ? pred.values[r * 7 + 2] - tt.tip_x_mm[i]
+                                                          : NAN;
+            double dy = i >= 0 && (size_t)i < tt.n_frames ? pred.values[r * 7 + 3] - tt.tip_y_mm[i]
+                                                          : NAN;
+            if (isfinite(dx) && isfinite(dy))
+                se += dx * dx + dy * dy, n_tip++;
+        }
+        sensing_targets_free(&tt);
+    }
+    printf("     predict on a training recording: %zu frames, tip RMS %.3f mm\n", n_tip,
+           n_tip ? sqrt(se / (double)n_tip) : NAN);
+    check_true("predict on a training recording: most frames", n_tip >= 150);
+    check_below("... tip RMS vs the tracked tip (mm)", n_tip ? sqrt(se / (double)n_tip) : NAN, 0.5);
 
     /* A copy of signals.csv without the tap2 column: refused, naming it. */
     char other[600];

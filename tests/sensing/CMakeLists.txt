@@ -10,3 +10,9 @@ target_include_directories(test_sensing_e2e PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_sensing_e2e PRIVATE smalab_sensing smalab_core ${MATH_LIBRARY})
 add_test(NAME sensing_e2e COMMAND test_sensing_e2e $<TARGET_FILE:smalab>)
 set_tests_properties(sensing_e2e PROPERTIES TIMEOUT 300)
+# The calibration through the internal header (model_internal.h).
+add_executable(test_sensing_calibration test_sensing_calibration.c)
+target_include_directories(test_sensing_calibration PRIVATE ${PROJECT_SOURCE_DIR}/tests
+                           ${XGBOOST_INCLUDE_DIR})
+target_link_libraries(test_sensing_calibration PRIVATE smalab_sensing smalab_core ${MATH_LIBRARY})
+add_test(NAME sensing_calibration COMMAND test_sensing_calibration)

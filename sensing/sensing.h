@@ -316,7 +316,9 @@ typedef struct sensing_train_options {
     int quiet;                /* 1: no progress on stderr */
     const core_actuator *actuator; /* borrowed; non-NULL: hybrid training, the physics
                                  features of this actuator's model are added and the tip
-                                 targets are the residual tracked - model (every algorithm) */
+                                 targets are the residual tracked - model (every algorithm),
+                                 less a linear calibration of the model's tip on its own
+                                 state (tip, T, xi; least squares, refitted per fold) */
     const char *actuator_file;/* the file `actuator` was loaded from (copied into the
                                  saved model as actuator.yaml) */
     double ambient_C;         /* the model's ambient temperature (21) */

@@ -19,3 +19,9 @@ target_link_libraries(test_sensing_observer PRIVATE smalab_sensing smalab_core P
                       ${MATH_LIBRARY})
 add_test(NAME sensing_observer COMMAND test_sensing_observer $<TARGET_FILE:smalab>)
 set_tests_properties(sensing_observer PROPERTIES TIMEOUT 900)
+# The calibration through the internal header (model_internal.h).
+add_executable(test_sensing_calibration test_sensing_calibration.c)
+target_include_directories(test_sensing_calibration PRIVATE ${PROJECT_SOURCE_DIR}/tests
+                           ${XGBOOST_INCLUDE_DIR})
+target_link_libraries(test_sensing_calibration PRIVATE smalab_sensing smalab_core ${MATH_LIBRARY})
+add_test(NAME sensing_calibration COMMAND test_sensing_calibration)

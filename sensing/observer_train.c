@@ -13,7 +13,7 @@
  *     misses under deformation: an as-built offset, the wire's own path);
  *   - process noise: Q = dt diag(q, 1e-4 /s) per grid step for (T, c), q from
  *     0.1, 1, 10 °C^2/s: the (q, bias) of least tip error over the training
- *     recordings (their normalised innovations are not a guide here: the
+ *     recordings (the bias at q = 1 first, then q at that bias) (their normalised innovations are not a guide here: the
  *     resistance law's own error is not white);
  *   - the fabrication bend: model_unimorph_fit_rest_moment on the first
  *     tracked rest frame of each training recording, averaged;
@@ -343,6 +343,27 @@ static int training_error(const core_actuator *a, double ambient_C, const sensin
     return 0;
 }
 
+/* Keeps (q, bias) in op when their training tip error beats *best. */
+static int try_params(const core_actuator *a, double ambient_C, sensing_observer_params *op,
+                      double q, double bias, const sensing_observer_data *data, size_t n,
+                      const unsigned char *use, sensing_physics_out *outs, double *best,
+                      core_error *err)
+{
+    sensing_observer_params trial = *op;
+    trial.q_T_C2_s = q;
+    trial.bias_ohm = bias;
+    double mse;
+    if (training_error(a, ambient_C, &trial, data, n, use, outs, &mse, err))
+        return -1;
+    if (mse < *best) {
+        *best = mse;
+        op->q_T_C2_s = q;
+        op->bias_ohm = bias;
+        op->train_tip_rmse_mm = sqrt(mse);
+    }
+    return 0;
+}
+
 int sensing_observer_fit(const core_actuator *a, double ambient_C,
                          const sensing_observer_data *data, size_t n, const unsigned char *use,
                          int filter, sensing_observer_params *op, core_error *err)
@@ -366,22 +387,17 @@ int sensing_observer_fit(const core_actuator *a, double ambient_C,
         goto done;
     op->enabled = filter;
     op->q_scale_s = Q_SCALE;
-    double best = INFINITY, rest_bias = op->bias_ohm;
+    /* coordinate search: the bias at q = 1, then q at that bias */
+    double rest_bias = op->bias_ohm, best = INFINITY;
+    op->q_T_C2_s = Q_GRID[1];
+    for (size_t b = 0; filter && b < sizeof BIAS_GRID / sizeof BIAS_GRID[0]; b++)
+        if (try_params(a, ambient_C, op, Q_GRID[1], rest_bias + BIAS_GRID[b], data, n, use, outs,
+                       &best, err))
+            goto done;
+    double bias = op->bias_ohm;
     for (size_t g = 0; filter && g < sizeof Q_GRID / sizeof Q_GRID[0]; g++)
-        for (size_t b = 0; b < sizeof BIAS_GRID / sizeof BIAS_GRID[0]; b++) {
-            sensing_observer_params trial = *op;
-            trial.q_T_C2_s = Q_GRID[g];
-            trial.bias_ohm = rest_bias + BIAS_GRID[b];
-            double mse;
-            if (training_error(a, ambient_C, &trial, data, n, use, outs, &mse, err))
-                goto done;
-            if (mse < best) {
-                best = mse;
-                op->q_T_C2_s = trial.q_T_C2_s;
-                op->bias_ohm = trial.bias_ohm;
-                op->train_tip_rmse_mm = sqrt(mse);
-            }
-        }
+        if (g != 1 && try_params(a, ambient_C, op, Q_GRID[g], bias, data, n, use, outs, &best, err))
+            goto done;
     rc = 0;
 done:
     free(buf);

@@ -108,7 +108,10 @@ typedef struct trk_rest_request {
  * non-marker region beside them: they are left out of a marker's median when
  * it has enough clean frames at rest (TRK_REST_MIN_CLEAN), and out of the
  * stillness test. */
-#define TRK_REST_MIN_CLEAN 3
+#define TRK_REST_MIN_CLEAN 1 /* one clean frame beats crowded ones: in a short window a
+                                 glint lit two frames of three leaves few clean (with 3 the
+                                 stillest 5 frames' clamp marker took the glint's pull,
+                                 0.4 px, and the unpulled frames looked in motion) */
 int trk_rest_select(const core_marker_table *t, const unsigned char *crowded,
                     const trk_rest_request *q, double *rest, tracking_calibration *cal,
                     core_error *err);

@@ -440,6 +440,72 @@ static void set_pending_end(tracking_session *s, const hidden_set *h)
     s->pending_count = at0 ? at0 : at1;
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double p = *(const double *)a, q = *(const double *)b;
+    return (p > q) - (p < q);
+}
+
+/* The median window radius of the chain's found markers, px. */
+static double typical_radius(const tracking_session *s, const int *blob_of)
+{
+    double r[MAX_CHAIN_CANDIDATES];
+    size_t m = 0;
+    for (size_t j = 0; j < s->cfg.n_markers && m < MAX_CHAIN_CANDIDATES; j++)
+        if (blob_of[j] >= 0)
+            r[m++] = trk_blob_window_radius(s, &s->blobs[blob_of[j]]);
+    qsort(r, m, sizeof *r, cmp_double);
+    return m % 2 ? r[m / 2] : 0.5 * (r[m / 2 - 1] + r[m / 2]);
+}
+
+/* Where the straight line through the two found markers on one side of
+ * marker j puts it, at the spacing of markers_mm (the beam at rest is near
+ * straight over two segments). 0 when neither side has two. */
+static int chain_extrapolate(const tracking_session *s, size_t j, const double *coarse,
+                             double *ex, double *ey)
+{
+    long n = (long)s->cfg.n_markers;
+    const double *mm = s->markers_mm;
+    for (long side = -1; side <= 1; side += 2) {
+        long a = (long)j + side, b = (long)j + 2 * side;
+        if (a < 0 || b < 0 || a >= n || b >= n || isnan(coarse[2 * a]) || isnan(coarse[2 * b]))
+            continue;
+        double f = (mm[j] - mm[a]) / (mm[a] - mm[b]);
+        *ex = coarse[2 * a] + f * (coarse[2 * a] - coarse[2 * b]);
+        *ey = coarse[2 * a + 1] + f * (coarse[2 * a + 1] - coarse[2 * b + 1]);
+        return 1;
+    }
+    return 0;
+}
+
+/* Sets marker j's window radius from its region b. The markers are one
+ * size: a region much larger than the chain's typical one is the marker
+ * merged with a glint lit beside it (the curl's clamp glint at 0.3 mm/px:
+ * window 8.4 px for 5.6). A window sized to the merge would never split
+ * the two again and would centre between them (137 of 600 frames on the
+ * glint): it gets the typical radius, and its coarse position is the part
+ * of the region cut apart nearest to where its neighbours put it. */
+static void unmerge(tracking_session *s, const trk_image *im, size_t j, const trk_blob *b,
+                    double typical, double *coarse)
+{
+    s->radius[j] = trk_blob_window_radius(s, b);
+    if (s->radius[j] <= TRK_MERGED_RADIUS * typical)
+        return;
+    s->radius[j] = typical;
+    trk_blob parts[8];
+    int k = trk_split_region(s, im, b, parts), best = -1;
+    double ex, ey, best_d = INFINITY;
+    if (k < 2 || !chain_extrapolate(s, j, coarse, &ex, &ey))
+        return;
+    for (int q = 0; q < k; q++) {
+        double d = trk_dist2(parts[q].x, parts[q].y, ex, ey);
+        if (d < best_d)
+            best_d = d, best = q;
+    }
+    coarse[2 * j] = parts[best].x;
+    coarse[2 * j + 1] = parts[best].y;
+}
+
 int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, core_error *err)
 {
     if (s->first_init_try < 0)
@@ -476,14 +542,17 @@ int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, cor
         coarse[2 * j] = blob_of[j] < 0 ? NAN : s->blobs[blob_of[j]].x;
         coarse[2 * j + 1] = blob_of[j] < 0 ? NAN : s->blobs[blob_of[j]].y;
     }
+    double typical = typical_radius(s, blob_of);
+    for (size_t j = 0; j < n; j++)
+        if (blob_of[j] >= 0)
+            unmerge(s, im, j, &s->blobs[blob_of[j]], typical, coarse);
     double mean_radius = 0;
     for (size_t j = 0; j < n; j++) {
         if (blob_of[j] < 0)
             continue;
         const trk_blob *b = &s->blobs[blob_of[j]];
-        s->radius[j] = trk_blob_window_radius(s, b);
         mean_radius += s->radius[j] / (double)(n - hidden.n_hidden);
-        trk_centroid c = trk_refine_marker(s, im, j, b->x, b->y, coarse);
+        trk_centroid c = trk_refine_marker(s, im, j, coarse[2 * j], coarse[2 * j + 1], coarse);
         if (!c.ok) {
             c.x = b->x;
             c.y = b->y;

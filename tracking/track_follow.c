@@ -39,10 +39,39 @@ static void predict(const tracking_session *s, size_t j, double *px, double *py,
     *half = gap > MAX_WINDOW_GAP ? 0 : fmin(h, 150);
 }
 
+int trk_split_region(tracking_session *s, const trk_image *im, const trk_blob *b,
+                     trk_blob parts[8])
+{
+    int k = 0;
+    trk_blob core = {0};
+    for (double f = 0.15; f < 0.95 && k < 2; f += 0.15) {
+        int high = (int)(s->threshold + f * (b->peak - s->threshold));
+        k = trk_detect_blobs(im, b->x0, b->y0, b->x1, b->y1, high, trk_min_area(s),
+                             trk_max_area(s), parts, 8, &s->work);
+        if (k == 1 && parts[0].area < 0.5 * b->area)
+            core = parts[0];
+    }
+    if (k >= 2 || k < 0 || core.area <= 0)
+        return k;
+    /* A saturated glint stays joined to a dimmer marker until the marker
+     * is gone too: the region is its brightest core and the rest (coarse;
+     * the centroid then leaves the core's pixels out). */
+    double rest = b->area - core.area;
+    parts[0] = core;
+    parts[1] = *b;
+    parts[1].x = (b->area * b->x - core.area * core.x) / rest;
+    parts[1].y = (b->area * b->y - core.area * core.y) / rest;
+    parts[1].area = rest;
+    /* its box: a disc of its area (the region's box holds the core too) */
+    double h = sqrt(rest / M_PI) + 1;
+    parts[1].x0 = (int)floor(parts[1].x - h), parts[1].x1 = (int)ceil(parts[1].x + h);
+    parts[1].y0 = (int)floor(parts[1].y - h), parts[1].y1 = (int)ceil(parts[1].y + h);
+    return 2;
+}
+
 /* A region much larger than marker j is the marker merged with something
- * bright beside it (a glint, a lit edge): it is cut at the lowest of a few
- * thresholds up to its peak that separates it, and its parts replace it. Returns the new count of
- * `dst` (at most `room`). */
+ * bright beside it (a glint, a lit edge): it is cut apart (trk_split_region)
+ * and its parts replace it. Returns the new count of `dst` (at most `room`). */
 static int split_merged(tracking_session *s, const trk_image *im, size_t j, trk_blob *dst,
                         int got, int room)
 {
@@ -53,12 +82,7 @@ static int split_merged(tracking_session *s, const trk_image *im, size_t j, trk_
         if (b.area < 2.2 * marker_area)
             continue;
         trk_blob parts[8];
-        int k = 0;
-        for (double f = 0.15; f < 0.7 && k < 2; f += 0.15) {
-            int high = (int)(s->threshold + f * (b.peak - s->threshold));
-            k = trk_detect_blobs(im, b.x0, b.y0, b.x1, b.y1, high, trk_min_area(s),
-                                 trk_max_area(s), parts, 8, &s->work);
-        }
+        int k = trk_split_region(s, im, &b, parts);
         if (k < 2)
             continue;
         dst[i] = parts[0];
@@ -323,11 +347,13 @@ static void opposite_end(tracking_session *s, const trk_image *im, size_t row, d
     trk_record(s, row, j, &c);
 }
 
-/* A marker that was still (the clamp's) and is re-acquired over the full
- * frame stays within its radius of where it was, plus what its placed
- * neighbours moved this frame: it cannot jump onto a glint lit beside it
- * while the beam next to it stays; it is rather not reported in that frame.
- * A moving marker, or one unseen for more than a few frames, is not held. */
+/* A marker that was still (the clamp's), matched in its window or
+ * re-acquired over the full frame, stays within its radius (plus a pixel a
+ * frame unseen) of where it was, plus what its placed neighbours moved this
+ * frame: it cannot jump onto a glint lit beside it while the beam next to
+ * it stays (the curl's clamp glint is 9.7 px off, 1.7 radii); it is rather
+ * not reported in that frame. A moving marker, or one unseen for more than
+ * a few frames, is not held. */
 static int plausible_step(const tracking_session *s, size_t j, const trk_centroid *c,
                           const double *now)
 {
@@ -336,13 +362,31 @@ static int plausible_step(const tracking_session *s, size_t j, const trk_centroi
     if (s->last_seen[j] < 0 || gap > MAX_WINDOW_GAP ||
         hypot(s->vel[2 * j], s->vel[2 * j + 1]) > 1.0)
         return 1;
-    double gate = s->radius[j] + 2 + 2 * gap;
+    double gate = s->radius[j] + gap;
     for (long k = (long)j - 1; k <= (long)j + 1; k += 2) {
         if (k < 0 || k >= (long)n || isnan(now[2 * k]) || s->last_seen[k] < 0)
             continue;
         gate += sqrt(trk_dist2(now[2 * k], now[2 * k + 1], s->pos[2 * k], s->pos[2 * k + 1]));
     }
     return trk_dist2(c->x, c->y, s->pos[2 * j], s->pos[2 * j + 1]) <= gate * gate;
+}
+
+/* The full frame's region `i` cut apart when it is marker j merged with
+ * something bright beside it: its parts replace it (the others then stay
+ * out of the marker's centroid). 1 when it was. */
+static int unmerge_blob(tracking_session *s, const trk_image *im, size_t j, int i)
+{
+    double r = s->radius[j] - 1;
+    trk_blob parts[8];
+    if (s->blobs[i].area < 2.2 * M_PI * r * r)
+        return 0;
+    int k = trk_split_region(s, im, &s->blobs[i], parts);
+    if (k < 2)
+        return 0;
+    s->blobs[i] = parts[0];
+    for (int q = 1; q < k && s->n_blobs < MAX_BLOBS; q++)
+        s->blobs[s->n_blobs++] = parts[q];
+    return 1;
 }
 
 /* Full-frame fallback for the markers still missing in this frame. */
@@ -363,6 +407,8 @@ static int reacquire(tracking_session *s, const trk_image *im, size_t row, doubl
                 continue;
             double tol = 0.35 * s->seg_px[j > 0 ? j - 1 : 0];
             int best = nearest_free_blob(s, ex, ey, tol, now);
+            if (best >= 0 && unmerge_blob(s, im, j, best))
+                best = nearest_free_blob(s, ex, ey, tol, now);
             if (best < 0 || !chain_consistent(s, j, s->blobs[best].x, s->blobs[best].y, now))
                 continue;
             trk_centroid c = trk_refine_marker(s, im, j, s->blobs[best].x, s->blobs[best].y, now);
@@ -488,7 +534,7 @@ int trk_track_frame(tracking_session *s, const trk_image *im, size_t row, core_e
             refined[j] = trk_refine_marker(s, im, j, now[2 * j], now[2 * j + 1], now);
     int missing = 0;
     for (size_t j = 0; j < n; j++) {
-        if (s->assigned[j] < 0 || !refined[j].ok) {
+        if (s->assigned[j] < 0 || !refined[j].ok || !plausible_step(s, j, &refined[j], now)) {
             now[2 * j] = now[2 * j + 1] = NAN;
             missing++;
             continue;

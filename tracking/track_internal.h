@@ -12,6 +12,7 @@
 #define MAX_CHAIN_CANDIDATES 160
 #define MAX_WINDOW_GAP 3 /* frames a window keeps following an unseen marker */
 #define TRK_MAX_HIDDEN 2 /* markers that may be hidden when the chain is first found */
+#define TRK_MERGED_RADIUS 1.25 /* a window radius this many times the chain's median: merged */
 
 struct tracking_session {
     tracking_config cfg;
@@ -96,6 +97,13 @@ int trk_spacing_symmetric(const tracking_session *s);
 int trk_try_initialise(tracking_session *s, const trk_image *im, size_t row, core_error *err);
 
 /* track_follow.c */
+/* Cuts region `b` at the lowest of a few thresholds up to its peak that
+ * separates it into two or more parts (at most 8, into `parts`); where none
+ * does but a bright core stands out (a saturated glint on a dimmer marker),
+ * into that core and the rest of the region. Returns their count (< 2: it
+ * did not separate), -1 when out of memory. */
+int trk_split_region(tracking_session *s, const trk_image *im, const trk_blob *b,
+                     trk_blob parts[8]);
 /* Tracks every marker from the previous frames into `row`. */
 int trk_track_frame(tracking_session *s, const trk_image *im, size_t row, core_error *err);
 

@@ -96,6 +96,7 @@ static void check_sample(const char *smalab, const char *name, const char *durat
              (long)getpid());
     snprintf(cmd, sizeof cmd, "%s sample %s --duration %s %s%s -o %s 2>/dev/null", smalab, name,
              duration, disturb ? "--disturb " : "", disturb ? disturb : "", dir);
+    const char *sample = name;
     if (disturb)
         name = disturb;
     snprintf(label, sizeof label, "%s: smalab sample", name);
@@ -166,10 +167,12 @@ static void check_sample(const char *smalab, const char *name, const char *durat
             if (cJSON_IsNumber(a) && fabs(a->valuedouble) > tip_deg)
                 tip_deg = fabs(a->valuedouble);
         }
-        if (!strcmp(name, "unimorph-curl")) { /* issue #14's goal over a near-180 deg curl */
-            check_true("unimorph-curl: the tip curls past 170 deg", tip_deg > 170);
-            check_below("unimorph-curl: beam-frame RMS error over the curl (mm)",
-                        sqrt(e.ss_mm / e.found), 0.1);
+        /* issue #14's goal over a near-180 deg curl (the 6 s curl's) */
+        if (!strcmp(sample, "unimorph-curl") && !strcmp(duration, "6")) {
+            snprintf(label, sizeof label, "%s: the tip curls past 170 deg", name);
+            check_true(label, tip_deg > 170);
+            snprintf(label, sizeof label, "%s: beam-frame RMS error over the curl (mm)", name);
+            check_below(label, sqrt(e.ss_mm / e.found), 0.1);
         }
         printf("-- %s: largest tip angle %.1f deg\n", name, tip_deg);
     }
@@ -316,6 +319,10 @@ int main(int argc, char **argv)
     /* at the curl's 0.3 mm/px a clamp glint lies a hidden-marker gap from
      * marker 2: with markers 0 and 1 hidden it must not stand in for them */
     check_sample(argv[1], "unimorph-curl", "3", "probe=0-1", 0.1, 0.99, 0);
+    /* at 0.3 mm/px the glint merges with the clamp marker: a window sized
+     * to the merge at initialisation centred between them (137 frames of
+     * 600 on the glint, no still window before the onset) */
+    check_sample(argv[1], "unimorph-curl", "6", "glint=2", 0.2, 0.99, 0);
     check_wrong_spacing(argv[1]);
     check_wrong_count(argv[1], "0, 10, 20", "100", 3, 11, 0, 1);
     check_wrong_count(argv[1], "0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110", "110", 12, 11,

@@ -1,7 +1,8 @@
 /* unimorph_coupled.c — the dynamic Cosserat unimorph coupled monolithically
  * to the hybrid SMA model (spec §2.13-2.14): one KINSOL solve per time step
  * on z = (n1(0), n2(0), m(0), sigma, T), the switching rule, the step
- * control, and the initial state. */
+ * control, and the initial state. The wire's path and loads are in
+ * unimorph_wire.c. */
 #include "unimorph_internal.h"
 
 #include <math.h>
@@ -27,115 +28,6 @@ static void hist_rest(scalar_hist *h, double y)
     h->hr = 0.0;
 }
 
-static double wire_area(const unimorph *u, double eps)
-{
-    double d = u->d0 * (1.0 - u->sp.mat.nu_P * eps); /* d = d0 (1 - nu_P eps) */
-    return M_PI * d * d / 4.0;
-}
-
-/* The run length along glued holders (§4.1): l_run = int |p_s| ds with
- * p_s = R [1 - h u3, h_s], piece by piece as sqrt((ds - h d theta)^2 + (h_s ds)^2),
- * the midpoint rule in h of int h d theta (exact for a constant h), over the
- * pieces inside [s0, s1]. */
-static double glued_run_length(const unimorph *u, double s0, double s1)
-{
-    double l = 0.0, th0 = 0.0;
-    size_t i = 0;
-    while (i < u->n_piece && u->piece_s[i + 1] <= s0 + 1e-12)
-        i++;
-    if (i < u->n_piece)
-        th0 = cosserat_theta_at(u->rod, u->piece_s[i]);
-    for (; i < u->n_piece && u->piece_s[i] < s1 - 1e-12; i++) {
-        double ds = u->piece_s[i + 1] - u->piece_s[i];
-        double th1 = cosserat_theta_at(u->rod, u->piece_s[i + 1]);
-        l += hypot(ds - u->piece_h[i] * (th1 - th0), u->piece_hs[i] * ds);
-        th0 = th1;
-    }
-    return l;
-}
-
-/* The pieces of glued_run_length: the nodes and the segment junctions. */
-static int glued_pieces(unimorph *u, const model_cosserat_params *cp)
-{
-    size_t nodes = cp->nodes, cap = nodes + u->n_seg + 1;
-    u->piece_s = malloc(cap * sizeof *u->piece_s);
-    u->piece_h = malloc(cap * sizeof *u->piece_h);
-    u->piece_hs = malloc(cap * sizeof *u->piece_hs);
-    if (!u->piece_s || !u->piece_h || !u->piece_hs)
-        return -1;
-    double ds = u->lb / (double)(nodes - 1), end = 0.0;
-    size_t n = 0, k = 0;
-    for (size_t i = 0; i + 1 < u->n_seg; i++) {
-        end += u->seg[i].length_m;
-        for (; k < nodes && ds * (double)k < end - 1e-9 * ds; k++)
-            u->piece_s[n++] = ds * (double)k;
-        if (!(k < nodes && fabs(ds * (double)k - end) <= 1e-9 * ds))
-            u->piece_s[n++] = end; /* a junction between nodes */
-    }
-    for (; k < nodes; k++)
-        u->piece_s[n++] = ds * (double)k;
-    u->piece_s[n - 1] = u->lb;
-    u->n_piece = n - 1;
-    for (size_t i = 0; i < u->n_piece; i++) {
-        double mid = 0.5 * (u->piece_s[i] + u->piece_s[i + 1]);
-        u->piece_h[i] = model_beam_wire_offset(&cp->holders, cp->profile, cp->n_profile,
-                                               u->seg, u->n_seg, u->h, mid, &u->piece_hs[i]);
-    }
-    return 0;
-}
-
-/* The run length of wire group g (§2.13): l_b - h theta(L) for one group at
- * constant offset; for a continuous series wire l_b - sum_k h_k (theta(end_k) -
- * theta(start_k)) (spec §4.3; the constant crossing length is left out, it
- * only shifts l0); a per-segment group (s1 - s0) - h (theta(s1) - theta(s0));
- * along glued holders glued_run_length. */
-static double wire_run_length(const unimorph *u, const wire_group *g, double tip_theta)
-{
-    if (u->nh) { /* discrete holders: the chords sum |P_{j+1} - P_j| (§4.2) */
-        const double *P = u->rod->hP;
-        double l = 0.0;
-        for (size_t j = 0; j < u->nh; j++)
-            l += hypot(P[2 * j + 2] - P[2 * j], P[2 * j + 3] - P[2 * j + 1]);
-        return l;
-    }
-    if (u->n_piece)
-        return glued_run_length(u, g->s0, g->s1);
-    if (u->per_segment) {
-        double th0 = cosserat_theta_at(u->rod, g->s0), th1 = cosserat_theta_at(u->rod, g->s1);
-        return (g->s1 - g->s0) - g->h * (th1 - th0);
-    }
-    if (!u->n_seg)
-        return u->lb - u->h * tip_theta;
-    double l = u->lb, s0 = 0.0, th0 = 0.0;
-    for (size_t i = 0; i < u->n_seg; i++) {
-        double s1 = i + 1 == u->n_seg ? u->lb : s0 + u->seg[i].length_m;
-        double th1 = cosserat_theta_at(u->rod, s1);
-        l -= u->seg[i].side * u->seg[i].offset_m * (th1 - th0);
-        s0 = s1, th0 = th1;
-    }
-    return l;
-}
-
-/* The wire's tip moment: (3.46) for one group at constant offset; none
- * for a series wire, whose section cut (§4.1) acts inside the rod through
- * rod->wire_T (set before the shooting pass). */
-static double wire_tip_moment(const unimorph *u, double tension_N)
-{
-    return u->cut ? 0.0 : tension_N * u->h; /* (3.46) */
-}
-
-/* Hands the groups' tensions to the rod's section cut (§4.1) before a pass;
- * `eps` of each group gives its area. */
-static void set_cut_tensions(unimorph *u, const double *sigma, const double *eps)
-{
-    if (u->per_segment) {
-        for (size_t k = 0; k < u->n_groups; k++)
-            u->rod->group_T[k] = u->runs * sigma[k] * wire_area(u, eps[k]);
-    } else if (u->cut) {
-        u->rod->wire_T = u->runs * sigma[0] * wire_area(u, eps[0]);
-    }
-}
-
 /* (3.13) solved for dT/dt, per unit wire volume, with the Delta-l power
  * term W = sigma A eps l0 (spec §2.6); l = l_run, the lumped wire. */
 static double heat_rate(const unimorph *u, const wire_group *g, double T, double xi, double xi_t,
@@ -157,9 +49,9 @@ static int group_residual(unimorph *u, wire_group *g, double sigma, double T, do
 {
     model_cosserat *r = u->rod;
     /* §2.13: only the tip angle (the span's end angles) enters the wire strain. */
-    double l_run = wire_run_length(u, g, tip_theta);
+    double l_run = unimorph_wire_run_length(u, g, tip_theta);
     double eps = (l_run - g->l0) / g->l0;
-    double A = wire_area(u, eps);
+    double A = unimorph_wire_area(u, eps);
     model_sma_fraction f;
     if (model_sma_fraction_of(&u->sp, g->mode, g->xi0, T, sigma > 0 ? sigma : 0.0, &f))
         return 1;
@@ -173,32 +65,6 @@ static int group_residual(unimorph *u, wire_group *g, double sigma, double T, do
     res[1] = r->dt * (T_t - heat_rate(u, g, T, f.xi, xi_t, W_t, eps, A, l_run)) / TEMP_SCALE;
     g->eps = eps, g->area = A, g->xi = f.xi, g->T = T, g->sigma = sigma, g->W = W;
     return 0;
-}
-
-/* Discrete holders (§4.2): the tip anchor's load F = -T e_last and moment
- * (h_N b(L) x F) . k, and one residual per chord, e_j parallel to
- * P_{j+1} - P_j (the sine of the angle between them). */
-static void holder_tip_load(const unimorph *u, double tip_theta, double *force, double *moment,
-                            double *res)
-{
-    const model_cosserat *r = u->rod;
-    double T = r->hT, e1 = cos(r->hphi[u->nh - 1]), e2 = sin(r->hphi[u->nh - 1]);
-    force[0] = -T * e1;
-    force[1] = -T * e2;
-    *moment = r->hh[u->nh - 1] * (-sin(tip_theta) * force[1] - cos(tip_theta) * force[0]);
-    for (size_t j = 0; j < u->nh; j++) {
-        const double *P = r->hP + 2 * j;
-        double dx = P[2] - P[0], dy = P[3] - P[1];
-        res[j] = (cos(r->hphi[j]) * dy - sin(r->hphi[j]) * dx) / hypot(dx, dy);
-    }
-}
-
-/* The chord angles of the holder points the last pass recorded. */
-static void holder_chords(const unimorph *u, double *phi)
-{
-    const double *P = u->rod->hP;
-    for (size_t j = 0; j < u->nh; j++)
-        phi[j] = atan2(P[2 * j + 3] - P[2 * j + 1], P[2 * j + 2] - P[2 * j]);
 }
 
 /* The coupled residual: the rod's free-tip BCs with the SMA moment (3.46)
@@ -215,10 +81,11 @@ static int coupled_residual(const double *zs, double *res, void *user)
         eps_step[k] = u->g[k].eps_step;
     }
     cosserat_tip tip;
-    set_cut_tensions(u, sigma, eps_step); /* A at the last step's strain: T before the pass */
+    /* A at the last step's strain: T before the pass */
+    unimorph_set_cut_tensions(u, sigma, eps_step);
     const double *phi = zs + 3 + 2 * u->n_groups;
     if (u->nh) {
-        r->hT = u->runs * sigma[0] * wire_area(u, eps_step[0]);
+        r->hT = u->runs * sigma[0] * unimorph_wire_area(u, eps_step[0]);
         memcpy(r->hphi, phi, u->nh * sizeof *phi);
     }
     cosserat_shoot(r, z, &tip);
@@ -227,9 +94,9 @@ static int coupled_residual(const double *zs, double *res, void *user)
                            res + 3 + 2 * k))
             return 1;
     double force[2] = {0.0, 0.0};
-    double moment = wire_tip_moment(u, u->runs * sigma[0] * u->g[0].area);
+    double moment = unimorph_wire_tip_moment(u, u->runs * sigma[0] * u->g[0].area);
     if (u->nh)
-        holder_tip_load(u, tip.theta, force, &moment, res + 3 + 2 * u->n_groups);
+        unimorph_holder_tip_load(u, tip.theta, force, &moment, res + 3 + 2 * u->n_groups);
     cosserat_tip_residual(r, &tip, force, moment, res);
     memcpy(u->z_last, zs, u->nz * sizeof *zs);
     for (size_t i = 0; i < u->nz; i++)
@@ -495,7 +362,7 @@ static int rest_residual(const double *zs, double *res, void *user)
     memcpy(r->hphi, zs + 3, u->nh * sizeof *zs);
     cosserat_tip tip;
     cosserat_shoot(r, z, &tip);
-    holder_tip_load(u, tip.theta, force, &moment, res + 3);
+    unimorph_holder_tip_load(u, tip.theta, force, &moment, res + 3);
     cosserat_tip_residual(r, &tip, force, moment, res);
     for (size_t i = 0; i < 3 + u->nh; i++)
         if (!isfinite(res[i]))
@@ -523,7 +390,7 @@ static int holders_rest(unimorph *u, double tension, core_error *err)
             r->hP[2 * j] = r->ds * (double)r->hn[j - 1];
             r->hP[2 * j + 1] = r->hh[j - 1];
         }
-        holder_chords(u, zs + 3);
+        unimorph_holder_chords(u, zs + 3);
         rc = 0;
         for (int k = 1; k <= steps && !rc; k++) {
             r->hT = tension * k / steps;
@@ -561,11 +428,12 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
     double force[2] = {0, 0}, sig[MAX_GROUPS], eps[MAX_GROUPS];
     for (size_t k = 0; k < u->n_groups; k++)
         sig[k] = sigma0, eps[k] = eps0;
-    double tension = u->runs * sigma0 * wire_area(u, eps0);
-    set_cut_tensions(u, sig, eps);
+    double tension = u->runs * sigma0 * unimorph_wire_area(u, eps0);
+    unimorph_set_cut_tensions(u, sig, eps);
     double th = 0.0;
     if (u->nh ? holders_rest(u, tension, err)
-              : model_cosserat_solve_static(u->rod, force, wire_tip_moment(u, tension), err))
+              : model_cosserat_solve_static(u->rod, force, unimorph_wire_tip_moment(u, tension),
+                                            err))
         return -1;
     model_cosserat_tip(u->rod, &th, NULL);
     for (size_t k = 0; k < u->n_groups; k++) {
@@ -573,9 +441,9 @@ static int initial_state(unimorph *u, const model_unimorph_options *o, core_erro
         g->mode = MODEL_SMA_MA;
         g->xi0 = 1.0;
         g->eps_step = eps0;
-        g->l0 = wire_run_length(u, g, th) / (1.0 + eps0);
+        g->l0 = unimorph_wire_run_length(u, g, th) / (1.0 + eps0);
         g->eps = eps0, g->T = T0, g->sigma = sigma0, g->xi = f.xi;
-        g->area = wire_area(u, eps0);
+        g->area = unimorph_wire_area(u, eps0);
         g->W = sigma0 * g->area * eps0 * g->l0;
         hist_rest(&g->hist[H_T], T0);
         hist_rest(&g->hist[H_SIGMA], sigma0);
@@ -672,7 +540,7 @@ int unimorph_open(unimorph *u, const core_actuator *a, const model_unimorph_opti
     u->rod = model_cosserat_create(&cp, o->dt_s, err);
     if (!u->rod)
         goto fail; /* the rod said why */
-    if (cp.holders.glued && glued_pieces(u, &cp)) {
+    if (cp.holders.glued && unimorph_glued_pieces(u, &cp)) {
         core_error_set(err, CORE_EXIT_FAILURE, "unimorph: out of memory");
         goto fail;
     }

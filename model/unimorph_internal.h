@@ -75,6 +75,28 @@ typedef struct counters {
     long steps, iterations, switches, retries, refined;
 } counters;
 
+/* The wire's path and its loads on the rod (unimorph_wire.c). */
+/* The wire's section (m^2) at strain eps: d = d0 (1 - nu_P eps). */
+double unimorph_wire_area(const unimorph *u, double eps);
+/* Allocates and fills the glued-holder pieces of `u` (the nodes and the
+ * segment junctions) from the rod's parameters; -1 when out of memory
+ * (unimorph_close frees them). */
+int unimorph_glued_pieces(unimorph *u, const model_cosserat_params *cp);
+/* One run's length (m) of wire group g at the rod's last pass (§2.13, §4.1-4.3). */
+double unimorph_wire_run_length(const unimorph *u, const wire_group *g, double tip_theta);
+/* The wire's tip moment (N m) at tension `tension_N` (3.46); 0 when the
+ * wire acts through the section cut. */
+double unimorph_wire_tip_moment(const unimorph *u, double tension_N);
+/* Hands the groups' tensions (stress sigma, Pa, at strain eps) to the rod's
+ * section cut (§4.1) before a shooting pass. */
+void unimorph_set_cut_tensions(unimorph *u, const double *sigma, const double *eps);
+/* Discrete holders (§4.2): the tip anchor's force (N, 2), moment (N m) and
+ * one residual per chord in res[0..nh-1]. */
+void unimorph_holder_tip_load(const unimorph *u, double tip_theta, double *force,
+                              double *moment, double *res);
+/* The chord angles (rad, nh) of the holder points of the rod's last pass. */
+void unimorph_holder_chords(const unimorph *u, double *phi);
+
 /* Checks the actuator, the output times and the options (status 2 with the
  * reason). */
 int unimorph_check_inputs(const core_actuator *a, const double *times, size_t n,

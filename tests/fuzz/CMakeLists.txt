@@ -38,3 +38,11 @@ target_compile_options(fuzz_sensing PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_sensing PRIVATE -fsanitize=fuzzer)
 target_link_libraries(fuzz_sensing PRIVATE smalab_sensing)
 # --- end sensing ---
+
+# --- app: `sensing predict --stream`'s stdin (owner: lead) ---
+add_executable(fuzz_stream_input fuzz_stream_input.c ${CMAKE_SOURCE_DIR}/app/stream_input.c)
+target_include_directories(fuzz_stream_input PRIVATE ${CMAKE_SOURCE_DIR}/app)
+target_compile_options(fuzz_stream_input PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_stream_input PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_stream_input PRIVATE smalab_sync smalab_core)
+# --- end app ---

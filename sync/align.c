@@ -141,11 +141,15 @@ int sync_log_zero(const sync_log_info *info, int current, core_log_zero_mode mod
         *log_zero_s = ws->start_s;
     } else {
         *log_zero_s = mode == CORE_LOG_ZERO_TRIGGER ? info->trigger_time_s : seconds;
-        if (*log_zero_s < scan.first_time_s || *log_zero_s > scan.last_time_s)
-            rc = core_error_set(err, CORE_EXIT_FAILURE,
-                                "%s: log zero %.9g s is outside the log (%.9g to %.9g s)",
-                                info->path, *log_zero_s, scan.first_time_s, scan.last_time_s);
     }
+    /* A fitted start can extrapolate before the first sample (a log that
+     * begins on the rise, a huge interval): no floor was seen, so no zero. */
+    if (!rc && !(*log_zero_s >= scan.first_time_s && *log_zero_s <= scan.last_time_s))
+        rc = core_error_set(err, CORE_EXIT_FAILURE,
+                            "%s: log zero %.9g s%s is outside the log (%.9g to %.9g s)",
+                            info->path, *log_zero_s,
+                            mode == CORE_LOG_ZERO_WAVEFORM ? " (the waveform start fitted)" : "",
+                            scan.first_time_s, scan.last_time_s);
     sync_current_scan_free(&scan);
     return rc;
 }

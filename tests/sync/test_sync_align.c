@@ -477,6 +477,44 @@ static void test_log_gap(void)
     check_near("gap: frames covered", (double)covered, 3, 0);
 }
 
+/* A fuzzer's find: a 14585A log of wild values whose waveform-start fit
+ * extrapolated its knee to -38,595 s, before the first sample, and was
+ * returned as the log zero. A zero outside the log is an error. */
+static void test_waveform_start_outside_log(void)
+{
+    static const char log[] =
+        "14585A Exported Waveform\nSampling Period:3800\n"
+        "Time,File1 Instrument A Channel 1 Current Avg\n"
+        "0,0.0115254847\n"
+        "3800,6.65055398e-33\n"
+        "7600,2.51788564e-12\n"
+        "11400,5.80516286e-31\n"
+        "15200,-8.48425503e+17\n"
+        "19000,-3.69731403e+28\n"
+        "22800,7.03782423e+22\n"
+        "26600,8.1150894e-08\n"
+        "30400,6.41270759e-10\n"
+        "34200,1.7750731e+28\n"
+        "38000,3.69731403e+28\n"
+        "41800,-3.69731403e+28\n"
+        "45600,4.51521899e+27\n"
+        "49400,1.00228998e-08\n"
+        "53200,5.13813159e-10\n";
+    sync_log_info info;
+    core_error err;
+    core_error_clear(&err);
+    double zero = 0, first = 0, last = 0;
+    sync_waveform_start ws;
+    int rc = sync_log_open_buffer(&info, log, sizeof log - 1, "wild.csv", &err);
+    check_true("wild log opens", rc == 0);
+    if (rc)
+        return;
+    rc = sync_log_zero(&info, 0, CORE_LOG_ZERO_WAVEFORM, 0, &zero, &ws, &first, &last, &err);
+    check_true("wild log: a waveform start outside the log is an error", rc != 0);
+    check_true("wild log: the error names the file and the fitted time",
+               strstr(err.message, "wild.csv") && strstr(err.message, "outside the log"));
+}
+
 int main(void)
 {
     test_hinge();
@@ -493,5 +531,6 @@ int main(void)
     test_log_ends_early();
     test_align_outputs();
     test_log_gap();
+    test_waveform_start_outside_log();
     return check_exit_status();
 }

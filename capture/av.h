@@ -27,6 +27,17 @@ typedef struct capture_av_frame_info {
     double container_time_s; /* presentation time in the container, s; NaN when unknown */
 } capture_av_frame_info;
 
+/* A decoded picture, held by reference to the decoder's own buffer (no
+ * copy): its luma plane, valid until picture_release. */
+typedef struct capture_av_picture {
+    const uint8_t *luma;    /* width x height 8-bit luma, rows luma_stride apart */
+    size_t luma_stride;     /* bytes */
+    int limited_range;      /* 1: Y 16..235 (capture_av_stretch_luma gives the gray);
+                               0: full range, luma is the gray */
+    double container_time_s; /* presentation time in the container, s; NaN when unknown */
+    void *frame;            /* the AVFrame holding the buffer (owned) */
+} capture_av_picture;
+
 /* Encoder settings (H.264 through libx264). */
 typedef struct capture_av_encode {
     int crf;            /* x264 constant rate factor, 0 (lossless) .. 51 */
@@ -43,6 +54,13 @@ typedef struct capture_av_api {
      * frames it indexes, -1 decoding failed (message says why). */
     int (*video_read_gray)(capture_av_video *v, uint8_t *dst, size_t stride,
                            capture_av_frame_info *fi, char *msg, size_t msg_size);
+    /* Decodes the next frame and hands it over by reference (*p filled;
+     * release it with picture_release, from any thread). Formats without a
+     * luma plane of their own (RGB...) come converted to full-range gray.
+     * Returns as video_read_gray. */
+    int (*video_read_picture)(capture_av_video *v, capture_av_picture *p, char *msg,
+                              size_t msg_size);
+    void (*picture_release)(capture_av_picture *p); /* NULL frame: no-op */
     void (*video_close)(capture_av_video *v);
 
     /* Opens an H.264 writer; the container comes from `path`'s extension. */

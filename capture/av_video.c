@@ -232,13 +232,18 @@ void capture_av_stretch_luma(const uint8_t *restrict src, uint8_t *restrict dst,
     }
 }
 
-/* Full-range luma: limited-range video (Y 16..235, the default for YUV)
- * is stretched to 0..255, as a viewer displays it. */
+/* 1 when the frame's luma uses the full 0..255 range; limited-range video
+ * (Y 16..235, the default for YUV) is stretched to it, as a viewer shows it. */
+static int full_range(const AVFrame *f)
+{
+    return f->color_range == AVCOL_RANGE_JPEG || f->format == AV_PIX_FMT_GRAY8 ||
+           f->format == AV_PIX_FMT_YUVJ420P || f->format == AV_PIX_FMT_YUVJ422P ||
+           f->format == AV_PIX_FMT_YUVJ444P || f->format == AV_PIX_FMT_YUVJ440P;
+}
+
 static void luma_to_gray(const AVFrame *f, uint8_t *dst, size_t stride)
 {
-    int full = f->color_range == AVCOL_RANGE_JPEG || f->format == AV_PIX_FMT_GRAY8 ||
-               f->format == AV_PIX_FMT_YUVJ420P || f->format == AV_PIX_FMT_YUVJ422P ||
-               f->format == AV_PIX_FMT_YUVJ444P || f->format == AV_PIX_FMT_YUVJ440P;
+    int full = full_range(f);
     for (int y = 0; y < f->height; y++) {
         const uint8_t *src = f->data[0] + (ptrdiff_t)y * f->linesize[0];
         uint8_t *out = dst + (size_t)y * stride;
@@ -272,8 +277,8 @@ static int rgb_to_gray(capture_av_video *v, uint8_t *dst, size_t stride)
     return 0;
 }
 
-static int video_read_gray(capture_av_video *v, uint8_t *dst, size_t stride,
-                           capture_av_frame_info *fi, char *msg, size_t size)
+/* Runs until the next decoded frame is in v->frame and checked: 1, 0, -1. */
+static int next_frame(capture_av_video *v, char *msg, size_t size)
 {
     if (!v->pending) {
         int rc = decode_next(v, msg, size);
@@ -281,23 +286,81 @@ static int video_read_gray(capture_av_video *v, uint8_t *dst, size_t stride,
             return rc;
     }
     v->pending = 0;
-    AVFrame *f = v->frame;
+    const AVFrame *f = v->frame;
     if (f->width != v->width || f->height != v->height) {
         snprintf(msg, size, "frame size changed within the video (%dx%d, then %dx%d)", v->width,
                  v->height, f->width, f->height);
+        av_frame_unref(v->frame);
         return -1;
     }
+    return 1;
+}
+
+static int video_read_gray(capture_av_video *v, uint8_t *dst, size_t stride,
+                           capture_av_frame_info *fi, char *msg, size_t size)
+{
+    int rc = next_frame(v, msg, size);
+    if (rc != 1)
+        return rc;
+    AVFrame *f = v->frame;
     if (has_luma_plane(f->format))
         luma_to_gray(f, dst, stride);
     else if (rgb_to_gray(v, dst, stride)) {
         snprintf(msg, size, "unsupported pixel format %s",
                  av_get_pix_fmt_name(f->format) ? av_get_pix_fmt_name(f->format) : "?");
+        av_frame_unref(f);
         return -1;
     }
     int64_t pts = f->best_effort_timestamp;
     fi->container_time_s = pts == AV_NOPTS_VALUE ? NAN : (double)pts * v->time_base_s;
     av_frame_unref(f);
     return 1;
+}
+
+static int video_read_picture(capture_av_video *v, capture_av_picture *p, char *msg, size_t size)
+{
+    memset(p, 0, sizeof *p);
+    int rc = next_frame(v, msg, size);
+    if (rc != 1)
+        return rc;
+    AVFrame *f = v->frame, *held = av_frame_alloc();
+    if (!held) {
+        av_frame_unref(f);
+        snprintf(msg, size, "out of memory");
+        return -1;
+    }
+    int64_t pts = f->best_effort_timestamp;
+    p->container_time_s = pts == AV_NOPTS_VALUE ? NAN : (double)pts * v->time_base_s;
+    if (has_luma_plane(f->format)) {
+        p->limited_range = !full_range(f);
+        av_frame_move_ref(held, f); /* the decoder's buffer itself */
+    } else {
+        held->format = AV_PIX_FMT_GRAY8;
+        held->width = f->width;
+        held->height = f->height;
+        int bad = av_frame_get_buffer(held, 0) < 0 ||
+                  rgb_to_gray(v, held->data[0], (size_t)held->linesize[0]);
+        if (bad)
+            snprintf(msg, size, "unsupported pixel format %s",
+                     av_get_pix_fmt_name(f->format) ? av_get_pix_fmt_name(f->format) : "?");
+        av_frame_unref(f);
+        if (bad) {
+            av_frame_free(&held);
+            return -1;
+        }
+    }
+    p->luma = held->data[0];
+    p->luma_stride = (size_t)held->linesize[0];
+    p->frame = held;
+    return 1;
+}
+
+static void picture_release(capture_av_picture *p)
+{
+    AVFrame *f = p->frame;
+    av_frame_free(&f);
+    p->frame = NULL;
+    p->luma = NULL;
 }
 
 static void video_close(capture_av_video *v)
@@ -503,7 +566,8 @@ static int writer_close(capture_av_writer *w, int finish, char *msg, size_t size
 }
 
 static const capture_av_api API = {
-    video_open, video_read_gray, video_close, writer_open, writer_write, writer_close,
+    video_open,  video_read_gray, video_read_picture, picture_release,
+    video_close, writer_open,     writer_write,       writer_close,
 };
 
 const capture_av_api *capture_av(char *msg, size_t msg_size)

@@ -3,9 +3,12 @@
  * Reading: `capture_open` opens any video FFmpeg decodes (Edgertronic H.264
  * .mov, .mp4, .avi...) or an image-sequence pattern ("frames/%05d.png"), and
  * `capture_read` streams it as 8-bit gray frames (colour is converted), one
- * at a time. A second thread decodes ahead into a ring of three frames, so
+ * at a time. A second thread decodes ahead into a ring of four frames, so
  * decoding overlaps the caller's processing; memory is constant in the
- * length of the video.
+ * length of the video. The ring holds the decoder's own pictures (no copy):
+ * full-range video is handed over as decoded; limited-range video (most
+ * cameras' H.264) is stretched to full range, whole frames in the decoding
+ * thread, or, with `gray_on_demand`, only the parts the caller asks for.
  *
  * Time: a video's container frame rate and timestamps are playback values
  * (an Edgertronic file plays at 30 fps whatever it was filmed at) and are
@@ -44,12 +47,18 @@ extern "C" {
 
 typedef struct capture_reader capture_reader;
 
-/* One decoded frame. `gray` points into the reader's ring and stays valid
+/* One decoded frame. Its pixels belong to the reader's ring and stay valid
  * until the next capture_read or capture_close on the same reader. */
 typedef struct capture_frame {
-    const uint8_t *gray; /* width x height 8-bit luminance, rows `stride` bytes apart */
+    const uint8_t *gray; /* width x height 8-bit full-range luminance, rows `stride` bytes
+                          * apart; NULL for a limited-range video read with
+                          * gray_on_demand (then capture_frame_gray_rect) */
     int width, height;   /* px */
-    size_t stride;       /* bytes between rows (>= width) */
+    size_t stride;       /* bytes between rows of `gray` (>= width) */
+    const uint8_t *luma; /* the decoder's own luma plane (never NULL), rows luma_stride
+                          * bytes apart: `gray` itself for full-range video */
+    size_t luma_stride;
+    int luma_limited;    /* 1: `luma` is limited range (Y 16..235), gray = its stretch */
     long index;          /* 0-based frame index in presentation order */
     double container_time_s; /* the container's presentation time, s (a playback
                               * value, informative only); NaN when it has none */
@@ -63,9 +72,13 @@ typedef struct capture_read_options {
     int allow_truncated; /* 1: a decoding failure at frame N ends the video there
                           * (capture_read returns 0, capture_truncation says
                           * why); 0: it is an error (-1) */
+    int gray_on_demand;  /* 1: a limited-range video's frames are not stretched whole
+                          * (capture_frame.gray NULL): the caller takes the gray of the
+                          * parts it reads with capture_frame_gray_rect. 0: every
+                          * frame's `gray` is whole. */
 } capture_read_options;
 
-/* Defaults: decoder_threads 0, allow_truncated 0. */
+/* Defaults: decoder_threads 0, allow_truncated 0, gray_on_demand 0. */
 void capture_read_options_defaults(capture_read_options *o);
 
 /* Opens `path` (a video file or an image-sequence pattern with a printf
@@ -82,6 +95,12 @@ capture_reader *capture_open_with(const char *path, const capture_read_options *
  * the frames its container lists: truncated). After -1 no more frames
  * come; capture_frames_read says how many were good. */
 int capture_read(capture_reader *r, capture_frame *f, core_error *err);
+
+/* The full-range gray of the rectangle x .. x+w-1, y .. y+h-1 of frame `f`
+ * (inside it) into `dst` (h rows of w bytes, `dst_stride` apart): the
+ * values `gray` holds there when read without gray_on_demand. */
+void capture_frame_gray_rect(const capture_frame *f, int x, int y, int w, int h, uint8_t *dst,
+                             size_t dst_stride);
 
 /* With allow_truncated, after capture_read returned 0: "" when the
  * container ended after all its frames, else why the video was cut

@@ -1,6 +1,9 @@
 /* reader.c — capture_open/capture_read: a decoding thread filling a ring
  * of frames ahead of the caller, so that decoding (one core) overlaps the
- * caller's processing (the other). */
+ * caller's processing (the other). The ring holds the decoder's own
+ * pictures by reference (no copy); a limited-range video's gray is
+ * stretched in the decoding thread, or, with gray_on_demand, only where
+ * the caller asks (capture_frame_gray_rect). */
 #include "capture.h"
 #include "av.h"
 
@@ -10,22 +13,28 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#define RING 3
+#define RING 4
 
 enum slot_state { SLOT_FREE, SLOT_FILLED, SLOT_HELD };
+
+typedef struct slot {
+    enum slot_state state;
+    capture_av_picture pic;
+    long index;
+    uint8_t *stretched; /* width x height at the reader's stride: the full-range gray of a
+                           limited-range picture (NULL until needed) */
+} slot;
 
 struct capture_reader {
     char path[4096];
     const capture_av_api *av;
     capture_av_video *video;
     int width, height;
-    size_t stride;
+    size_t stride;     /* of the stretched frames */
     long container_frames;
     char fourcc[5];
-    uint8_t *pixels; /* RING frames */
-    enum slot_state state[RING];
-    long frame_index[RING];
-    double frame_time_s[RING];
+    int gray_on_demand;
+    slot slots[RING];
     int next_fill, next_take, held; /* ring positions; held = -1 when none */
     long decoded, returned;
     int finished;  /* decoder reached the end (or failed) */
@@ -40,27 +49,40 @@ struct capture_reader {
     pthread_cond_t changed;
 };
 
+/* The gray of a limited-range picture, stretched into the slot's buffer. */
+static int stretch_slot(capture_reader *r, slot *sl)
+{
+    if (!sl->stretched && !(sl->stretched = malloc(r->stride * (size_t)r->height)))
+        return -1;
+    for (int y = 0; y < r->height; y++)
+        capture_av_stretch_luma(sl->pic.luma + (size_t)y * sl->pic.luma_stride,
+                                sl->stretched + (size_t)y * r->stride, (size_t)r->width);
+    return 0;
+}
+
 static void *decode_loop(void *arg)
 {
     capture_reader *r = arg;
     pthread_mutex_lock(&r->lock);
     for (;;) {
-        while (!r->stopping && r->state[r->next_fill] != SLOT_FREE)
+        while (!r->stopping && r->slots[r->next_fill].state != SLOT_FREE)
             pthread_cond_wait(&r->changed, &r->lock);
         if (r->stopping)
             break;
-        int slot = r->next_fill;
+        slot *sl = &r->slots[r->next_fill];
         pthread_mutex_unlock(&r->lock);
         char msg[512] = "";
-        capture_av_frame_info fi = {NAN};
-        int rc = r->av->video_read_gray(r->video, r->pixels + (size_t)slot * r->stride * r->height,
-                                        r->stride, &fi, msg, sizeof msg);
+        int rc = r->av->video_read_picture(r->video, &sl->pic, msg, sizeof msg);
+        if (rc == 1 && sl->pic.limited_range && !r->gray_on_demand && stretch_slot(r, sl)) {
+            r->av->picture_release(&sl->pic);
+            snprintf(msg, sizeof msg, "out of memory");
+            rc = -1;
+        }
         pthread_mutex_lock(&r->lock);
         if (rc == 1) {
-            r->frame_time_s[slot] = fi.container_time_s;
-            r->frame_index[slot] = r->decoded++;
-            r->state[slot] = SLOT_FILLED;
-            r->next_fill = (slot + 1) % RING;
+            sl->index = r->decoded++;
+            sl->state = SLOT_FILLED;
+            r->next_fill = (r->next_fill + 1) % RING;
         } else {
             r->finished = 1;
             if (rc < 0) {
@@ -106,6 +128,7 @@ capture_reader *capture_open_with(const char *path, const capture_read_options *
     }
     snprintf(r->path, sizeof r->path, "%s", path);
     r->allow_truncated = opt->allow_truncated;
+    r->gray_on_demand = opt->gray_on_demand;
     char msg[512] = "";
     if (!(r->av = capture_av(msg, sizeof msg))) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: cannot read video: %s", path, msg);
@@ -128,12 +151,10 @@ capture_reader *capture_open_with(const char *path, const capture_read_options *
         return NULL;
     }
     r->stride = ((size_t)r->width + 63) & ~(size_t)63;
-    r->pixels = malloc(r->stride * (size_t)r->height * RING);
     r->held = -1;
-    if (!r->pixels || pthread_mutex_init(&r->lock, NULL) != 0) {
+    if (pthread_mutex_init(&r->lock, NULL) != 0) {
         core_error_set(err, CORE_EXIT_FAILURE, "%s: out of memory", path);
         r->av->video_close(r->video);
-        free(r->pixels);
         free(r);
         return NULL;
     }
@@ -149,26 +170,37 @@ capture_reader *capture_open_with(const char *path, const capture_read_options *
 
 int capture_read(capture_reader *r, capture_frame *f, core_error *err)
 {
+    if (r->held >= 0) /* the caller is done with the previous frame */
+        r->av->picture_release(&r->slots[r->held].pic);
     pthread_mutex_lock(&r->lock);
-    if (r->held >= 0) { /* the caller is done with the previous frame */
-        r->state[r->held] = SLOT_FREE;
+    if (r->held >= 0) {
+        r->slots[r->held].state = SLOT_FREE;
         r->held = -1;
         pthread_cond_broadcast(&r->changed);
     }
-    while (r->state[r->next_take] != SLOT_FILLED && !r->finished)
+    while (r->slots[r->next_take].state != SLOT_FILLED && !r->finished)
         pthread_cond_wait(&r->changed, &r->lock);
     int rc;
-    if (r->state[r->next_take] == SLOT_FILLED) {
-        int slot = r->next_take;
-        r->state[slot] = SLOT_HELD;
-        r->held = slot;
-        r->next_take = (slot + 1) % RING;
-        f->gray = r->pixels + (size_t)slot * r->stride * r->height;
+    if (r->slots[r->next_take].state == SLOT_FILLED) {
+        slot *sl = &r->slots[r->next_take];
+        sl->state = SLOT_HELD;
+        r->held = r->next_take;
+        r->next_take = (r->next_take + 1) % RING;
+        memset(f, 0, sizeof *f);
+        f->luma = sl->pic.luma;
+        f->luma_stride = sl->pic.luma_stride;
+        f->luma_limited = sl->pic.limited_range;
+        if (!f->luma_limited) {
+            f->gray = f->luma;
+            f->stride = f->luma_stride;
+        } else if (!r->gray_on_demand) {
+            f->gray = sl->stretched;
+            f->stride = r->stride;
+        }
         f->width = r->width;
         f->height = r->height;
-        f->stride = r->stride;
-        f->index = r->frame_index[slot];
-        f->container_time_s = r->frame_time_s[slot];
+        f->index = sl->index;
+        f->container_time_s = sl->pic.container_time_s;
         r->returned++;
         rc = 1;
     } else if (r->failed && r->allow_truncated) {
@@ -205,9 +237,25 @@ void capture_close(capture_reader *r)
         pthread_mutex_unlock(&r->lock);
         pthread_join(r->thread, NULL);
     }
+    for (int i = 0; i < RING; i++) {
+        r->av->picture_release(&r->slots[i].pic);
+        free(r->slots[i].stretched);
+    }
     r->av->video_close(r->video);
     pthread_cond_destroy(&r->changed);
     pthread_mutex_destroy(&r->lock);
-    free(r->pixels);
     free(r);
+}
+
+void capture_frame_gray_rect(const capture_frame *f, int x, int y, int w, int h, uint8_t *dst,
+                             size_t dst_stride)
+{
+    for (int row = 0; row < h; row++) {
+        const uint8_t *src = f->luma + (size_t)(y + row) * f->luma_stride + (size_t)x;
+        uint8_t *out = dst + (size_t)row * dst_stride;
+        if (f->luma_limited)
+            capture_av_stretch_luma(src, out, (size_t)w);
+        else
+            memcpy(out, src, (size_t)w);
+    }
 }

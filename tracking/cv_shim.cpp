@@ -38,77 +38,95 @@ static cv::Mat gray_view(const uint8_t *pix, int width, int height, size_t strid
     return cv::Mat(height, width, CV_8UC1, const_cast<uint8_t *>(pix), stride);
 }
 
-// Describes the component whose pixels are the non-zero ones of `mask`
-// (0/255, the size of `tz`, the box's thresholded-to-zero pixels); (ox, oy)
-// is the box's corner in the image. Sums of integers are exact in double,
-// so the weighted centroid is exactly that of the pixel loop it replaces.
-static void describe(trk_cv *c, const cv::Mat &tz, const cv::Mat &mask, int ox, int oy,
-                     int threshold, double min_area, double max_area)
+// Describes the region whose pixels are the non-zero ones of `mask` (0/255,
+// the size of `w`, which holds their thresholded-to-zero values and zeros
+// elsewhere); the region's bounding box is the whole of `mask`, its corner
+// at (ox, oy) in the image. Sums of integers are exact in double, so the
+// weighted centroid is exactly that of the pixel loop it replaces, and the
+// central moments come from integer sums in image coordinates: the same
+// values whatever box the region was labelled in.
+static void describe(trk_cv *c, const cv::Mat &w, const cv::Mat &mask, int ox, int oy,
+                     int threshold)
 {
     cv::Moments b = cv::moments(mask, false); // 255 x the region's pixel moments
-    double area = b.m00 / 255;
-    if (area < min_area || area > max_area)
-        return;
-    const cv::Mat *w = &tz;
-    if (cv::countNonZero(tz) != area) { // other regions share the box
-        cv::bitwise_and(tz, mask, c->masked);
-        w = &c->masked;
-    }
-    cv::Moments v = cv::moments(*w, false); // of the pixel values
-    double sum_x = b.m10 / 255, sum_y = b.m01 / 255;
-    double weight = v.m00 - threshold * area;   // sum of (value - threshold)
+    cv::Moments v = cv::moments(w, false);    // of the pixel values
+    long long n = static_cast<long long>(b.m00 / 255);
+    long long bx = static_cast<long long>(b.m10 / 255), by = static_cast<long long>(b.m01 / 255);
+    double area = static_cast<double>(n);
+    double weight = v.m00 - threshold * area; // sum of (value - threshold)
     if (!(weight > 0))
         return;
     trk_cv_component o;
-    o.wx = (v.m10 - threshold * sum_x + ox * weight) / weight;
-    o.wy = (v.m01 - threshold * sum_y + oy * weight) / weight;
+    o.wx = (v.m10 - threshold * static_cast<double>(bx) + ox * weight) / weight;
+    o.wy = (v.m01 - threshold * static_cast<double>(by) + oy * weight) / weight;
     o.weight = weight;
-    o.area = static_cast<int>(area);
-    o.cx = ox + sum_x / area;
-    o.cy = oy + sum_y / area;
-    o.mu20 = b.mu20 / b.m00;
-    o.mu02 = b.mu02 / b.m00;
-    o.mu11 = b.mu11 / b.m00;
+    o.area = static_cast<int>(n);
+    o.cx = ox + static_cast<double>(bx) / area;
+    o.cy = oy + static_cast<double>(by) / area;
+    // n^2 mu = n sum(x^2) - sum(x)^2, exactly in integers, which a shift of
+    // the box does not change.
+    long long sxx = static_cast<long long>(b.m20 / 255), syy = static_cast<long long>(b.m02 / 255);
+    long long sxy = static_cast<long long>(b.m11 / 255);
+    double n2 = area * area;
+    o.mu20 = static_cast<double>(n * sxx - bx * bx) / n2;
+    o.mu02 = static_cast<double>(n * syy - by * by) / n2;
+    o.mu11 = static_cast<double>(n * sxy - bx * by) / n2;
     double peak = 0;
-    cv::minMaxLoc(*w, nullptr, &peak);
+    cv::minMaxLoc(w, nullptr, &peak);
     o.peak = static_cast<int>(peak);
-    cv::Rect box = cv::boundingRect(mask);
-    o.x0 = ox + box.x;
-    o.y0 = oy + box.y;
-    o.x1 = o.x0 + box.width - 1;
-    o.y1 = o.y0 + box.height - 1;
-    const uint8_t *top = mask.ptr<uint8_t>(box.y);
-    int first = box.x;
+    o.x0 = ox;
+    o.y0 = oy;
+    o.x1 = ox + mask.cols - 1;
+    o.y1 = oy + mask.rows - 1;
+    const uint8_t *top = mask.ptr<uint8_t>(0);
+    int first = 0;
     while (!top[first])
         first++;
     c->found.emplace_back(static_cast<long>(o.y0) * (1L << 32) + ox + first, o);
 }
 
-// Labels the box `tz` (thresholded to zero; its corner at (ox, oy)) and
-// describes each region. The usual box holds one region: plain
-// cv::connectedComponents tells; otherwise ...WithStats gives each
-// region's bounding box, so that each is described on its box only.
+// Labels the box `tz` (thresholded to zero; its corner at (ox, oy)) with
+// cv::connectedComponentsWithStats and describes each region of an
+// accepted area on its own bounding box.
 static void label_box(trk_cv *c, const cv::Mat &tz, int ox, int oy, int threshold,
                       double min_area, double max_area)
 {
-    int n = cv::connectedComponents(tz, c->labels, 8, CV_32S);
-    if (n == 2) { // one region: the non-zero pixels
-        cv::threshold(tz, c->mask, 0, 255, cv::THRESH_BINARY);
-        describe(c, tz, c->mask, ox, oy, threshold, min_area, max_area);
-        return;
-    }
-    if (n < 2)
-        return;
-    cv::connectedComponentsWithStats(tz, c->labels, c->stats, c->centroids, 8, CV_32S);
+    // 16-bit labels where they cannot run out: 8-connected regions are at
+    // least one pixel apart.
+    long most = static_cast<long>((tz.cols + 1) / 2) * ((tz.rows + 1) / 2);
+    int n = cv::connectedComponentsWithStats(tz, c->labels, c->stats, c->centroids, 8,
+                                             most < 65535 ? CV_16U : CV_32S);
     for (int i = 1; i < n; i++) {
         const int *st = c->stats.ptr<int>(i);
         if (st[cv::CC_STAT_AREA] < min_area || st[cv::CC_STAT_AREA] > max_area)
             continue;
         cv::Rect r(st[cv::CC_STAT_LEFT], st[cv::CC_STAT_TOP], st[cv::CC_STAT_WIDTH],
                    st[cv::CC_STAT_HEIGHT]);
+        cv::Mat box = tz(r);
+        if (n == 2) { // one region: the box's non-zero pixels
+            cv::threshold(box, c->mask, 0, 255, cv::THRESH_BINARY);
+            describe(c, box, c->mask, ox + r.x, oy + r.y, threshold);
+            continue;
+        }
         cv::compare(c->labels(r), i, c->mask, cv::CMP_EQ);
-        describe(c, tz(r), c->mask, ox + r.x, oy + r.y, threshold, min_area, max_area);
+        if (cv::countNonZero(box) != st[cv::CC_STAT_AREA]) { // others reach into its box
+            cv::bitwise_and(box, c->mask, c->masked);
+            box = c->masked;
+        }
+        describe(c, box, c->mask, ox + r.x, oy + r.y, threshold);
     }
+}
+
+// The bounding box of the non-zero pixels of `tz`, or a little more.
+// OpenCV 4.6's boundingRect of a mask can put the right edge up to 2 px
+// short (opencv#24217, fixed in 4.10: a row whose non-zero pixels all lie
+// before its first 4-byte boundary); left, top and bottom are exact.
+static cv::Rect bright_box(const cv::Mat &tz)
+{
+    cv::Rect r = cv::boundingRect(tz);
+    if (!r.empty())
+        r.width = std::min(r.width + 3, tz.cols - r.x);
+    return r;
 }
 
 // Runs of non-zero entries of a 1-row or 1-column 8-bit vector.
@@ -161,7 +179,12 @@ extern "C" int trk_cv_components(trk_cv *c, const uint8_t *pix, int width, int h
                                                                      y1 - y0 + 1));
         cv::threshold(roi, c->tozero, threshold, 0, cv::THRESH_TOZERO);
         c->found.clear();
-        label_rect(c, c->tozero, x0, y0, threshold, min_area, max_area);
+        // Only the box of the pixels above the threshold (for a marker in
+        // its window, a tenth of it) goes on to the labelling.
+        cv::Rect bright = bright_box(c->tozero);
+        if (!bright.empty())
+            label_rect(c, c->tozero(bright), x0 + bright.x, y0 + bright.y, threshold, min_area,
+                       max_area);
         std::sort(c->found.begin(), c->found.end(),
                   [](const auto &a, const auto &b) { return a.first < b.first; });
         int n_out = std::min(max_out, static_cast<int>(c->found.size()));

@@ -266,6 +266,13 @@ int main(int argc, char **argv)
     double fps_decode = 0, fps_track = 0, fps_base = 0;
     double cpu_decode = INFINITY, cpu_track = INFINITY, cpu_base = INFINITY; /* min, s */
     run_pass(path, PASS_DECODE, &nd, &err_px, &work_d, &c); /* warm the file cache */
+    if (argc > 3) { /* one pass only, for a profiler */
+        int pass = !strcmp(argv[3], "track") ? PASS_TRACK
+                   : !strcmp(argv[3], "baseline") ? PASS_BASELINE : PASS_DECODE;
+        double w, f = run_pass(path, pass, &nd, &err_px, &w, &c);
+        printf("%s: %.1f frames/s, CPU %.3f ms/frame\n", argv[3], f, 1e3 * c / (double)nd);
+        return f > 0 ? 0 : 1;
+    }
     for (int round = 0; round < ROUNDS; round++) {
         double w, f = run_pass(path, PASS_DECODE, &nd, &err_px, &w, &c);
         if (f > fps_decode)

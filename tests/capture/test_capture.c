@@ -508,6 +508,91 @@ static void test_read_ahead_identical(void)
     check_true("read-ahead, FFmpeg's thread count = sequential", h4 == h0);
 }
 
+/* Writes `n` noisy frames from RGB (so limited-range YUV, as cameras
+ * write it); 0 or -1. */
+static int write_rgb_clip(const char *path, int w, int h, long n)
+{
+    core_error err;
+    core_error_clear(&err);
+    capture_writer *wr = capture_writer_open(path, w, h, 3, 30.0, &err);
+    if (!wr)
+        return -1;
+    uint8_t *img = malloc((size_t)w * h), *rgb = malloc((size_t)w * h * 3);
+    for (long k = 0; k < n; k++) {
+        noisy_frame(img, w, h, k);
+        for (int i = 0; i < w * h; i++)
+            rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = img[i];
+        capture_writer_write(wr, rgb, (size_t)w * 3, &err);
+    }
+    free(img);
+    free(rgb);
+    return capture_writer_close(wr, &err);
+}
+
+/* gray_on_demand: the gray of any rectangle (capture_frame_gray_rect) is
+ * the whole-frame gray there, byte for byte, for limited-range video (no
+ * whole gray handed over) and full-range video (the decoder's plane itself). */
+static void check_on_demand(const char *path, int limited)
+{
+    core_error err;
+    core_error_clear(&err);
+    capture_read_options o;
+    capture_read_options_defaults(&o);
+    capture_reader *whole = capture_open(path, &err);
+    o.gray_on_demand = 1;
+    capture_reader *parts = capture_open_with(path, &o, &err);
+    check_true("both readers open", whole && parts);
+    if (!whole || !parts) {
+        capture_close(whole);
+        capture_close(parts);
+        return;
+    }
+    int w = capture_width(whole), h = capture_height(whole);
+    uint8_t *buf = malloc((size_t)w * h);
+    capture_frame a, b;
+    long frames = 0, differ = 0, shape_ok = 1;
+    uint32_t state = 99;
+    while (capture_read(whole, &a, &err) == 1 && capture_read(parts, &b, &err) == 1) {
+        frames++;
+        shape_ok &= a.luma_limited == limited && b.luma_limited == limited &&
+                    (limited ? b.gray == NULL : b.gray == b.luma && a.gray == a.luma);
+        capture_frame_gray_rect(&b, 0, 0, w, h, buf, (size_t)w);
+        for (int y = 0; y < h; y++)
+            differ += memcmp(buf + (size_t)y * w, a.gray + (size_t)y * a.stride, (size_t)w) != 0;
+        for (int k = 0; k < 20; k++) { /* rectangles anywhere, down to one pixel */
+            state = state * 1664525u + 1013904223u;
+            int x0 = (int)(state >> 8) % w, y0 = (int)(state >> 16) % h;
+            int rw = 1 + (int)(state >> 4) % (w - x0), rh = 1 + (int)(state >> 12) % (h - y0);
+            capture_frame_gray_rect(&b, x0, y0, rw, rh, buf, (size_t)rw);
+            for (int y = 0; y < rh; y++)
+                differ += memcmp(buf + (size_t)y * rw, a.gray + (size_t)(y0 + y) * a.stride + x0,
+                                 (size_t)rw) != 0;
+        }
+    }
+    check_true(limited ? "limited range: luma_limited, no whole gray on demand"
+                       : "full range: gray is the decoder's own luma plane (no copy)",
+               shape_ok && frames == 30);
+    check_true("gray on demand = whole-frame gray, every rectangle, byte for byte", differ == 0);
+    free(buf);
+    capture_close(whole);
+    capture_close(parts);
+}
+
+static void test_gray_on_demand(void)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/limited.mov", dir);
+    check_true("limited-range clip written", write_rgb_clip(path, 162, 130, 30) == 0);
+    check_on_demand(path, 1);
+    long n0, n1, n2;
+    check_true("limited range: read-ahead = sequential, byte for byte",
+               hash_frames(path, 0, &n0) == hash_frames_sequential(path, &n1) && n0 == 30 &&
+                   n1 == 30 && hash_frames(path, 1, &n2) == hash_frames_sequential(path, &n1));
+    snprintf(path, sizeof path, "%s/full.mov", dir);
+    check_true("full-range clip written", write_clip(path, 160, 128, 30, 18, "veryfast") > 0);
+    check_on_demand(path, 0);
+}
+
 static void test_image_sequence(void)
 {
     core_error err;
@@ -683,6 +768,7 @@ int main(void)
     test_video_quality();
     test_damaged_video();
     test_read_ahead_identical();
+    test_gray_on_demand();
     test_image_sequence();
     test_errors();
     test_implausible();

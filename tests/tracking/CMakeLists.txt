@@ -22,3 +22,9 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/samples/samples.h)
   target_link_libraries(test_tracking_samples PRIVATE smalab_core PkgConfig::CJSON ${MATH_LIBRARY})
   add_test(NAME tracking_samples COMMAND test_tracking_samples $<TARGET_FILE:smalab>)
 endif()
+
+# OpenCV's labelling (cv_shim) against a flood fill, region for region.
+add_executable(test_tracking_components test_tracking_components.c)
+target_include_directories(test_tracking_components PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_tracking_components PRIVATE smalab_tracking ${MATH_LIBRARY})
+add_test(NAME tracking_components COMMAND test_tracking_components)

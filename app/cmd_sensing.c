@@ -2,6 +2,7 @@
  * voltage self-sensing regressors (interfaces.md §2, issue 9). */
 #include "app.h"
 #include "core.h"
+#include "fit.h"
 #include "sensing.h"
 
 #include <math.h>
@@ -134,6 +135,16 @@ static void print_linear_baselines(const core_recording *recs, const char (*outs
     }
 }
 
+/* The value of option `name`, or NULL. */
+static const char *option_value(int argc, char **argv, const char *name)
+{
+    const char *v = NULL;
+    for (int i = 1; i + 1 < argc; i++)
+        if (!strcmp(argv[i], name))
+            v = argv[i + 1];
+    return v;
+}
+
 /* The hybrid model's actuator: --actuator FILE (a fitted one), else the
  * first recording's own actuator file; none (plain regressors) with
  * --physics off, for a linear actuator or an inline actuator block. */
@@ -169,11 +180,142 @@ static int physics_actuator(const char *cmd, int argc, char **argv, const core_r
     return 0;
 }
 
+/* --fit: the physics actuator fitted (`smalab fit`'s least squares) to the
+ * training recordings of every cross-validation fold, and to all of them
+ * for the saved model, so that no held-out waveform informs its own fold's
+ * model. */
+typedef struct fold_fits {
+    size_t n;                            /* folds fitted (one per group) */
+    char groups[APP_MAX_INPUTS][64];
+    core_actuator fold[APP_MAX_INPUTS];  /* fold i: fitted without group i */
+    const char *group_names[APP_MAX_INPUTS];
+    const core_actuator *fold_ptr[APP_MAX_INPUTS];
+    core_actuator all;                   /* fitted on every recording */
+    int have_all;
+} fold_fits;
+
+static void fold_fits_free(fold_fits *ff)
+{
+    for (size_t i = 0; i < ff->n; i++)
+        core_actuator_free(&ff->fold[i]);
+    if (ff->have_all)
+        core_actuator_free(&ff->all);
+}
+
+/* One fit of `params` on the recordings fr[i] with use[i]: `base` with the
+ * fitted values into `out`; its result in `res`. */
+static int fit_one(const char *cmd, const char *what, const fit_recording *fr, int n,
+                   const int *use, const fit_param *params, size_t np, const core_actuator *base,
+                   double ambient_C, core_actuator *out, fit_result *res)
+{
+    const fit_recording *set[APP_MAX_INPUTS];
+    size_t k = 0;
+    for (int i = 0; i < n; i++)
+        if (use[i])
+            set[k++] = &fr[i];
+    fit_options fo;
+    fit_options_default(&fo);
+    core_error err;
+    core_error_clear(&err);
+    if (fit_run(set, k, params, np, &fo, res, &err))
+        return app_fail(cmd, &err);
+    if (!res->converged)
+        fprintf(stderr, "smalab %s: the fit %s did not converge (%s): its best point is used\n",
+                cmd, what, res->reason);
+    double ambient = ambient_C;
+    if (core_actuator_copy(out, base) ||
+        fit_apply(params, np, res->value, out, &ambient, &err))
+        return app_fail(cmd, &err);
+    printf("fit %s:", what);
+    for (size_t i = 0; i < np; i++)
+        printf(" %s %.6g %s", params[i].def->name, res->value[i], params[i].def->unit);
+    printf(" (%d iterations)\n", res->iterations);
+    return 0;
+}
+
+/* The fitted actuator of every fold and of all recordings; the latter is
+ * written to MODEL/actuator.yaml (the saved model's) with MODEL/fit.json. */
+static int fit_folds(const char *cmd, const char *params_text, const core_recording *recs,
+                     const sensing_recording_ref *refs, const char (*outs)[4096], int n,
+                     const char *model_dir, sensing_train_options *o, fold_fits *ff)
+{
+    static fit_recording fr[APP_MAX_INPUTS];
+    static fit_param params[FIT_MAX_PARAMS];
+    static fit_result res;
+    size_t np = 0;
+    int use[APP_MAX_INPUTS], loaded = 0, rc = 0;
+    core_error err;
+    core_error_clear(&err);
+    const char *list = strcmp(params_text, "on") ? params_text
+                                                 : fit_default_params(o->actuator->type);
+    if (n > APP_MAX_INPUTS)
+        return app_usage_error(cmd, "--fit: more than %d recordings", APP_MAX_INPUTS);
+    if (fit_params_parse(list, o->actuator, o->ambient_C, params, &np, FIT_MAX_PARAMS, &err))
+        return app_fail(cmd, &err);
+    for (; loaded < n && !rc; loaded++)
+        if (fit_recording_load(&fr[loaded], &recs[loaded], outs[loaded], &err))
+            rc = app_fail(cmd, &err);
+    char label[APP_MAX_INPUTS][64];
+    for (int i = 0; i < n; i++)
+        sensing_recording_group(&refs[i], label[i], sizeof label[i]);
+    for (int i = 0; !rc && i < n; i++) {
+        int seen = 0;
+        for (size_t g = 0; g < ff->n; g++)
+            seen |= !strcmp(ff->groups[g], label[i]);
+        if (seen)
+            continue;
+        char what[160];
+        snprintf(what, sizeof what, "without %.63s", label[i]);
+        for (int j = 0; j < n; j++)
+            use[j] = strcmp(label[j], label[i]) != 0;
+        snprintf(ff->groups[ff->n], sizeof ff->groups[0], "%.63s", label[i]);
+        rc = fit_one(cmd, what, fr, n, use, params, np, o->actuator, o->ambient_C,
+                     &ff->fold[ff->n], &res);
+        if (!rc) {
+            ff->group_names[ff->n] = ff->groups[ff->n];
+            ff->fold_ptr[ff->n] = &ff->fold[ff->n];
+            ff->n++;
+        }
+    }
+    for (int j = 0; j < n; j++)
+        use[j] = 1;
+    if (!rc && !(rc = fit_one(cmd, "on every recording", fr, n, use, params, np, o->actuator,
+                              o->ambient_C, &ff->all, &res)))
+        ff->have_all = 1;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/actuator.yaml", model_dir);
+    const char *names[APP_MAX_INPUTS];
+    for (int i = 0; i < n; i++)
+        names[i] = recs[i].name;
+    if (!rc && (core_mkdir_p(model_dir, &err) ||
+                fit_write_actuator_yaml(o->actuator_file, o->actuator, &res, path,
+                                        "fitted by smalab sensing train --fit on every training "
+                                        "recording", &err)))
+        rc = app_fail(cmd, &err);
+    char json[4200];
+    snprintf(json, sizeof json, "%s/fit.json", model_dir);
+    if (!rc && fit_write_json(json, &res, names, (size_t)n, NULL, 0, &err))
+        rc = app_fail(cmd, &err);
+    for (int i = 0; i < loaded; i++)
+        fit_recording_free(&fr[i]);
+    if (rc)
+        return rc;
+    static char saved[4200];
+    snprintf(saved, sizeof saved, "%s", path);
+    o->actuator = &ff->all;
+    o->actuator_file = saved;
+    o->n_fold_actuators = ff->n;
+    o->fold_groups = ff->group_names;
+    o->fold_actuators = ff->fold_ptr;
+    o->physics_fitted = 1;
+    return 0;
+}
+
 static int train(int argc, char **argv)
 {
     const char *cmd = "sensing train";
     static const char *const OWN[] = {"--algorithms", "--seed", "--rate", "--select",
-                                      "--actuator", "--physics", NULL};
+                                      "--actuator", "--physics", "--fit", NULL};
     app_args a;
     int rc = app_parse_args(cmd, argc, argv, OWN, 1, &a);
     if (rc)
@@ -216,6 +358,15 @@ static int train(int argc, char **argv)
     memset(&fitted, 0, sizeof fitted);
     if (rc == 0)
         rc = physics_actuator(cmd, argc, argv, recs, &fitted, &o);
+    static fold_fits ff;
+    const char *fit = option_value(argc, argv, "--fit");
+    if (rc == 0 && fit && strcmp(fit, "off")) {
+        if (!o.actuator)
+            rc = app_usage_error(cmd, "--fit needs the hybrid model (--physics on, a beam "
+                                      "actuator given as a file)");
+        else
+            rc = fit_folds(cmd, fit, recs, refs, (const char(*)[4096])outs, n, a.out, &o, &ff);
+    }
     if (rc == 0) {
         m = sensing_train(refs, (size_t)n, &o, &rows, &n_rows, &err);
         if (!m)
@@ -239,6 +390,7 @@ static int train(int argc, char **argv)
     }
     sensing_model_destroy(m);
     core_actuator_free(&fitted);
+    fold_fits_free(&ff);
     free(rows);
     for (int i = 0; i < loaded && i < n; i++)
         core_recording_free(&recs[i]);

@@ -61,8 +61,8 @@ int sensing_calibration_fit(sensing_model *m, const dataset *d, const size_t *ro
                             core_error *err)
 {
     memset(m->calib_coef, 0, sizeof m->calib_coef);
-    if (!m->physics)
-        return 0;
+    if (!m->physics || m->reg_first)
+        return 0; /* a fitted physics: its linear extrapolation did more harm than good */
     if (sensing_calibration_columns(m, err))
         return -1;
     size_t K = m->n_calib, q = 1 + K, n_tip = 2 + (size_t)m->has_angle, p = d->n_features;

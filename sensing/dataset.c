@@ -49,8 +49,16 @@ void sensing_grouped_split(const int *group_of_row, size_t n_rows, int held_out,
 
 /* ------------------------------------------------------------ dataset */
 
+static void drive_free(struct dataset_drive *r)
+{
+    free(r->time_s), free(r->current_A), free(r->r_ohm), free(r->frame);
+}
+
 void sensing_dataset_free(dataset *d)
 {
+    for (size_t i = 0; i < d->n_drives; i++)
+        drive_free(&d->drives[i]);
+    free(d->drives);
     free(d->X), free(d->tip), free(d->cfg), free(d->group), free(d->for_training);
     free(d->features), free(d->voltages);
     memset(d, 0, sizeof *d);
@@ -105,6 +113,7 @@ static int dataset_columns(dataset *d, const sensing_table *s, const sensing_fea
     size_t n_v = s->n_cols - (size_t)c_cur - 1;
     if (!d->features) {
         d->n_features = f->n_features;
+        d->phys_first = f->n_features - (d->actuator ? SENSING_N_PHYSICS : 0);
         d->features = malloc(f->n_features * sizeof *d->features);
         d->voltages = malloc(n_v * sizeof *d->voltages);
         if (!d->features || !d->voltages)
@@ -127,6 +136,72 @@ static int dataset_columns(dataset *d, const sensing_table *s, const sensing_fea
     return 0;
 }
 
+/* A new recording's drive: the time, current and R_tot of every frame of `f`
+ * (before its physics columns), and room for its rows' frame indices. */
+static struct dataset_drive *drive_add(dataset *d, const sensing_features *f, core_error *err)
+{
+    struct dataset_drive *all = realloc(d->drives, (d->n_drives + 1) * sizeof *all);
+    if (!all) {
+        core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+        return NULL;
+    }
+    d->drives = all;
+    struct dataset_drive *r = &all[d->n_drives++];
+    memset(r, 0, sizeof *r);
+    size_t n = f->n_frames ? f->n_frames : 1;
+    r->time_s = malloc(n * sizeof *r->time_s);
+    r->current_A = malloc(n * sizeof *r->current_A);
+    r->r_ohm = malloc(n * sizeof *r->r_ohm);
+    r->frame = malloc(n * sizeof *r->frame);
+    if (!r->time_s || !r->current_A || !r->r_ohm || !r->frame) {
+        core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+        return NULL;
+    }
+    char total[80];
+    snprintf(total, sizeof total, "R:%s", f->total_column);
+    long c_r = -1;
+    for (size_t j = 0; j < f->n_features; j++)
+        if (!strcmp(f->names[j], total))
+            c_r = (long)j;
+    r->n_frames = f->n_frames;
+    r->row0 = d->n;
+    for (size_t k = 0; k < f->n_frames; k++) {
+        r->time_s[k] = f->time_s[k];
+        r->current_A[k] = f->X[k * f->n_features];
+        r->r_ohm[k] = c_r >= 0 ? f->X[k * f->n_features + (size_t)c_r] : NAN;
+    }
+    return r;
+}
+
+int sensing_dataset_physics(dataset *d, const core_actuator *a, double moment_fab_Nm,
+                            core_error *err)
+{
+    size_t p = d->n_features, q = SENSING_N_PHYSICS;
+    for (size_t i = 0; i < d->n_drives; i++) {
+        const struct dataset_drive *r = &d->drives[i];
+        double *cols = malloc((r->n_frames ? r->n_frames : 1) * q * sizeof *cols);
+        if (!cols)
+            return core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
+        int driven = sensing_physics_drive(a, d->ambient_C, moment_fab_Nm, r->n_frames,
+                                           r->time_s, r->current_A, r->r_ohm, cols, q, err);
+        for (size_t k = 0; driven >= 0 && k < r->n_rows; k++) {
+            double *x = d->X + (r->row0 + k) * p + d->phys_first;
+            memcpy(x, cols + r->frame[k] * q, q * sizeof *x);
+            for (size_t j = 0; driven >= 0 && j < q; j++)
+                if (!isfinite(x[j]))
+                    driven = core_error_set(err, CORE_EXIT_FAILURE, "sensing: the physics "
+                                            "feature %s is not finite at time %g s",
+                                            SENSING_PHYSICS_NAMES[j], r->time_s[r->frame[k]]);
+        }
+        free(cols);
+        if (driven < 0)
+            return -1;
+    }
+    d->actuator = a;
+    d->moment_fab_Nm = moment_fab_Nm;
+    return 0;
+}
+
 int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double rate_hz,
                            size_t *frames_used, core_error *err)
 {
@@ -139,8 +214,14 @@ int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double 
     if (sensing_table_read(sig_path, &s, err))
         return -1;
     int rc = sensing_features_compute(&s, sig_path, d->features ? d->total : NULL, &f, err);
-    if (!rc && d->actuator &&
-        (rc = sensing_features_add_physics(&f, d->actuator, d->ambient_C, sig_path, err)))
+    int have_features = rc == 0;
+    struct dataset_drive *drive = NULL;
+    if (!rc && !(drive = drive_add(d, &f, err)))
+        rc = -1;
+    if (!rc && d->actuator)
+        rc = sensing_features_add_physics(&f, d->actuator, d->ambient_C, d->moment_fab_Nm,
+                                          sig_path, err);
+    if (rc && have_features)
         sensing_features_free(&f);
     if (rc) {
         sensing_table_free(&s);
@@ -188,6 +269,7 @@ int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double 
             d->cfg[r * 2 * nm + 2 * j + 1] = y[j];
         }
         d->group[r] = g;
+        drive->frame[drive->n_rows++] = k;
         d->for_training[r] = f.time_s[k] >= last_kept + 1.0 / rate_hz;
         if (d->for_training[r])
             last_kept = f.time_s[k];

@@ -36,6 +36,10 @@ struct sensing_model {
     int physics;
     core_actuator actuator; /* owned copy when physics */
     double ambient_C;
+    size_t reg_first;       /* the regressor's inputs: features reg_first .. n_features - 1
+                               (a fitted physics: its own columns only; else 0, all) */
+    double moment_fab_Nm;   /* the fabrication moment the model runs with (2.26), fitted to
+                               the training recordings' rest frames (0: models saved before) */
     long phys_col[3];
     /* hybrid: the linear calibration of the model's tip fitted before the
      * regressor (calibration.c): tip += coef[o] + sum_c coef[(1 + c) 3 + o] z_c,
@@ -55,6 +59,11 @@ struct sensing_model {
  * spreads s. */
 void sensing_model_fill_row(const sensing_model *m, const double *x, double *y, const double *s,
                             double *row);
+
+/* The regressor's inputs (features from m->reg_first on) of n full feature
+ * rows X: into R (n x (n_features - reg_first)); R may be X when reg_first is 0. */
+const double *sensing_model_regressor_inputs(const sensing_model *m, const double *X, size_t n,
+                                             double *R);
 
 /* Adds the model's tip (physics feature columns of row `x`) back to the tip
  * residuals in `y`; no-op without physics. */
@@ -76,7 +85,16 @@ typedef struct dataset {
     size_t n_groups;
     char groups[64][NAME_SIZE];
     const core_actuator *actuator; /* physics features when non-NULL */
-    double ambient_C;
+    double ambient_C, moment_fab_Nm; /* ... at this room temperature and M_fab */
+    size_t phys_first;    /* the first physics column (physics: n_features - SENSING_N_PHYSICS) */
+    /* per recording, what drives its physics: every frame's time, current and
+     * R_tot, and its rows row0 .. row0 + n_rows - 1 with their frame indices */
+    size_t n_drives;
+    struct dataset_drive {
+        size_t n_frames, row0, n_rows;
+        double *time_s, *current_A, *r_ohm;
+        size_t *frame;
+    } *drives;
 } dataset;
 
 void sensing_dataset_free(dataset *d);
@@ -85,6 +103,11 @@ void sensing_dataset_free(dataset *d);
  * at `rate_hz`; `*frames_used` gets the recording's row count. */
 int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double rate_hz,
                            size_t *frames_used, core_error *err);
+/* Recomputes every row's physics columns with actuator `a` and fabrication
+ * moment M_fab (a cross-validation fold's, fitted to its training recordings
+ * only); fails when a row's features are no longer finite. */
+int sensing_dataset_physics(dataset *d, const core_actuator *a, double moment_fab_Nm,
+                            core_error *err);
 
 /* The hybrid calibration (calibration.c): sets calib_col from the feature
  * names (fails when one is missing); fits it by least squares to the tip
@@ -105,11 +128,13 @@ const char *sensing_regressor_file(sensing_algorithm a);
 /* The observer as a sensing model (observer_model.c): its rows of the
  * comparison table (one per held-out group of `groups`, then "all"), with
  * the pooled and worst held-out tip RMSE, and its refit on every recording
- * into m->observer; needs m->actuator, m->total, m->ambient_C. */
+ * into m->observer; needs m->actuator, m->total, m->ambient_C. The fold that
+ * holds out groups[g] runs fold_actuators[g] (n_groups entries). */
 int sensing_observer_cross_validate(sensing_model *m, const sensing_recording_ref *recs,
                                     size_t n_recs, const char (*groups)[NAME_SIZE],
-                                    size_t n_groups, sensing_cv_row *rows, size_t *n_rows,
-                                    double *pooled, double *worst, core_error *err);
+                                    size_t n_groups, const core_actuator *const *fold_actuators,
+                                    sensing_cv_row *rows, size_t *n_rows, double *pooled,
+                                    double *worst, core_error *err);
 /* Every frame of `signals` (rows: n_rows x SENSING_PREDICTION_COLUMNS). */
 int sensing_observer_predict(const sensing_model *m, const sensing_table *signals,
                              const char *source, double *rows, core_error *err);

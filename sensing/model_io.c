@@ -48,6 +48,17 @@ int sensing_model_find_physics(sensing_model *m, core_error *err)
     return 0;
 }
 
+const double *sensing_model_regressor_inputs(const sensing_model *m, const double *X, size_t n,
+                                             double *R)
+{
+    if (!m->reg_first)
+        return X;
+    size_t p = m->n_features, q = p - m->reg_first;
+    for (size_t i = 0; i < n; i++)
+        memcpy(R + i * q, X + i * p + m->reg_first, q * sizeof *R);
+    return R;
+}
+
 void sensing_model_restore_tip(const sensing_model *m, const double *x, double *y)
 {
     if (!m->physics)
@@ -117,6 +128,9 @@ static cJSON *model_json(const sensing_model *m)
         cJSON *ph = cJSON_AddObjectToObject(root, "physics");
         cJSON_AddStringToObject(ph, "actuator_file", "actuator.yaml");
         cJSON_AddNumberToObject(ph, "ambient_C", m->ambient_C);
+        cJSON_AddItemToObject(ph, "moment_fab_Nm", sensing_json_numbers(&m->moment_fab_Nm, 1));
+        if (m->reg_first)
+            cJSON_AddStringToObject(ph, "regressor_inputs_from", m->features[m->reg_first]);
         cJSON_AddStringToObject(ph, "targets",
                                 "tip residual: tracked - (model + linear calibration)");
         if (m->n_calib) {
@@ -310,6 +324,27 @@ static int physics_from_json(sensing_model *m, const cJSON *root, const char *di
     if (!cJSON_IsNumber(amb))
         return core_error_set(err, CORE_EXIT_FAILURE, "%s: physics needs ambient_C", path);
     m->ambient_C = amb->valuedouble;
+    /* The fabrication moment (absent in models of earlier versions: 0). */
+    m->moment_fab_Nm = 0.0;
+    if (cJSON_GetObjectItemCaseSensitive(ph, "moment_fab_Nm")) {
+        double *v = NULL;
+        if (sensing_json_read_numbers(ph, "moment_fab_Nm", 1, &v, path, err))
+            return -1;
+        m->moment_fab_Nm = v[0];
+        free(v);
+    }
+    /* The regressor's first input (absent: every feature). */
+    const cJSON *from = cJSON_GetObjectItemCaseSensitive(ph, "regressor_inputs_from");
+    m->reg_first = 0;
+    if (from) {
+        m->reg_first = m->n_features;
+        for (size_t i = 0; cJSON_IsString(from) && i < m->n_features; i++)
+            if (!strcmp(m->features[i], from->valuestring))
+                m->reg_first = i;
+        if (m->reg_first == m->n_features)
+            return core_error_set(err, CORE_EXIT_FAILURE, "%s: physics.regressor_inputs_from "
+                                  "must name one of the features", path);
+    }
     char act[4200];
     snprintf(act, sizeof act, "%s/actuator.yaml", dir);
     if (core_actuator_load(&m->actuator, act, err))
@@ -379,12 +414,12 @@ sensing_model *sensing_model_load(const char *path, core_error *err)
         m->regressor = sensing_regressor_load(reg_path, m->algorithm, err);
         if (!m->regressor)
             rc = -1;
-        else if (sensing_regressor_n_features(m->regressor) != m->n_features ||
+        else if (sensing_regressor_n_features(m->regressor) != m->n_features - m->reg_first ||
                  sensing_regressor_n_outputs(m->regressor) != sensing_model_n_outputs(m))
             rc = core_error_set(err, CORE_EXIT_FAILURE,
                                 "%s: regressor has %zu features / %zu outputs, the model JSON "
                                 "%zu / %zu", reg_path, sensing_regressor_n_features(m->regressor),
-                                sensing_regressor_n_outputs(m->regressor), m->n_features,
+                                sensing_regressor_n_outputs(m->regressor), m->n_features - m->reg_first,
                                 sensing_model_n_outputs(m));
     }
     if (rc) {

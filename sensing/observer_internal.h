@@ -76,6 +76,15 @@ int sensing_physics_stream_push(sensing_physics_stream *s, double t, double curr
                                 double r_measured_ohm, sensing_physics_out *out,
                                 core_error *err);
 
+/* The open-loop model of `a` with fabrication moment M_fab (2.26) driven
+ * by n samples (time, current; the measured R_tot for the ratio column, NaN:
+ * none): the SENSING_PHYSICS_NAMES columns of sample k at out + k stride.
+ * Returns how many samples drove the model (a time and a current), or -1. */
+int sensing_physics_drive(const core_actuator *a, double ambient_C, double moment_fab_Nm,
+                          size_t n, const double *time_s, const double *current_A,
+                          const double *r_measured_ohm, double *out, size_t stride,
+                          core_error *err);
+
 /* The SENSING_PHYSICS_NAMES columns of one sample (x: SENSING_N_PHYSICS)
  * from the model's read-out and the measured R_tot. */
 void sensing_physics_row(const sensing_physics_out *o, double r_measured_ohm, double *x);
@@ -97,6 +106,14 @@ typedef struct sensing_observer_data {
 int sensing_observer_data_read(const sensing_recording_ref *rec, const char *total,
                                sensing_observer_data *d, core_error *err);
 void sensing_observer_data_free(sensing_observer_data *d);
+
+/* The fabrication moment M_fab (2.26; model_unimorph_fit_rest_moment, as
+ * `smalab fit`) of the first tracked rest frame (the current within 2 mA of
+ * the first frame's) of each recording data[i] with use[i] != 0, averaged;
+ * 0 for a series actuator (it bends both ways: it starts straight) or
+ * without a rest frame. */
+int sensing_rest_moment(const core_actuator *a, double ambient_C, const sensing_observer_data *data,
+                        size_t n, const unsigned char *use, double *moment, core_error *err);
 
 /* The observer's parameters from the recordings `data[i]` with use[i] != 0
  * (documented at the definition); filter 0: the open-loop model's (its

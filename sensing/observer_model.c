@@ -30,8 +30,9 @@ static void add_row(sensing_cv_row *rows, size_t *n_rows, const char *held_out,
 
 int sensing_observer_cross_validate(sensing_model *m, const sensing_recording_ref *recs,
                                     size_t n_recs, const char (*groups)[NAME_SIZE],
-                                    size_t n_groups, sensing_cv_row *rows, size_t *n_rows,
-                                    double *pooled, double *worst, core_error *err)
+                                    size_t n_groups, const core_actuator *const *fold_actuators,
+                                    sensing_cv_row *rows, size_t *n_rows, double *pooled,
+                                    double *worst, core_error *err)
 {
     sensing_observer_data *data = calloc(n_recs ? n_recs : 1, sizeof *data);
     unsigned char *use = calloc(n_recs ? n_recs : 1, 1);
@@ -45,12 +46,12 @@ int sensing_observer_cross_validate(sensing_model *m, const sensing_recording_re
             if (!strcmp(groups[g], label))
                 data[i].group = (int)g;
     }
-    const core_actuator *a = &m->actuator;
     sensing_observer_sums all = {0};
     *worst = -INFINITY;
     for (size_t g = 0; !rc && g < n_groups; g++) {
         for (size_t i = 0; i < n_recs; i++)
             use[i] = data[i].group != (int)g;
+        const core_actuator *a = fold_actuators[g];
         sensing_observer_params op;
         sensing_observer_sums fold = {0};
         rc = sensing_observer_fit(a, m->ambient_C, data, n_recs, use, 1, &op, err);
@@ -76,7 +77,8 @@ int sensing_observer_cross_validate(sensing_model *m, const sensing_recording_re
         add_row(rows, n_rows, "all", &all);
         *pooled = rows[*n_rows - 1].scores.tip_rmse_mm;
         memset(use, 1, n_recs);
-        rc = sensing_observer_fit(a, m->ambient_C, data, n_recs, use, 1, &m->observer, err);
+        rc = sensing_observer_fit(&m->actuator, m->ambient_C, data, n_recs, use, 1,
+                                  &m->observer, err);
     }
     for (size_t i = 0; data && i < n_recs; i++)
         sensing_observer_data_free(&data[i]);

@@ -203,10 +203,8 @@ static size_t rest_frames(const sensing_observer_data *d)
     return rest;
 }
 
-/* The fabrication moment (model_unimorph_fit_rest_moment, as `smalab fit`)
- * of each training recording's first tracked rest frame, averaged. */
-static int rest_moment(const core_actuator *a, double ambient_C, const sensing_observer_data *data,
-                       size_t n, const unsigned char *use, double *moment, core_error *err)
+int sensing_rest_moment(const core_actuator *a, double ambient_C, const sensing_observer_data *data,
+                        size_t n, const unsigned char *use, double *moment, core_error *err)
 {
     double sum = 0.0;
     size_t count = 0;
@@ -381,7 +379,7 @@ int sensing_observer_fit(const core_actuator *a, double ambient_C,
     memset(op, 0, sizeof *op);
     op->n_markers = a->n_markers <= 64 ? a->n_markers : 0;
     op->r_var_ohm2 = noise_variance(data, n, use, buf);
-    if (rest_moment(a, ambient_C, data, n, use, &op->moment_fab_Nm, err) ||
+    if (sensing_rest_moment(a, ambient_C, data, n, use, &op->moment_fab_Nm, err) ||
         rest_calibration(a, ambient_C, op, data, n, use, outs, buf, err) ||
         model_error_variance(a, ambient_C, op, data, n, use, outs, err))
         goto done;

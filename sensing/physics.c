@@ -49,8 +49,34 @@ static int widen(sensing_features *f, core_error *err)
     return 0;
 }
 
+int sensing_physics_drive(const core_actuator *a, double ambient_C, double moment_fab_Nm,
+                          size_t n, const double *time_s, const double *current_A,
+                          const double *r_measured_ohm, double *out, size_t stride,
+                          core_error *err)
+{
+    sensing_observer_params open;
+    memset(&open, 0, sizeof open);
+    open.moment_fab_Nm = moment_fab_Nm;
+    sensing_physics_stream *ps = sensing_physics_stream_create(a, ambient_C, &open, NULL, 0, err);
+    if (!ps)
+        return -1;
+    size_t driven = 0;
+    for (size_t k = 0; k < n; k++) {
+        sensing_physics_out o;
+        int rc = sensing_physics_stream_push(ps, time_s[k], current_A[k], NAN, &o, err);
+        if (rc < 0) {
+            sensing_physics_stream_destroy(ps);
+            return -1;
+        }
+        driven += rc == 0;
+        sensing_physics_row(&o, r_measured_ohm[k], out + k * stride);
+    }
+    sensing_physics_stream_destroy(ps);
+    return (int)driven;
+}
+
 int sensing_features_add_physics(sensing_features *f, const core_actuator *a, double ambient_C,
-                                 const char *source, core_error *err)
+                                 double moment_fab_Nm, const char *source, core_error *err)
 {
     if (a->type == CORE_ACTUATOR_LINEAR)
         return core_error_set(err, CORE_EXIT_USAGE,
@@ -59,33 +85,32 @@ int sensing_features_add_physics(sensing_features *f, const core_actuator *a, do
     char total[80];
     snprintf(total, sizeof total, "R:%s", f->total_column);
     long c_r = feature_index(f, total);
-    size_t p = f->n_features;
-    sensing_physics_stream *ps = sensing_physics_stream_create(a, ambient_C, NULL, NULL, 0, err);
-    if (!ps || widen(f, err)) {
-        sensing_physics_stream_destroy(ps);
+    size_t p = f->n_features, n = f->n_frames;
+    double *I = malloc((n ? n : 1) * sizeof *I), *R = malloc((n ? n : 1) * sizeof *R);
+    int rc = !I || !R ? core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory")
+                      : widen(f, err);
+    for (size_t k = 0; !rc && k < n; k++) {
+        I[k] = f->X[k * f->n_features];
+        R[k] = c_r >= 0 ? f->X[k * f->n_features + (size_t)c_r] : NAN;
+    }
+    int driven = rc ? -1
+                    : sensing_physics_drive(a, ambient_C, moment_fab_Nm, n, f->time_s, I, R,
+                                            f->X + p, f->n_features, err);
+    free(I), free(R);
+    if (driven < 0) {
+        core_error_prefix(err, "%s: physics features: ", source);
         return -1;
     }
-    size_t driven = 0;
-    for (size_t k = 0; k < f->n_frames; k++) {
-        double *x = f->X + k * f->n_features;
-        sensing_physics_out o;
-        int rc = sensing_physics_stream_push(ps, f->time_s[k], x[0], NAN, &o, err);
-        if (rc < 0) {
-            core_error_prefix(err, "%s: physics features: ", source);
-            sensing_physics_stream_destroy(ps);
-            return -1;
-        }
-        driven += rc == 0;
-        sensing_physics_row(&o, c_r >= 0 ? x[c_r] : NAN, x + p);
+    if (driven < 2)
+        return core_error_set(err, CORE_EXIT_FAILURE, "%s: fewer than 2 frames with a time and "
+                              "a current: nothing to drive the model with", source);
+    for (size_t k = 0; k < n; k++) {
+        const double *x = f->X + k * f->n_features;
         int ok = f->valid[k];
         for (size_t j = p; ok && j < f->n_features; j++)
             ok = isfinite(x[j]);
         f->valid[k] = (unsigned char)ok;
     }
-    sensing_physics_stream_destroy(ps);
-    if (driven < 2)
-        return core_error_set(err, CORE_EXIT_FAILURE, "%s: %zu frame(s) with a time and a current: "
-                              "nothing to drive the model with", source, driven);
     return 0;
 }
 

@@ -93,7 +93,8 @@ int sensing_model_predict(const sensing_model *m, const sensing_table *signals,
     sensing_table_free(&sel);
     if (rc)
         return -1;
-    if (m->physics && sensing_features_add_physics(&f, &m->actuator, m->ambient_C, source, err)) {
+    if (m->physics && sensing_features_add_physics(&f, &m->actuator, m->ambient_C, m->moment_fab_Nm,
+                                                  source, err)) {
         sensing_features_free(&f);
         return -1;
     }
@@ -122,8 +123,17 @@ int sensing_model_predict(const sensing_model *m, const sensing_table *signals,
             which[nv++] = i;
         }
     }
-    if (sensing_regressor_predict_spread(m->regressor, X, nv, Y, S, err))
+    double *R = m->reg_first ? malloc((nv ? nv : 1) * (p - m->reg_first) * sizeof *R) : NULL;
+    if (m->reg_first && !R) {
+        core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
         goto done;
+    }
+    rc = sensing_regressor_predict_spread(m->regressor, sensing_model_regressor_inputs(m, X, nv, R),
+                                          nv, Y, S, err);
+    free(R);
+    if (rc)
+        goto done;
+    rc = -1;
     for (size_t a = 0; a < nv; a++)
         sensing_model_fill_row(m, X + a * p, Y + a * k, S + a * k,
                                rows + which[a] * SENSING_PREDICTION_COLUMNS);
@@ -249,18 +259,30 @@ static const sensing_cv_row *worst_fold(const sensing_cv_row *rows, size_t n_row
     return w;
 }
 
+double sensing_cv_worst_ratio(const sensing_cv_row *rows, size_t n_rows, sensing_algorithm a)
+{
+    double worst = -INFINITY;
+    for (size_t i = 0; i < n_rows; i++) {
+        double q = rows[i].scores.tip_max_mm / rows[i].scores.tip_rmse_mm;
+        if (rows[i].algorithm == a && strcmp(rows[i].held_out, "all") && !(q <= worst))
+            worst = q; /* NaN is worst */
+    }
+    return worst;
+}
+
 void sensing_cv_ranking_print(FILE *out, const sensing_cv_row *rows, size_t n_rows,
                               sensing_algorithm selected)
 {
-    fprintf(out, "%-9s %16s %16s %16s  %s\n", "algorithm", "pooled tip mm", "worst tip mm",
-            "worst max mm", "worst held-out");
+    fprintf(out, "%-9s %16s %16s %16s %9s  %s\n", "algorithm", "pooled tip mm", "worst tip mm",
+            "worst max mm", "max/RMSE", "worst held-out");
     for (size_t i = 0; i < n_rows; i++) {
         if (strcmp(rows[i].held_out, "all"))
             continue;
         const sensing_cv_row *w = worst_fold(rows, n_rows, rows[i].algorithm);
-        fprintf(out, "%-9s %16.3f %16.3f %16.3f  %s%s\n", sensing_algorithm_name(rows[i].algorithm),
-                rows[i].scores.tip_rmse_mm, w ? w->scores.tip_rmse_mm : NAN,
-                rows[i].scores.tip_max_mm, w ? w->held_out : "-",
+        fprintf(out, "%-9s %16.3f %16.3f %16.3f %9.2f  %s%s\n",
+                sensing_algorithm_name(rows[i].algorithm), rows[i].scores.tip_rmse_mm,
+                w ? w->scores.tip_rmse_mm : NAN, rows[i].scores.tip_max_mm,
+                sensing_cv_worst_ratio(rows, n_rows, rows[i].algorithm), w ? w->held_out : "-",
                 rows[i].algorithm == selected ? "  <- saved" : "");
     }
 }

@@ -14,7 +14,7 @@
 
 
 static const char *const ALGORITHM_NAMES[SENSING_N_ALGORITHMS] = {
-    "ols", "ridge", "knn", "boosting", "forest", "observer"};
+    "ols", "ridge", "knn", "boosting", "forest", "observer", "model"};
 
 const char *sensing_algorithm_name(sensing_algorithm a)
 {
@@ -132,6 +132,8 @@ void sensing_column_moments(const double *A, size_t n, size_t p, double *mean, d
 static size_t term_count(const sensing_regressor *r)
 {
     size_t p = r->n_features;
+    if (r->p.algorithm == SENSING_MODEL)
+        return 0; /* the intercept alone: the mean residual */
     return r->p.algorithm == SENSING_RIDGE && r->p.poly_degree >= 2 ? p + p * (p + 1) / 2 : p;
 }
 
@@ -139,7 +141,7 @@ static size_t term_count(const sensing_regressor *r)
  * their squares and pairwise products. */
 static void row_terms(const sensing_regressor *r, const double *x, double *terms)
 {
-    size_t p = r->n_features, j = 0;
+    size_t p = r->n_terms ? r->n_features : 0, j = 0; /* model: no terms */
     for (size_t a = 0; a < p; a++)
         terms[j++] = (x[a] - r->x_mean[a]) / r->x_scale[a];
     if (j == r->n_terms)
@@ -159,10 +161,10 @@ static int fit_linear(sensing_regressor *r, const double *X, size_t n, const dou
     size_t m = r->n_terms, cols = m + 1;
     double lambda = r->p.algorithm == SENSING_RIDGE ? r->p.ridge_lambda * (double)n : 0.0;
     size_t rows = n + (lambda > 0.0 ? m : 0), ldb = rows > cols ? rows : cols;
-    double *T = malloc(n * m * sizeof *T), *A = calloc(rows * cols, sizeof *A),
+    double *T = malloc((n * m > 0 ? n * m : 1) * sizeof *T), *A = calloc(rows * cols, sizeof *A),
            *B = calloc(ldb * k, sizeof *B), *sv = malloc(cols * sizeof *sv);
-    r->t_mean = malloc(m * sizeof(double));
-    r->t_scale = malloc(m * sizeof(double));
+    r->t_mean = malloc((m ? m : 1) * sizeof(double));
+    r->t_scale = malloc((m ? m : 1) * sizeof(double));
     r->coef = malloc(cols * k * sizeof(double));
     int rc = -1;
     if (!T || !A || !B || !sv || !r->t_mean || !r->t_scale || !r->coef) {
@@ -200,7 +202,7 @@ done:
 static void predict_linear(const sensing_regressor *r, const double *X, size_t n, double *Y)
 {
     size_t p = r->n_features, k = r->n_outputs, m = r->n_terms;
-    double *terms = malloc(m * sizeof *terms);
+    double *terms = malloc((m ? m : 1) * sizeof *terms);
     for (size_t i = 0; i < n; i++) {
         row_terms(r, X + i * p, terms);
         for (size_t o = 0; o < k; o++) {

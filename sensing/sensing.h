@@ -132,8 +132,9 @@ void sensing_features_free(sensing_features *f);
 /* Physics-informed features (issue 16): the hybrid SMA + dynamic Cosserat
  * model of actuator `a` (model_unimorph_simulate, beam actuators) driven by
  * each frame's measured current (feature 0), pre-rolled 5 s at the first
- * frame's current as `smalab run` does, without a fabrication bend (the rest
- * shape is left to the learned residual). Appended to `f` in this order:
+ * frame's current as `smalab run` does, with the fabrication moment
+ * `moment_fab_Nm` (2.26; a trained model's, fitted to its training recordings'
+ * rest frames; 0: a straight strip). Appended to `f` in this order:
  *   model:tip_x_mm, model:tip_y_mm, model:tip_angle_deg (the model's tip),
  *   model:temperature_C, model:stress_MPa, model:martensite_fraction (its wire),
  *   model:R_ohm (its R_total), R_tot/model:R (measured over modelled resistance).
@@ -144,7 +145,7 @@ void sensing_features_free(sensing_features *f);
 enum { SENSING_N_PHYSICS = 8 };
 extern const char *const SENSING_PHYSICS_NAMES[SENSING_N_PHYSICS];
 int sensing_features_add_physics(sensing_features *f, const core_actuator *a, double ambient_C,
-                                 const char *source, core_error *err);
+                                 double moment_fab_Nm, const char *source, core_error *err);
 
 /* Tracked markers per frame (markers.csv), and the tip targets derived from
  * them: tip = the last marker (farthest from the clamp), tip angle = direction of
@@ -172,10 +173,12 @@ typedef enum sensing_algorithm {
     SENSING_FOREST = 4,   /* random forest (XGBoost, num_parallel_tree, one round) */
     SENSING_OBSERVER = 5, /* no regressor: the hybrid model's state corrected from R_tot by
                              an extended Kalman filter (hybrid models only; observer.c) */
-    SENSING_N_ALGORITHMS = 6
+    SENSING_MODEL = 6,    /* the hybrid model alone: its tip plus the training residual's
+                             mean (a least-squares fit of an intercept; hybrid models only) */
+    SENSING_N_ALGORITHMS = 7
 } sensing_algorithm;
 
-/* "ols", "ridge", "knn", "boosting", "forest", "observer". */
+/* "ols", "ridge", "knn", "boosting", "forest", "observer", "model". */
 const char *sensing_algorithm_name(sensing_algorithm a);
 /* Parses a name as above; -1 when unknown. */
 int sensing_algorithm_parse(const char *name);
@@ -323,15 +326,34 @@ typedef struct sensing_train_options {
                                  state (tip, T, xi; least squares, refitted per fold) */
     const char *actuator_file;/* the file `actuator` was loaded from (copied into the
                                  saved model as actuator.yaml) */
+    size_t n_fold_actuators;  /* per-fold actuators, e.g. fitted by `smalab fit` to each
+                                 fold's training recordings only: the fold that holds out
+                                 group fold_groups[i] runs the physics of fold_actuators[i];
+                                 the other folds and the refit on every recording run
+                                 `actuator` (borrowed arrays; 0: none) */
+    const char *const *fold_groups;
+    const core_actuator *const *fold_actuators;
+    int physics_fitted;       /* 1: the actuators are fitted to the recordings (`sensing
+                                 train --fit`): the model also carries the fabrication bend
+                                 fitted to each fold's training rest frames, and the
+                                 regressors learn its tip residual from the model's state
+                                 alone (the physics features; no linear calibration) */
     double ambient_C;         /* the model's ambient temperature (21) */
     int select_pooled;        /* 1: save the algorithm of lowest pooled tip RMSE; 0
-                                 (default): the lowest worst held-out-waveform tip RMSE */
+                                 (default): the lowest worst held-out-waveform tip RMSE
+                                 among the algorithms without outlier frames (on every
+                                 held-out waveform the largest frame error within
+                                 SENSING_OUTLIER_RATIO x its RMSE), else among all */
     int select_max;           /* 1: save the algorithm of lowest worst held-out max frame
                                  tip error (the minimax choice, for control; overrides
                                  select_pooled) */
 } sensing_train_options;
 
 void sensing_train_defaults(sensing_train_options *o);
+
+/* The default selection's outlier rule: a held-out waveform whose largest
+ * frame tip error exceeds this many times its tip RMSE (issue 16's goal). */
+#define SENSING_OUTLIER_RATIO 4.0
 
 /* One line of the comparison table: `algorithm` tested on the recordings of
  * waveform `held_out` after training on all the others ("all" = mean over folds). */
@@ -428,9 +450,12 @@ const core_actuator *sensing_model_actuator(const sensing_model *m);
 int sensing_cv_table_write(const char *path, const sensing_cv_row *rows, size_t n_rows,
                            core_error *err);
 void sensing_cv_table_print(FILE *out, const sensing_cv_row *rows, size_t n_rows);
+/* The largest ratio, over the held-out waveforms, of algorithm a's largest
+ * frame tip error to its tip RMSE (NaN-safe: NaN is worst; -inf without rows). */
+double sensing_cv_worst_ratio(const sensing_cv_row *rows, size_t n_rows, sensing_algorithm a);
 /* The ranking behind model selection: per algorithm its pooled tip RMSE
- * (every held-out frame), its worst held-out waveform's and the largest
- * held-out frame error, marking `selected`. */
+ * (every held-out frame), its worst held-out waveform's, the largest
+ * held-out frame error and the worst max / RMSE ratio, marking `selected`. */
 void sensing_cv_ranking_print(FILE *out, const sensing_cv_row *rows, size_t n_rows,
                               sensing_algorithm selected);
 

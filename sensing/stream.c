@@ -36,6 +36,15 @@ static int column_of(const char *const *names, size_t n, const char *name)
     return -1;
 }
 
+/* The hybrid model's physics, open loop, as sensing_features_add_physics runs it. */
+static sensing_physics_stream *physics_stream(const sensing_model *m, core_error *err)
+{
+    sensing_observer_params open;
+    memset(&open, 0, sizeof open);
+    open.moment_fab_Nm = m->moment_fab_Nm;
+    return sensing_physics_stream_create(&m->actuator, m->ambient_C, &open, NULL, 0, err);
+}
+
 sensing_stream *sensing_stream_create(const sensing_model *m, const char *const *columns,
                                       size_t n_columns, core_error *err)
 {
@@ -58,8 +67,7 @@ sensing_stream *sensing_stream_create(const sensing_model *m, const char *const 
         return NULL;
     }
     if (m->algorithm == SENSING_OBSERVER ? !(s->os = sensing_observer_stream_create(m, err))
-        : m->physics && !(s->ps = sensing_physics_stream_create(&m->actuator, m->ambient_C, NULL,
-                                                                 NULL, 0, err))) {
+        : m->physics && !(s->ps = physics_stream(m, err))) {
         sensing_stream_destroy(s);
         return NULL;
     }
@@ -226,7 +234,7 @@ int sensing_stream_push(sensing_stream *s, const double *values, double *row, co
         return core_error_set(err, CORE_EXIT_FAILURE, "sensing: %zu outputs", k);
     /* No ensemble spread here: the forest's would cost a predictor call per
      * tree (~1 ms a sample); tip_sigma_mm is then the held-out floor. */
-    if (sensing_regressor_predict(m->regressor, x, 1, y, err))
+    if (sensing_regressor_predict(m->regressor, x + m->reg_first, 1, y, err))
         return -1;
     for (size_t o = 0; o < k; o++)
         sp[o] = NAN;

@@ -150,8 +150,8 @@ static int fit_and_score(sensing_model *m, const dataset *d, const size_t *train
         return -1;
     }
     k = sensing_model_n_outputs(m);
-    double *X = malloc(n * p * sizeof *X), *Y = malloc(n * k * sizeof *Y);
     size_t nt = n_test ? n_test : 1;
+    double *X = malloc((n > nt ? n : nt) * p * sizeof *X), *Y = malloc(n * k * sizeof *Y);
     double *Xt = malloc(nt * p * sizeof *Xt), *Yt = malloc(nt * k * sizeof *Yt);
     double *cfg = malloc(2 * d->n_markers * sizeof *cfg);
     int rc = -1;
@@ -159,8 +159,9 @@ static int fit_and_score(sensing_model *m, const dataset *d, const size_t *train
         core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
         goto done;
     }
+    size_t pr = p - m->reg_first; /* the regressor's inputs */
     for (size_t a = 0; a < n; a++) {
-        memcpy(X + a * p, d->X + rows[a] * p, p * sizeof *X);
+        memcpy(X + a * pr, d->X + rows[a] * p + m->reg_first, pr * sizeof *X);
         encode_targets(m, d, rows[a], Y + a * k);
     }
     sensing_regressor_params params;
@@ -168,11 +169,13 @@ static int fit_and_score(sensing_model *m, const dataset *d, const size_t *train
     params.seed = m->options.seed;
     sensing_regressor_destroy(m->regressor);
     m->regressor = sensing_regressor_create(&params, err);
-    if (!m->regressor || sensing_regressor_fit(m->regressor, X, n, p, Y, k, err))
+    if (!m->regressor || sensing_regressor_fit(m->regressor, X, n, pr, Y, k, err))
         goto done;
     for (size_t a = 0; a < n_test; a++)
         memcpy(Xt + a * p, d->X + test[a] * p, p * sizeof *Xt);
-    if (n_test && sensing_regressor_predict(m->regressor, Xt, n_test, Yt, err))
+    if (n_test && sensing_regressor_predict(m->regressor,
+                                            sensing_model_regressor_inputs(m, Xt, n_test, X),
+                                            n_test, Yt, err))
         goto done;
     for (size_t a = 0; a < n_test; a++) {
         sensing_model_restore_tip(m, Xt + a * p, Yt + a * k);
@@ -202,9 +205,62 @@ static int model_copy_columns(sensing_model *m, const dataset *d, core_error *er
     return 0;
 }
 
-static int cross_validate(sensing_model *m, const dataset *d, sensing_cv_row *rows,
-                          size_t *n_rows, double *pooled_tip, double *worst_tip,
-                          core_error *err)
+/* The physics of one cross-validation fold: its actuator and fabrication
+ * moment, from its training recordings only. */
+typedef struct fold_physics {
+    const core_actuator *a;
+    double moment_fab_Nm;
+} fold_physics;
+
+static const core_actuator *fold_actuator(const sensing_train_options *o, const char *group)
+{
+    for (size_t i = 0; i < o->n_fold_actuators; i++)
+        if (!strcmp(o->fold_groups[i], group))
+            return o->fold_actuators[i];
+    return o->actuator;
+}
+
+/* folds[g] for the fold holding out group g, folds[n_groups] for the refit
+ * on every recording: the actuator and M_fab of the training recordings'
+ * rest frames under it. */
+static int prepare_folds(const sensing_model *m, const dataset *d,
+                         const sensing_recording_ref *recs, size_t n_recs,
+                         const sensing_train_options *o, fold_physics *folds, core_error *err)
+{
+    for (size_t g = 0; g <= d->n_groups; g++) {
+        folds[g].a = g < d->n_groups ? fold_actuator(o, d->groups[g]) : o->actuator;
+        folds[g].moment_fab_Nm = 0.0;
+    }
+    if (!m->physics || !o->physics_fitted)
+        return 0; /* the fabrication bend is left to the residual */
+    sensing_observer_data *data = calloc(n_recs, sizeof *data);
+    unsigned char *use = calloc(n_recs, 1);
+    int *group = calloc(n_recs, sizeof *group);
+    int rc = !data || !use || !group
+                 ? core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory") : 0;
+    for (size_t i = 0; !rc && i < n_recs; i++) {
+        char label[NAME_SIZE];
+        sensing_recording_group(&recs[i], label, sizeof label);
+        for (size_t g = 0; g < d->n_groups; g++)
+            if (!strcmp(d->groups[g], label))
+                group[i] = (int)g;
+        rc = sensing_observer_data_read(&recs[i], m->total, &data[i], err);
+    }
+    for (size_t g = 0; !rc && g <= d->n_groups; g++) {
+        for (size_t i = 0; i < n_recs; i++)
+            use[i] = g == d->n_groups || group[i] != (int)g;
+        rc = sensing_rest_moment(folds[g].a, o->ambient_C, data, n_recs, use,
+                                 &folds[g].moment_fab_Nm, err);
+    }
+    for (size_t i = 0; data && i < n_recs; i++)
+        sensing_observer_data_free(&data[i]);
+    free(data), free(use), free(group);
+    return rc;
+}
+
+static int cross_validate(sensing_model *m, dataset *d, const fold_physics *folds,
+                          sensing_cv_row *rows, size_t *n_rows, double *pooled_tip,
+                          double *worst_tip, core_error *err)
 {
     size_t *train = malloc(d->n * sizeof *train), *test = malloc(d->n * sizeof *test);
     if (!train || !test) {
@@ -217,7 +273,10 @@ static int cross_validate(sensing_model *m, const dataset *d, sensing_cv_row *ro
         size_t n_train, n_test;
         sensing_grouped_split(d->group, d->n, (int)g, train, &n_train, test, &n_test);
         score_sums fold = {0};
-        rc = fit_and_score(m, d, train, n_train, test, n_test, &fold, err);
+        if (m->physics)
+            rc = sensing_dataset_physics(d, folds[g].a, folds[g].moment_fab_Nm, err);
+        if (!rc)
+            rc = fit_and_score(m, d, train, n_train, test, n_test, &fold, err);
         if (rc) {
             core_error_prefix(err, "%s, held-out %s: ", sensing_algorithm_name(m->algorithm),
                               d->groups[g]);
@@ -310,6 +369,8 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
     sensing_model *m = calloc(1, sizeof *m);
     size_t *frames = calloc(n_recs ? n_recs : 1, sizeof *frames);
     sensing_cv_row *rows = NULL;
+    fold_physics *folds = NULL;
+    const core_actuator **fold_a = NULL;
     size_t n_rows = 0;
     *rows_out = NULL;
     *n_rows_out = 0;
@@ -337,37 +398,49 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
     if (model_copy_columns(m, &d, err) || model_keep_recordings(m, recs, n_recs, frames) ||
         model_keep_physics(m, o, err))
         goto fail;
+    m->reg_first = m->physics && o->physics_fitted ? d.phys_first : 0;
     rows = calloc(SENSING_N_ALGORITHMS * (d.n_groups + 1), sizeof *rows);
-    if (!rows)
+    folds = calloc(d.n_groups + 1, sizeof *folds);
+    fold_a = calloc(d.n_groups + 1, sizeof *fold_a);
+    if (!rows || !folds || !fold_a || prepare_folds(m, &d, recs, n_recs, o, folds, err))
         goto fail;
+    for (size_t g = 0; g <= d.n_groups; g++)
+        fold_a[g] = folds[g].a;
     unsigned mask = o->algorithms ? o->algorithms : (1u << SENSING_N_ALGORITHMS) - 1;
     double best = INFINITY;
-    int best_a = -1;
+    int best_a = -1, best_outliers = 1;
     for (int a = 0; a < SENSING_N_ALGORITHMS; a++) {
         if (!(mask & (1u << a)))
             continue;
         m->algorithm = (sensing_algorithm)a;
         double pooled = INFINITY, worst = -INFINITY, worst_max = -INFINITY;
-        if (a == SENSING_OBSERVER && !m->physics) {
+        if ((a == SENSING_OBSERVER || a == SENSING_MODEL) && !m->physics) {
             if (!o->algorithms)
                 continue; /* the default set: only for hybrid models */
-            core_error_set(err, CORE_EXIT_USAGE, "sensing train: the observer needs the hybrid "
-                           "model (--physics on with a beam actuator)");
+            core_error_set(err, CORE_EXIT_USAGE, "sensing train: the %s needs the hybrid "
+                           "model (--physics on with a beam actuator)",
+                           sensing_algorithm_name((sensing_algorithm)a));
             goto fail;
         }
         size_t first_row = n_rows;
         if (a == SENSING_OBSERVER
-                ? sensing_observer_cross_validate(m, recs, n_recs, d.groups, d.n_groups, rows,
-                                                  &n_rows, &pooled, &worst, err)
-                : cross_validate(m, &d, rows, &n_rows, &pooled, &worst, err))
+                ? sensing_observer_cross_validate(m, recs, n_recs, d.groups, d.n_groups, fold_a,
+                                                  rows, &n_rows, &pooled, &worst, err)
+                : cross_validate(m, &d, folds, rows, &n_rows, &pooled, &worst, err))
             goto fail;
         for (size_t r = first_row; r < n_rows; r++)
             if (!(rows[r].scores.tip_max_mm <= worst_max))
                 worst_max = rows[r].scores.tip_max_mm; /* NaN is worst */
         double tip = o->select_max ? worst_max : o->select_pooled ? pooled : worst;
-        if (tip < best) {
+        /* worst: an algorithm with outlier frames on a held-out waveform ranks after
+         * every one without */
+        int outliers = !o->select_max && !o->select_pooled &&
+                       !(sensing_cv_worst_ratio(rows + first_row, n_rows - first_row,
+                                                (sensing_algorithm)a) <= SENSING_OUTLIER_RATIO);
+        if (best_a < 0 || outliers < best_outliers || (outliers == best_outliers && tip < best)) {
             best = tip;
             best_a = a;
+            best_outliers = outliers;
         }
     }
     if (best_a < 0) {
@@ -381,12 +454,14 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
         goto fail;
     for (size_t i = 0; i < d.n; i++)
         all[i] = i;
-    int rc = 0;
-    if (m->algorithm == SENSING_OBSERVER) { /* refitted in its cross-validation */
+    m->moment_fab_Nm = folds[d.n_groups].moment_fab_Nm;
+    int rc = m->physics ? sensing_dataset_physics(&d, folds[d.n_groups].a, m->moment_fab_Nm, err)
+                        : 0;
+    if (!rc && m->algorithm == SENSING_OBSERVER) { /* refitted in its cross-validation */
         sensing_regressor_destroy(m->regressor);
         m->regressor = NULL;
         rc = fit_components(m, &d, all, d.n, err); /* the saved targets' layout */
-    } else {
+    } else if (!rc) {
         rc = fit_and_score(m, &d, all, d.n, NULL, 0, NULL, err);
     }
     free(all);
@@ -400,12 +475,12 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
     *rows_out = rows;
     *n_rows_out = n_rows;
     sensing_dataset_free(&d);
-    free(frames);
+    free(frames), free(folds), free(fold_a);
     return m;
 fail:
     if (!err || !err->status)
         core_error_set(err, CORE_EXIT_FAILURE, "sensing: out of memory");
-    free(rows);
+    free(rows), free(folds), free(fold_a);
     free(frames);
     sensing_dataset_free(&d);
     sensing_model_destroy(m);

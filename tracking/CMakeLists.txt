@@ -5,6 +5,6 @@ add_library(smalab_tracking STATIC blob.c track.c track_detect.c track_chain.c t
             rest.c beam_frame.c apriltag_scale.c write.c cv_shim.cpp)
 target_include_directories(smalab_tracking PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(smalab_tracking PUBLIC smalab_core
-                      PRIVATE apriltag::apriltag PkgConfig::LAPACKE PkgConfig::CJSON ${MATH_LIBRARY}
+                      PRIVATE apriltag::apriltag apriltag::apriltag-utils PkgConfig::LAPACKE PkgConfig::CJSON ${MATH_LIBRARY}
                       ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY})
 target_include_directories(smalab_tracking PRIVATE ${OPENCV_INCLUDE_DIR})

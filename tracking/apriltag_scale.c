@@ -10,6 +10,7 @@
 
 #include <lapacke.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 typedef struct family_entry {
@@ -65,16 +66,38 @@ int trk_homography_invert(const double H[9], double Hi[9])
     return 0;
 }
 
-/* Bilinear sample at (x, y) px; -1 outside. */
-static double sample(const trk_image *im, double x, double y)
+/* The black-to-white edge crossed by the line through (bx, by) along the
+ * unit normal (nx, ny) (pointing to the white), within `half` px either
+ * side: its offset along the normal by the area of the normalised profile
+ * (the position of the step with the same area): unbiased for any
+ * symmetric blur, wherever the edge falls within a pixel. Not clipped:
+ * clipping the noise would bias it. -1 when the profile leaves the image
+ * or shows no edge. */
+static int edge_crossing(const trk_image *im, double bx, double by, double nx, double ny,
+                         double half, double *d_cross)
 {
-    int x0 = (int)floor(x), y0 = (int)floor(y);
-    if (x0 < 0 || y0 < 0 || x0 + 1 >= im->width || y0 + 1 >= im->height)
+    /* Black and white levels: the profile's outer quarters. */
+    double black = 0, white = 0, prof[64];
+    int np = 0;
+    for (double d = -half; d < half - 1e-9 && np < 64; d += 0.25) {
+        prof[np] = trk_image_sample(im, bx + (d + 0.125) * nx, by + (d + 0.125) * ny);
+        if (prof[np++] < 0)
+            return -1;
+    }
+    int quarter = np / 4;
+    if (quarter < 1)
         return -1;
-    double fx = x - x0, fy = y - y0;
-    const uint8_t *r0 = im->pix + (size_t)y0 * im->stride, *r1 = r0 + im->stride;
-    return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) +
-           fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+    for (int i = 0; i < quarter; i++) {
+        black += prof[i] / quarter;
+        white += prof[np - 1 - i] / quarter;
+    }
+    if (white - black < 20)
+        return -1;
+    double area = 0;
+    for (int i = 0; i < np; i++)
+        area += 0.25 * (prof[i] - black) / (white - black);
+    *d_cross = -half + 0.25 * np - area;
+    return 0;
 }
 
 /* Refines the black square's corners to the image's edges: each edge is
@@ -105,32 +128,9 @@ static int refine_corners(const trk_image *im, double corners[4][2], int cells)
         double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
         int n = 0;
         for (double sa = 0.15 * L; sa <= 0.85 * L; sa += 1.0) {
-            double bx = p[0] + sa * tx, by = p[1] + sa * ty;
-            /* Black and white levels: the profile's outer quarters. */
-            double black = 0, white = 0, prof[64];
-            int np = 0, ok = 1;
-            for (double d = -half_cell; d < half_cell - 1e-9 && np < 64; d += 0.25) {
-                prof[np] = sample(im, bx + (d + 0.125) * nx, by + (d + 0.125) * ny);
-                ok &= prof[np] >= 0;
-                np++;
-            }
-            int quarter = np / 4;
-            if (!ok || quarter < 1)
+            double bx = p[0] + sa * tx, by = p[1] + sa * ty, d_cross;
+            if (edge_crossing(im, bx, by, nx, ny, half_cell, &d_cross))
                 continue;
-            for (int i = 0; i < quarter; i++) {
-                black += prof[i] / quarter;
-                white += prof[np - 1 - i] / quarter;
-            }
-            if (white - black < 20)
-                continue;
-            /* The edge by the area of the normalised profile (the position
-             * of the step with the same area): unbiased for any symmetric
-             * blur, wherever the edge falls within a pixel. Not clipped:
-             * clipping the noise would bias it. */
-            double area = 0;
-            for (int i = 0; i < np; i++)
-                area += 0.25 * (prof[i] - black) / (white - black);
-            double d_cross = -half_cell + 0.25 * np - area;
             double x = bx + d_cross * nx, y = by + d_cross * ny;
             sx += x;
             sy += y;
@@ -163,6 +163,154 @@ static int refine_corners(const trk_image *im, double corners[4][2], int cells)
     }
     memcpy(corners, refined, sizeof refined);
     return 0;
+}
+
+static int cmp_abs(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+/* Least squares for the similarity px = [a -b; b a] cell + t, from rows
+ * r . (a, b, tx, ty) = rhs; rows with use[k] == 0 left out. */
+static int solve_similarity(const double (*rows)[5], const unsigned char *use, size_t n,
+                            double th[4])
+{
+    double A[16] = {0}, b[4] = {0};
+    size_t m = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!use[k])
+            continue;
+        for (int i = 0; i < 4; i++) {
+            for (int j = 0; j < 4; j++)
+                A[4 * i + j] += rows[k][i] * rows[k][j];
+            b[i] += rows[k][i] * rows[k][4];
+        }
+        m++;
+    }
+    if (m < 16 || LAPACKE_dposv(LAPACK_ROW_MAJOR, 'U', 4, 1, A, 4, b, 1) != 0)
+        return -1;
+    memcpy(th, b, sizeof b);
+    return 0;
+}
+
+#define GRID_MAX_ROWS 4096
+
+/* The tag's whole cell grid, seen square-on: every boundary between two
+ * cells of different colour (the black border's outer and inner edges and
+ * the data cells', known from the decoded code), located along its normal
+ * about every pixel of its middle 60 %, and one similarity (scale,
+ * rotation, shift) fitted through all of them, points beyond 3 sigma
+ * (MAD) left out. Four outer edges are a few hundred samples that an H.264
+ * block or two can shift together (a column of pixels dimmed beside one
+ * edge moved a corner 0.37 px, the scale 0.17 %); the grid's hundreds of
+ * cell edges average such blocks out. Replaces the corners and sets
+ * `*cell_px` (px per cell); -1 when it cannot (keep the corners). */
+static int fit_tag_grid(const trk_image *im, apriltag_family_t *tf, int id, double corners[4][2],
+                        double *cell_px)
+{
+    image_u8_t *code = apriltag_to_image(tf, id);
+    if (!code)
+        return -1;
+    int total = tf->total_width, border = tf->width_at_border, off = (total - border) / 2;
+    const double cell_uv[4][2] = {{off, off + border}, {off + border, off + border},
+                                  {off + border, off}, {off, off}};
+    /* The starting similarity: from the four corners (centred least squares). */
+    double mu[2] = {0}, mp[2] = {0}, su = 0, sa = 0, sb = 0;
+    for (int c = 0; c < 4; c++)
+        for (int i = 0; i < 2; i++) {
+            mu[i] += 0.25 * cell_uv[c][i];
+            mp[i] += 0.25 * corners[c][i];
+        }
+    for (int c = 0; c < 4; c++) {
+        double ux = cell_uv[c][0] - mu[0], uy = cell_uv[c][1] - mu[1];
+        double px = corners[c][0] - mp[0], py = corners[c][1] - mp[1];
+        su += ux * ux + uy * uy;
+        sa += ux * px + uy * py;
+        sb += ux * py - uy * px;
+    }
+    double th[4] = {sa / su, sb / su, 0, 0};
+    th[2] = mp[0] - (th[0] * mu[0] - th[1] * mu[1]);
+    th[3] = mp[1] - (th[1] * mu[0] + th[0] * mu[1]);
+    double (*rows)[5] = malloc(GRID_MAX_ROWS * sizeof *rows);
+    unsigned char *use = malloc(GRID_MAX_ROWS);
+    int rc = -1;
+    if (!rows || !use)
+        goto done;
+    for (int c = 0; c < 4; c++) { /* a mirrored view or not this square */
+        double x = th[0] * cell_uv[c][0] - th[1] * cell_uv[c][1] + th[2];
+        double y = th[1] * cell_uv[c][0] + th[0] * cell_uv[c][1] + th[3];
+        if (hypot(x - corners[c][0], y - corners[c][1]) > 1.0)
+            goto done;
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        double s = hypot(th[0], th[1]);
+        double half = fmin(fmax(0.4 * s, 1.5), 8.0);
+        int per_edge = (int)fmax(2, floor(0.6 * s));
+        size_t n = 0;
+        /* dir 0: the boundary u = i between cells (i-1, v) and (i, v); 1: v = i. */
+        for (int dir = 0; dir < 2; dir++)
+            for (int i = 1; i < total; i++)
+                for (int k = 0; k < total; k++) {
+                    int u0 = dir ? k : i - 1, v0 = dir ? i - 1 : k;
+                    int u1 = dir ? k : i, v1 = dir ? i : k;
+                    int w0 = code->buf[v0 * code->stride + u0] > 127;
+                    int w1 = code->buf[v1 * code->stride + u1] > 127;
+                    if (w0 == w1)
+                        continue;
+                    /* unit normal in px towards the white cell */
+                    double gx = dir ? -th[1] : th[0], gy = dir ? th[0] : th[1];
+                    double nx = (w1 ? 1 : -1) * gx / s, ny = (w1 ? 1 : -1) * gy / s;
+                    for (int q = 0; q < per_edge && n < GRID_MAX_ROWS; q++) {
+                        double along = k + 0.2 + 0.6 * (q + 0.5) / per_edge;
+                        double ux = dir ? along : i, uy = dir ? i : along;
+                        double bx = th[0] * ux - th[1] * uy + th[2];
+                        double by = th[1] * ux + th[0] * uy + th[3], d;
+                        if (edge_crossing(im, bx, by, nx, ny, half, &d))
+                            continue;
+                        double r[5] = {nx * ux + ny * uy, ny * ux - nx * uy, nx, ny,
+                                       nx * (bx + d * nx) + ny * (by + d * ny)};
+                        memcpy(rows[n], r, sizeof r);
+                        use[n++] = 1;
+                    }
+                }
+        for (int robust = 0; robust < 3; robust++) {
+            if (solve_similarity((const double(*)[5])rows, use, n, th))
+                goto done;
+            /* residuals' MAD over the kept rows (a histogram-free selection:
+             * the median of |res| by sorting a copy) */
+            double *res = malloc(n * sizeof *res);
+            size_t m = 0;
+            if (!res)
+                goto done;
+            for (size_t k = 0; k < n; k++)
+                if (use[k])
+                    res[m++] = fabs(rows[k][0] * th[0] + rows[k][1] * th[1] +
+                                    rows[k][2] * th[2] + rows[k][3] * th[3] - rows[k][4]);
+            qsort(res, m, sizeof *res, cmp_abs);
+            double limit = fmax(3 * 1.4826 * res[m / 2], 0.05);
+            free(res);
+            for (size_t k = 0; k < n; k++)
+                use[k] = fabs(rows[k][0] * th[0] + rows[k][1] * th[1] + rows[k][2] * th[2] +
+                              rows[k][3] * th[3] - rows[k][4]) <= limit;
+        }
+        if (solve_similarity((const double(*)[5])rows, use, n, th))
+            goto done;
+    }
+    double refined[4][2];
+    for (int c = 0; c < 4; c++) {
+        refined[c][0] = th[0] * cell_uv[c][0] - th[1] * cell_uv[c][1] + th[2];
+        refined[c][1] = th[1] * cell_uv[c][0] + th[0] * cell_uv[c][1] + th[3];
+        if (hypot(refined[c][0] - corners[c][0], refined[c][1] - corners[c][1]) > 1.0)
+            goto done; /* not the same square: keep the corners */
+    }
+    memcpy(corners, refined, sizeof refined);
+    *cell_px = hypot(th[0], th[1]);
+    rc = 0;
+done:
+    free(rows);
+    free(use);
+    image_u8_destroy(code);
+    return rc;
 }
 
 /* The homography image px -> plane mm through four corner pairs (DLT with
@@ -245,9 +393,13 @@ int trk_find_apriltag(const trk_image *im, const char *family, int id, double si
         double edge = edge_sum / 4;
         *perspective = (edge_max - edge_min) / edge > 0.02 || fabs(d0 - d1) / (d0 + d1) > 0.01;
         if (!*perspective) {
-            /* Seen square-on: a plain scale, from all four edges. A full
-             * homography would extrapolate the corners' noise into a
-             * perspective that is not there, far from the tag. */
+            /* Seen square-on: a plain scale, from the whole cell grid (else
+             * from all four edges). A full homography would extrapolate the
+             * corners' noise into a perspective that is not there, far from
+             * the tag. */
+            double cell_px;
+            if (fit_tag_grid(im, tf, id, corners_px, &cell_px) == 0)
+                edge = cell_px * tf->width_at_border;
             double m = size_mm / edge;
             double Hs[9] = {m, 0, 0, 0, m, 0, 0, 0, 1};
             memcpy(H_img_to_mm, Hs, sizeof Hs);

@@ -59,6 +59,17 @@ int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int th
     return n;
 }
 
+double trk_image_sample(const trk_image *im, double x, double y)
+{
+    int x0 = (int)floor(x), y0 = (int)floor(y);
+    if (x0 < 0 || y0 < 0 || x0 + 1 >= im->width || y0 + 1 >= im->height)
+        return -1;
+    double fx = x - x0, fy = y - y0;
+    const uint8_t *r0 = im->pix + (size_t)y0 * im->stride, *r1 = r0 + im->stride;
+    return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) +
+           fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+}
+
 /* The k-th smallest (from 0) of the values counted in hist[0..n_bins). */
 static int ranked(const unsigned *hist, int n_bins, size_t k)
 {
@@ -223,6 +234,139 @@ static int centroid_with_sigma(const trk_image *im, double x, double y, double r
     return sys2 > fmax(4 * var, 0.05 * 0.05); /* 1: the surroundings pull it */
 }
 
+/* Marker edges along rays (the pulled case): the radius along each of
+ * EDGE_RAYS directions where the profile crosses half-way between the
+ * spot's inside and what lies just outside it on that ray, and a circle
+ * fitted through those edge points. A marker covers what lies behind it,
+ * so a lit clamp face, a bevel or the beam beside it only changes the
+ * level outside the edge on its own rays: each ray's own half level keeps
+ * the edge where it is, where a window centroid weighs that light in
+ * (measured: the clamp marker of unimorph-curl, 0.3 mm/px, -0.23 px in x
+ * with the upper-part centroid; see trk_refine_centroid). */
+#define EDGE_RAYS 32
+#define EDGE_STEP 0.25
+
+/* The edge radius along direction (ux, uy) from (cx, cy); -1 when the ray
+ * shows no edge (no fall from the inside, or it reaches another centre). */
+static double ray_edge(const trk_image *im, double cx, double cy, double ux, double uy,
+                       double radius_px, const double *others, size_t n_others)
+{
+    double r_lo = 0.35 * radius_px, r_in = 0.6 * radius_px, r_hi = radius_px + 1.5;
+    double prof[64];
+    int np = 0, n_in = 0;
+    double inside = 0, lowest = INFINITY;
+    for (double r = r_lo; r <= r_hi + 1e-9 && np < 64; r += EDGE_STEP) {
+        double v = trk_image_sample(im, cx + r * ux, cy + r * uy);
+        if (v < 0)
+            return -1;
+        prof[np++] = v;
+        if (r <= r_in) {
+            inside += v;
+            n_in++;
+        } else if (v < lowest)
+            lowest = v;
+    }
+    if (n_others && nearer_to_other(cx + r_hi * ux, cy + r_hi * uy, cx, cy, others, n_others))
+        return -1;
+    inside /= n_in;
+    double level = 0.5 * (inside + lowest), r_cross = -1;
+    for (int pass = 0; pass < 2; pass++) {
+        r_cross = -1;
+        for (int i = n_in; i < np; i++)
+            if (prof[i] < level && prof[i - 1] >= level) {
+                double f = (prof[i - 1] - level) / (prof[i - 1] - prof[i]);
+                r_cross = r_lo + (i - 1 + f) * EDGE_STEP;
+                break;
+            }
+        if (r_cross < 0 || pass)
+            break;
+        /* What lies just outside this ray's edge sets its half level. */
+        double outside = trk_image_sample(im, cx + (r_cross + 1.0) * ux, cy + (r_cross + 1.0) * uy);
+        if (outside < 0 || inside - outside < 0.25 * (inside - lowest))
+            return -1;
+        level = 0.5 * (inside + outside);
+    }
+    return r_cross;
+}
+
+/* Circle r_k = R + dx cos t_k + dy sin t_k through the rays' edges (least
+ * squares, rays more than 0.75 px from the median radius left out),
+ * re-centred until it settles. 0 with the centre and its 1-sigma. */
+static int edge_fit(const trk_image *im, double x, double y, double radius_px,
+                    const double *others, size_t n_others, double *out_x, double *out_y,
+                    double *sigma)
+{
+    double cx = x, cy = y, r[EDGE_RAYS], sorted[EDGE_RAYS];
+    for (int iter = 0; iter < 6; iter++) {
+        int n = 0;
+        for (int k = 0; k < EDGE_RAYS; k++) {
+            double t = 2 * M_PI * k / EDGE_RAYS;
+            r[k] = ray_edge(im, cx, cy, cos(t), sin(t), radius_px, others, n_others);
+            if (r[k] > 0)
+                sorted[n++] = r[k];
+        }
+        if (n < EDGE_RAYS * 3 / 4)
+            return -1;
+        for (int i = 1; i < n; i++) /* insertion sort: 32 values */
+            for (int j = i; j > 0 && sorted[j] < sorted[j - 1]; j--) {
+                double tmp = sorted[j];
+                sorted[j] = sorted[j - 1];
+                sorted[j - 1] = tmp;
+            }
+        double median = sorted[n / 2];
+        double A[3][3] = {{0}}, b[3] = {0};
+        int used = 0;
+        for (int k = 0; k < EDGE_RAYS; k++) {
+            if (r[k] <= 0 || fabs(r[k] - median) > 0.75)
+                continue;
+            double t = 2 * M_PI * k / EDGE_RAYS, a[3] = {1, cos(t), sin(t)};
+            for (int i = 0; i < 3; i++) {
+                for (int j = 0; j < 3; j++)
+                    A[i][j] += a[i] * a[j];
+                b[i] += a[i] * r[k];
+            }
+            used++;
+        }
+        if (used < EDGE_RAYS * 3 / 4)
+            return -1;
+        /* Cramer's rule on the 3 x 3 normal equations. */
+        double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+                     A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                     A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+        if (fabs(det) < 1e-9)
+            return -1;
+        double p[3];
+        for (int c = 0; c < 3; c++) {
+            double M[3][3];
+            memcpy(M, A, sizeof M);
+            for (int i = 0; i < 3; i++)
+                M[i][c] = b[i];
+            p[c] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+                    M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+                    M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+        }
+        cx += p[1];
+        cy += p[2];
+        if (fabs(cx - x) > radius_px || fabs(cy - y) > radius_px)
+            return -1;
+        if (p[1] * p[1] + p[2] * p[2] < 0.005 * 0.005 || iter == 5) {
+            double ss = 0;
+            for (int k = 0; k < EDGE_RAYS; k++) {
+                double t = 2 * M_PI * k / EDGE_RAYS;
+                if (r[k] > 0 && fabs(r[k] - median) <= 0.75) {
+                    double e = r[k] - p[0] - p[1] * cos(t) - p[2] * sin(t);
+                    ss += e * e;
+                }
+            }
+            *out_x = cx;
+            *out_y = cy;
+            *sigma = sqrt(ss / (used > 3 ? used - 3 : 1) * 2.0 / used);
+            return 0;
+        }
+    }
+    return -1;
+}
+
 trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
                                  const double *others, size_t n_others, trk_work *w)
 {
@@ -234,9 +378,19 @@ trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double
     if (pulled < 0)
         return (trk_centroid){x, y, NAN, NAN, 0, 0, 0};
     if (pulled) {
-        /* Something dimmer than the marker touches it: weigh only the
-         * spot's upper part (measured on a marker against a lit clamp
-         * face: 0.40 -> 0.23 px RMS). */
+        /* Something beside the marker leans on its window: the marker's
+         * own edges (the clamp marker of unimorph-curl, 0.3 mm/px: -0.23 -> 0.01 px in x at
+         * rest). */
+        double ex, ey, es;
+        if (!edge_fit(im, c.x, c.y, radius_px, others, n_others, &ex, &ey, &es)) {
+            c.x = ex;
+            c.y = ey;
+            c.sigma_px = fmax(es, 0.01);
+            return c;
+        }
+        /* No clean edge all round: weigh only the spot's upper part
+         * (measured on a marker against a lit clamp face: 0.40 -> 0.23 px
+         * RMS). */
         trk_centroid upper;
         if (centroid_with_sigma(im, c.x, c.y, radius_px, bg, noise, 0.3, others, n_others,
                                 &upper) >= 0)

@@ -63,6 +63,10 @@ typedef struct trk_centroid {
 trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
                                  const double *others, size_t n_others, trk_work *w);
 
+/* The image bilinearly interpolated at (x, y) px (pixel centres at
+ * integers), DN; -1 outside. */
+double trk_image_sample(const trk_image *im, double x, double y);
+
 /* Of every 4th row of the image: the median (background), the pixel
  * noise sigma (from neighbour differences, insensitive to lighting
  * gradients) and the 99.9th percentile (the bright things), DN.

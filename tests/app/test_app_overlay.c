@@ -168,7 +168,8 @@ static int beam_midpoints_drawn(const unsigned char *ov, const unsigned char *vi
             continue;
         (*samples)++;
         *worst = fmax(*worst, fabs(o - BEAM_LUMA));
-        drawn += fabs(o - BEAM_LUMA) < 15 && o - v > 15;
+        /* the 2 px line's brightest pixel through H.264: 122-135 measured */
+        drawn += fabs(o - BEAM_LUMA) < 20 && o - v > 15;
     }
     return drawn;
 }

@@ -36,7 +36,8 @@ static void print_help(void)
            "flickering beside the clamp marker for the first S s), probe=J (a probe hides\n"
            "marker J for the first 0.5 s; probe=J-K a wider one markers J to K), second-object\n"
            "(a marker-like disc beside the beam),\n"
-           "leave-frame (the tip marker leaves the top edge), camera-lead=S (the LED starts\n"
+           "leave-frame (the tip marker leaves the top edge), start-outside (the tip marker\n"
+           "lies past the right edge at rest, in view once the beam bends), camera-lead=S (the LED starts\n"
            "S s after the camera); truth.json then says which markers are visible.\n"
            "Defaults: --seed 1 --log dlog --fps 100 --duration 12 --size 640x512 --shutter 1/500\n"
            "          --crf 23 --preset medium\n"
@@ -82,10 +83,12 @@ static int parse_disturb(const char *text, samples_options *o)
             o->second_object = 1;
         else if (!strcmp(tok, "leave-frame") && !eq)
             o->leave_frame = 1;
+        else if (!strcmp(tok, "start-outside") && !eq)
+            o->start_outside = 1;
         else
             return app_usage_error("sample",
                                    "--disturb: expected glint=S, probe=MARKER or probe=FIRST-LAST, second-object, "
-                                   "leave-frame or camera-lead=S (comma-separated), found '%s'",
+                                   "leave-frame, start-outside or camera-lead=S (comma-separated), found '%s'",
                                    text);
     }
     return 0;

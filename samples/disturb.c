@@ -10,6 +10,8 @@
  *                  the beam's middle, on the side it bends to;
  *   leave_frame    the view shifted so that the tip marker leaves the top
  *                  edge at the largest bend (plan.c moves the origin);
+ *   start_outside  the view shifted so that the tip marker lies past the
+ *                  right edge at rest and enters it as the beam bends (plan.c);
  *   camera_lead_s  the camera started that long before the LED (plan.c). */
 #include "samples_internal.h"
 
@@ -22,7 +24,7 @@
 int samples_disturb_any(const samples_options *o)
 {
     return o->glint_s > 0 || o->probe || o->second_object || o->leave_frame ||
-           o->camera_lead_s > 0;
+           o->start_outside || o->camera_lead_s > 0;
 }
 
 /* Unit vectors of the beam's x axis and of its bending side in the image. */

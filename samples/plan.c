@@ -144,11 +144,11 @@ int samples_plan_make(samples_plan *p, const samples_options *o, core_error *err
         return -1;
     p->shutter_s = p->clock.shutter_s;
     if (!(o->camera_lead_s >= 0 && o->camera_lead_s <= D - 0.5) || !(o->glint_s >= 0) ||
-        (o->leave_frame && linear) || (o->probe && (o->probe_marker >= p->act.n_markers ||
+        ((o->leave_frame || o->start_outside) && linear) || (o->probe && (o->probe_marker >= p->act.n_markers ||
                       o->probe_last_marker >= p->act.n_markers)))
         return core_error_set(err, CORE_EXIT_USAGE,
                               "expected --camera-lead 0..duration - 0.5 s, --glint >= 0 s, "
-                              "--probe 0..%zu and --leave-frame for unimorph samples only",
+                              "--probe 0..%zu and leave-frame, start-outside for unimorph samples only",
                               p->act.n_markers - 1);
     double lead_v = o->camera_lead_s > 0 ? o->camera_lead_s : fmin(1.0, 0.15 * D);
     long k0 = lround(lead_v * o->fps) + (long)(samples_rng_uniform(&rng) * 8);
@@ -247,5 +247,35 @@ int samples_plan_leave_frame(samples_plan *p, core_error *err)
     samples_shape_free(&sh);
     double shift = top + 3 * p->scene.marker_radius_px;
     p->scene.geom.origin_y_px -= fmin(fmax(shift, 0), p->scene.geom.origin_y_px - 60);
+    return 0;
+}
+
+/* start-outside: the view moved along the image's x so that the tip marker
+ * lies two radii past the right edge at rest (the chain is first found
+ * without it); it must come into view as the beam bends. */
+int samples_plan_start_outside(samples_plan *p, core_error *err)
+{
+    samples_shape sh;
+    if (samples_shape_alloc(p, &sh))
+        return core_error_set(err, CORE_EXIT_FAILURE, "sample: out of memory");
+    const size_t tip = p->act.n_markers - 1;
+    double x_rest = NAN, x_min = INFINITY, y;
+    for (long k = 0; k < p->n_frames; k++) {
+        samples_traj_at(&p->traj, capture_clock_time(&p->clock, (double)k) - p->t_on_s, &sh.st);
+        double x;
+        samples_beam_to_px(&p->scene.geom, sh.st.mx[tip], sh.st.my[tip], &x, &y);
+        if (k == 0)
+            x_rest = x;
+        x_min = fmin(x_min, x);
+    }
+    samples_shape_free(&sh);
+    double R = p->scene.marker_radius_px, edge = p->scene.width - 1;
+    double shift = edge + 2 * R - x_rest;
+    if (x_min + shift > edge - 2 * R)
+        return core_error_set(err, CORE_EXIT_USAGE,
+                              "--disturb start-outside: the tip marker moves %.1f px along x, "
+                              "too little to come into view (needs %.1f px; a longer duration "
+                              "or a larger bend)", x_rest - x_min, 4 * R);
+    p->scene.geom.origin_x_px += shift;
     return 0;
 }

@@ -70,6 +70,8 @@ int samples_generate(const samples_options *o, const char *dir, core_error *err)
     int rc = samples_plan_make(&p, o, err);
     if (!rc && o->leave_frame)
         rc = samples_plan_leave_frame(&p, err);
+    if (!rc && o->start_outside)
+        rc = samples_plan_start_outside(&p, err);
     if (!rc)
         rc = core_mkdir_p(dir, err);
     if (!rc)

@@ -54,6 +54,7 @@ int samples_plan_make(samples_plan *p, const samples_options *o, core_error *err
 void samples_plan_free(samples_plan *p);
 /* --leave-frame: moves the view so that the tip marker leaves the top edge. */
 int samples_plan_leave_frame(samples_plan *p, core_error *err);
+int samples_plan_start_outside(samples_plan *p, core_error *err);
 /* The Edgertronic sidecar beside the video in `dir`. */
 int samples_write_sidecar(const samples_plan *p, const char *dir, core_error *err);
 

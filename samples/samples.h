@@ -97,6 +97,8 @@ typedef struct samples_options {
     int second_object;          /* 1: a marker-like reflective disc beside the beam */
     int leave_frame;            /* 1 (unimorph): the tip marker leaves the top edge of the
                                    view at the largest bend */
+    int start_outside;          /* 1 (unimorph): the tip marker lies past the right edge of
+                                   the view at rest and comes into view as the beam bends */
     double camera_lead_s;       /* > 0: the LED (and the waveform) starts this long after the
                                    camera; 0: the default (0.15 x duration, at most 1 s) */
 } samples_options;

@@ -95,6 +95,7 @@ static cJSON *truth_header(const samples_plan *p, samples_scene *scene)
             cJSON_AddNumberToObject(d, "probe_last_marker", (double)p->o.probe_last_marker);
         cJSON_AddBoolToObject(d, "second_object", p->o.second_object);
         cJSON_AddBoolToObject(d, "leave_frame", p->o.leave_frame);
+        cJSON_AddBoolToObject(d, "start_outside", p->o.start_outside);
         cJSON_AddNumberToObject(d, "camera_lead_s", p->o.camera_lead_s);
     }
     return root;

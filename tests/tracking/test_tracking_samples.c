@@ -142,14 +142,15 @@ static void check_sample(const char *smalab, const char *name, const char *durat
                    0.005 * mm_per_px);
         const cJSON *o = cJSON_GetObjectItem(cal, "origin_px"), *ot =
             cJSON_GetObjectItem(truth, "origin_px");
+        /* issue #14's beam-frame goals: origin <= 0.3 px, axis <= 0.1 deg */
         snprintf(label, sizeof label, "%s: beam-frame origin (px)", name);
         check_below(label,
                     hypot(cJSON_GetArrayItem(o, 0)->valuedouble - cJSON_GetArrayItem(ot, 0)->valuedouble,
                           cJSON_GetArrayItem(o, 1)->valuedouble - cJSON_GetArrayItem(ot, 1)->valuedouble),
-                    0.5);
+                    0.3);
         snprintf(label, sizeof label, "%s: beam-frame axis angle (rad)", name);
         check_near(label, cJSON_GetObjectItem(cal, "axis_angle_rad")->valuedouble,
-                   cJSON_GetObjectItem(truth, "axis_angle_rad")->valuedouble, 2e-3);
+                   cJSON_GetObjectItem(truth, "axis_angle_rad")->valuedouble, 0.1 * M_PI / 180);
         snprintf(label, sizeof label, "%s: beam-frame RMS error (mm, <= 0.5 px)", name);
         check_below(label, sqrt(e.ss_mm / e.found), 0.5 * mm_per_px);
         /* issue #14's goal at rest, with a glint lit beside the clamp
@@ -302,8 +303,9 @@ int main(int argc, char **argv)
     /* rest limit: issue #14's 0.05 mm goal on the 0.2 mm/px unimorph views */
     check_sample(argv[1], "unimorph-step", "2", NULL, 0.1, 0.99, 0.05);
     check_sample(argv[1], "linear-step", "2", NULL, 0.1, 0.99, 0);
-    /* a 135 mm beam curling to ~175 deg at 0.3 mm/px */
-    check_sample(argv[1], "unimorph-curl", "6", NULL, 0.1, 0.99, 0);
+    /* a 135 mm beam curling to ~175 deg at 0.3 mm/px: its clamp marker
+     * borders the lit clamp face (located by its edges) */
+    check_sample(argv[1], "unimorph-curl", "6", NULL, 0.1, 0.99, 0.05);
     /* A real rig's disturbances (samples/disturb.c): a glint flickering
      * beside the clamp marker; a second marker-like object with the tip
      * leaving the top edge and the camera started 1.5 s before the LED;
@@ -318,11 +320,14 @@ int main(int argc, char **argv)
     check_sample(argv[1], "unimorph-step", "2", "probe=4-5", 0.1, 0.99, 0.05);
     /* at the curl's 0.3 mm/px a clamp glint lies a hidden-marker gap from
      * marker 2: with markers 0 and 1 hidden it must not stand in for them */
-    check_sample(argv[1], "unimorph-curl", "3", "probe=0-1", 0.1, 0.99, 0);
+    check_sample(argv[1], "unimorph-curl", "6", "probe=0-1", 0.1, 0.99, 0);
     /* at 0.3 mm/px the glint merges with the clamp marker: a window sized
      * to the merge at initialisation centred between them (137 frames of
      * 600 on the glint, no still window before the onset) */
-    check_sample(argv[1], "unimorph-curl", "6", "glint=2", 0.2, 0.99, 0);
+    check_sample(argv[1], "unimorph-curl", "6", "glint=2", 0.2, 0.99, 0.05);
+    /* at start-up one marker behind the probe and the tip past the frame's
+     * edge: the chain is first found with two of eleven missing */
+    check_sample(argv[1], "unimorph-step", "3", "probe=0,start-outside", 0.1, 0.99, 0.05);
     check_wrong_spacing(argv[1]);
     check_wrong_count(argv[1], "0, 10, 20", "100", 3, 11, 0, 1);
     check_wrong_count(argv[1], "0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110", "110", 12, 11,

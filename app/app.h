@@ -176,6 +176,13 @@ int app_measure_video(const core_recording *rec, const char *out_dir, app_measur
 int app_measure_video_with(const core_recording *rec, const char *out_dir,
                            const app_video_options *vo, app_measured *m, core_error *err);
 
+/* Feeds frame `f` to the tracker: its whole gray, or, for a video read
+ * with gray_on_demand, the parts the tracker reads (tracking_feed_pixels). */
+struct tracking_session;
+struct capture_frame;
+int app_track_frame(struct tracking_session *trk, const struct capture_frame *f,
+                    core_error *err);
+
 /* When capture_read failed on a damaged video: adds the --allow-truncated
  * hint to `err`. */
 void app_hint_truncated(core_error *err);

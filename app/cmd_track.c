@@ -96,6 +96,7 @@ static int track_video(const core_recording *rec, const capture_clock *clk,
     capture_read_options ro;
     capture_read_options_defaults(&ro);
     ro.allow_truncated = allow_truncated;
+    ro.gray_on_demand = 1; /* the tracker reads the windows around its markers */
     capture_reader *r = capture_open_with(rec->video_path, &ro, err);
     if (!r)
         return -1;
@@ -110,7 +111,7 @@ static int track_video(const core_recording *rec, const capture_clock *clk,
     capture_frame f;
     int rc;
     while ((rc = capture_read(r, &f, err)) == 1) {
-        if (tracking_feed(s, f.gray, f.width, f.height, f.stride, f.index, err)) {
+        if (app_track_frame(s, &f, err)) {
             core_error_prefix(err, "%s: frame %ld: ", rec->video_path, f.index);
             rc = -1;
             break;

@@ -101,6 +101,10 @@ int capture_read(capture_reader *r, capture_frame *f, core_error *err);
  * values `gray` holds there when read without gray_on_demand. */
 void capture_frame_gray_rect(const capture_frame *f, int x, int y, int w, int h, uint8_t *dst,
                              size_t dst_stride);
+/* The same with the frame passed as `void *` (const capture_frame *): the
+ * shape of a pixels-on-demand callback (tracking_feed_pixels). */
+void capture_frame_pixels(void *frame, int x, int y, int w, int h, uint8_t *dst,
+                          size_t dst_stride);
 
 /* With allow_truncated, after capture_read returned 0: "" when the
  * container ended after all its frames, else why the video was cut

@@ -250,6 +250,13 @@ void capture_close(capture_reader *r)
 void capture_frame_gray_rect(const capture_frame *f, int x, int y, int w, int h, uint8_t *dst,
                              size_t dst_stride)
 {
+    /* A small rectangle of a frame another core decoded: its rows are
+     * fetched all at once (one memory latency, not one per row). */
+    for (int row = 0; row < h; row++) {
+        const uint8_t *src = f->luma + (size_t)(y + row) * f->luma_stride + (size_t)x;
+        __builtin_prefetch(src);
+        __builtin_prefetch(src + w - 1);
+    }
     for (int row = 0; row < h; row++) {
         const uint8_t *src = f->luma + (size_t)(y + row) * f->luma_stride + (size_t)x;
         uint8_t *out = dst + (size_t)row * dst_stride;
@@ -258,4 +265,10 @@ void capture_frame_gray_rect(const capture_frame *f, int x, int y, int w, int h,
         else
             memcpy(out, src, (size_t)w);
     }
+}
+
+void capture_frame_pixels(void *frame, int x, int y, int w, int h, uint8_t *dst,
+                          size_t dst_stride)
+{
+    capture_frame_gray_rect(frame, x, y, w, h, dst, dst_stride);
 }

@@ -39,6 +39,7 @@ int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int th
     if (y1 > im->height - 1) y1 = im->height - 1;
     if (x1 < x0 || y1 < y0 || max_out <= 0)
         return 0;
+    trk_tiles_need(w->tiles, x0, y0, x1, y1);
     if (!w->cv && !(w->cv = trk_cv_create()))
         return -1;
     if (grow((void **)&w->comp, &w->cap_comp, (size_t)max_out, sizeof(trk_cv_component)))

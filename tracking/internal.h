@@ -14,6 +14,28 @@ typedef struct trk_image {
     size_t stride;
 } trk_image;
 
+/* tiles.c: the frame buffer of tracking_feed_pixels, tile by tile. */
+typedef struct trk_tiles {
+    tracking_pixels_fn fill; /* the caller's gray, and its argument */
+    void *user;
+    uint8_t *pix;            /* width x height, rows `stride` apart */
+    size_t stride;
+    int width, height, cols, rows; /* px; tiles across and down */
+    unsigned *stamp;         /* per tile: the frame it holds (the `frame` counter) */
+    unsigned frame;          /* the current frame's stamp (from 1) */
+    int poison;              /* tests: every frame starts as 255s, so that a read of a
+                                tile never asked for shows */
+} trk_tiles;
+
+/* Starts a frame of `width` x `height` px (allocating the buffer on first
+ * use or a new size): no tile holds it yet. -1 when out of memory. */
+int trk_tiles_begin(trk_tiles *t, int width, int height, tracking_pixels_fn fill, void *user);
+void trk_tiles_free(trk_tiles *t);
+/* Makes [x0, x1] x [y0, y1] (clipped to the frame) of the tile buffer hold
+ * the current frame; nothing to do for NULL (a whole frame was fed). Every
+ * read of the frame's pixels lies in a region asked for first. */
+void trk_tiles_need(trk_tiles *t, int x0, int y0, int x1, int y1);
+
 /* A connected region of pixels above the threshold. */
 typedef struct trk_blob {
     double x, y;        /* intensity-weighted centroid of the region (coarse), px */
@@ -31,6 +53,7 @@ typedef struct trk_work {
     size_t cap_comp;
     unsigned ring_hist[256]; /* background ring: counts of each value */
     unsigned dev_hist[511];  /* ... and of 2 |value - median| */
+    struct trk_tiles *tiles; /* the image's pixels on demand (tiles.c); NULL: whole */
 } trk_work;
 
 void trk_work_free(trk_work *w);
@@ -62,6 +85,15 @@ typedef struct trk_centroid {
  * neighbours do not pull the centroid. */
 trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
                                  const double *others, size_t n_others, trk_work *w);
+/* How far from (x, y), on either axis, trk_refine_centroid reads pixels:
+ * the ring (radius + 3 px), and windows reaching 2 px past their radius
+ * around centres that stay within that radius of where their pass
+ * started: (x, y), then the result with radius + 1 (3 radius + 4), and,
+ * for a pulled spot, the upper part's two passes from there (4 radius + 4).
+ * A frame made on demand (tracking_feed_pixels) is made that far around a
+ * marker before it is refined: a change to the refinement's reach goes
+ * here. */
+#define TRK_REFINE_REACH(radius_px) (4 * (radius_px) + 4)
 
 /* Of every 4th row of the image: the median (background), the pixel
  * noise sigma (from neighbour differences, insensitive to lighting

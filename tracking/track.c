@@ -34,6 +34,7 @@ void tracking_destroy(tracking_session *s)
     free(s->assigned);
     free(s->others);
     trk_work_free(&s->work);
+    trk_tiles_free(&s->tiles);
     core_marker_table_destroy(s->table);
     free(s->crowded);
     free(s);
@@ -214,9 +215,9 @@ size_t tracking_complete_frames(const tracking_session *s)
     return s->complete_frames;
 }
 
-int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int height,
-                  size_t stride, long frame_index, core_error *err)
+static int feed(tracking_session *s, const trk_image *im, long frame_index, core_error *err)
 {
+    int width = im->width, height = im->height;
     if (frame_index != s->n_fed)
         return core_error_set(err, CORE_EXIT_FAILURE,
                               "tracking: frame %ld fed, expected frame %ld (frames must be "
@@ -229,8 +230,10 @@ int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int heigh
                               "frame %ld: size %dx%d differs from the first frame's %dx%d",
                               frame_index, width, height, s->width, s->height);
     }
-    trk_image im = {gray, width, height, stride};
-    if (calibrate_step(s, &im, err))
+    /* The tag search and the background estimate read the whole frame. */
+    if (!s->tag_search_done || (s->scale_known && !s->have_threshold))
+        trk_tiles_need(s->work.tiles, 0, 0, width - 1, height - 1);
+    if (calibrate_step(s, im, err))
         return -1;
     size_t row = core_marker_table_append(s->table, NAN);
     if (row == (size_t)-1 || trk_crowded_grow(s))
@@ -238,7 +241,8 @@ int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int heigh
     int rc = 0;
     if (s->scale_known) {
         if (!s->have_threshold) {
-            if (trk_image_background(&im, &s->bg, &s->noise, &s->bright))
+            trk_tiles_need(s->work.tiles, 0, 0, width - 1, height - 1);
+            if (trk_image_background(im, &s->bg, &s->noise, &s->bright))
                 return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
             s->have_threshold = 1;
         }
@@ -246,12 +250,31 @@ int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int heigh
          * it is retried on every 10th frame only. */
         int retry = s->init_failures < 50 || s->n_fed % 10 == 0;
         if (s->initialised)
-            rc = trk_track_frame(s, &im, row, err);
+            rc = trk_track_frame(s, im, row, err);
         else if (retry)
-            rc = trk_try_initialise(s, &im, row, err);
+            rc = trk_try_initialise(s, im, row, err);
     }
     s->n_fed++;
     return rc;
+}
+
+int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int height,
+                  size_t stride, long frame_index, core_error *err)
+{
+    trk_image im = {gray, width, height, stride};
+    s->work.tiles = NULL;
+    return feed(s, &im, frame_index, err);
+}
+
+int tracking_feed_pixels(tracking_session *s, int width, int height, tracking_pixels_fn pixels,
+                         void *user, long frame_index, core_error *err)
+{
+    if (width < 1 || height < 1 || trk_tiles_begin(&s->tiles, width, height, pixels, user))
+        return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory for a %dx%d frame",
+                              width, height);
+    trk_image im = {s->tiles.pix, width, height, s->tiles.stride};
+    s->work.tiles = &s->tiles;
+    return feed(s, &im, frame_index, err);
 }
 
 /* The error when no chain was ever found: the candidates seen and the best

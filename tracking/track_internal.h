@@ -21,6 +21,7 @@ struct tracking_session {
     int width, height;
     long n_fed;
     trk_work work;
+    trk_tiles tiles;  /* the frame buffer of tracking_feed_pixels */
     trk_blob *blobs;  /* full-frame or window detections of the current frame */
     int n_blobs;
     double *cut_xy;   /* centres of regions cut by a window's edge this frame (2 each) */

@@ -199,6 +199,23 @@ void tracking_destroy(tracking_session *s);
 int tracking_feed(tracking_session *s, const uint8_t *gray, int width, int height,
                   size_t stride, long frame_index, core_error *err);
 
+/* Writes the 8-bit gray of the frame's rectangle x .. x+w-1, y .. y+h-1
+ * (inside the frame) to `dst`: h rows of w bytes, `dst_stride` apart. */
+typedef void (*tracking_pixels_fn)(void *user, int x, int y, int w, int h, uint8_t *dst,
+                                   size_t dst_stride);
+
+/* tracking_feed for a frame whose gray is made on demand (a decoder's
+ * limited-range luma, stretched only where it is read): the session asks
+ * `pixels` (with `user`) for the parts it reads, in tiles of
+ * TRACKING_TILE_PX² px — the windows around the followed markers (a few
+ * percent of a 1280×1024 frame), the whole frame while it calibrates or
+ * searches for the chain — into a frame buffer of its own (one frame,
+ * allocated on first use). The tracks are those tracking_feed gives for
+ * the whole frame, bit for bit. */
+#define TRACKING_TILE_PX 16
+int tracking_feed_pixels(tracking_session *s, int width, int height, tracking_pixels_fn pixels,
+                         void *user, long frame_index, core_error *err);
+
 /* Ends tracking: orders markers from the clamp, fits the rest shape and
  * fills the beam-frame columns. `*markers_out` (owned by the caller, free
  * with core_marker_table_destroy) has one row per fed frame; time_s is NaN

@@ -8,22 +8,34 @@
  * luma to 0..255), once to /tmp/smalab_bench_track_1280x1024_<N>_tv.mov,
  * and reused when present.
  *
- * Three passes over the file, each decoding through capture_read (whose
- * read-ahead thread decodes while the caller works):
- *   decode    capture_read only (the floor);
- *   track     capture_read + tracking_feed for every frame + tracking_finish;
- *   baseline  capture_read + OpenCV's cv::threshold +
- *             cv::connectedComponentsWithStats (8-connected, with the
- *             centroid of every component) on every full frame, through
- *             tracking's OpenCV shim (one OpenCV thread, as in tracking).
- * Each pass runs 3 times, in turn with the others, and its best round is
- * kept. Goals (issue 17): track >= 0.95 x decode, track >= 2.5 x baseline.
- * Each pass also reports its CPU time per frame (all threads), which a
- * shared machine disturbs far less than the wall clock: on 2 cores that
- * both passes keep busy, decode CPU / track CPU bounds the throughput ratio.
+ * Six passes over the file, all with the same decoder threads:
+ *   ffmpeg      FFmpeg's decoder alone on the caller's thread, each frame's
+ *               luma plane by reference (what `ffmpeg -f null` does);
+ *   luma        decode-only as a user compares: capture_read to the luma
+ *               plane (read-ahead thread, no pixel touched) — the floor the
+ *               goal is measured against;
+ *   gray        capture_read with every frame's whole full-range gray (the
+ *               read-ahead thread stretches the limited-range luma);
+ *   track       as `smalab track`: capture_read with gray_on_demand and
+ *               tracking_feed_pixels (the tracker stretches the tiles it
+ *               reads) + tracking_finish;
+ *   track-gray  the tracker fed the whole gray (tracking_feed), as before;
+ *               its tracks must equal `track`'s bit for bit (printed);
+ *   baseline    whole gray + OpenCV's cv::threshold +
+ *               cv::connectedComponentsWithStats (8-connected, with the
+ *               centroid of every component) on every full frame, through
+ *               tracking's OpenCV shim (one OpenCV thread, as in tracking).
+ * Each pass runs ROUNDS times (3), in turn with the others; its best round
+ * is kept (highest frame rate, least CPU per frame). Goals (issue 17):
+ * track >= 0.95 x luma, track >= 2.5 x baseline. Each pass also reports its
+ * CPU time per frame (all threads), which a shared machine disturbs far
+ * less than the wall clock: on 2 cores that decoding alone keeps busy,
+ * luma CPU / track CPU bounds the throughput ratio.
  *
- * usage: bench_track [N_FRAMES [DECODER_THREADS]] — threads 0 (default):
- * FFmpeg's choice, as `smalab track` of one recording. */
+ * usage: bench_track [N_FRAMES [DECODER_THREADS [ROUNDS [PASS]]]] — threads
+ * 0 (default): FFmpeg's choice, as `smalab track` of one recording; PASS:
+ * that pass alone (for a profiler). */
+#include "av.h" /* capture-internal: FFmpeg's decoder alone, for the record */
 #include "capture.h"
 #include "cv_shim.h"
 #include "tracking.h"
@@ -145,57 +157,126 @@ static int write_video(const char *path, long n_frames)
 }
 
 /* ------------------------------------------------------------------------ */
-/* The baseline: threshold + connected components + centroid, full frame    */
+/* The passes                                                               */
 /* ------------------------------------------------------------------------ */
 
-/* ------------------------------------------------------------------------ */
-/* The three passes                                                         */
-/* ------------------------------------------------------------------------ */
+enum {
+    PASS_FFMPEG,     /* FFmpeg's decoder alone, on the caller's thread */
+    PASS_LUMA,       /* decode: capture_read to the luma plane (gray_on_demand) */
+    PASS_GRAY,       /* decode: capture_read with every frame's whole full-range gray */
+    PASS_TRACK,      /* tracking: gray_on_demand + tracking_feed_pixels (smalab track) */
+    PASS_TRACK_GRAY, /* tracking fed the whole gray (tracking_feed), as before */
+    PASS_BASELINE,   /* whole gray + threshold + components on the full frame */
+    N_PASSES
+};
 
-enum { PASS_DECODE, PASS_TRACK, PASS_BASELINE };
+static const char *const PASS_NAME[N_PASSES] = {"ffmpeg", "luma", "gray", "track", "track-gray",
+                                                "baseline"};
 
 static int decoder_threads; /* capture_read_options.decoder_threads of every pass */
+static volatile unsigned long sink; /* pixels read, so that no pass does nothing */
 
-/* Frames per second of one pass; *work_s gets the time spent in the
- * per-frame work alone (outside capture_read), *cpu_s the process's CPU
- * time over the pass (every thread: decoder, read-ahead, caller). */
-static double run_pass(const char *path, int pass, long *frames_out, double *track_err_px,
-                       double *work_s, double *cpu_s_out)
+typedef struct pass_result {
+    double fps;       /* frames per second, wall */
+    double cpu_ms;    /* CPU time per frame, every thread, ms */
+    double work_ms;   /* per-frame work outside capture_read, caller's thread, ms */
+    long frames;
+    double err_px;    /* tracking: RMS error against the truth */
+} pass_result;
+
+/* FFmpeg's own decode loop in the caller's thread: every frame's luma
+ * plane by reference, as `ffmpeg -f null` decodes (the same decoder threads). */
+static int ffmpeg_pass(const char *path, long *frames)
+{
+    char msg[512];
+    capture_av_info info;
+    const capture_av_api *av = capture_av(msg, sizeof msg);
+    capture_av_video *v = av ? av->video_open(path, decoder_threads, &info, msg, sizeof msg) : NULL;
+    if (!v) {
+        fprintf(stderr, "bench_track: %s: %s\n", path, msg);
+        return -1;
+    }
+    capture_av_picture p;
+    int rc;
+    *frames = 0;
+    while ((rc = av->video_read_picture(v, &p, msg, sizeof msg)) == 1) {
+        sink += p.luma[(size_t)(info.height / 2) * p.luma_stride + (size_t)info.width / 2];
+        av->picture_release(&p);
+        ++*frames;
+    }
+    av->video_close(v);
+    if (rc < 0)
+        fprintf(stderr, "bench_track: %s: %s\n", path, msg);
+    return rc;
+}
+
+static tracking_session *bench_tracker(core_error *err)
+{
+    tracking_config cfg;
+    tracking_config_defaults(&cfg);
+    cfg.n_markers = N_MARKERS;
+    cfg.markers_mm = MARKERS_MM;
+    cfg.mm_per_px = MM_PER_PX;
+    return tracking_create(&cfg, err);
+}
+
+/* Accuracy on this video, for the record: RMS error against the truth. */
+static double track_error(const core_marker_table *t)
+{
+    double ss = 0;
+    size_t n = 0;
+    for (size_t fr = 0; fr < t->n_frames; fr++)
+        for (int j = 0; j < N_MARKERS; j++) {
+            double x, y;
+            beam_marker((long)fr, j, &x, &y);
+            size_t i = fr * N_MARKERS + (size_t)j;
+            if (isnan(t->x_px[i]))
+                continue;
+            ss += (t->x_px[i] - x) * (t->x_px[i] - x) + (t->y_px[i] - y) * (t->y_px[i] - y);
+            n++;
+        }
+    return n ? sqrt(ss / n) : NAN;
+}
+
+/* One pass over the video; 0, or -1 on error. The tracking passes'
+ * marker tables go to *table (the caller frees them). */
+static int run_pass(const char *path, int pass, pass_result *res, core_marker_table **table)
 {
     core_error err;
     core_error_clear(&err);
+    double cpu0 = cpu_s(), t0 = now_s(), work = 0;
+    memset(res, 0, sizeof *res);
+    res->err_px = NAN;
+    if (pass == PASS_FFMPEG) {
+        if (ffmpeg_pass(path, &res->frames) < 0)
+            return -1;
+        res->fps = (double)res->frames / (now_s() - t0);
+        res->cpu_ms = 1e3 * (cpu_s() - cpu0) / (double)res->frames;
+        return 0;
+    }
     capture_read_options ro;
     capture_read_options_defaults(&ro);
     ro.decoder_threads = decoder_threads;
-    double cpu0 = cpu_s();
+    ro.gray_on_demand = pass == PASS_LUMA || pass == PASS_TRACK;
     capture_reader *r = capture_open_with(path, &ro, &err);
     if (!r) {
         fprintf(stderr, "bench_track: %s\n", err.message);
         return -1;
     }
-    tracking_session *s = NULL;
-    trk_cv *b = NULL;
-    if (pass == PASS_TRACK) {
-        tracking_config cfg;
-        tracking_config_defaults(&cfg);
-        cfg.n_markers = N_MARKERS;
-        cfg.markers_mm = MARKERS_MM;
-        cfg.mm_per_px = MM_PER_PX;
-        s = tracking_create(&cfg, &err);
-    } else if (pass == PASS_BASELINE) {
-        b = trk_cv_create();
-    }
-    double cx[4096], cy[4096];
-    volatile unsigned long sink = 0;
+    int tracking = pass == PASS_TRACK || pass == PASS_TRACK_GRAY;
+    tracking_session *s = tracking ? bench_tracker(&err) : NULL;
+    trk_cv *b = pass == PASS_BASELINE ? trk_cv_create() : NULL;
+    static double cx[4096], cy[4096];
     capture_frame f;
     int rc;
-    double t0 = now_s();
-    double work = 0;
     while ((rc = capture_read(r, &f, &err)) == 1) {
         double tw = now_s();
-        if (pass == PASS_DECODE)
-            sink += f.gray[(size_t)(f.height / 2) * f.stride + (size_t)f.width / 2];
-        else if (pass == PASS_TRACK)
+        if (pass == PASS_LUMA || pass == PASS_GRAY)
+            sink += f.luma[(size_t)(f.height / 2) * f.luma_stride + (size_t)f.width / 2];
+        else if (pass == PASS_TRACK && !f.gray)
+            rc = tracking_feed_pixels(s, f.width, f.height, capture_frame_pixels, &f, f.index,
+                                      &err);
+        else if (tracking)
             rc = tracking_feed(s, f.gray, f.width, f.height, f.stride, f.index, &err);
         else
             sink += (unsigned long)trk_cv_label_centroids(b, f.gray, f.width, f.height, f.stride,
@@ -204,48 +285,49 @@ static double run_pass(const char *path, int pass, long *frames_out, double *tra
         if (rc < 0)
             break;
     }
-    *work_s = work;
     core_marker_table *t = NULL;
     tracking_calibration cal;
-    if (rc >= 0 && pass == PASS_TRACK && tracking_finish(s, &t, &cal, &err))
+    if (rc >= 0 && tracking && tracking_finish(s, &t, &cal, &err))
         rc = -1;
     double elapsed = now_s() - t0;
-    *cpu_s_out = cpu_s() - cpu0;
-    *frames_out = capture_frames_read(r);
+    res->frames = capture_frames_read(r);
+    res->fps = (double)res->frames / elapsed;
+    res->cpu_ms = 1e3 * (cpu_s() - cpu0) / (double)res->frames;
+    res->work_ms = 1e3 * work / (double)res->frames;
     if (rc < 0)
         fprintf(stderr, "bench_track: %s\n", err.message);
-    if (t) {
-        /* Accuracy on this video, for the record: RMS error vs the truth. */
-        double ss = 0;
-        size_t n = 0;
-        for (size_t fr = 0; fr < t->n_frames; fr++)
-            for (int j = 0; j < N_MARKERS; j++) {
-                double x, y;
-                beam_marker((long)fr, j, &x, &y);
-                size_t i = fr * N_MARKERS + (size_t)j;
-                if (isnan(t->x_px[i]))
-                    continue;
-                ss += (t->x_px[i] - x) * (t->x_px[i] - x) + (t->y_px[i] - y) * (t->y_px[i] - y);
-                n++;
-            }
-        *track_err_px = n ? sqrt(ss / n) : NAN;
-        printf("track: %zu of %zu frames with all markers, RMS error vs truth %.4f px\n",
-               tracking_complete_frames(s), t->n_frames, *track_err_px);
-    }
-    core_marker_table_destroy(t);
+    if (t)
+        res->err_px = track_error(t);
+    *table = t;
     tracking_destroy(s);
     trk_cv_destroy(b);
     capture_close(r);
-    (void)sink;
-    return rc < 0 ? -1 : (double)*frames_out / elapsed;
+    return rc < 0 ? -1 : 0;
+}
+
+/* 1 when the two tables hold the same numbers, bit for bit. */
+static int same_tracks(const core_marker_table *a, const core_marker_table *b)
+{
+    if (!a || !b || a->n_frames != b->n_frames || a->n_markers != b->n_markers)
+        return 0;
+    size_t n = a->n_frames * a->n_markers;
+    return !memcmp(a->x_px, b->x_px, n * sizeof(double)) &&
+           !memcmp(a->y_px, b->y_px, n * sizeof(double)) &&
+           !memcmp(a->quality, b->quality, n * sizeof(double));
 }
 
 int main(int argc, char **argv)
 {
     long n_frames = argc > 1 ? atol(argv[1]) : 1000;
     decoder_threads = argc > 2 ? atoi(argv[2]) : 0;
-    if (n_frames < 10) {
-        fprintf(stderr, "usage: bench_track [N_FRAMES >= 10]\n");
+    int rounds = argc > 3 ? atoi(argv[3]) : 3, only = -1;
+    if (argc > 4)
+        for (int p = 0; p < N_PASSES; p++)
+            if (!strcmp(argv[4], PASS_NAME[p]))
+                only = p;
+    if (n_frames < 10 || rounds < 1 || (argc > 4 && only < 0)) {
+        fprintf(stderr, "usage: bench_track [N_FRAMES >= 10 [DECODER_THREADS [ROUNDS [PASS]]]]\n"
+                        "  PASS: ffmpeg, luma, gray, track, track-gray or baseline alone\n");
         return 2;
     }
     char path[256];
@@ -259,62 +341,85 @@ int main(int argc, char **argv)
             return 1;
         printf("written in %.1f s\n", now_s() - t0);
     }
-    /* Rounds of the three passes in turn; each pass's best round is kept:
-     * on a shared machine the slow rounds measure the neighbours. */
-    long nd = 0, nt = 0, nb = 0;
-    double err_px = NAN, work_d, work_t = 0, work_b = 0, c;
-    double fps_decode = 0, fps_track = 0, fps_base = 0;
-    double cpu_decode = INFINITY, cpu_track = INFINITY, cpu_base = INFINITY; /* min, s */
-    run_pass(path, PASS_DECODE, &nd, &err_px, &work_d, &c); /* warm the file cache */
-    if (argc > 3) { /* one pass only, for a profiler */
-        int pass = !strcmp(argv[3], "track") ? PASS_TRACK
-                   : !strcmp(argv[3], "baseline") ? PASS_BASELINE : PASS_DECODE;
-        double w, f = run_pass(path, pass, &nd, &err_px, &w, &c);
-        printf("%s: %.1f frames/s, CPU %.3f ms/frame\n", argv[3], f, 1e3 * c / (double)nd);
-        return f > 0 ? 0 : 1;
-    }
-    for (int round = 0; round < ROUNDS; round++) {
-        double w, f = run_pass(path, PASS_DECODE, &nd, &err_px, &w, &c);
-        if (f > fps_decode)
-            fps_decode = f;
-        cpu_decode = fmin(cpu_decode, c);
-        f = run_pass(path, PASS_TRACK, &nt, &err_px, &w, &c);
-        if (f > fps_track) {
-            fps_track = f;
-            work_t = w;
+    /* Rounds of the passes in turn; each pass's best round is kept (its
+     * least CPU per frame, its highest frame rate): on a shared machine
+     * the slow rounds measure the neighbours. */
+    pass_result best[N_PASSES], r;
+    for (int p = 0; p < N_PASSES; p++)
+        best[p] = (pass_result){0, INFINITY, INFINITY, 0, NAN};
+    core_marker_table *tables[2] = {NULL, NULL};
+    core_marker_table *t = NULL;
+    run_pass(path, PASS_LUMA, &r, &t); /* warm the file cache */
+    for (int round = 0; round < rounds; round++)
+        for (int p = 0; p < N_PASSES; p++) {
+            if (only >= 0 && p != only)
+                continue;
+            if (run_pass(path, p, &r, &t))
+                return 1;
+            if (p == PASS_TRACK || p == PASS_TRACK_GRAY) {
+                int k = p == PASS_TRACK ? 0 : 1;
+                core_marker_table_destroy(tables[k]);
+                tables[k] = t;
+            }
+            t = NULL;
+            best[p].fps = fmax(best[p].fps, r.fps);
+            best[p].cpu_ms = fmin(best[p].cpu_ms, r.cpu_ms);
+            best[p].work_ms = fmin(best[p].work_ms, r.work_ms);
+            best[p].frames = r.frames;
+            best[p].err_px = r.err_px;
         }
-        cpu_track = fmin(cpu_track, c);
-        f = run_pass(path, PASS_BASELINE, &nb, &err_px, &w, &c);
-        if (f > fps_base) {
-            fps_base = f;
-            work_b = w;
-        }
-        cpu_base = fmin(cpu_base, c);
-        if (fps_decode <= 0 || fps_track <= 0 || fps_base <= 0)
-            return 1;
-    }
-    /* The straightforward baseline decodes and then labels, one after the
-     * other: its time per frame is the decode time plus the labelling time. */
-    double fps_base_serial = 1.0 / (1.0 / fps_decode + work_b / (double)nb);
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
-    printf("video: %s, %dx%d, %ld frames, decoder threads %d%s\n", path, W, H, nd,
-           decoder_threads, decoder_threads ? "" : " (FFmpeg's choice)");
-    printf("best of %d rounds of each pass:\n", ROUNDS);
-    printf("decode only:                    %8.1f frames/s\n", fps_decode);
-    printf("decode + tracking:              %8.1f frames/s (tracking %.3f ms/frame)\n", fps_track,
-           1e3 * work_t / (double)nt);
-    printf("decode + full-frame CC, serial: %8.1f frames/s (labelling %.3f ms/frame)\n",
-           fps_base_serial, 1e3 * work_b / (double)nb);
-    printf("decode + full-frame CC, overlapped by capture's read-ahead: %8.1f frames/s\n",
-           fps_base);
-    printf("CPU per frame, all threads (best round): decode %.3f ms, track %.3f ms, "
-           "full-frame CC %.3f ms\n", 1e3 * cpu_decode / (double)nd, 1e3 * cpu_track / (double)nt,
-           1e3 * cpu_base / (double)nb);
-    printf("ratio tracking / decode:            %.3f (goal >= 0.95); by CPU time %.3f\n",
-           fps_track / fps_decode, (cpu_decode / (double)nd) / (cpu_track / (double)nt));
-    printf("ratio tracking / baseline (serial): %.3f (goal >= 2.5)\n", fps_track / fps_base_serial);
-    printf("ratio tracking / baseline (overlapped): %.3f\n", fps_track / fps_base);
+    double load[3] = {NAN, NAN, NAN};
+    FILE *fl = fopen("/proc/loadavg", "r");
+    if (fl) {
+        if (fscanf(fl, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3)
+            load[0] = NAN;
+        fclose(fl);
+    }
+    printf("video: %s, %dx%d, %ld frames, decoder threads %d%s; load average %.2f\n", path, W, H,
+           best[only >= 0 ? only : PASS_LUMA].frames, decoder_threads,
+           decoder_threads ? "" : " (FFmpeg's choice)", load[0]);
+    printf("best of %d rounds of each pass (frames/s wall; CPU ms per frame, all threads):\n",
+           rounds);
+    static const char *const WHAT[N_PASSES] = {
+        "decode, FFmpeg alone (caller's thread)",
+        "decode to the luma plane (capture_read)",
+        "decode + whole-frame full-range gray",
+        "decode + tracking (gray on demand)",
+        "decode + tracking (whole gray, before)",
+        "decode + full-frame threshold + CC",
+    };
+    for (int p = 0; p < N_PASSES; p++)
+        if (best[p].frames > 0)
+            printf("  %-10s %-40s %8.1f fps  %6.3f ms CPU  (caller's work %.3f ms)\n",
+                   PASS_NAME[p], WHAT[p], best[p].fps, best[p].cpu_ms,
+                   p == PASS_FFMPEG ? 0.0 : best[p].work_ms);
+    if (tables[0])
+        printf("track: %zu frames, RMS error vs truth %.4f px\n", tables[0]->n_frames,
+               best[PASS_TRACK].err_px);
+    if (only < 0) {
+        const pass_result *d = &best[PASS_LUMA], *tr = &best[PASS_TRACK];
+        const pass_result *g = &best[PASS_GRAY], *f = &best[PASS_FFMPEG];
+        /* The straightforward baseline decodes and then labels, one after
+         * the other: its time per frame is the decode time plus the labelling. */
+        double fps_base = 1.0 / (1.0 / g->fps + 1e-3 * best[PASS_BASELINE].work_ms);
+        printf("tracks on demand = tracks of the whole gray, bit for bit: %s\n",
+               same_tracks(tables[0], tables[1]) ? "yes" : "NO");
+        printf("ratio tracking / decode to luma:   %.3f wall, %.3f by CPU (goal >= 0.95)\n",
+               tr->fps / d->fps, d->cpu_ms / tr->cpu_ms);
+        printf("ratio tracking / FFmpeg alone:     %.3f wall, %.3f by CPU\n", tr->fps / f->fps,
+               f->cpu_ms / tr->cpu_ms);
+        printf("ratio tracking / decode to gray:   %.3f wall, %.3f by CPU\n", tr->fps / g->fps,
+               g->cpu_ms / tr->cpu_ms);
+        printf("ratio tracking / before (whole gray): %.3f wall, %.3f by CPU\n",
+               tr->fps / best[PASS_TRACK_GRAY].fps, best[PASS_TRACK_GRAY].cpu_ms / tr->cpu_ms);
+        printf("ratio tracking / baseline (decode, then label): %.3f (goal >= 2.5); "
+               "overlapped by the read-ahead: %.3f\n",
+               tr->fps / fps_base, tr->fps / best[PASS_BASELINE].fps);
+    }
     printf("peak memory (ru_maxrss): %ld KiB\n", ru.ru_maxrss);
+    core_marker_table_destroy(tables[0]);
+    core_marker_table_destroy(tables[1]);
     return 0;
 }

@@ -28,3 +28,9 @@ add_executable(test_tracking_components test_tracking_components.c)
 target_include_directories(test_tracking_components PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_tracking_components PRIVATE smalab_tracking ${MATH_LIBRARY})
 add_test(NAME tracking_components COMMAND test_tracking_components)
+
+# A limited-range video tracked with its gray made on demand = with the whole gray.
+add_executable(test_tracking_on_demand test_tracking_on_demand.c)
+target_include_directories(test_tracking_on_demand PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_tracking_on_demand PRIVATE smalab_tracking smalab_capture apriltag::apriltag apriltag::apriltag-utils ${MATH_LIBRARY})
+add_test(NAME tracking_on_demand COMMAND test_tracking_on_demand)

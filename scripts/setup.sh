@@ -12,6 +12,7 @@ PACKAGES=(
   libxgboost-dev
   libyaml-dev libcjson-dev libcsv-dev
   liblapacke-dev
+  libblas-dev
   libgsl-dev
 )
 missing=()

@@ -202,43 +202,71 @@ int sensing_dataset_physics(dataset *d, const core_actuator *a, double moment_fa
     return 0;
 }
 
+/* The rows of one recording: its frames with finite features and every
+ * marker tracked, in group g, marked for training at most at rate_hz. */
+static size_t append_rows(dataset *d, const sensing_features *f, const sensing_targets *t, int g,
+                          struct dataset_drive *drive, double rate_hz)
+{
+    size_t nm = d->n_markers, used = 0;
+    double last_kept = -INFINITY;
+    for (size_t k = 0; k < f->n_frames; k++) {
+        long i = f->frame[k] - t->frame[0];
+        if (!f->valid[k] || i < 0 || (size_t)i >= t->n_frames)
+            continue;
+        const double *x = t->x_mm + (size_t)i * nm, *y = t->y_mm + (size_t)i * nm;
+        int ok = !d->has_angle || isfinite(t->tip_angle_deg[i]);
+        for (size_t j = 0; j < nm; j++)
+            ok &= isfinite(x[j]) && isfinite(y[j]);
+        if (!ok)
+            continue;
+        size_t r = d->n++;
+        memcpy(d->X + r * d->n_features, f->X + k * f->n_features, f->n_features * sizeof(double));
+        d->tip[r * 3] = t->tip_x_mm[i];
+        d->tip[r * 3 + 1] = t->tip_y_mm[i];
+        d->tip[r * 3 + 2] = d->has_angle ? t->tip_angle_deg[i] : 0.0;
+        for (size_t j = 0; j < nm; j++) {
+            d->cfg[r * 2 * nm + 2 * j] = x[j];
+            d->cfg[r * 2 * nm + 2 * j + 1] = y[j];
+        }
+        d->group[r] = g;
+        drive->frame[drive->n_rows++] = k;
+        d->for_training[r] = f->time_s[k] >= last_kept + 1.0 / rate_hz;
+        if (d->for_training[r])
+            last_kept = f->time_s[k];
+        used++;
+    }
+    return used;
+}
+
 int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double rate_hz,
                            size_t *frames_used, core_error *err)
 {
-    char sig_path[4200], mk_path[4200];
-    snprintf(sig_path, sizeof sig_path, "%s/signals.csv", rec->out_dir);
-    snprintf(mk_path, sizeof mk_path, "%s/markers.csv", rec->out_dir);
-    sensing_table s;
+    sensing_measured ms;
     sensing_features f;
-    sensing_targets t;
-    if (sensing_table_read(sig_path, &s, err))
+    if (sensing_measured_read(rec->out_dir, &ms, err))
         return -1;
-    int rc = sensing_features_compute(&s, sig_path, d->features ? d->total : NULL, &f, err);
-    int have_features = rc == 0;
-    struct dataset_drive *drive = NULL;
-    if (!rc && !(drive = drive_add(d, &f, err)))
+    const char *sig_path = ms.signals_path, *mk_path = ms.markers_path;
+    const sensing_targets *t = &ms.targets;
+    int rc = sensing_features_compute(&ms.signals, sig_path, d->features ? d->total : NULL, &f,
+                                      err);
+    if (rc) {
+        sensing_measured_free(&ms);
+        return -1;
+    }
+    struct dataset_drive *drive = drive_add(d, &f, err);
+    if (!drive)
         rc = -1;
     if (!rc && d->actuator)
         rc = sensing_features_add_physics(&f, d->actuator, d->ambient_C, d->moment_fab_Nm,
                                           sig_path, err);
-    if (rc && have_features)
-        sensing_features_free(&f);
-    if (rc) {
-        sensing_table_free(&s);
-        return -1;
-    }
-    rc = dataset_columns(d, &s, &f, sig_path, err);
-    sensing_table_free(&s);
-    if (rc || sensing_targets_read(mk_path, &t, err)) {
-        sensing_features_free(&f);
-        return -1;
-    }
-    if (!d->n_markers) {
-        d->n_markers = t.n_markers;
-        d->has_angle = t.n_markers >= 2;
-    } else if (d->n_markers != t.n_markers) {
+    if (!rc)
+        rc = dataset_columns(d, &ms.signals, &f, sig_path, err);
+    if (!rc && !d->n_markers) {
+        d->n_markers = t->n_markers;
+        d->has_angle = t->n_markers >= 2;
+    } else if (!rc && d->n_markers != t->n_markers) {
         rc = core_error_set(err, CORE_EXIT_FAILURE, "%s: %zu markers, the first recording has %zu",
-                            mk_path, t.n_markers, d->n_markers);
+                            mk_path, t->n_markers, d->n_markers);
     }
     char label[NAME_SIZE];
     sensing_recording_group(rec, label, sizeof label);
@@ -247,40 +275,13 @@ int sensing_dataset_append(dataset *d, const sensing_recording_ref *rec, double 
         rc = core_error_set(err, CORE_EXIT_FAILURE, "sensing: more than 64 waveform groups");
     if (!rc)
         rc = dataset_reserve(d, f.n_frames, err);
-    size_t nm = d->n_markers, used = 0;
-    double last_kept = -INFINITY;
-    for (size_t k = 0; !rc && k < f.n_frames; k++) {
-        long i = f.frame[k] - t.frame[0];
-        if (!f.valid[k] || i < 0 || (size_t)i >= t.n_frames)
-            continue;
-        const double *x = t.x_mm + (size_t)i * nm, *y = t.y_mm + (size_t)i * nm;
-        int ok = !d->has_angle || isfinite(t.tip_angle_deg[i]);
-        for (size_t j = 0; j < nm; j++)
-            ok &= isfinite(x[j]) && isfinite(y[j]);
-        if (!ok)
-            continue;
-        size_t r = d->n++;
-        memcpy(d->X + r * d->n_features, f.X + k * f.n_features, f.n_features * sizeof(double));
-        d->tip[r * 3] = t.tip_x_mm[i];
-        d->tip[r * 3 + 1] = t.tip_y_mm[i];
-        d->tip[r * 3 + 2] = d->has_angle ? t.tip_angle_deg[i] : 0.0;
-        for (size_t j = 0; j < nm; j++) {
-            d->cfg[r * 2 * nm + 2 * j] = x[j];
-            d->cfg[r * 2 * nm + 2 * j + 1] = y[j];
-        }
-        d->group[r] = g;
-        drive->frame[drive->n_rows++] = k;
-        d->for_training[r] = f.time_s[k] >= last_kept + 1.0 / rate_hz;
-        if (d->for_training[r])
-            last_kept = f.time_s[k];
-        used++;
-    }
+    size_t used = rc ? 0 : append_rows(d, &f, t, g, drive, rate_hz);
     if (!rc && used == 0)
         rc = core_error_set(err, CORE_EXIT_FAILURE,
                             "%s: no frame has both finite features (current >= 1 mA) and every "
                             "marker tracked in %s", sig_path, mk_path);
     *frames_used = used;
     sensing_features_free(&f);
-    sensing_targets_free(&t);
+    sensing_measured_free(&ms);
     return rc;
 }

@@ -1,51 +1,37 @@
 /* The extended Kalman filter's two steps on small dense matrices (row-major):
- * the covariance prediction and the measurement update, with the innovation
- * covariance factored by LAPACKE (Cholesky, dpotrf/dpotrs) and the updated
- * covariance in Joseph form, so that it stays symmetric positive definite. */
+ * the covariance prediction and the measurement update. The products are
+ * CBLAS's (dgemm, dgemv, ddot), the innovation covariance is factored by
+ * LAPACKE (Cholesky, dpotrf/dpotrs), and the updated covariance is in Joseph
+ * form, so that it stays symmetric positive definite. */
 #include "observer_internal.h"
 
+#include <cblas.h>
 #include <lapacke.h>
 #include <math.h>
 #include <string.h>
 
-/* C = A B (n x k times k x m). */
-static void mat_mul(const double *A, const double *B, size_t n, size_t k, size_t m, double *C)
+/* C = alpha op(A) op(B) + beta C, row-major, op(A) n x k, op(B) k x m. */
+static void gemm(int trans_a, int trans_b, size_t n, size_t m, size_t k, double alpha,
+                 const double *A, const double *B, double beta, double *C)
 {
-    for (size_t i = 0; i < n; i++)
-        for (size_t j = 0; j < m; j++) {
-            double s = 0.0;
-            for (size_t l = 0; l < k; l++)
-                s += A[i * k + l] * B[l * m + j];
-            C[i * m + j] = s;
-        }
-}
-
-/* C = A B' (n x k times (m x k)'). */
-static void mat_mul_t(const double *A, const double *B, size_t n, size_t k, size_t m, double *C)
-{
-    for (size_t i = 0; i < n; i++)
-        for (size_t j = 0; j < m; j++) {
-            double s = 0.0;
-            for (size_t l = 0; l < k; l++)
-                s += A[i * k + l] * B[j * k + l];
-            C[i * m + j] = s;
-        }
+    cblas_dgemm(CblasRowMajor, trans_a ? CblasTrans : CblasNoTrans,
+                trans_b ? CblasTrans : CblasNoTrans, (int)n, (int)m, (int)k, alpha, A,
+                trans_a ? (int)n : (int)k, B, trans_b ? (int)k : (int)m, beta, C, (int)m);
 }
 
 void sensing_ekf_predict(size_t n, const double *F, const double *Q, double *P)
 {
     double FP[SENSING_EKF_MAX * SENSING_EKF_MAX];
-    mat_mul(F, P, n, n, n, FP);
-    mat_mul_t(FP, F, n, n, n, P);
-    for (size_t i = 0; i < n * n; i++)
-        P[i] += Q[i];
+    gemm(0, 0, n, n, n, 1.0, F, P, 0.0, FP);
+    memcpy(P, Q, n * n * sizeof *P);
+    gemm(0, 1, n, n, n, 1.0, FP, F, 1.0, P); /* F P F' + Q */
 }
 
 void sensing_ekf_project(size_t n, size_t m, const double *J, const double *P, double *C)
 {
     double JP[SENSING_EKF_MAX * SENSING_EKF_MAX];
-    mat_mul(J, P, m, n, n, JP);
-    mat_mul_t(JP, J, m, n, m, C);
+    gemm(0, 0, m, n, n, 1.0, J, P, 0.0, JP);
+    gemm(0, 1, m, m, n, 1.0, JP, J, 0.0, C);
 }
 
 int sensing_ekf_update(size_t n, size_t m, double *x, double *P, const double *H,
@@ -53,10 +39,9 @@ int sensing_ekf_update(size_t n, size_t m, double *x, double *P, const double *H
 {
     enum { N = SENSING_EKF_MAX };
     double HP[N * N], S[N * N], Kt[N * N], v[N];
-    mat_mul(H, P, m, n, n, HP);     /* m x n */
-    mat_mul_t(HP, H, m, n, m, S);   /* m x m: H P H' */
-    for (size_t i = 0; i < m * m; i++)
-        S[i] += R[i];
+    gemm(0, 0, m, n, n, 1.0, H, P, 0.0, HP); /* m x n */
+    memcpy(S, R, m * m * sizeof *S);
+    gemm(0, 1, m, m, n, 1.0, HP, H, 1.0, S); /* m x m: H P H' + R */
     if (LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'L', (lapack_int)m, S, (lapack_int)m) != 0)
         return -1; /* S not positive definite */
     memcpy(Kt, HP, m * n * sizeof *Kt);
@@ -66,38 +51,20 @@ int sensing_ekf_update(size_t n, size_t m, double *x, double *P, const double *H
                        (lapack_int)n) != 0 ||
         LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'L', (lapack_int)m, 1, S, (lapack_int)m, v, 1) != 0)
         return -1;
-    double q = 0.0;
-    for (size_t i = 0; i < m; i++)
-        q += innovation[i] * v[i];
     if (nis)
-        *nis = q;
-    for (size_t i = 0; i < n; i++) /* x += K nu */
-        for (size_t j = 0; j < m; j++)
-            x[i] += Kt[j * n + i] * innovation[j];
+        *nis = cblas_ddot((int)m, innovation, 1, v, 1);
+    /* x += K nu = K'' nu */
+    cblas_dgemv(CblasRowMajor, CblasTrans, (int)m, (int)n, 1.0, Kt, (int)n, innovation, 1, 1.0,
+                x, 1);
     /* Joseph form: P = (I - K H) P (I - K H)' + K R K' */
     double A[N * N], AP[N * N], KR[N * N];
+    memset(A, 0, n * n * sizeof *A);
     for (size_t i = 0; i < n; i++)
-        for (size_t j = 0; j < n; j++) {
-            double s = 0.0;
-            for (size_t l = 0; l < m; l++)
-                s += Kt[l * n + i] * H[l * n + j];
-            A[i * n + j] = (i == j) - s;
-        }
-    mat_mul(A, P, n, n, n, AP);
-    mat_mul_t(AP, A, n, n, n, P);
-    for (size_t i = 0; i < n; i++) /* K R (n x m) */
-        for (size_t j = 0; j < m; j++) {
-            double s = 0.0;
-            for (size_t l = 0; l < m; l++)
-                s += Kt[l * n + i] * R[l * m + j];
-            KR[i * m + j] = s;
-        }
-    for (size_t i = 0; i < n; i++)
-        for (size_t j = 0; j < n; j++) {
-            double s = 0.0;
-            for (size_t l = 0; l < m; l++)
-                s += KR[i * m + l] * Kt[l * n + j];
-            P[i * n + j] += s;
-        }
+        A[i * n + i] = 1.0;
+    gemm(1, 0, n, n, m, -1.0, Kt, H, 1.0, A);  /* I - K H */
+    gemm(0, 0, n, n, n, 1.0, A, P, 0.0, AP);
+    gemm(0, 1, n, n, n, 1.0, AP, A, 0.0, P);
+    gemm(1, 0, n, m, m, 1.0, Kt, R, 0.0, KR);  /* K R (n x m) */
+    gemm(0, 0, n, n, m, 1.0, KR, Kt, 1.0, P);  /* + K R K' */
     return 0;
 }

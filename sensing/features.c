@@ -456,3 +456,22 @@ void sensing_targets_free(sensing_targets *t)
     free(t->tip_angle_deg);
     memset(t, 0, sizeof *t);
 }
+
+int sensing_measured_read(const char *out_dir, sensing_measured *m, core_error *err)
+{
+    snprintf(m->signals_path, sizeof m->signals_path, "%s/signals.csv", out_dir);
+    snprintf(m->markers_path, sizeof m->markers_path, "%s/markers.csv", out_dir);
+    if (sensing_table_read(m->signals_path, &m->signals, err))
+        return -1;
+    if (sensing_targets_read(m->markers_path, &m->targets, err)) {
+        sensing_table_free(&m->signals);
+        return -1;
+    }
+    return 0;
+}
+
+void sensing_measured_free(sensing_measured *m)
+{
+    sensing_table_free(&m->signals);
+    sensing_targets_free(&m->targets);
+}

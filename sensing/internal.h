@@ -24,6 +24,17 @@ extern const double SENSING_DERIVATIVE_WINDOW_S; /* dR_tot/dt window, s */
  * when those are within an epsilon). Non-finite values become null. */
 struct cJSON *sensing_json_numbers(const double *v, size_t n);
 
+/* A recording's measured outputs, OUT/signals.csv and OUT/markers.csv, read
+ * together (training, the observer and the length theory each need both);
+ * the paths are kept for messages. Nothing to free after a failure. */
+typedef struct sensing_measured {
+    char signals_path[4200], markers_path[4200];
+    sensing_table signals;
+    sensing_targets targets;
+} sensing_measured;
+int sensing_measured_read(const char *out_dir, sensing_measured *m, core_error *err);
+void sensing_measured_free(sensing_measured *m);
+
 /* A regressor's fitted state (regressor.c, regressor_trees.c). */
 struct sensing_regressor {
     sensing_regressor_params p;

@@ -1,5 +1,5 @@
 /* The length theory of a linear wire (model-equations.md §4.4). */
-#include "sensing.h"
+#include "internal.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -120,17 +120,12 @@ int sensing_linear_baseline(const char *out_dir, const double *taps_mm, size_t n
     if (n_taps < 2)
         return core_error_set(err, CORE_EXIT_FAILURE,
                               "sensing: the length theory needs at least two taps (taps_mm)");
-    char sig[4200], mk[4200];
-    snprintf(sig, sizeof sig, "%s/signals.csv", out_dir);
-    snprintf(mk, sizeof mk, "%s/markers.csv", out_dir);
-    sensing_table s;
-    sensing_targets t;
-    if (sensing_table_read(sig, &s, err))
+    sensing_measured ms;
+    if (sensing_measured_read(out_dir, &ms, err))
         return -1;
-    if (sensing_targets_read(mk, &t, err)) {
-        sensing_table_free(&s);
-        return -1;
-    }
+    const sensing_table s = ms.signals;
+    const sensing_targets t = ms.targets;
+    const char *sig = ms.signals_path;
     double *l = malloc((s.n_rows + 1) * sizeof *l);
     long c_frame = sensing_table_column(&s, "frame");
     int rc = !l || c_frame < 0
@@ -158,7 +153,6 @@ int sensing_linear_baseline(const char *out_dir, const double *taps_mm, size_t n
         out->config_rmse_mm = cfg_sum / (double)out->frames;
     }
     free(l);
-    sensing_table_free(&s);
-    sensing_targets_free(&t);
+    sensing_measured_free(&ms);
     return rc;
 }

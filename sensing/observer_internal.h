@@ -126,15 +126,19 @@ int sensing_observer_fit(const core_actuator *a, double ambient_C,
 int sensing_observer_run(const core_actuator *a, double ambient_C,
                          const sensing_observer_params *op, const sensing_observer_data *d,
                          sensing_physics_out *outs, double *nis, size_t *n_nis, core_error *err);
-/* Adds the scores of the observer on recording `d` to the running sums
- * (tip squared error, angle squared error, config RMSE sum, max, frames). */
-typedef struct sensing_observer_sums {
+/* Running sums of held-out scores (tip squared error, angle squared error,
+ * config RMSE sum, max, frames), their merge and the scores (spec §2.16;
+ * train.c), shared by the regressors' and the observer's cross-validation. */
+typedef struct sensing_score_sums {
     double tip_se, angle_se, cfg_sum, tip_max;
     size_t n;
-} sensing_observer_sums;
+} sensing_score_sums;
+void sensing_score_merge(sensing_score_sums *all, const sensing_score_sums *fold);
+sensing_scores sensing_score_final(const sensing_score_sums *s, int has_angle);
+/* Adds the scores of the observer on recording `d` to the running sums. */
 int sensing_observer_score(const core_actuator *a, double ambient_C,
                            const sensing_observer_params *op, const sensing_observer_data *d,
-                           sensing_observer_sums *sums, core_error *err);
+                           sensing_score_sums *sums, core_error *err);
 /* One frame's prediction row (SENSING_PREDICTION_COLUMNS from column 2 on:
  * tip x, y, angle, sigma, out_of_range) from the observer's read-out:
  * tip_sigma_mm = sqrt(sigma_cov^2 + train_tip_rmse_mm^2), the state

@@ -8,24 +8,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-static sensing_scores sums_final(const sensing_observer_sums *s)
-{
-    sensing_scores r;
-    r.frames = s->n;
-    r.tip_rmse_mm = s->n ? sqrt(s->tip_se / (double)s->n) : NAN;
-    r.angle_rmse_deg = s->n ? sqrt(s->angle_se / (double)s->n) : NAN;
-    r.config_rmse_mm = s->n ? s->cfg_sum / (double)s->n : NAN;
-    r.tip_max_mm = s->n ? s->tip_max : NAN;
-    return r;
-}
-
 static void add_row(sensing_cv_row *rows, size_t *n_rows, const char *held_out,
-                    const sensing_observer_sums *s)
+                    const sensing_score_sums *s, int has_angle)
 {
     sensing_cv_row *r = &rows[(*n_rows)++];
     r->algorithm = SENSING_OBSERVER;
     snprintf(r->held_out, sizeof r->held_out, "%s", held_out);
-    r->scores = sums_final(s);
+    r->scores = sensing_score_final(s, has_angle);
 }
 
 int sensing_observer_cross_validate(sensing_model *m, const sensing_recording_ref *recs,
@@ -46,14 +35,14 @@ int sensing_observer_cross_validate(sensing_model *m, const sensing_recording_re
             if (!strcmp(groups[g], label))
                 data[i].group = (int)g;
     }
-    sensing_observer_sums all = {0};
+    sensing_score_sums all = {0};
     *worst = -INFINITY;
     for (size_t g = 0; !rc && g < n_groups; g++) {
         for (size_t i = 0; i < n_recs; i++)
             use[i] = data[i].group != (int)g;
         const core_actuator *a = fold_actuators[g];
         sensing_observer_params op;
-        sensing_observer_sums fold = {0};
+        sensing_score_sums fold = {0};
         rc = sensing_observer_fit(a, m->ambient_C, data, n_recs, use, 1, &op, err);
         for (size_t i = 0; !rc && i < n_recs; i++)
             if (!use[i])
@@ -62,19 +51,17 @@ int sensing_observer_cross_validate(sensing_model *m, const sensing_recording_re
             core_error_prefix(err, "observer, held-out %s: ", groups[g]);
             break;
         }
-        add_row(rows, n_rows, groups[g], &fold);
+        add_row(rows, n_rows, groups[g], &fold, m->has_angle);
         double tip = rows[*n_rows - 1].scores.tip_rmse_mm;
         if (!(tip <= *worst))
             *worst = tip;
-        all.tip_se += fold.tip_se, all.angle_se += fold.angle_se;
-        all.cfg_sum += fold.cfg_sum, all.n += fold.n;
-        all.tip_max = fmax(all.tip_max, fold.tip_max);
+        sensing_score_merge(&all, &fold);
         if (!m->options.quiet)
             fprintf(stderr, "sensing: %-8s held-out %-10s tip RMSE %.3f mm (q %g C^2/s)\n",
                     "observer", groups[g], tip, op.q_T_C2_s);
     }
     if (!rc) {
-        add_row(rows, n_rows, "all", &all);
+        add_row(rows, n_rows, "all", &all, m->has_angle);
         *pooled = rows[*n_rows - 1].scores.tip_rmse_mm;
         memset(use, 1, n_recs);
         rc = sensing_observer_fit(&m->actuator, m->ambient_C, data, n_recs, use, 1,

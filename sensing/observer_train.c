@@ -76,18 +76,13 @@ static void take_targets(sensing_observer_data *d, size_t k, const sensing_targe
 int sensing_observer_data_read(const sensing_recording_ref *rec, const char *total,
                                sensing_observer_data *d, core_error *err)
 {
-    char sig[4200], mk[4200];
-    snprintf(sig, sizeof sig, "%s/signals.csv", rec->out_dir);
-    snprintf(mk, sizeof mk, "%s/markers.csv", rec->out_dir);
     memset(d, 0, sizeof *d);
-    sensing_table s;
-    sensing_targets t;
-    if (sensing_table_read(sig, &s, err))
+    sensing_measured ms;
+    if (sensing_measured_read(rec->out_dir, &ms, err))
         return -1;
-    if (sensing_targets_read(mk, &t, err)) {
-        sensing_table_free(&s);
-        return -1;
-    }
+    const sensing_table s = ms.signals;
+    const sensing_targets t = ms.targets;
+    const char *sig = ms.signals_path;
     long cf = sensing_table_column(&s, "frame"), ct = sensing_table_column(&s, "time_s");
     long ci = sensing_table_column(&s, "current_A"), cv = sensing_table_column(&s, total);
     int rc = 0;
@@ -106,8 +101,7 @@ int sensing_observer_data_read(const sensing_recording_ref *rec, const char *tot
         if (i >= 0 && (size_t)i < t.n_frames)
             take_targets(d, k, &t, (size_t)i);
     }
-    sensing_table_free(&s);
-    sensing_targets_free(&t);
+    sensing_measured_free(&ms);
     if (rc)
         sensing_observer_data_free(d);
     return rc;
@@ -405,7 +399,7 @@ done:
 
 int sensing_observer_score(const core_actuator *a, double ambient_C,
                            const sensing_observer_params *op, const sensing_observer_data *d,
-                           sensing_observer_sums *s, core_error *err)
+                           sensing_score_sums *s, core_error *err)
 {
     sensing_physics_out *outs = malloc((d->n ? d->n : 1) * sizeof *outs);
     if (!outs)

@@ -94,11 +94,7 @@ static void decode_configuration(const sensing_model *m, const double *y, double
     }
 }
 
-/* Sums for pooled scores over held-out frames. */
-typedef struct score_sums {
-    double tip_se, angle_se, cfg_sum, tip_max;
-    size_t n;
-} score_sums;
+typedef sensing_score_sums score_sums;
 
 static void score_add(score_sums *s, const sensing_model *m, const dataset *d, size_t row,
                       const double *y, double *cfg)
@@ -117,7 +113,14 @@ static void score_add(score_sums *s, const sensing_model *m, const dataset *d, s
     s->n++;
 }
 
-static sensing_scores score_final(const score_sums *s, int has_angle)
+void sensing_score_merge(score_sums *all, const score_sums *fold)
+{
+    all->tip_se += fold->tip_se, all->angle_se += fold->angle_se;
+    all->cfg_sum += fold->cfg_sum, all->n += fold->n;
+    all->tip_max = fmax(all->tip_max, fold->tip_max);
+}
+
+sensing_scores sensing_score_final(const score_sums *s, int has_angle)
 {
     sensing_scores r;
     r.frames = s->n;
@@ -285,12 +288,10 @@ static int cross_validate(sensing_model *m, dataset *d, const fold_physics *fold
         sensing_cv_row *r = &rows[(*n_rows)++];
         r->algorithm = m->algorithm;
         snprintf(r->held_out, sizeof r->held_out, "%s", d->groups[g]);
-        r->scores = score_final(&fold, m->has_angle);
+        r->scores = sensing_score_final(&fold, m->has_angle);
         if (!(r->scores.tip_rmse_mm <= *worst_tip))
             *worst_tip = r->scores.tip_rmse_mm; /* NaN is worst */
-        all.tip_se += fold.tip_se, all.angle_se += fold.angle_se;
-        all.cfg_sum += fold.cfg_sum, all.n += fold.n;
-        all.tip_max = fmax(all.tip_max, fold.tip_max);
+        sensing_score_merge(&all, &fold);
         if (!m->options.quiet)
             fprintf(stderr, "sensing: %-8s held-out %-10s tip RMSE %.3f mm\n",
                     sensing_algorithm_name(m->algorithm), d->groups[g], r->scores.tip_rmse_mm);
@@ -299,7 +300,7 @@ static int cross_validate(sensing_model *m, dataset *d, const fold_physics *fold
         sensing_cv_row *r = &rows[(*n_rows)++];
         r->algorithm = m->algorithm;
         snprintf(r->held_out, sizeof r->held_out, "all");
-        r->scores = score_final(&all, m->has_angle);
+        r->scores = sensing_score_final(&all, m->has_angle);
         *pooled_tip = r->scores.tip_rmse_mm;
     }
     free(train), free(test);

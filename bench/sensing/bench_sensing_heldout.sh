@@ -11,7 +11,8 @@
 # and the latency distribution (goal <= 1 ms per sample on one core); then the
 # same for the saved hybrid model and the observer.
 # Environment: AS_BUILT (the perturbation), SELECT (worst, pooled or max: sensing
-# train --select; default worst),
+# train --select; default worst), FIT (sensing train --fit: on, the default here, fits
+# the actuator to each fold's training recordings; off: the nominal actuator.yaml),
 # SAMPLE_ARGS (rendering size; default small, for a shared machine).
 set -euo pipefail
 SMALAB=@PROJECT_BINARY_DIR@/smalab
@@ -27,11 +28,11 @@ done
 echo "as built: $AS_BUILT ($SAMPLE_ARGS)"
 start=$(date +%s.%N)
 "$SMALAB" sensing train "$W/step" "$W/sine" "$W/trapezoid" -o "$W/model" --select "${SELECT:-worst}" \
-  2>/dev/null >"$W/train.txt"
+  --fit "${FIT:-on}" 2>/dev/null >"$W/train.txt"
 end=$(date +%s.%N)
-sed -n '/^ranking/,$p' "$W/train.txt"
+sed -n '/^fit /p; /^ranking/,$p' "$W/train.txt"
 alg=$(sed -n 's/^saved \([a-z]*\) model.*/\1/p' "$W/train.txt")
-awk -v a="$start" -v b="$end" 'BEGIN {printf "sensing train (track + sync + 5 algorithms x 3 folds): %.1f s wall\n", b - a}'
+awk -v a="$start" -v b="$end" 'BEGIN {printf "sensing train (track + sync + fits + 7 algorithms x 3 folds): %.1f s wall\n", b - a}'
 PY=""
 for p in python3 /usr/bin/python3; do
   if "$p" -c 'import sklearn' 2>/dev/null; then PY=$p; break; fi

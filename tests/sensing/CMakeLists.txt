@@ -25,3 +25,11 @@ target_include_directories(test_sensing_calibration PRIVATE ${PROJECT_SOURCE_DIR
                            ${XGBOOST_INCLUDE_DIR})
 target_link_libraries(test_sensing_calibration PRIVATE smalab_sensing smalab_core ${MATH_LIBRARY})
 add_test(NAME sensing_calibration COMMAND test_sensing_calibration)
+# Issue 16's goal on as-built samples, leave one waveform out, with --fit
+# (runs the built program).
+add_executable(test_sensing_heldout test_sensing_heldout.c)
+target_include_directories(test_sensing_heldout PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_sensing_heldout PRIVATE smalab_sensing smalab_core PkgConfig::CJSON
+                      ${MATH_LIBRARY})
+add_test(NAME sensing_heldout COMMAND test_sensing_heldout $<TARGET_FILE:smalab>)
+set_tests_properties(sensing_heldout PROPERTIES TIMEOUT 900)

@@ -190,25 +190,31 @@ int main(void)
      * (by default), recomputed here from the table; --select pooled saves
      * the lowest pooled one. */
     double worst_of[SENSING_N_ALGORITHMS], pooled_of[SENSING_N_ALGORITHMS];
+    int outliers_of[SENSING_N_ALGORITHMS] = {0}; /* a held-out max > 4x its RMSE */
     for (int a = 0; a < SENSING_N_ALGORITHMS; a++)
         worst_of[a] = -INFINITY, pooled_of[a] = INFINITY;
     for (size_t i = 0; i < n_rows; i++) {
-        if (strcmp(rows[i].held_out, "all"))
-            worst_of[rows[i].algorithm] = fmax(worst_of[rows[i].algorithm], rows[i].scores.tip_rmse_mm);
-        else
-            pooled_of[rows[i].algorithm] = rows[i].scores.tip_rmse_mm;
+        sensing_algorithm a = rows[i].algorithm;
+        if (strcmp(rows[i].held_out, "all")) {
+            worst_of[a] = fmax(worst_of[a], rows[i].scores.tip_rmse_mm);
+            outliers_of[a] |= rows[i].scores.tip_max_mm > 4.0 * rows[i].scores.tip_rmse_mm;
+        } else {
+            pooled_of[a] = rows[i].scores.tip_rmse_mm;
+        }
     }
     int by_worst = 0, by_pooled = 0;
     double max_of_best = INFINITY;
     for (int a = 1; a < SENSING_N_ALGORITHMS; a++) {
         if (pooled_of[a] == INFINITY)
-            continue; /* not trained (the observer needs a hybrid model) */
-        by_worst = worst_of[a] < worst_of[by_worst] ? a : by_worst;
+            continue; /* not trained (the observer and model need a hybrid model) */
+        if (outliers_of[a] < outliers_of[by_worst] ||
+            (outliers_of[a] == outliers_of[by_worst] && worst_of[a] < worst_of[by_worst]))
+            by_worst = a;
         by_pooled = pooled_of[a] < pooled_of[by_pooled] ? a : by_pooled;
     }
     printf("     lowest worst-case: %s, lowest pooled: %s\n", sensing_algorithm_name(by_worst),
            sensing_algorithm_name(by_pooled));
-    check_true("saved: the lowest worst held-out tip RMSE",
+    check_true("saved: the lowest worst held-out tip RMSE (those without outlier frames first)",
                (int)sensing_model_algorithm(m) == by_worst);
     sensing_train_options op = o;
     op.select_pooled = 1;

@@ -201,6 +201,10 @@ typedef struct fold_fits {
     const core_actuator *fold_ptr[APP_MAX_INPUTS];
     core_actuator all;                   /* fitted on every recording */
     int have_all;
+    fit_result res_all;                  /* its fit (MODEL/fit.json) */
+    const char *names[APP_MAX_INPUTS];   /* the recordings fitted */
+    size_t n_names;
+    char tmp_dir[64], tmp_yaml[128];     /* the fitted actuator.yaml until the model is saved */
 } fold_fits;
 
 static void fold_fits_free(fold_fits *ff)
@@ -209,6 +213,10 @@ static void fold_fits_free(fold_fits *ff)
         core_actuator_free(&ff->fold[i]);
     if (ff->have_all)
         core_actuator_free(&ff->all);
+    if (ff->tmp_dir[0]) {
+        remove(ff->tmp_yaml);
+        rmdir(ff->tmp_dir);
+    }
 }
 
 /* One fit of `params` on the recordings fr[i] with use[i]: `base` with the
@@ -242,15 +250,16 @@ static int fit_one(const char *cmd, const char *what, const fit_recording *fr, i
     return 0;
 }
 
-/* The fitted actuator of every fold and of all recordings; the latter is
- * written to MODEL/actuator.yaml (the saved model's) with MODEL/fit.json. */
+/* The fitted actuator of every fold and of all recordings; the latter's
+ * actuator.yaml goes to a temporary folder, from which the saved model
+ * copies it (nothing is written into MODEL before the model is). */
 static int fit_folds(const char *cmd, const char *params_text, const core_recording *recs,
                      const sensing_recording_ref *refs, const char (*outs)[4096], int n,
-                     const char *model_dir, sensing_train_options *o, fold_fits *ff)
+                     sensing_train_options *o, fold_fits *ff)
 {
     static fit_recording fr[APP_MAX_INPUTS];
     static fit_param params[FIT_MAX_PARAMS];
-    static fit_result res;
+    fit_result res;
     size_t np = 0;
     int use[APP_MAX_INPUTS], loaded = 0, rc = 0;
     core_error err;
@@ -259,8 +268,10 @@ static int fit_folds(const char *cmd, const char *params_text, const core_record
                                                  : fit_default_params(o->actuator->type);
     if (n > APP_MAX_INPUTS)
         return app_usage_error(cmd, "--fit: more than %d recordings", APP_MAX_INPUTS);
-    if (fit_params_parse(list, o->actuator, o->ambient_C, params, &np, FIT_MAX_PARAMS, &err))
+    if (fit_params_parse(list, o->actuator, o->ambient_C, params, &np, FIT_MAX_PARAMS, &err)) {
+        core_error_prefix(&err, "--fit: ");
         return app_fail(cmd, &err);
+    }
     for (; loaded < n && !rc; loaded++)
         if (fit_recording_load(&fr[loaded], &recs[loaded], outs[loaded], &err))
             rc = app_fail(cmd, &err);
@@ -289,30 +300,33 @@ static int fit_folds(const char *cmd, const char *params_text, const core_record
     for (int j = 0; j < n; j++)
         use[j] = 1;
     if (!rc && !(rc = fit_one(cmd, "on every recording", fr, n, use, params, np, o->actuator,
-                              o->ambient_C, &ff->all, &res)))
+                              o->ambient_C, &ff->all, &ff->res_all)))
         ff->have_all = 1;
-    char path[4200];
-    snprintf(path, sizeof path, "%s/actuator.yaml", model_dir);
-    const char *names[APP_MAX_INPUTS];
     for (int i = 0; i < n; i++)
-        names[i] = recs[i].name;
-    if (!rc && (core_mkdir_p(model_dir, &err) ||
-                fit_write_actuator_yaml(o->actuator_file, o->actuator, &res, path,
-                                        "fitted by smalab sensing train --fit on every training "
-                                        "recording", &err)))
+        ff->names[i] = recs[i].name;
+    ff->n_names = (size_t)n;
+    snprintf(ff->tmp_dir, sizeof ff->tmp_dir, "/tmp/smalab-sensing-fit-XXXXXX");
+    if (!rc && !mkdtemp(ff->tmp_dir)) {
+        ff->tmp_dir[0] = '\0';
+        core_error_set(&err, CORE_EXIT_FAILURE, "--fit: cannot make a temporary folder in /tmp");
         rc = app_fail(cmd, &err);
-    char json[4200];
-    snprintf(json, sizeof json, "%s/fit.json", model_dir);
-    if (!rc && fit_write_json(json, &res, names, (size_t)n, NULL, 0, &err))
+    }
+    snprintf(ff->tmp_yaml, sizeof ff->tmp_yaml, "%s/actuator.yaml", ff->tmp_dir);
+    char comment[1024];
+    int used = snprintf(comment, sizeof comment, "fitted by smalab sensing train --fit on every "
+                        "training recording (%s):", ff->res_all.reason);
+    for (size_t i = 0; i < np && used < (int)sizeof comment - 100; i++)
+        used += snprintf(comment + used, sizeof comment - (size_t)used, " %s %.6g %s",
+                         params[i].def->name, ff->res_all.value[i], params[i].def->unit);
+    if (!rc && fit_write_actuator_yaml(o->actuator_file, o->actuator, &ff->res_all, ff->tmp_yaml,
+                                       comment, &err))
         rc = app_fail(cmd, &err);
     for (int i = 0; i < loaded; i++)
         fit_recording_free(&fr[i]);
     if (rc)
         return rc;
-    static char saved[4200];
-    snprintf(saved, sizeof saved, "%s", path);
     o->actuator = &ff->all;
-    o->actuator_file = saved;
+    o->actuator_file = ff->tmp_yaml;
     o->n_fold_actuators = ff->n;
     o->fold_groups = ff->group_names;
     o->fold_actuators = ff->fold_ptr;
@@ -374,7 +388,7 @@ static int train(int argc, char **argv)
             rc = app_usage_error(cmd, "--fit needs the hybrid model (--physics on, a beam "
                                       "actuator given as a file)");
         else
-            rc = fit_folds(cmd, fit, recs, refs, (const char(*)[4096])outs, n, a.out, &o, &ff);
+            rc = fit_folds(cmd, fit, recs, refs, (const char(*)[4096])outs, n, &o, &ff);
     }
     if (rc == 0) {
         m = sensing_train(refs, (size_t)n, &o, &rows, &n_rows, &err);
@@ -391,7 +405,11 @@ static int train(int argc, char **argv)
         print_linear_baselines(recs, outs, n);
         char table[8200];
         snprintf(table, sizeof table, "%s/sensing_cv.csv", a.out);
-        if (sensing_model_save(m, a.out, &err) || sensing_cv_table_write(table, rows, n_rows, &err))
+        char fit_json[8200];
+        snprintf(fit_json, sizeof fit_json, "%s/fit.json", a.out);
+        if (sensing_model_save(m, a.out, &err) || sensing_cv_table_write(table, rows, n_rows, &err) ||
+            (ff.have_all && fit_write_json(fit_json, &ff.res_all, ff.names, ff.n_names, NULL, 0,
+                                           &err)))
             rc = app_fail(cmd, &err);
         else
             printf("saved %s model to %s (table: %s)\n",

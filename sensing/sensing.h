@@ -173,8 +173,9 @@ typedef enum sensing_algorithm {
     SENSING_FOREST = 4,   /* random forest (XGBoost, num_parallel_tree, one round) */
     SENSING_OBSERVER = 5, /* no regressor: the hybrid model's state corrected from R_tot by
                              an extended Kalman filter (hybrid models only; observer.c) */
-    SENSING_MODEL = 6,    /* the hybrid model alone: its tip plus the training residual's
-                             mean (a least-squares fit of an intercept; hybrid models only) */
+    SENSING_MODEL = 6,    /* the hybrid model alone: its (calibrated, unless fitted) tip plus
+                             the training residual's mean (a least-squares fit of an
+                             intercept; hybrid models only) */
     SENSING_N_ALGORITHMS = 7
 } sensing_algorithm;
 

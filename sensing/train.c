@@ -438,7 +438,8 @@ sensing_model *sensing_train(const sensing_recording_ref *recs, size_t n_recs,
         int outliers = !o->select_max && !o->select_pooled &&
                        !(sensing_cv_worst_ratio(rows + first_row, n_rows - first_row,
                                                 (sensing_algorithm)a) <= SENSING_OUTLIER_RATIO);
-        if (best_a < 0 || outliers < best_outliers || (outliers == best_outliers && tip < best)) {
+        if ((outliers < best_outliers && tip < INFINITY) ||
+            (outliers == best_outliers && tip < best)) {
             best = tip;
             best_a = a;
             best_outliers = outliers;

@@ -133,8 +133,9 @@ static int ring_background(const trk_image *im, double cx, double cy, double rad
     *bg = hist_median(w->ring_hist, 256, n);
     /* |value - bg| doubled is an integer (bg is one or a half): the
      * deviations' median from their histogram, exactly. */
+    int bg2 = (int)lround(2 * *bg);
     for (int v = 0; v < 256; v++)
-        w->dev_hist[abs(2 * v - (int)lround(2 * *bg))] += w->ring_hist[v];
+        w->dev_hist[abs(2 * v - bg2)] += w->ring_hist[v];
     /* MAD -> sigma for Gaussian noise; 8-bit quantisation floors it. */
     *sigma = fmax(1.4826 * 0.5 * hist_median(w->dev_hist, 511, n), 1.0 / sqrt(12.0));
     return 0;
@@ -170,14 +171,20 @@ static int centroid_iterate(const trk_image *im, double x, double y, double radi
         if (xa < 0 || ya < 0 || xb >= im->width || yb >= im->height)
             return -1; /* too close to the edge for an unbiased window */
         double sw = 0, swx = 0, swy = 0, s2x = 0, s2y = 0;
+        /* Soft edge: the weight is the pixel's approximate overlap with the
+         * disc, so the window moves continuously with the centre and the
+         * estimate has no pixel-locking. Only the edge band r -+ 0.5 needs
+         * the square root: inside it the weight is 1, outside 0. */
+        double r_full = radius_px - 0.5, r_none = radius_px + 0.5;
+        double full2 = r_full > 0 ? r_full * r_full : -1.0, none2 = r_none * r_none;
         for (int py = ya; py <= yb; py++) {
             const uint8_t *row = im->pix + (size_t)py * im->stride;
+            double dy = py - cy;
             for (int px = xa; px <= xb; px++) {
-                double dx = px - cx, dy = py - cy;
-                /* Soft edge: the weight is the pixel's approximate overlap
-                 * with the disc, so the window moves continuously with the
-                 * centre and the estimate has no pixel-locking. */
-                double m = radius_px + 0.5 - sqrt(dx * dx + dy * dy);
+                double dx = px - cx, d2 = dx * dx + dy * dy;
+                if (d2 >= none2)
+                    continue;
+                double m = d2 <= full2 ? 1.0 : r_none - sqrt(d2);
                 if (m <= 0)
                     continue;
                 if (m > 1)

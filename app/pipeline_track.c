@@ -65,32 +65,12 @@ int app_track_frame(tracking_session *trk, const capture_frame *f, core_error *e
                                 f->index, err);
 }
 
-/* The frame the LED detector reads: the whole gray, or, read on demand,
- * a frame-sized buffer (`led_frame`) holding the gray of the LED's box. */
-static const uint8_t *led_gray(const capture_frame *f, const int box[4], uint8_t *led_frame,
-                               size_t *stride)
-{
-    if (f->gray) {
-        *stride = f->stride;
-        return f->gray;
-    }
-    *stride = (size_t)f->width;
-    int x = box[0] < 0 ? 0 : box[0], y = box[1] < 0 ? 0 : box[1];
-    int x1 = box[0] + box[2] > f->width ? f->width : box[0] + box[2];
-    int y1 = box[1] + box[3] > f->height ? f->height : box[1] + box[3];
-    if (x1 > x && y1 > y)
-        capture_frame_gray_rect(f, x, y, x1 - x, y1 - y, led_frame + (size_t)y * *stride + x,
-                                *stride);
-    return led_frame;
-}
-
 /* The decoding loop: every frame goes to the tracker and the LED detector
- * (a video read on demand only with the LED in a box: `led_frame`). */
+ * (whose `led: auto` reads the whole frame: the video is read whole). */
 static int decode_pass(capture_reader *rd, const capture_clock *clk, tracking_session *trk,
-                       sync_led_detector *led, const core_recording *rec, uint8_t *led_frame,
+                       sync_led_detector *led, const char *name, const char *video,
                        core_error *err)
 {
-    const char *name = rec->name, *video = rec->video_path;
     char label[64]; /* recordings in parallel each say which they are */
     snprintf(label, sizeof label, "track %.50s", name);
     long expected = clk->frame_count > 0 ? clk->frame_count : capture_container_frame_count(rd);
@@ -104,9 +84,7 @@ static int decode_pass(capture_reader *rd, const capture_clock *clk, tracking_se
             return -1;
         }
         /* A frame the LED detector refuses is reported by sync_led_finish. */
-        size_t stride;
-        const uint8_t *gray = led_gray(&f, rec->led_box, led_frame, &stride);
-        sync_led_feed(led, gray, f.width, f.height, stride, f.index);
+        sync_led_feed(led, f.gray, f.width, f.height, f.stride, f.index);
         core_progress_update(&prog, (double)(f.index + 1));
     }
     core_progress_finish(&prog);
@@ -164,28 +142,22 @@ int app_measure_video_with(const core_recording *rec, const char *out_dir,
         ro.decoder_threads = vo->decoder_threads;
         ro.allow_truncated = vo->allow_truncated;
     }
-    /* The tracker reads the windows around its markers; the LED detector
-     * in a box reads the box, in `led: auto` the whole frame. */
-    ro.gray_on_demand = rec->led_mode == CORE_LED_BOX;
     capture_reader *rd = capture_open_with(rec->video_path, &ro, err);
     if (!rd)
         return -1;
-    uint8_t *led_frame = NULL;
     m->frames_indexed = capture_container_frame_count(rd);
     m->clock = malloc(sizeof *m->clock);
     m->calibration = malloc(sizeof *m->calibration);
     tracking_session *trk = NULL;
     int rc = -1;
-    if (ro.gray_on_demand)
-        led_frame = calloc((size_t)capture_width(rd), (size_t)capture_height(rd));
-    if (!m->clock || !m->calibration || (ro.gray_on_demand && !led_frame)) {
+    if (!m->clock || !m->calibration) {
         core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
         goto done;
     }
     if (capture_clock_for_video(rec->video_path, rec->capture_fps, m->clock, err) ||
         open_led_detector(rec, m->clock, &m->led, err) || !(trk = open_tracker(rec, err)))
         goto done;
-    if (decode_pass(rd, m->clock, trk, m->led, rec, led_frame, err))
+    if (decode_pass(rd, m->clock, trk, m->led, rec->name, rec->video_path, err))
         goto done;
     snprintf(m->video_note, sizeof m->video_note, "%s", capture_truncation(rd));
     if (m->video_note[0])
@@ -220,7 +192,6 @@ int app_measure_video_with(const core_recording *rec, const char *out_dir,
 done:
     tracking_destroy(trk);
     capture_close(rd);
-    free(led_frame);
     return rc;
 }
 

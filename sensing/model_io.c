@@ -123,7 +123,8 @@ static cJSON *model_json(const sensing_model *m)
                                 ? "lowest largest frame tip error over the held-out waveforms"
                             : m->options.select_pooled
                                 ? "lowest tip RMSE pooled over the held-out waveforms"
-                                : "lowest worst-case tip RMSE over the held-out waveforms");
+                                : "lowest worst-case tip RMSE over the held-out waveforms, "
+                                  "algorithms without outlier frames (max <= 4 x RMSE) first");
     if (m->physics) {
         cJSON *ph = cJSON_AddObjectToObject(root, "physics");
         cJSON_AddStringToObject(ph, "actuator_file", "actuator.yaml");

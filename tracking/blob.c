@@ -59,7 +59,7 @@ int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int th
     return n;
 }
 
-double trk_image_sample(const trk_image *im, double x, double y)
+static inline double sample_at(const trk_image *im, double x, double y)
 {
     int x0 = (int)floor(x), y0 = (int)floor(y);
     if (x0 < 0 || y0 < 0 || x0 + 1 >= im->width || y0 + 1 >= im->height)
@@ -68,6 +68,11 @@ double trk_image_sample(const trk_image *im, double x, double y)
     const uint8_t *r0 = im->pix + (size_t)y0 * im->stride, *r1 = r0 + im->stride;
     return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) +
            fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+}
+
+double trk_image_sample(const trk_image *im, double x, double y)
+{
+    return sample_at(im, x, y);
 }
 
 /* The k-th smallest (from 0) of the values counted in hist[0..n_bins). */
@@ -243,7 +248,7 @@ static int centroid_with_sigma(const trk_image *im, double x, double y, double r
  * the edge where it is, where a window centroid weighs that light in
  * (measured: the clamp marker of unimorph-curl, 0.3 mm/px, -0.23 px in x
  * with the upper-part centroid; see trk_refine_centroid). */
-#define EDGE_RAYS 32
+#define EDGE_RAYS 24
 #define EDGE_STEP 0.25
 
 /* The edge radius along direction (ux, uy) from (cx, cy); -1 when the ray
@@ -256,7 +261,7 @@ static double ray_edge(const trk_image *im, double cx, double cy, double ux, dou
     int np = 0, n_in = 0;
     double inside = 0, lowest = INFINITY;
     for (double r = r_lo; r <= r_hi + 1e-9 && np < 64; r += EDGE_STEP) {
-        double v = trk_image_sample(im, cx + r * ux, cy + r * uy);
+        double v = sample_at(im, cx + r * ux, cy + r * uy);
         if (v < 0)
             return -1;
         prof[np++] = v;
@@ -281,7 +286,7 @@ static double ray_edge(const trk_image *im, double cx, double cy, double ux, dou
         if (r_cross < 0 || pass)
             break;
         /* What lies just outside this ray's edge sets its half level. */
-        double outside = trk_image_sample(im, cx + (r_cross + 1.0) * ux, cy + (r_cross + 1.0) * uy);
+        double outside = sample_at(im, cx + (r_cross + 1.0) * ux, cy + (r_cross + 1.0) * uy);
         if (outside < 0 || inside - outside < 0.25 * (inside - lowest))
             return -1;
         level = 0.5 * (inside + outside);
@@ -296,12 +301,15 @@ static int edge_fit(const trk_image *im, double x, double y, double radius_px,
                     const double *others, size_t n_others, double *out_x, double *out_y,
                     double *sigma)
 {
-    double cx = x, cy = y, r[EDGE_RAYS], sorted[EDGE_RAYS];
+    double cx = x, cy = y, r[EDGE_RAYS], sorted[EDGE_RAYS], u[EDGE_RAYS][2];
+    for (int k = 0; k < EDGE_RAYS; k++) {
+        u[k][0] = cos(2 * M_PI * k / EDGE_RAYS);
+        u[k][1] = sin(2 * M_PI * k / EDGE_RAYS);
+    }
     for (int iter = 0; iter < 6; iter++) {
         int n = 0;
         for (int k = 0; k < EDGE_RAYS; k++) {
-            double t = 2 * M_PI * k / EDGE_RAYS;
-            r[k] = ray_edge(im, cx, cy, cos(t), sin(t), radius_px, others, n_others);
+            r[k] = ray_edge(im, cx, cy, u[k][0], u[k][1], radius_px, others, n_others);
             if (r[k] > 0)
                 sorted[n++] = r[k];
         }
@@ -319,7 +327,7 @@ static int edge_fit(const trk_image *im, double x, double y, double radius_px,
         for (int k = 0; k < EDGE_RAYS; k++) {
             if (r[k] <= 0 || fabs(r[k] - median) > 0.75)
                 continue;
-            double t = 2 * M_PI * k / EDGE_RAYS, a[3] = {1, cos(t), sin(t)};
+            double a[3] = {1, u[k][0], u[k][1]};
             for (int i = 0; i < 3; i++) {
                 for (int j = 0; j < 3; j++)
                     A[i][j] += a[i] * a[j];
@@ -349,12 +357,13 @@ static int edge_fit(const trk_image *im, double x, double y, double radius_px,
         cy += p[2];
         if (fabs(cx - x) > radius_px || fabs(cy - y) > radius_px)
             return -1;
-        if (p[1] * p[1] + p[2] * p[2] < 0.005 * 0.005 || iter == 5) {
+        /* Each step shrinks the next ~15 times (measured): after one under
+         * 0.03 px the rest is under 0.002 px. */
+        if (p[1] * p[1] + p[2] * p[2] < 0.03 * 0.03 || iter == 5) {
             double ss = 0;
             for (int k = 0; k < EDGE_RAYS; k++) {
-                double t = 2 * M_PI * k / EDGE_RAYS;
                 if (r[k] > 0 && fabs(r[k] - median) <= 0.75) {
-                    double e = r[k] - p[0] - p[1] * cos(t) - p[2] * sin(t);
+                    double e = r[k] - p[0] - p[1] * u[k][0] - p[2] * u[k][1];
                     ss += e * e;
                 }
             }

@@ -26,8 +26,11 @@
  *   1. Calibration, first frames only: the AprilTag named by the config is
  *      searched on frames 0 .. tag_search_frames-1 (stopped once found);
  *      its corners are refined on the image's edges (a line fitted to each
- *      edge of the black square); its four edges give the scale or, when it
- *      is seen at an angle, its corners give the homography px -> plane mm.
+ *      edge of the black square); seen square-on, the scale comes from the
+ *      whole cell grid (every edge between cells of different colour in the
+ *      decoded code, one similarity fitted through them, outliers beyond 3
+ *      sigma left out: H.264 blocks that shift one outer edge average out);
+ *      seen at an angle, its corners give the homography px -> plane mm.
  *   2. Initialisation (once the scale is known; earlier frames are NaN):
  *      full-frame bright-blob searches at a few thresholds between the
  *      background and the brightest things, each looking for the chain of
@@ -58,8 +61,14 @@
  *      a ring around the blob) subtracted, intensity-weighted centroid in a
  *      soft-edged circular window re-centred until it moves < 0.005 px
  *      (Crocker & Grier 1996; trackpy's refinement). When growing the window
- *      by a pixel moves the centroid (a lit clamp face or a motion tail
- *      touching the marker), only the spot's upper 70 % is weighed.
+ *      by a pixel moves the centroid (a lit clamp face, the beam's end or a
+ *      motion tail touching the marker), the marker is located by its own
+ *      edges instead: along 24 rays the radius where the profile crosses
+ *      half-way between the spot's inside and what lies just outside it on
+ *      that ray, a circle fitted through them (a marker covers what lies
+ *      behind it, so light beside it only moves its own rays' half level);
+ *      where no clean edge runs all round, only the spot's upper 70 % is
+ *      weighed.
  *      `quality` is the 1σ per-axis uncertainty: the ring's noise (MAD)
  *      propagated, plus that window-growth shift.
  *      The blobs themselves (threshold, 8-connected regions, their moments

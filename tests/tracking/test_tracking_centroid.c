@@ -112,11 +112,75 @@ static void compare(double noise, double min_gain)
     free(c.v);
 }
 
+/* A marker that covers a lit clamp face: a background of 30 DN, a face of
+ * 110 DN beyond x = cx - 0.6 r (the bevel under the marker's side), the
+ * disc (blurred edge, 190 DN) in front of it; covered pixels show the
+ * disc, the rest the scene. Returns the window radius tracking would use. */
+static double render_on_face(render_canvas *c, double cx, double cy, double r, double psf)
+{
+    double face_x = cx - 0.6 * r;
+    for (int y = 0; y < c->h; y++)
+        for (int x = 0; x < c->w; x++) {
+            double f = fmin(fmax(face_x - (x - 0.5), 0), 1); /* pixel's part on the face */
+            c->v[(size_t)y * c->w + x] = (float)(30 + 80 * f);
+        }
+    int reach = (int)ceil(r + 4 * psf + 1), area = 0;
+    for (int y = (int)floor(cy) - reach; y <= (int)ceil(cy) + reach; y++)
+        for (int x = (int)floor(cx) - reach; x <= (int)ceil(cx) + reach; x++) {
+            double cov = 0;
+            for (int sy = 0; sy < 4; sy++)
+                for (int sx = 0; sx < 4; sx++) {
+                    double px = x - 0.375 + 0.25 * sx, py = y - 0.375 + 0.25 * sy;
+                    cov += 0.5 * erfc((hypot(px - cx, py - cy) - r) / (sqrt(2.0) * psf)) / 16;
+                }
+            float *v = &c->v[(size_t)y * c->w + x];
+            *v = (float)((1 - cov) * *v + cov * 190);
+            area += *v > 150;
+        }
+    return fmax(sqrt(area / M_PI) + 1.0, 3.0);
+}
+
+/* The clamp marker's case (issue #14: 0.23 px in x at 0.3 mm/px through the
+ * window centroid): located by its edges. Measured: 0.039 px RMS, 0.036 px
+ * away from the face on average (rays leaving the disc just beside the
+ * face's edge take the face for their outside level). */
+static void on_clamp_face(void)
+{
+    render_rng rng = {0x5eedface};
+    render_canvas c = {96, 96, malloc(sizeof(float) * 96 * 96)};
+    uint8_t *gray = malloc(96 * 96);
+    trk_work work = {0};
+    double ss = 0, sx = 0;
+    int n = 0;
+    for (int k = 0; k < 40; k++) {
+        double x = 48 + render_uniform(&rng), y = 48 + render_uniform(&rng);
+        double r = 3.5 + 2.0 * render_uniform(&rng);
+        double radius = render_on_face(&c, x, y, r, 0.6);
+        render_quantise(&c, gray, 1.5, &rng);
+        trk_image im = {gray, 96, 96, 96};
+        trk_centroid m = trk_refine_centroid(&im, x + 0.5, y - 0.3, radius, NULL, 0, &work);
+        if (!m.ok)
+            continue;
+        ss += (m.x - x) * (m.x - x) + (m.y - y) * (m.y - y);
+        sx += m.x - x;
+        n++;
+    }
+    printf("-- a marker over a lit face (40, radius 3.5-5.5 px): RMS %.4f px, mean x %.4f px\n",
+           sqrt(ss / n), sx / n);
+    check_near("marker over a lit face: every one centroided", n, 40, 0);
+    check_below("marker over a lit face: RMS error (px)", sqrt(ss / n), 0.05);
+    check_below("marker over a lit face: |mean x error| (px)", fabs(sx / n), 0.05);
+    trk_work_free(&work);
+    free(gray);
+    free(c.v);
+}
+
 int main(void)
 {
     /* Measured: 2.5x (noise 1 DN) and 1.9x (3 DN) better than the moments,
      * 13x and 7x better than the unweighted centroid. */
     compare(1.0, 1.5);
     compare(3.0, 1.5);
+    on_clamp_face();
     return check_exit_status();
 }

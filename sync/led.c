@@ -12,6 +12,7 @@
 #define MIN_STEP 8.0     /* gray levels: smallest block step taken for a switch-on */
 #define MIN_STEP_BOX 1.0 /* in a given box, which may be much larger than the LED */
 #define MAX_LED_BLOCKS 64
+#define LED_ALONE_FRAMES 2 /* no other switch-on this close in time (frames) */
 
 /* One watched region: a block (auto) or the given box. */
 typedef struct region {
@@ -415,7 +416,12 @@ static int finish_auto(const sync_led_detector *d, sync_led_onset *o, core_error
             twice_on = r->rerise;
         }
     }
-    /* Earliest clean step first; a group too big is a lighting change, not an LED. */
+    /* The groups of clean steps, earliest first. */
+    long *g_rise = malloc(n * sizeof *g_rise);
+    size_t *g_size = malloc(n * sizeof *g_size), n_groups = 0;
+    int *gid = malloc(n * sizeof *gid);
+    if (rc > 0 && (!g_rise || !g_size || !gid))
+        rc = core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
     while (rc > 0) {
         size_t seed = n;
         for (size_t i = 0; i < n; i++)
@@ -428,12 +434,34 @@ static int finish_auto(const sync_led_detector *d, sync_led_onset *o, core_error
         if (seed == n)
             break;
         memset(group, 0, n);
-        size_t size = grow_group(d, cand, seed, group, stack);
+        g_size[n_groups] = grow_group(d, cand, seed, group, stack);
+        g_rise[n_groups] = d->regions[seed].rise;
         for (size_t i = 0; i < n; i++)
-            done[i] |= group[i];
-        if (size <= MAX_LED_BLOCKS && size * 20 <= n)
-            rc = fill_onset(d, group, o, err);
+            if (group[i]) {
+                done[i] = 1;
+                gid[i] = (int)n_groups;
+            }
+        n_groups++;
     }
+    /* The LED: the earliest group that is small (a group too big is a
+     * lighting change) and alone in time: steps elsewhere within
+     * LED_ALONE_FRAMES of it are a scene change sweeping the view (a
+     * probe or a hand withdrawn before the switch-on: unimorph-curl with
+     * probe=0-1 rose in six groups over frames 51-58, and its first was
+     * taken for the LED, 0.39 s early). */
+    for (size_t g = 0; rc > 0 && g < n_groups; g++) {
+        int alone = 1;
+        for (size_t h = 0; h < n_groups; h++)
+            alone &= h == g || labs(g_rise[h] - g_rise[g]) > LED_ALONE_FRAMES;
+        if (!alone || g_size[g] > MAX_LED_BLOCKS || g_size[g] * 20 > n)
+            continue;
+        for (size_t i = 0; i < n; i++)
+            group[i] = done[i] && gid[i] == (int)g;
+        rc = fill_onset(d, group, o, err);
+    }
+    free(g_rise);
+    free(g_size);
+    free(gid);
     if (rc > 0 && twice >= 0)
         rc = core_error_set(err, CORE_EXIT_FAILURE,
                             "the LED lights twice: on at frame %ld, off at %ld, on again at %ld "

@@ -35,6 +35,8 @@ typedef struct scene {
     int led_x, led_y;
     long second_on, off; /* lights twice when off > 0: dark from `off`, lit from `second_on` */
     int never;           /* never lights */
+    long probe_off;      /* > 0: a dark probe over a bright 32 x 64 px region withdraws
+                            upwards, a block row a frame, over frames probe_off .. + 7 */
 } scene;
 
 static void render(const scene *sc, long k, uint8_t *img)
@@ -49,6 +51,8 @@ static void render(const scene *sc, long k, uint8_t *img)
             /* a second marker arriving late and staying put (not the LED) */
             if (k > 60 && (x - 40) * (x - 40) + (y - 30) * (y - 30) < 16)
                 v = 220;
+            if (sc->probe_off > 0 && x >= 24 && x < 56 && y >= 40 && y < 104)
+                v = y >= 104 - 8 * (k - sc->probe_off + 1) ? 200 : 25;
             if (!sc->never && x >= sc->led_x && x < sc->led_x + 9 && y >= sc->led_y &&
                 y < sc->led_y + 7) {
                 double f = exposure_fraction((double)k, sc->x_true, sc->s);
@@ -182,6 +186,23 @@ static void test_bad_leds(void)
     check_true("auto LED lighting twice is reported", rc != 0 && strstr(err.message, "lights twice"));
 }
 
+/* A probe withdrawn before the LED lights reveals bright things block row
+ * after block row: clean, sustained switch-ons, but several over a few
+ * frames, where the LED is one alone. */
+static void test_probe_before_led(void)
+{
+    scene sc = {.w = 160, .h = 120, .x_true = 40.3, .s = 1, .noise = 2, .led_x = 131, .led_y = 13,
+                .probe_off = 20};
+    sync_led_onset o;
+    core_error err;
+    core_error_clear(&err);
+    int rc = run_scene(&sc, 0, 100, 0.01, 70, &o, &err);
+    printf("     probe withdrawn at frames 20-27, LED at %.1f: onset %.3f (box %d %d %d %d)\n",
+           sc.x_true, rc ? NAN : o.led_on_frame, o.box[0], o.box[1], o.box[2], o.box[3]);
+    check_below("LED onset with a probe withdrawn before it (frames)",
+                rc ? INFINITY : fabs(o.led_on_frame - sc.x_true), 0.1);
+}
+
 int main(void)
 {
     test_place_step(1.0, 0.0, 2e-3, "placement, full-period exposure, no noise (frames)");
@@ -190,5 +211,6 @@ int main(void)
     test_rendered();
     test_large_box();
     test_bad_leds();
+    test_probe_before_led();
     return check_exit_status();
 }

@@ -273,8 +273,10 @@ void sync_led_set_capture_fps(sync_led_detector *det, double capture_fps);
 /* Locates the switch-on from everything fed. In auto mode the LED is the
  * earliest clean step (dark, then at least 80 % lit one frame later) that
  * stays lit to the end, in a connected group of at most 64 blocks (5 % of
- * the image): markers that pass through leave a block dark again, a change
- * of the lighting lights too many. Errors (status 1) say clearly when no LED
+ * the image) with no other such step within 2 frames: markers that pass
+ * through leave a block dark again, a change of the lighting lights too
+ * many, a probe or a hand withdrawn reveals bright things over several
+ * frames in several groups (taken for the LED before; not alone). Errors (status 1) say clearly when no LED
  * lights, when it lights twice (frames named), or when a frame could not be
  * used. */
 int sync_led_finish(sync_led_detector *det, sync_led_onset *onset, core_error *err);

@@ -160,18 +160,12 @@ static const char *option_value(int argc, char **argv, const char *name)
 static int physics_actuator(const char *cmd, int argc, char **argv, const core_recording *recs,
                             core_actuator *fitted, sensing_train_options *o)
 {
-    const char *file = NULL;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--physics") && i + 1 < argc) {
-            if (!strcmp(argv[i + 1], "off"))
-                return 0;
-            if (strcmp(argv[i + 1], "on"))
-                return app_usage_error(cmd, "--physics: expected on or off, found '%s'",
-                                       argv[i + 1]);
-        }
-        if (!strcmp(argv[i], "--actuator") && i + 1 < argc)
-            file = argv[i + 1];
-    }
+    const char *physics = option_value(argc, argv, "--physics");
+    if (physics && !strcmp(physics, "off"))
+        return 0;
+    if (physics && strcmp(physics, "on"))
+        return app_usage_error(cmd, "--physics: expected on or off, found '%s'", physics);
+    const char *file = option_value(argc, argv, "--actuator");
     o->ambient_C = recs[0].ambient_C;
     if (file) {
         core_error err;

@@ -6,6 +6,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 void trk_work_free(trk_work *w)
 {
@@ -60,22 +63,6 @@ int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int th
     return n;
 }
 
-static inline double sample_at(const trk_image *im, double x, double y)
-{
-    int x0 = (int)floor(x), y0 = (int)floor(y);
-    if (x0 < 0 || y0 < 0 || x0 + 1 >= im->width || y0 + 1 >= im->height)
-        return -1;
-    double fx = x - x0, fy = y - y0;
-    const uint8_t *r0 = im->pix + (size_t)y0 * im->stride, *r1 = r0 + im->stride;
-    return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) +
-           fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
-}
-
-double trk_image_sample(const trk_image *im, double x, double y)
-{
-    return sample_at(im, x, y);
-}
-
 /* The k-th smallest (from 0) of the values counted in hist[0..n_bins). */
 static int ranked(const unsigned *hist, int n_bins, size_t k)
 {
@@ -95,19 +82,70 @@ static double hist_median(const unsigned *hist, int n_bins, size_t n)
     return 0.5 * (ranked(hist, n_bins, n / 2 - 1) + ranked(hist, n_bins, n / 2));
 }
 
-static int nearer_to_other(double px, double py, double cx, double cy, const double *others,
-                           size_t n_others)
+/* 1 when pixel x of the row dy below the centre (cx, .) lies within the
+ * disc d² <= lim (inclusive) or d² < lim (strict). */
+static inline int in_disc(double cx, int x, double dy, double lim, int strict)
 {
-    double d0 = (px - cx) * (px - cx) + (py - cy) * (py - cy);
-    for (size_t k = 0; k < n_others; k++) {
-        double dx = px - others[2 * k], dy = py - others[2 * k + 1];
-        if (dx * dx + dy * dy < d0)
-            return 1;
-    }
-    return 0;
+    double dx = x - cx, d2 = dx * dx + dy * dy;
+    return strict ? d2 < lim : d2 <= lim;
 }
 
-/* Background and noise from the ring radius+1 .. radius+3 around (cx, cy). */
+/* The run [*a, *b] of the pixels x in [lo, hi] of that row inside the
+ * disc (*a > *b: none). The rounded d² grows with |dx|, so they form one
+ * run: a guess from the square root, then the exact test at its ends,
+ * which makes the run exactly the pixels the test accepts. */
+static void disc_run(double cx, double dy, double lim, int strict, int lo, int hi, int *a, int *b)
+{
+    double h2 = lim - dy * dy;
+    *a = hi + 1;
+    *b = hi;
+    if (h2 < 0 || lo > hi)
+        return; /* then every dx² + dy² >= dy² > lim */
+    double h = sqrt(h2);
+    int x = (int)(cx - h), y = (int)(cx + h); /* within a pixel: the ends are tested */
+    x = x < lo ? lo : x > hi ? hi : x;
+    while (x > lo && in_disc(cx, x - 1, dy, lim, strict))
+        x--;
+    while (x <= hi && !in_disc(cx, x, dy, lim, strict))
+        x++;
+    if (x > hi)
+        return;
+    y = y < x ? x : y > hi ? hi : y;
+    while (y < hi && in_disc(cx, y + 1, dy, lim, strict))
+        y++;
+    while (y > x && !in_disc(cx, y, dy, lim, strict))
+        y--;
+    *a = x;
+    *b = y;
+}
+
+/* The ring's histogram: counts of each value, and the range they span. */
+typedef struct ring_values {
+    unsigned *hist; /* [256] */
+    size_t n;
+    int lo, hi;     /* least and greatest value counted */
+} ring_values;
+
+/* Pixels [x0, x1] of row y counted in the ring's histogram, those nearer
+ * to another centre left out. */
+static void ring_count(const trk_image *im, int y, int x0, int x1, double cx, double cy,
+                       const double *others, size_t n_others, ring_values *r)
+{
+    const uint8_t *row = im->pix + (size_t)y * im->stride;
+    for (int x = x0; x <= x1; x++) {
+        if (n_others && trk_nearer_to_other(x, y, cx, cy, others, n_others))
+            continue;
+        int v = row[x];
+        r->hist[v]++;
+        r->n++;
+        r->lo = v < r->lo ? v : r->lo;
+        r->hi = v > r->hi ? v : r->hi;
+    }
+}
+
+/* Background and noise from the ring radius+1 .. radius+3 around (cx, cy):
+ * the pixels with (radius+1)² <= d² <= (radius+3)², row by row the run of
+ * the outer disc less that of the inner one. */
 static int ring_background(const trk_image *im, double cx, double cy, double radius,
                            const double *others, size_t n_others, trk_work *w,
                            double *bg, double *sigma)
@@ -115,35 +153,150 @@ static int ring_background(const trk_image *im, double cx, double cy, double rad
     double r_in = radius + 1.0, r_out = radius + 3.0;
     int xa = (int)floor(cx - r_out), xb = (int)ceil(cx + r_out);
     int ya = (int)floor(cy - r_out), yb = (int)ceil(cy + r_out);
-    size_t n = 0;
+    xa = xa < 0 ? 0 : xa;
+    xb = xb > im->width - 1 ? im->width - 1 : xb;
+    ya = ya < 0 ? 0 : ya;
+    yb = yb > im->height - 1 ? im->height - 1 : yb;
+    ring_values r = {w->ring_hist, 0, 255, 0};
     memset(w->ring_hist, 0, sizeof w->ring_hist);
-    memset(w->dev_hist, 0, sizeof w->dev_hist);
     for (int y = ya; y <= yb; y++) {
-        if (y < 0 || y >= im->height)
+        double dy = y - cy;
+        int a, b, ia, ib;
+        disc_run(cx, dy, r_out * r_out, 0, xa, xb, &a, &b);
+        if (a > b)
             continue;
-        for (int x = xa; x <= xb; x++) {
-            if (x < 0 || x >= im->width)
-                continue;
-            double d2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
-            if (d2 < r_in * r_in || d2 > r_out * r_out)
-                continue;
-            if (nearer_to_other(x, y, cx, cy, others, n_others))
-                continue;
-            w->ring_hist[im->pix[(size_t)y * im->stride + x]]++;
-            n++;
+        disc_run(cx, dy, r_in * r_in, 1, a, b, &ia, &ib);
+        if (ia > ib) { /* the row misses the hole */
+            ring_count(im, y, a, b, cx, cy, others, n_others, &r);
+            continue;
         }
+        ring_count(im, y, a, ia - 1, cx, cy, others, n_others, &r);
+        ring_count(im, y, ib + 1, b, cx, cy, others, n_others, &r);
     }
-    if (n < 8)
+    if (r.n < 8)
         return -1;
-    *bg = hist_median(w->ring_hist, 256, n);
-    /* |value - bg| doubled is an integer (bg is one or a half): the
-     * deviations' median from their histogram, exactly. */
-    int bg2 = (int)lround(2 * *bg);
-    for (int v = 0; v < 256; v++)
+    /* Only the bins from the least to the greatest value counted are
+     * read (the ring spans a few tens of values). */
+    int span = r.hi - r.lo + 1;
+    *bg = r.lo + hist_median(w->ring_hist + r.lo, span, r.n);
+    /* |value - bg| doubled is an integer (bg is one or a half), at most
+     * 2 (hi - lo): the deviations' median from their histogram, exactly. */
+    int bg2 = (int)lround(2 * *bg), n_dev = 2 * span - 1;
+    memset(w->dev_hist, 0, (size_t)n_dev * sizeof *w->dev_hist);
+    for (int v = r.lo; v <= r.hi; v++)
         w->dev_hist[abs(2 * v - bg2)] += w->ring_hist[v];
     /* MAD -> sigma for Gaussian noise; 8-bit quantisation floors it. */
-    *sigma = fmax(1.4826 * 0.5 * hist_median(w->dev_hist, 511, n), 1.0 / sqrt(12.0));
+    *sigma = fmax(1.4826 * 0.5 * hist_median(w->dev_hist, n_dev, r.n), 1.0 / sqrt(12.0));
     return 0;
+}
+
+/* The soft-window centroid's sums: of the weights v, of v dx, v dy, and of
+ * m² dx², m² dy² (for the noise propagation). */
+typedef struct soft_sums {
+    double sw, swx, swy, s2x, s2y;
+} soft_sums;
+
+/* Row py - cy = dy, pixels [xa, xb], added to the sums. Soft edge: the
+ * weight is the pixel's approximate overlap with the disc, m = r + 1/2 - d
+ * clamped to [0, 1] (1 inside r - 1/2, 0 past r + 1/2), so the window
+ * moves continuously with the centre and the estimate has no
+ * pixel-locking. A pixel's weight is (value - level) m, its negative part
+ * cut off when `clip` (a floor is set: only the spot's upper part
+ * counts).
+ *
+ * Speed: the row's sums of v, v dx, m² and m² dx² are formed in single
+ * precision (a row has at most ~40 terms: their relative error ~1e-7
+ * moves a centroid by ~1e-6 px) and added to the window's double sums;
+ * dy, constant along the row, multiplies in there. With SSE2 four pixels
+ * at a time and no branch on the distance: a refinement (both centroids
+ * and the ring, clean 6 px markers) takes 2.7 us against 4.7 with the
+ * per-pixel loop in double that branched on the distance (mispredicted
+ * wherever the disc's edge crosses a row); positions move by <= 1e-6 px. */
+#ifdef __SSE2__
+static inline float sum_lanes(__m128 v)
+{
+    __m128 h = _mm_add_ps(v, _mm_movehl_ps(v, v));              /* l0 + l2, l1 + l3 */
+    return _mm_cvtss_f32(_mm_add_ss(h, _mm_shuffle_ps(h, h, 1))); /* + each other */
+}
+
+static void soft_row(const uint8_t *row, int xa, int xb, double dy, double cx, double level,
+                     int clip, double radius_px, soft_sums *s)
+{
+    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), four = _mm_set1_ps(4.0f);
+    const __m128 lane = _mm_setr_ps(0, 1, 2, 3);
+    const __m128 rn = _mm_set1_ps((float)(radius_px + 0.5)), d2y = _mm_set1_ps((float)(dy * dy));
+    const __m128 lv = _mm_set1_ps((float)level);
+    __m128 dx = _mm_add_ps(_mm_set1_ps((float)(xa - cx)), lane);
+    __m128 av = zero, avx = zero, am2 = zero, am2x2 = zero;
+    for (int px = xa; px <= xb; px += 4) {
+        int left = xb - px + 1; /* pixels of the row from px on */
+        int32_t w = 0;
+        if (left >= 4)
+            memcpy(&w, row + px, 4);
+        else
+            for (int k = 0; k < left; k++) /* not past the row's end */
+                w |= (int32_t)row[px + k] << (8 * k);
+        __m128i i = _mm_unpacklo_epi8(_mm_cvtsi32_si128(w), _mm_setzero_si128());
+        __m128 val = _mm_cvtepi32_ps(_mm_unpacklo_epi16(i, _mm_setzero_si128()));
+        __m128 m = _mm_sub_ps(rn, _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(dx, dx), d2y)));
+        m = _mm_min_ps(_mm_max_ps(m, zero), one);
+        if (left < 4) /* lanes past the row's end weigh nothing */
+            m = _mm_and_ps(m, _mm_cmplt_ps(lane, _mm_set1_ps((float)left)));
+        __m128 v = _mm_sub_ps(val, lv);
+        if (clip)
+            v = _mm_max_ps(v, zero);
+        v = _mm_mul_ps(v, m);
+        __m128 m2 = _mm_mul_ps(m, m);
+        av = _mm_add_ps(av, v);
+        avx = _mm_add_ps(avx, _mm_mul_ps(v, dx));
+        am2 = _mm_add_ps(am2, m2);
+        am2x2 = _mm_add_ps(am2x2, _mm_mul_ps(m2, _mm_mul_ps(dx, dx)));
+        dx = _mm_add_ps(dx, four);
+    }
+    double sv = sum_lanes(av), sm2 = sum_lanes(am2);
+    s->sw += sv;
+    s->swx += sum_lanes(avx);
+    s->swy += sv * dy;
+    s->s2x += sum_lanes(am2x2);
+    s->s2y += sm2 * dy * dy;
+}
+#else
+static void soft_row(const uint8_t *row, int xa, int xb, double dy, double cx, double level,
+                     int clip, double radius_px, soft_sums *s)
+{
+    float r_none = (float)(radius_px + 0.5), dy2 = (float)(dy * dy), lv = (float)level;
+    float sv = 0, svx = 0, sm2 = 0, sm2x2 = 0;
+    for (int px = xa; px <= xb; px++) {
+        float dx = (float)(px - cx), m = r_none - sqrtf(dx * dx + dy2);
+        m = m < 0 ? 0 : m > 1 ? 1 : m;
+        float v = row[px] - lv;
+        v = (clip && v < 0 ? 0 : v) * m;
+        sv += v;
+        svx += v * dx;
+        sm2 += m * m;
+        sm2x2 += m * m * dx * dx;
+    }
+    s->sw += sv;
+    s->swx += svx;
+    s->swy += (double)sv * dy;
+    s->s2x += sm2x2;
+    s->s2y += (double)sm2 * dy * dy;
+}
+#endif
+
+/* soft_row with the pixels nearer to another centre left out (a close
+ * neighbour's own pixels): those nearer to a centre than to (cx, cy) lie
+ * on one side of a line, so the pixels kept form one run of the row. */
+static void soft_row_excluding(const uint8_t *row, int xa, int xb, int py, double cx, double cy,
+                               double level, int clip, double radius_px, const double *others,
+                               size_t n_others, soft_sums *s)
+{
+    while (xa <= xb && trk_nearer_to_other(xa, py, cx, cy, others, n_others))
+        xa++;
+    while (xb >= xa && trk_nearer_to_other(xb, py, cx, cy, others, n_others))
+        xb--;
+    if (xa <= xb)
+        soft_row(row, xa, xb, py - cy, cx, level, clip, radius_px, s);
 }
 
 /* Iterated soft-window centroid of (pixel - bg) from (x, y); returns 0 on
@@ -175,38 +328,16 @@ static int centroid_iterate(const trk_image *im, double x, double y, double radi
         int ya = (int)floor(cy - radius_px - 1), yb = (int)ceil(cy + radius_px + 1);
         if (xa < 0 || ya < 0 || xb >= im->width || yb >= im->height)
             return -1; /* too close to the edge for an unbiased window */
-        double sw = 0, swx = 0, swy = 0, s2x = 0, s2y = 0;
-        /* Soft edge: the weight is the pixel's approximate overlap with the
-         * disc, so the window moves continuously with the centre and the
-         * estimate has no pixel-locking. Only the edge band r -+ 0.5 needs
-         * the square root: inside it the weight is 1, outside 0. */
-        double r_full = radius_px - 0.5, r_none = radius_px + 0.5;
-        double full2 = r_full > 0 ? r_full * r_full : -1.0, none2 = r_none * r_none;
+        soft_sums sum = {0, 0, 0, 0, 0};
         for (int py = ya; py <= yb; py++) {
             const uint8_t *row = im->pix + (size_t)py * im->stride;
-            double dy = py - cy;
-            for (int px = xa; px <= xb; px++) {
-                double dx = px - cx, d2 = dx * dx + dy * dy;
-                if (d2 >= none2)
-                    continue;
-                double m = d2 <= full2 ? 1.0 : r_none - sqrt(d2);
-                if (m <= 0)
-                    continue;
-                if (m > 1)
-                    m = 1;
-                if (n_others && nearer_to_other(px, py, cx, cy, others, n_others))
-                    continue;
-                double v = row[px] - bg - floor_dn;
-                if (floor_dn > 0 && v < 0)
-                    v = 0;
-                v *= m;
-                sw += v;
-                swx += v * dx;
-                swy += v * dy;
-                s2x += m * m * dx * dx;
-                s2y += m * m * dy * dy;
-            }
+            if (n_others)
+                soft_row_excluding(row, xa, xb, py, cx, cy, bg + floor_dn, floor_dn > 0,
+                                   radius_px, others, n_others, &sum);
+            else
+                soft_row(row, xa, xb, py - cy, cx, bg + floor_dn, floor_dn > 0, radius_px, &sum);
         }
+        double sw = sum.sw, swx = sum.swx, swy = sum.swy, s2x = sum.s2x, s2y = sum.s2y;
         if (sw <= 0)
             return -1;
         double sx = swx / sw, sy = swy / sw;
@@ -247,143 +378,6 @@ static int centroid_with_sigma(const trk_image *im, double x, double y, double r
     return sys2 > fmax(4 * var, 0.05 * 0.05); /* 1: the surroundings pull it */
 }
 
-/* Marker edges along rays (the pulled case): the radius along each of
- * EDGE_RAYS directions where the profile crosses half-way between the
- * spot's inside and what lies just outside it on that ray, and a circle
- * fitted through those edge points. A marker covers what lies behind it,
- * so a lit clamp face, a bevel or the beam beside it only changes the
- * level outside the edge on its own rays: each ray's own half level keeps
- * the edge where it is, where a window centroid weighs that light in
- * (measured: the clamp marker of unimorph-curl, 0.3 mm/px, -0.23 px in x
- * with the upper-part centroid; see trk_refine_centroid). */
-#define EDGE_RAYS 24
-#define EDGE_STEP 0.25
-
-/* The edge radius along direction (ux, uy) from (cx, cy); -1 when the ray
- * shows no edge (no fall from the inside, or it reaches another centre). */
-static double ray_edge(const trk_image *im, double cx, double cy, double ux, double uy,
-                       double radius_px, const double *others, size_t n_others)
-{
-    double r_lo = 0.35 * radius_px, r_in = 0.6 * radius_px, r_hi = radius_px + 1.5;
-    double prof[64];
-    int np = 0, n_in = 0;
-    double inside = 0, lowest = INFINITY;
-    for (double r = r_lo; r <= r_hi + 1e-9 && np < 64; r += EDGE_STEP) {
-        double v = sample_at(im, cx + r * ux, cy + r * uy);
-        if (v < 0)
-            return -1;
-        prof[np++] = v;
-        if (r <= r_in) {
-            inside += v;
-            n_in++;
-        } else if (v < lowest)
-            lowest = v;
-    }
-    if (n_others && nearer_to_other(cx + r_hi * ux, cy + r_hi * uy, cx, cy, others, n_others))
-        return -1;
-    inside /= n_in;
-    double level = 0.5 * (inside + lowest), r_cross = -1;
-    for (int pass = 0; pass < 2; pass++) {
-        r_cross = -1;
-        for (int i = n_in; i < np; i++)
-            if (prof[i] < level && prof[i - 1] >= level) {
-                double f = (prof[i - 1] - level) / (prof[i - 1] - prof[i]);
-                r_cross = r_lo + (i - 1 + f) * EDGE_STEP;
-                break;
-            }
-        if (r_cross < 0 || pass)
-            break;
-        /* What lies just outside this ray's edge sets its half level. */
-        double outside = sample_at(im, cx + (r_cross + 1.0) * ux, cy + (r_cross + 1.0) * uy);
-        if (outside < 0 || inside - outside < 0.25 * (inside - lowest))
-            return -1;
-        level = 0.5 * (inside + outside);
-    }
-    return r_cross;
-}
-
-/* Circle r_k = R + dx cos t_k + dy sin t_k through the rays' edges (least
- * squares, rays more than 0.75 px from the median radius left out),
- * re-centred until it settles. 0 with the centre and its 1-sigma. */
-static int edge_fit(const trk_image *im, double x, double y, double radius_px,
-                    const double *others, size_t n_others, double *out_x, double *out_y,
-                    double *sigma)
-{
-    double cx = x, cy = y, r[EDGE_RAYS], sorted[EDGE_RAYS], u[EDGE_RAYS][2];
-    for (int k = 0; k < EDGE_RAYS; k++) {
-        u[k][0] = cos(2 * M_PI * k / EDGE_RAYS);
-        u[k][1] = sin(2 * M_PI * k / EDGE_RAYS);
-    }
-    for (int iter = 0; iter < 6; iter++) {
-        int n = 0;
-        for (int k = 0; k < EDGE_RAYS; k++) {
-            r[k] = ray_edge(im, cx, cy, u[k][0], u[k][1], radius_px, others, n_others);
-            if (r[k] > 0)
-                sorted[n++] = r[k];
-        }
-        if (n < EDGE_RAYS * 3 / 4)
-            return -1;
-        for (int i = 1; i < n; i++) /* insertion sort: 32 values */
-            for (int j = i; j > 0 && sorted[j] < sorted[j - 1]; j--) {
-                double tmp = sorted[j];
-                sorted[j] = sorted[j - 1];
-                sorted[j - 1] = tmp;
-            }
-        double median = sorted[n / 2];
-        double A[3][3] = {{0}}, b[3] = {0};
-        int used = 0;
-        for (int k = 0; k < EDGE_RAYS; k++) {
-            if (r[k] <= 0 || fabs(r[k] - median) > 0.75)
-                continue;
-            double a[3] = {1, u[k][0], u[k][1]};
-            for (int i = 0; i < 3; i++) {
-                for (int j = 0; j < 3; j++)
-                    A[i][j] += a[i] * a[j];
-                b[i] += a[i] * r[k];
-            }
-            used++;
-        }
-        if (used < EDGE_RAYS * 3 / 4)
-            return -1;
-        /* Cramer's rule on the 3 x 3 normal equations. */
-        double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
-                     A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
-                     A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
-        if (fabs(det) < 1e-9)
-            return -1;
-        double p[3];
-        for (int c = 0; c < 3; c++) {
-            double M[3][3];
-            memcpy(M, A, sizeof M);
-            for (int i = 0; i < 3; i++)
-                M[i][c] = b[i];
-            p[c] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
-                    M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
-                    M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
-        }
-        cx += p[1];
-        cy += p[2];
-        if (fabs(cx - x) > radius_px || fabs(cy - y) > radius_px)
-            return -1;
-        /* Each step shrinks the next ~15 times (measured): after one under
-         * 0.03 px the rest is under 0.002 px. */
-        if (p[1] * p[1] + p[2] * p[2] < 0.03 * 0.03 || iter == 5) {
-            double ss = 0;
-            for (int k = 0; k < EDGE_RAYS; k++) {
-                if (r[k] > 0 && fabs(r[k] - median) <= 0.75) {
-                    double e = r[k] - p[0] - p[1] * u[k][0] - p[2] * u[k][1];
-                    ss += e * e;
-                }
-            }
-            *out_x = cx;
-            *out_y = cy;
-            *sigma = sqrt(ss / (used > 3 ? used - 3 : 1) * 2.0 / used);
-            return 0;
-        }
-    }
-    return -1;
-}
-
 trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double radius_px,
                                  const double *others, size_t n_others, trk_work *w)
 {
@@ -399,7 +393,7 @@ trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double
          * own edges (the clamp marker of unimorph-curl, 0.3 mm/px: -0.23 -> 0.01 px in x at
          * rest). */
         double ex, ey, es;
-        if (!edge_fit(im, c.x, c.y, radius_px, others, n_others, &ex, &ey, &es)) {
+        if (!trk_edge_fit(im, c.x, c.y, radius_px, others, n_others, &ex, &ey, &es)) {
             c.x = ex;
             c.y = ey;
             c.sigma_px = fmax(es, 0.01);

@@ -2,6 +2,7 @@
 #ifndef SMALAB_TRACKING_INTERNAL_H
 #define SMALAB_TRACKING_INTERNAL_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -97,7 +98,37 @@ trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double
 
 /* The image bilinearly interpolated at (x, y) px (pixel centres at
  * integers), DN; -1 outside. */
-double trk_image_sample(const trk_image *im, double x, double y);
+static inline double trk_image_sample(const trk_image *im, double x, double y)
+{
+    int x0 = (int)floor(x), y0 = (int)floor(y);
+    if (x0 < 0 || y0 < 0 || x0 + 1 >= im->width || y0 + 1 >= im->height)
+        return -1;
+    double fx = x - x0, fy = y - y0;
+    const uint8_t *r0 = im->pix + (size_t)y0 * im->stride, *r1 = r0 + im->stride;
+    return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) +
+           fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+}
+
+/* 1 when pixel (px, py) lies nearer to one of the n_others centres
+ * (x, y pairs) than to (cx, cy): a close neighbour's pixel. */
+static inline int trk_nearer_to_other(double px, double py, double cx, double cy,
+                                      const double *others, size_t n_others)
+{
+    double d0 = (px - cx) * (px - cx) + (py - cy) * (py - cy);
+    for (size_t k = 0; k < n_others; k++) {
+        double dx = px - others[2 * k], dy = py - others[2 * k + 1];
+        if (dx * dx + dy * dy < d0)
+            return 1;
+    }
+    return 0;
+}
+
+/* The pulled marker's centre from its edges (edge_fit.c): the crossings
+ * of the half level along rays from (x, y), a circle fitted through them;
+ * 0 with the centre and its 1-sigma, px, or -1 when no clean edge runs all
+ * the way round. */
+int trk_edge_fit(const trk_image *im, double x, double y, double radius_px, const double *others,
+                 size_t n_others, double *out_x, double *out_y, double *sigma);
 
 /* Of every 4th row of the image: the median (background), the pixel
  * noise sigma (from neighbour differences, insensitive to lighting

@@ -25,6 +25,11 @@
  *               cv::connectedComponentsWithStats (8-connected, with the
  *               centroid of every component) on every full frame, through
  *               tracking's OpenCV shim (one OpenCV thread, as in tracking).
+ *   tracker     (only when asked for by name) the tracker alone: the first
+ *               TRACKER_FRAMES frames decoded to full-range gray in memory
+ *               once, then TRACKER_REPEATS sessions of tracking_feed over
+ *               them, timed on their own — the tracker's CPU per frame
+ *               without the decoder beside it.
  * Each pass runs ROUNDS times (3), in turn with the others; its best round
  * is kept (highest frame rate, least CPU per frame). Goals (issue 17):
  * track >= 0.95 x luma, track >= 2.5 x baseline. Each pass also reports its
@@ -167,11 +172,15 @@ enum {
     PASS_TRACK,      /* tracking: gray_on_demand + tracking_feed_pixels (smalab track) */
     PASS_TRACK_GRAY, /* tracking fed the whole gray (tracking_feed), as before */
     PASS_BASELINE,   /* whole gray + threshold + components on the full frame */
+    PASS_TRACKER,    /* the tracker alone on frames held in memory (by name only) */
     N_PASSES
 };
 
+#define TRACKER_FRAMES 250 /* one bending cycle of the video */
+#define TRACKER_REPEATS 8
+
 static const char *const PASS_NAME[N_PASSES] = {"ffmpeg", "luma", "gray", "track", "track-gray",
-                                                "baseline"};
+                                                "baseline", "tracker"};
 
 static int decoder_threads; /* capture_read_options.decoder_threads of every pass */
 static volatile unsigned long sink; /* pixels read, so that no pass does nothing */
@@ -238,12 +247,71 @@ static double track_error(const core_marker_table *t)
     return n ? sqrt(ss / n) : NAN;
 }
 
+/* The tracker alone: TRACKER_FRAMES frames of gray held in memory, then
+ * tracking_feed over them, CPU and wall of that loop only. */
+static int tracker_pass(const char *path, pass_result *res)
+{
+    core_error err;
+    core_error_clear(&err);
+    capture_reader *r = capture_open(path, &err);
+    if (!r) {
+        fprintf(stderr, "bench_track: %s\n", err.message);
+        return -1;
+    }
+    uint8_t *frames = malloc((size_t)TRACKER_FRAMES * W * H);
+    capture_frame f;
+    long n = 0;
+    int rc = 0;
+    while (frames && n < TRACKER_FRAMES && (rc = capture_read(r, &f, &err)) == 1) {
+        for (int y = 0; y < H; y++)
+            memcpy(frames + ((size_t)n * H + y) * W, f.gray + (size_t)y * f.stride, W);
+        n++;
+    }
+    capture_close(r);
+    /* TRACKER_REPEATS sessions over the frames, each from scratch: enough
+     * tracking for a profiler to see past the decoding before it. */
+    core_marker_table *t = NULL;
+    tracking_session *s = NULL;
+    double cpu = 0, wall = 0;
+    for (int k = 0; k < TRACKER_REPEATS && frames && rc >= 0; k++) {
+        tracking_destroy(s);
+        core_marker_table_destroy(t);
+        t = NULL;
+        if (!(s = bench_tracker(&err))) {
+            rc = -1;
+            break;
+        }
+        tracking_set_rest_window(s, 0, 2, -1); /* the bending starts at once */
+        double cpu0 = cpu_s(), t0 = now_s();
+        for (long i = 0; i < n && rc >= 0; i++)
+            rc = tracking_feed(s, frames + (size_t)i * W * H, W, H, W, i, &err);
+        tracking_calibration cal;
+        if (rc >= 0 && tracking_finish(s, &t, &cal, &err))
+            rc = -1;
+        wall += now_s() - t0;
+        cpu += cpu_s() - cpu0;
+    }
+    memset(res, 0, sizeof *res);
+    res->frames = n;
+    res->fps = (double)n * TRACKER_REPEATS / wall;
+    res->cpu_ms = res->work_ms = 1e3 * cpu / ((double)n * TRACKER_REPEATS);
+    res->err_px = t ? track_error(t) : NAN;
+    if (!frames || rc < 0)
+        fprintf(stderr, "bench_track: %s\n", frames ? err.message : "out of memory");
+    core_marker_table_destroy(t);
+    tracking_destroy(s);
+    free(frames);
+    return !frames || rc < 0 ? -1 : 0;
+}
+
 /* One pass over the video; 0, or -1 on error. The tracking passes'
  * marker tables go to *table (the caller frees them). */
 static int run_pass(const char *path, int pass, pass_result *res, core_marker_table **table)
 {
     core_error err;
     core_error_clear(&err);
+    if (pass == PASS_TRACKER)
+        return tracker_pass(path, res);
     double cpu0 = cpu_s(), t0 = now_s(), work = 0;
     memset(res, 0, sizeof *res);
     res->err_px = NAN;
@@ -327,7 +395,7 @@ int main(int argc, char **argv)
                 only = p;
     if (n_frames < 10 || rounds < 1 || (argc > 4 && only < 0)) {
         fprintf(stderr, "usage: bench_track [N_FRAMES >= 10 [DECODER_THREADS [ROUNDS [PASS]]]]\n"
-                        "  PASS: ffmpeg, luma, gray, track, track-gray or baseline alone\n");
+                        "  PASS: ffmpeg, luma, gray, track, track-gray, baseline or tracker alone\n");
         return 2;
     }
     char path[256];
@@ -352,7 +420,7 @@ int main(int argc, char **argv)
     run_pass(path, PASS_LUMA, &r, &t); /* warm the file cache */
     for (int round = 0; round < rounds; round++)
         for (int p = 0; p < N_PASSES; p++) {
-            if (only >= 0 && p != only)
+            if (only >= 0 ? p != only : p == PASS_TRACKER)
                 continue;
             if (run_pass(path, p, &r, &t))
                 return 1;
@@ -389,6 +457,7 @@ int main(int argc, char **argv)
         "decode + tracking (gray on demand)",
         "decode + tracking (whole gray, before)",
         "decode + full-frame threshold + CC",
+        "tracker alone, frames in memory",
     };
     for (int p = 0; p < N_PASSES; p++)
         if (best[p].frames > 0)
@@ -398,6 +467,9 @@ int main(int argc, char **argv)
     if (tables[0])
         printf("track: %zu frames, RMS error vs truth %.4f px\n", tables[0]->n_frames,
                best[PASS_TRACK].err_px);
+    if (only == PASS_TRACKER)
+        printf("tracker: %ld frames, RMS error vs truth %.4f px\n", best[PASS_TRACKER].frames,
+               best[PASS_TRACKER].err_px);
     if (only < 0) {
         const pass_result *d = &best[PASS_LUMA], *tr = &best[PASS_TRACK];
         const pass_result *g = &best[PASS_GRAY], *f = &best[PASS_FFMPEG];

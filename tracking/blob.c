@@ -389,6 +389,7 @@ trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double
     if (pulled < 0)
         return (trk_centroid){x, y, NAN, NAN, 0, 0, 0};
     if (pulled) {
+        trk_tiles_need_around(w->tiles, x, y, TRK_PULLED_REACH(radius_px));
         /* Something beside the marker leans on its window: the marker's
          * own edges (the clamp marker of unimorph-curl, 0.3 mm/px: -0.23 -> 0.01 px in x at
          * rest). */

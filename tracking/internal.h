@@ -36,6 +36,8 @@ void trk_tiles_free(trk_tiles *t);
  * the current frame; nothing to do for NULL (a whole frame was fed). Every
  * read of the frame's pixels lies in a region asked for first. */
 void trk_tiles_need(trk_tiles *t, int x0, int y0, int x1, int y1);
+/* The tiles within `reach` px of (x, y) made (trk_tiles_need). */
+void trk_tiles_need_around(trk_tiles *t, double x, double y, double reach);
 
 /* A connected region of pixels above the threshold. */
 typedef struct trk_blob {
@@ -89,12 +91,15 @@ trk_centroid trk_refine_centroid(const trk_image *im, double x, double y, double
 /* How far from (x, y), on either axis, trk_refine_centroid reads pixels:
  * the ring (radius + 3 px), and windows reaching 2 px past their radius
  * around centres that stay within that radius of where their pass
- * started: (x, y), then the result with radius + 1 (3 radius + 4), and,
- * for a pulled spot, the upper part's two passes from there (4 radius + 4).
- * A frame made on demand (tracking_feed_pixels) is made that far around a
- * marker before it is refined: a change to the refinement's reach goes
- * here. */
-#define TRK_REFINE_REACH(radius_px) (4 * (radius_px) + 4)
+ * started: (x, y), then the result with radius + 1 (3 radius + 4: what a
+ * clean marker reads); for a pulled spot, its edges and the upper part's
+ * two passes from there (4 radius + 4). A frame made on demand
+ * (tracking_feed_pixels) is made that far around a marker before it is
+ * refined, the pulled reach only for a pulled spot: a change to the
+ * refinement's reach goes here. */
+#define TRK_REFINE_REACH(radius_px) (3 * (radius_px) + 4)
+#define TRK_PULLED_REACH(radius_px) (4 * (radius_px) + 4)
+
 
 /* The image bilinearly interpolated at (x, y) px (pixel centres at
  * integers), DN; -1 outside. */

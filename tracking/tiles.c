@@ -3,6 +3,7 @@
  * around followed markers: a few percent of the frame), once per frame. */
 #include "internal.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -70,4 +71,10 @@ void trk_tiles_need(trk_tiles *t, int x0, int y0, int x1, int y1)
             c = end;
         }
     }
+}
+
+void trk_tiles_need_around(trk_tiles *t, double x, double y, double reach)
+{
+    trk_tiles_need(t, (int)floor(x - reach), (int)floor(y - reach), (int)ceil(x + reach),
+                   (int)ceil(y + reach));
 }

@@ -113,9 +113,7 @@ trk_centroid trk_refine_marker(tracking_session *s, const trk_image *im, size_t 
         s->others[2 * n_others + 1] = cy;
         n_others++;
     }
-    double far = TRK_REFINE_REACH(s->radius[j]);
-    trk_tiles_need(s->work.tiles, (int)floor(x - far), (int)floor(y - far), (int)ceil(x + far),
-                   (int)ceil(y + far));
+    trk_tiles_need_around(s->work.tiles, x, y, TRK_REFINE_REACH(s->radius[j]));
     trk_centroid c = trk_refine_centroid(im, x, y, s->radius[j], s->others, n_others, &s->work);
     c.crowded = n_others > n_markers_near;
     return c;

@@ -33,8 +33,8 @@ static int grow(void **p, size_t *cap, size_t need, size_t elem)
 }
 
 int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int threshold,
-                     double min_area, double max_area, trk_blob *out, int max_out,
-                     trk_work *w)
+                     double min_area, double max_area, double shape_min_area, trk_blob *out,
+                     int max_out, trk_work *w)
 {
     if (x0 < 0) x0 = 0;
     if (y0 < 0) y0 = 0;
@@ -48,7 +48,7 @@ int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int th
     if (grow((void **)&w->comp, &w->cap_comp, (size_t)max_out, sizeof(trk_cv_component)))
         return -1;
     int n = trk_cv_components(w->cv, im->pix, im->width, im->height, im->stride, x0, y0, x1, y1,
-                              threshold, min_area, max_area, w->comp, max_out);
+                              threshold, min_area, max_area, shape_min_area, w->comp, max_out);
     for (int i = 0; i < n; i++) {
         const trk_cv_component *c = &w->comp[i];
         /* Second moments of the pixel squares (+1/12: a pixel's own extent). */

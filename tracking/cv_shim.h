@@ -31,19 +31,25 @@ typedef struct trk_cv_component {
     double cx, cy;               /* unweighted centroid (connectedComponentsWithStats'), px */
     double wx, wy;               /* centroid weighted by (value - threshold), px */
     double weight;               /* sum of (value - threshold) over the region, DN·px */
-    double mu20, mu02, mu11;     /* central second moments of the region's pixels / area, px^2 */
-    int peak;                    /* brightest pixel, DN */
+    double mu20, mu02, mu11;     /* central second moments of the region's pixels / area, px^2
+                                  * (NaN when its shape was not asked for) */
+    int peak;                    /* brightest pixel, DN (-1 when its shape was not asked for) */
 } trk_cv_component;
 
 /* Thresholds the rectangle [x0, x1] × [y0, y1] (inside the image; the
  * caller clips) of the 8-bit image `pix` (rows `stride` bytes apart),
  * labels its 8-connected components (cv::connectedComponentsWithStats) and
  * writes up to `max_out` of those with area in [min_area, max_area] to
- * `out`, in the raster order of each region's first pixel. Returns the
- * number written, or -1 when OpenCV failed (out of memory). */
+ * `out`, in the raster order of each region's first pixel. A region's
+ * shape (second moments, peak) is made when its area is at least
+ * `shape_min_area` (0: every region's), or when it shares its bounding box
+ * with another; without it, a region alone in the rectangle costs two
+ * OpenCV calls fewer (a mask and its moments, the peak: 0.66 us of ~2.6).
+ * Returns the number written, or -1 when OpenCV failed (out of memory). */
 int trk_cv_components(trk_cv *cv, const uint8_t *pix, int width, int height, size_t stride,
                       int x0, int y0, int x1, int y1, int threshold, double min_area,
-                      double max_area, trk_cv_component *out, int max_out);
+                      double max_area, double shape_min_area, trk_cv_component *out,
+                      int max_out);
 
 /* The plain OpenCV labelling of a whole image, as a baseline to measure
  * against (bench_track): cv::threshold + cv::connectedComponentsWithStats;

@@ -43,8 +43,9 @@ void trk_tiles_need_around(trk_tiles *t, double x, double y, double reach);
 typedef struct trk_blob {
     double x, y;        /* intensity-weighted centroid of the region (coarse), px */
     double area;        /* pixels above the threshold */
-    double peak;        /* brightest pixel, DN */
-    double elongation;  /* sqrt(major/minor second moment) of the region, >= 1 */
+    double peak;        /* brightest pixel, DN (-1: not made, trk_detect_blobs) */
+    double elongation;  /* sqrt(major/minor second moment) of the region, >= 1
+                         * (NaN: not made) */
     int x0, y0, x1, y1; /* bounding box, inclusive */
 } trk_blob;
 
@@ -65,10 +66,13 @@ void trk_work_free(trk_work *w);
  * rectangle [x0, x1] × [y0, y1] (clipped to the image; OpenCV's
  * connectedComponentsWithStats) and appends up to `max_out` of them, with
  * area in [min_area, max_area], to `out`, in the raster order of each
- * region's first pixel.
+ * region's first pixel; a blob's elongation and peak only when its area is
+ * at least shape_min_area (0: every blob's; trk_cv_components), else NaN
+ * and -1.
  * Returns the number of blobs appended, or -1 on allocation failure. */
 int trk_detect_blobs(const trk_image *im, int x0, int y0, int x1, int y1, int threshold,
-                     double min_area, double max_area, trk_blob *out, int max_out, trk_work *w);
+                     double min_area, double max_area, double shape_min_area, trk_blob *out,
+                     int max_out, trk_work *w);
 
 /* The refined sub-pixel position of one marker. */
 typedef struct trk_centroid {

@@ -34,7 +34,7 @@ double trk_max_area(const tracking_session *s)
 int trk_detect_full(tracking_session *s, const trk_image *im, core_error *err)
 {
     int n = trk_detect_blobs(im, 0, 0, im->width - 1, im->height - 1, s->threshold,
-                             trk_min_area(s), trk_max_area(s), s->blobs, MAX_BLOBS, &s->work);
+                             trk_min_area(s), trk_max_area(s), 0, s->blobs, MAX_BLOBS, &s->work);
     if (n < 0)
         return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
     /* Drop the tag's cells and elongated streaks (edges, cables). */

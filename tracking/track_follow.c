@@ -47,7 +47,7 @@ int trk_split_region(tracking_session *s, const trk_image *im, const trk_blob *b
     for (double f = 0.15; f < 0.95 && k < 2; f += 0.15) {
         int high = (int)(s->threshold + f * (b->peak - s->threshold));
         k = trk_detect_blobs(im, b->x0, b->y0, b->x1, b->y1, high, trk_min_area(s),
-                             trk_max_area(s), parts, 8, &s->work);
+                             trk_max_area(s), 0, parts, 8, &s->work);
         if (k == 1 && parts[0].area < 0.5 * b->area)
             core = parts[0];
     }
@@ -69,17 +69,26 @@ int trk_split_region(tracking_session *s, const trk_image *im, const trk_blob *b
     return 2;
 }
 
+/* The area from which a region in marker j's window is the marker merged
+ * with something bright beside it, px. */
+static double merged_area(const tracking_session *s, size_t j)
+{
+    double r = s->radius[j] - 1;
+    return 2.2 * M_PI * r * r;
+}
+
 /* A region much larger than marker j is the marker merged with something
- * bright beside it (a glint, a lit edge): it is cut apart (trk_split_region)
- * and its parts replace it. Returns the new count of `dst` (at most `room`). */
+ * bright beside it (a glint, a lit edge): it is cut apart (trk_split_region,
+ * which needs the region's peak: its window's labelling makes it for such
+ * regions) and its parts replace it. Returns the new count of `dst` (at
+ * most `room`). */
 static int split_merged(tracking_session *s, const trk_image *im, size_t j, trk_blob *dst,
                         int got, int room)
 {
-    double r = s->radius[j] - 1, marker_area = M_PI * r * r;
     int n = got;
     for (int i = 0; i < got; i++) {
         const trk_blob b = dst[i];
-        if (b.area < 2.2 * marker_area)
+        if (b.area < merged_area(s, j))
             continue;
         trk_blob parts[8];
         int k = trk_split_region(s, im, &b, parts);
@@ -114,14 +123,15 @@ static int detect_windows(tracking_session *s, const trk_image *im, double *pred
         trk_blob *dst = s->blobs + s->n_blobs;
         int wx0 = (int)floor(px - h), wy0 = (int)floor(py - h);
         int wx1 = (int)ceil(px + h), wy1 = (int)ceil(py + h);
+        /* A followed marker needs no shape; a merged region its peak. */
         int got = trk_detect_blobs(im, wx0, wy0, wx1, wy1, s->threshold, trk_min_area(s),
-                                   trk_max_area(s), dst, room, &s->work);
+                                   trk_max_area(s), merged_area(s, j), dst, room, &s->work);
         if (got == 0 && s->cfg.threshold_dn <= 0) {
             /* Nothing at the chain's threshold: a marker dimmed by motion
              * blur may still stand out at half of it. */
             int low = (int)(s->bg + 0.5 * (s->threshold - s->bg));
-            got = trk_detect_blobs(im, wx0, wy0, wx1, wy1, low, trk_min_area(s), trk_max_area(s), dst,
-                                   room, &s->work);
+            got = trk_detect_blobs(im, wx0, wy0, wx1, wy1, low, trk_min_area(s), trk_max_area(s),
+                                   merged_area(s, j), dst, room, &s->work);
         }
         if (got < 0)
             return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");

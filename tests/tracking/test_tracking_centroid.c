@@ -54,7 +54,7 @@ static void measure_frame(render_rng *rng, double noise, trk_cv *cv, trk_work *w
     /* The first threshold level of tracking's chain search (track.c). */
     int threshold = (int)(bg + fmax(0.5 * (bright - bg), fmax(6 * sigma, 15.0)));
     trk_cv_component comp[MAX_COMP];
-    int n = trk_cv_components(cv, gray, W, H, W, 0, 0, W - 1, H - 1, threshold, 3, 1e4, comp,
+    int n = trk_cv_components(cv, gray, W, H, W, 0, 0, W - 1, H - 1, threshold, 3, 1e4, 0, comp,
                               MAX_COMP);
     for (int i = 0; i < n; i++) {
         int best = -1;

@@ -4,7 +4,8 @@
  * window, with each region's sums in integers. Random windows (inside the
  * image, on its edges, the whole frame) over frames of touching, merged
  * and lone spots with noise: every region, its order, area, box, peak,
- * weighted centroid and second moments must agree. (The box catches
+ * weighted centroid and second moments must agree; without the shape
+ * (shape_min_area), every field but the moments and the peak. (The box catches
  * OpenCV 4.6's cv::boundingRect of a mask, which can end short on the
  * right: opencv#24217.) */
 #include "check.h"
@@ -92,9 +93,15 @@ static int reference(const uint8_t *img, int x0, int y0, int x1, int y1, int t, 
     return n_out;
 }
 
-/* Returns the number of mismatching fields over the window's regions. */
+/* Regions described without their shape (trk_cv_components's
+ * shape_min_area), over the whole run. */
+static long plain_regions;
+
+/* Returns the number of mismatching fields over the window's regions;
+ * with shape_min_area > 0, a region smaller than it may come without its
+ * shape (NaN moments, peak -1), every other field the same. */
 static int compare_window(trk_cv *cv, const uint8_t *img, int x0, int y0, int x1, int y1, int t,
-                          double min_area, double max_area, long *regions)
+                          double min_area, double max_area, double shape_min_area, long *regions)
 {
     static ref_region ref[MAX_REGIONS];
     static trk_cv_component got[MAX_REGIONS];
@@ -102,8 +109,8 @@ static int compare_window(trk_cv *cv, const uint8_t *img, int x0, int y0, int x1
     for (int i = 0; i < n_ref; i++) /* the reference's area filter, order kept */
         if (ref[i].n >= min_area && ref[i].n <= max_area)
             ref[kept++] = ref[i];
-    int n = trk_cv_components(cv, img, W, H, W, x0, y0, x1, y1, t, min_area, max_area, got,
-                              MAX_REGIONS);
+    int n = trk_cv_components(cv, img, W, H, W, x0, y0, x1, y1, t, min_area, max_area,
+                              shape_min_area, got, MAX_REGIONS);
     if (n != kept) {
         printf("window %d,%d-%d,%d threshold %d: %d regions, flood fill %d\n", x0, y0, x1, y1,
                t, n, kept);
@@ -117,10 +124,13 @@ static int compare_window(trk_cv *cv, const uint8_t *img, int x0, int y0, int x1
         double mu20 = (double)(r->n * r->sxx - r->sx * r->sx) / nn;
         double mu02 = (double)(r->n * r->syy - r->sy * r->sy) / nn;
         double mu11 = (double)(r->n * r->sxy - r->sx * r->sy) / nn;
+        int plain = c->peak == -1 && isnan(c->mu20) && isnan(c->mu02) && isnan(c->mu11);
+        plain_regions += plain;
+        bad += plain && !(r->n < shape_min_area);
         bad += c->area != r->n || c->x0 != r->x0 || c->y0 != r->y0 || c->x1 != r->x1 ||
-               c->y1 != r->y1 || c->peak != r->peak || c->weight != (double)r->sv;
+               c->y1 != r->y1 || (!plain && c->peak != r->peak) || c->weight != (double)r->sv;
         bad += c->wx != (double)r->svx / (double)r->sv || c->wy != (double)r->svy / (double)r->sv;
-        bad += c->mu20 != mu20 || c->mu02 != mu02 || c->mu11 != mu11;
+        bad += !plain && (c->mu20 != mu20 || c->mu02 != mu02 || c->mu11 != mu11);
         bad += fabs(c->cx - (double)r->sx / r->n) > 1e-9 || fabs(c->cy - (double)r->sy / r->n) > 1e-9;
         if (bad) {
             printf("window %d,%d-%d,%d threshold %d, region %d: area %d/%ld box %d,%d-%d,%d / "
@@ -144,19 +154,24 @@ int main(void)
     for (int frame = 0; frame < 40 && cv; frame++) {
         render(img);
         int t = 40 + (int)(60 * uniform());
-        bad += compare_window(cv, img, 0, 0, W - 1, H - 1, t, 1, 1e9, &regions);
-        bad += compare_window(cv, img, 0, 0, W - 1, H - 1, t, 6, 120, &regions);
+        bad += compare_window(cv, img, 0, 0, W - 1, H - 1, t, 1, 1e9, 0, &regions);
+        bad += compare_window(cv, img, 0, 0, W - 1, H - 1, t, 6, 120, 0, &regions);
         windows += 2;
         for (int k = 0; k < 60; k++, windows++) {
             int half = 2 + (int)(40 * uniform());
             int cx = (int)(W * uniform()), cy = (int)(H * uniform());
             int x0 = cx - half < 0 ? 0 : cx - half, y0 = cy - half < 0 ? 0 : cy - half;
             int x1 = cx + half >= W ? W - 1 : cx + half, y1 = cy + half >= H ? H - 1 : cy + half;
-            bad += compare_window(cv, img, x0, y0, x1, y1, t, k % 2 ? 3 : 1, 1e9, &regions);
+            bad += compare_window(cv, img, x0, y0, x1, y1, t, k % 2 ? 3 : 1, 1e9, 0, &regions);
+            /* as a followed marker's window: no shape below 60 px² */
+            bad += compare_window(cv, img, x0, y0, x1, y1, t, 3, 1e9, 60, &regions);
         }
     }
     printf("%ld windows, %ld regions compared\n", windows, regions);
     check_true("many regions compared", regions > 10000);
+    printf("%ld regions described without their shape\n", plain_regions);
+    check_true("the shapeless description taken (a region alone in its window)",
+               plain_regions > 100);
     check_true("OpenCV labelling = flood fill: every region, field for field", bad == 0);
     trk_cv_destroy(cv);
     return check_exit_status();

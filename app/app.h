@@ -265,8 +265,9 @@ int app_sensing_run(const core_recording *rec, const char *out_dir, double *flag
  * run or written; a model that does not load fails with its own error. */
 int app_sensing_check(const char *model_path, const core_recording *rec, core_error *err);
 
-/* The input of `sensing predict --stream` (app/stream_input.c). */
-enum { APP_STREAM_MAX_COLUMNS = 64, APP_STREAM_MAX_VOLTAGES = 16 };
+/* The input of `sensing predict --stream` (app/stream_input.c). A line
+ * holds at most APP_STREAM_LINE_MAX bytes, its line end included. */
+enum { APP_STREAM_MAX_COLUMNS = 64, APP_STREAM_MAX_VOLTAGES = 16, APP_STREAM_LINE_MAX = 8192 };
 
 /* --channels: the logger channels of the current and of each named voltage,
  * as recording.yaml's channels: (output number or column name). */
@@ -295,11 +296,19 @@ typedef struct app_stream_input {
     long long trigger_sample;
 } app_stream_input;
 
+/* One line of `fp` into line[APP_STREAM_LINE_MAX + 1] (its '\n' kept):
+ * 1, or 0 at the end of the input, or -1 (status 1, `err` saying so) when
+ * the line is longer than APP_STREAM_LINE_MAX bytes: its rest is read and
+ * dropped, so the next call reads the next line and line numbers stay
+ * right. No memory beyond the caller's buffer, whatever the input. */
+int app_stream_read_line(FILE *fp, char *line, core_error *err);
+
 /* Reads the header from `fp`: a first line naming time_s passes every
  * column through by name; else, within 20 lines, an export's column header
  * ("Sample,..." or "Time,...") read with the preamble as sync reads the log,
  * its channels mapped by `c` (status 2 without --channels or when a channel
- * is not in the header, naming it). */
+ * is not in the header, naming it, or when a header line is longer than
+ * APP_STREAM_LINE_MAX bytes, naming its line). */
 int app_stream_input_open(app_stream_input *in, FILE *fp, const app_stream_channels *c,
                           core_error *err);
 /* One data line (modified) -> values[n_columns]; -1 (status 1) with the

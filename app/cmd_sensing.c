@@ -69,8 +69,9 @@ static void sensing_usage(FILE *out)
             "or current=1,total=1,tap1=2,... (output numbers or column names), and one log\n"
             "sample per line on stdin, writes one\n"
             "prediction per line (sample,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,\n"
-            "tip_sigma_mm,out_of_range,latency_us). A line that does not parse is reported\n"
-            "with its line number on stderr and skipped; a NaN sample gives NaN, flagged.\n"
+            "tip_sigma_mm,out_of_range,latency_us). A line that does not parse, or is longer\n"
+            "than 8192 bytes, is reported with its line number on stderr and skipped; a NaN\n"
+            "sample gives NaN, flagged.\n"
             "Hybrid models and the observer stream too: the model is stepped sample by\n"
             "sample (its current taken at each 25 ms step's start), so the rows equal the\n"
             "batch predict's on the same samples.\n"
@@ -458,16 +459,19 @@ static int predict_stream(const char *cmd, const char *model_path, const char *c
     printf("sample,time_s,tip_x_mm,tip_y_mm,tip_angle_deg,tip_sigma_mm,out_of_range,latency_us\n");
     fflush(stdout);
     double row[SENSING_PREDICTION_COLUMNS], v[APP_STREAM_MAX_COLUMNS];
-    char line[8192];
+    char line[APP_STREAM_LINE_MAX + 1];
     size_t line_no = in.header_lines;
-    while (fgets(line, sizeof line, stdin)) {
+    int got;
+    core_error_clear(&err);
+    while ((got = app_stream_read_line(stdin, line, &err)) != 0) {
         line_no++;
-        if (line[strspn(line, " \r\n")] == '\0')
+        if (got > 0 && line[strspn(line, " \r\n")] == '\0')
             continue; /* blank (an export's trailing line) */
         double t0 = now_us();
-        core_error_clear(&err);
-        if (app_stream_input_values(&in, line, v, &err) || sensing_stream_push(st, v, row, &err)) {
+        if (got < 0 || app_stream_input_values(&in, line, v, &err) ||
+            sensing_stream_push(st, v, row, &err)) {
             fprintf(stderr, "smalab %s: stdin:%zu: %s (line skipped)\n", cmd, line_no, err.message);
+            core_error_clear(&err);
             continue;
         }
         double latency = now_us() - t0;

@@ -98,6 +98,28 @@ int app_stream_channels_parse(const char *spec, app_stream_channels *c, core_err
     return 0;
 }
 
+/* ---------------------------------------------------------------- lines */
+
+int app_stream_read_line(FILE *fp, char *line, core_error *err)
+{
+    size_t n = 0;
+    int c = EOF, too_long = 0;
+    /* byte by byte, not fgets: a NUL inside a line cannot hide its end */
+    while ((c = getc(fp)) != EOF) {
+        if (n < APP_STREAM_LINE_MAX)
+            line[n++] = (char)c;
+        else
+            too_long = 1;
+        if (c == '\n')
+            break;
+    }
+    line[n] = '\0';
+    if (too_long)
+        return core_error_set(err, CORE_EXIT_FAILURE, "line longer than %d bytes",
+                              APP_STREAM_LINE_MAX);
+    return n > 0;
+}
+
 /* --------------------------------------------------------------- header */
 
 /* The first field of a line, unquoted, is `word` (case aside). */
@@ -173,10 +195,16 @@ int app_stream_input_open(app_stream_input *in, FILE *fp, const app_stream_chann
                           core_error *err)
 {
     memset(in, 0, sizeof *in);
-    char line[8192], head[65536];
+    char line[APP_STREAM_LINE_MAX + 1], head[65536];
     size_t used = 0;
-    while (fgets(line, sizeof line, fp)) {
+    int got;
+    while ((got = app_stream_read_line(fp, line, err)) != 0) {
         in->header_lines++;
+        if (got < 0) { /* a header cannot be read with a line missing */
+            core_error_prefix(err, "stdin:%zu: header ", in->header_lines);
+            err->status = CORE_EXIT_USAGE;
+            return -1;
+        }
         size_t len = strlen(line);
         if (in->header_lines == 1 && strstr(line, "time_s"))
             return map_named(in, line, err);

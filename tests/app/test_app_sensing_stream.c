@@ -8,7 +8,9 @@
  * recording.yaml channels) to signals.csv-style names; every prediction must
  * be identical. Bad input: an export without --channels, a channel the
  * export lacks (exit 2 naming it), a line that does not parse (its line
- * number, the stream goes on).
+ * number, the stream goes on), lines longer than the 8192-byte limit (each
+ * reported and skipped whole, the later line numbers still the file's; a
+ * row of exactly 8192 bytes kept) and an over-long header line (exit 2).
  * usage: test_app_sensing_stream PATH/TO/smalab */
 #include "check.h"
 
@@ -107,6 +109,39 @@ static size_t convert(const char *path, const char *named, const char *k14585a, 
     return ok ? rows : 0;
 }
 
+/* The named stream `named` with lines longer than the 8192-byte limit (its
+ * line end included) among its rows: line 7 (20000 bytes of row-like
+ * fields), line 8 the sixth row padded with spaces to exactly 8192 bytes
+ * (kept), line 9 of 8193 bytes, and a bad number at line 14 (after the
+ * tenth row). 0 on a short or missing input. */
+static int with_long_lines(const char *named, const char *out)
+{
+    FILE *in = fopen(named, "r"), *o = fopen(out, "w");
+    char line[4096];
+    int row = 0, ok = in && o;
+    while (ok && fgets(line, sizeof line, in)) {
+        size_t len = strlen(line);
+        if (row == 6) {
+            for (int k = 0; k < 2000; k++)
+                fputs("0.5,1,2,3,", o);
+            fputs("\n", o);
+            line[--len] = '\0';
+            fprintf(o, "%s%*s\n", line, (int)(8191 - len), "");
+            fprintf(o, "%s%*s\n", line, (int)(8192 - len), "");
+        } else {
+            fputs(line, o);
+        }
+        if (row++ == 10)
+            fputs("0.5,not-a-number,1,2,3\n", o);
+    }
+    ok = ok && row > 20;
+    if (in)
+        fclose(in);
+    if (o)
+        fclose(o);
+    return ok;
+}
+
 /* Lines of two prediction outputs that differ outside latency_us (the last
  * field); SIZE_MAX when a file is missing or the line counts differ. */
 static size_t differing_lines(const char *p, const char *q, size_t *lines)
@@ -182,6 +217,34 @@ int main(int argc, char **argv)
     snprintf(cmd, sizeof cmd, "grep -q 'stdin:%zu: field 2 .not-a-number. is not a number' "
              "%s/stderr.txt", 4 + bad_after + 1, base);
     check_true("a bad export line: its line number on stderr", sh(cmd) == 0);
+
+    char long_in[700], long_out[700], long_head[700];
+    snprintf(long_in, sizeof long_in, "%s/long_lines.csv", base);
+    snprintf(long_out, sizeof long_out, "%s/out_long_lines.csv", base);
+    check_true("the named stream with over-long lines is written", with_long_lines(p[1], long_in));
+    snprintf(args, sizeof args, "sensing predict %s --stream", model);
+    check_true("stream with over-long lines: exit 0", run(args, long_in, long_out) == 0);
+    check_true("... every prediction = the named stream's (the 8192-byte row kept)",
+               differing_lines(p[3], long_out, &lines) == 0 && lines == rows + 1);
+    static const int LONG_LINES[2] = {7, 9};
+    for (int i = 0; i < 2; i++) {
+        char name[96];
+        snprintf(cmd, sizeof cmd, "grep -q 'stdin:%d: line longer than 8192 bytes (line "
+                 "skipped)' %s/stderr.txt", LONG_LINES[i], base);
+        snprintf(name, sizeof name, "line %d: over-long, reported with its number", LONG_LINES[i]);
+        check_true(name, sh(cmd) == 0);
+    }
+    snprintf(cmd, sizeof cmd, "grep -q 'stdin:14: field 2 .not-a-number. is not a number' "
+             "%s/stderr.txt", base);
+    check_true("a bad line after them: its own line number", sh(cmd) == 0);
+    snprintf(long_head, sizeof long_head, "%s/long_header.csv", base);
+    snprintf(cmd, sizeof cmd, "{ echo 'N6705C exported datalog'; head -c 9000 /dev/zero | "
+             "tr '\\0' x; echo; echo 'Sample,\"Curr avg 1\"'; } >%s", long_head);
+    check_true("a preamble with an over-long line is written", sh(cmd) == 0);
+    check_true("an over-long header line: exit 2", run(args, long_head, "/dev/null") == 2);
+    snprintf(cmd, sizeof cmd, "grep -q 'stdin:2: header line longer than 8192 bytes' "
+             "%s/stderr.txt", base);
+    check_true("... naming its line", sh(cmd) == 0);
 
     snprintf(args, sizeof args, "sensing predict %s --stream", model);
     check_true("an export without --channels: exit 2", run(args, p[0], "/dev/null") == 2);

@@ -34,12 +34,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     app_stream_input in;
     if (app_stream_input_open(&in, fp, &ch, &err) == 0) {
-        char line[8192];
+        char line[APP_STREAM_LINE_MAX + 1];
         double v[APP_STREAM_MAX_COLUMNS];
-        while (fgets(line, sizeof line, fp)) {
-            core_error_clear(&err);
-            if (app_stream_input_values(&in, line, v, &err) == 0 && in.n_columns == 0)
+        int got;
+        while ((got = app_stream_read_line(fp, line, &err)) != 0) {
+            if (got > 0 && app_stream_input_values(&in, line, v, &err) == 0 && in.n_columns == 0)
                 __builtin_trap(); /* a parsed sample has at least its time */
+            core_error_clear(&err);
         }
     }
     fclose(fp);

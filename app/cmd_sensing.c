@@ -202,8 +202,18 @@ typedef struct fold_fits {
     char tmp_dir[64], tmp_yaml[128];     /* the fitted actuator.yaml until the model is saved */
 } fold_fits;
 
-static void fold_fits_free(fold_fits *ff)
+/* An empty fold_fits (heap: the fold actuators are large), NULL when out
+ * of memory; fold_fits_destroy frees it, its actuators and its temporary
+ * folder (NULL is fine). */
+static fold_fits *fold_fits_create(void)
 {
+    return calloc(1, sizeof(fold_fits));
+}
+
+static void fold_fits_destroy(fold_fits *ff)
+{
+    if (!ff)
+        return;
     for (size_t i = 0; i < ff->n; i++)
         core_actuator_free(&ff->fold[i]);
     if (ff->have_all)
@@ -212,6 +222,7 @@ static void fold_fits_free(fold_fits *ff)
         remove(ff->tmp_yaml);
         rmdir(ff->tmp_dir);
     }
+    free(ff);
 }
 
 /* One fit of `params` on the recordings fr[i] with use[i]: `base` with the
@@ -252,8 +263,7 @@ static int fit_folds(const char *cmd, const char *params_text, const core_record
                      const sensing_recording_ref *refs, const char (*outs)[4096], int n,
                      sensing_train_options *o, fold_fits *ff)
 {
-    static fit_recording fr[APP_MAX_INPUTS];
-    static fit_param params[FIT_MAX_PARAMS];
+    fit_param params[FIT_MAX_PARAMS];
     fit_result res;
     size_t np = 0;
     int use[APP_MAX_INPUTS], loaded = 0, rc = 0;
@@ -265,6 +275,11 @@ static int fit_folds(const char *cmd, const char *params_text, const core_record
         return app_usage_error(cmd, "--fit: more than %d recordings", APP_MAX_INPUTS);
     if (fit_params_parse(list, o->actuator, o->ambient_C, params, &np, FIT_MAX_PARAMS, &err)) {
         core_error_prefix(&err, "--fit: ");
+        return app_fail(cmd, &err);
+    }
+    fit_recording *fr = calloc((size_t)n, sizeof *fr);
+    if (!fr) {
+        core_error_set(&err, CORE_EXIT_FAILURE, "--fit: out of memory for %d recordings", n);
         return app_fail(cmd, &err);
     }
     for (; loaded < n && !rc; loaded++)
@@ -318,6 +333,7 @@ static int fit_folds(const char *cmd, const char *params_text, const core_record
         rc = app_fail(cmd, &err);
     for (int i = 0; i < loaded; i++)
         fit_recording_free(&fr[i]);
+    free(fr);
     if (rc)
         return rc;
     o->actuator = &ff->all;
@@ -376,14 +392,18 @@ static int train(int argc, char **argv)
     memset(&fitted, 0, sizeof fitted);
     if (rc == 0)
         rc = physics_actuator(cmd, argc, argv, recs, &fitted, &o);
-    static fold_fits ff;
+    fold_fits *ff = NULL;
     const char *fit = option_value(argc, argv, "--fit");
     if (rc == 0 && fit && strcmp(fit, "off")) {
         if (!o.actuator)
             rc = app_usage_error(cmd, "--fit needs the hybrid model (--physics on, a beam "
                                       "actuator given as a file)");
-        else
-            rc = fit_folds(cmd, fit, recs, refs, (const char(*)[4096])outs, n, &o, &ff);
+        else if ((ff = fold_fits_create()))
+            rc = fit_folds(cmd, fit, recs, refs, (const char(*)[4096])outs, n, &o, ff);
+        else {
+            core_error_set(&err, CORE_EXIT_FAILURE, "--fit: out of memory");
+            rc = app_fail(cmd, &err);
+        }
     }
     if (rc == 0) {
         m = sensing_train(refs, (size_t)n, &o, &rows, &n_rows, &err);
@@ -403,8 +423,8 @@ static int train(int argc, char **argv)
         char fit_json[8200];
         snprintf(fit_json, sizeof fit_json, "%s/fit.json", a.out);
         if (sensing_model_save(m, a.out, &err) || sensing_cv_table_write(table, rows, n_rows, &err) ||
-            (ff.have_all && fit_write_json(fit_json, &ff.res_all, ff.names, ff.n_names, NULL, 0,
-                                           &err)))
+            (ff && ff->have_all && fit_write_json(fit_json, &ff->res_all, ff->names,
+                                                  ff->n_names, NULL, 0, &err)))
             rc = app_fail(cmd, &err);
         else
             printf("saved %s model to %s (table: %s)\n",
@@ -412,7 +432,7 @@ static int train(int argc, char **argv)
     }
     sensing_model_destroy(m);
     core_actuator_free(&fitted);
-    fold_fits_free(&ff);
+    fold_fits_destroy(ff);
     free(rows);
     for (int i = 0; i < loaded && i < n; i++)
         core_recording_free(&recs[i]);

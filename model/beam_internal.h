@@ -44,7 +44,8 @@ void beam_newton_reset_jacobian(beam_newton *nw);
 void beam_newton_destroy(beam_newton *nw);
 
 
-/* ---- the planar dynamic Cosserat rod (cosserat_rod.c) -------------------- */
+/* ---- the planar dynamic Cosserat rod (cosserat_rod.c, cosserat_sections.c,
+ *      cosserat_shoot.c) ---------------------------------------------------- */
 
 /* Fields carried by BDF-alpha histories at every node. */
 enum { ROD_U, ROD_W, ROD_Q1, ROD_Q2, ROD_HIST };
@@ -92,6 +93,13 @@ struct model_cosserat {
     long evaluations;
 };
 
+/* Section properties and wire arm at every node into r->node (spec §4.2):
+ * uniform from the scalar fields, or from the profile (cosserat_sections.c). */
+void cosserat_node_properties(struct model_cosserat *r);
+/* The discrete holders at their nearest nodes, the tip anchor last
+ * (r->nh, hn, hh and the point arrays); -1 with `err` (status 2) when two
+ * holders share a node or one is at the clamp. */
+int cosserat_holder_nodes(struct model_cosserat *r, core_error *err);
 /* One shooting pass from the clamp with n1(0), n2(0), m(0) = z (SI);
  * fills r->Y, r->u and the tip summary. */
 void cosserat_shoot(struct model_cosserat *r, const double *z, cosserat_tip *tip);

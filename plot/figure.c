@@ -1,4 +1,5 @@
-/* figure.c — figures, panels, series: layout, axes, legend, rendering.
+/* figure.c — figures, panels, series: layout, axes, rendering (the legend:
+ * figure_legend.c).
  *
  * Sizes follow matplotlib's defaults at 100 dpi: 10 pt tick and axis
  * labels, 12 pt titles, 1.5 pt lines, 6 pt markers, 0.8 pt spines, 3.5 pt
@@ -10,35 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MAX_TICKS 24
 #define SUPERSAMPLE 3
-
-typedef struct series {
-    size_t n;
-    double *x, *y;
-    char *label;
-    plot_style style;
-} series;
-
-struct plot_panel {
-    char *title, *xlabel, *ylabel;
-    int fixed_x, fixed_y;
-    double xlim[2], ylim[2];
-    int equal, grid;
-    plot_legend_loc legend;
-    size_t n_series, cap_series;
-    series *series;
-
-    /* layout, output px and data units */
-    double ax0, ay0, ax1, ay1;    /* axes rectangle */
-    double x0, x1, y0, y1;        /* view limits */
-    int nxt, nyt;
-    double xt[MAX_TICKS], yt[MAX_TICKS];
-    double xstep, ystep;
-    double ytick_w;               /* widest y tick label */
-    int has_legend;
-    double lg0, lgy0, lg1, lgy1;  /* legend box */
-};
 
 struct plot_figure {
     int width, height, rows, cols;
@@ -53,7 +26,7 @@ static const plot_rgb palette[PLOT_PALETTE_SIZE] = {
     {0xCC, 0x79, 0xA7}, {0x56, 0xB4, 0xE9}, {0x00, 0x00, 0x00}, {0xF0, 0xE4, 0x42},
 };
 static const plot_rgb black = {0, 0, 0}, white = {255, 255, 255};
-static const plot_rgb grid_gray = {0xE0, 0xE0, 0xE0}, legend_edge = {0xCC, 0xCC, 0xCC};
+static const plot_rgb grid_gray = {0xE0, 0xE0, 0xE0};
 
 plot_rgb plot_palette(int index)
 {
@@ -71,16 +44,6 @@ plot_style plot_style_markers(int color, plot_marker marker)
 {
     plot_style s = {color, PLOT_LINE_NONE, 0, marker, 0};
     return s;
-}
-
-static double line_width(const plot_style *s)
-{
-    return s->line_width_px > 0 ? s->line_width_px : PLOT_PT(1.5);
-}
-
-static double marker_size(const plot_style *s)
-{
-    return s->marker_size_px > 0 ? s->marker_size_px : PLOT_PT(6.0);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -189,13 +152,13 @@ int plot_panel_add_series(plot_panel *p, size_t n, const double *x, const double
 {
     if (p->n_series == p->cap_series) {
         size_t cap = p->cap_series ? 2 * p->cap_series : 4;
-        series *s = realloc(p->series, cap * sizeof *s);
+        figure_series *s = realloc(p->series, cap * sizeof *s);
         if (!s)
             return core_error_set(err, CORE_EXIT_FAILURE, "plot: out of memory");
         p->series = s;
         p->cap_series = cap;
     }
-    series *s = &p->series[p->n_series];
+    figure_series *s = &p->series[p->n_series];
     memset(s, 0, sizeof *s);
     s->n = n;
     s->x = malloc((n ? n : 1) * sizeof(double));
@@ -218,22 +181,12 @@ int plot_panel_add_series(plot_panel *p, size_t n, const double *x, const double
 /* Layout                                                                   */
 /* ------------------------------------------------------------------------ */
 
-static double px_x(const plot_panel *p, double x)
-{
-    return p->ax0 + (x - p->x0) / (p->x1 - p->x0) * (p->ax1 - p->ax0);
-}
-
-static double px_y(const plot_panel *p, double y)
-{
-    return p->ay1 - (y - p->y0) / (p->y1 - p->y0) * (p->ay1 - p->ay0);
-}
-
 /* Finite data range of one coordinate over all series; 0 when there is none. */
 static int data_range(const plot_panel *p, int axis_y, double *lo, double *hi)
 {
     int any = 0;
     for (size_t i = 0; i < p->n_series; i++) {
-        const series *s = &p->series[i];
+        const figure_series *s = &p->series[i];
         for (size_t k = 0; k < s->n; k++) {
             double v = axis_y ? s->y[k] : s->x[k];
             if (!isfinite(v) || !isfinite(axis_y ? s->x[k] : s->y[k]))
@@ -266,14 +219,9 @@ static void auto_limits(const plot_panel *p, int axis_y, double margin, double *
     *hi = b;
 }
 
-typedef struct metrics {
-    double tick_len, pad, label_pad, title_pad, outer;
-    double asc10, desc10, line10, asc12, desc12, line12;
-} metrics;
-
-static metrics measure(font *f)
+static figure_metrics measure(font *f)
 {
-    metrics m;
+    figure_metrics m;
     m.tick_len = PLOT_PT(3.5);
     m.pad = PLOT_PT(3.5);
     m.label_pad = PLOT_PT(4.0);
@@ -309,7 +257,7 @@ static void layout_xticks(plot_panel *p, font *f)
 {
     double aw = p->ax1 - p->ax0;
     for (int max_int = clamp_int((int)(aw / 70), 2, 9); max_int >= 1; max_int--) {
-        p->nxt = plot_nice_ticks(p->x0, p->x1, max_int, 0, p->xt, MAX_TICKS, &p->xstep);
+        p->nxt = plot_nice_ticks(p->x0, p->x1, max_int, 0, p->xt, FIGURE_MAX_TICKS, &p->xstep);
         double w = widest_label(f, p->xt, p->nxt, p->xstep);
         if (p->nxt * (w + PLOT_PT(15)) <= aw)
             break;
@@ -319,8 +267,8 @@ static void layout_xticks(plot_panel *p, font *f)
 static void layout_yticks(plot_panel *p, font *f)
 {
     double ah = p->ay1 - p->ay0;
-    p->nyt = plot_nice_ticks(p->y0, p->y1, clamp_int((int)(ah / 45), 2, 9), 0, p->yt, MAX_TICKS,
-                             &p->ystep);
+    p->nyt = plot_nice_ticks(p->y0, p->y1, clamp_int((int)(ah / 45), 2, 9), 0, p->yt,
+                             FIGURE_MAX_TICKS, &p->ystep);
     p->ytick_w = widest_label(f, p->yt, p->nyt, p->ystep);
 }
 
@@ -340,7 +288,7 @@ static void apply_equal_aspect(plot_panel *p)
 /* Places the axes rectangle inside a cell and chooses ticks; two passes
  * because the tick labels' size depends on the ticks, which depend on the
  * axes' size. */
-static void layout_axes(plot_panel *p, font *f, const metrics *m, double cx0, double cy0,
+static void layout_axes(plot_panel *p, font *f, const figure_metrics *m, double cx0, double cy0,
                         double cx1, double cy1, double grow_top)
 {
     double xlo, xhi, ylo, yhi;
@@ -384,127 +332,13 @@ static void layout_axes(plot_panel *p, font *f, const metrics *m, double cx0, do
         if (p->nxt > 0) {
             char buf[48];
             double half = font_width(f, plot_format_tick(buf, p->xt[p->nxt - 1], p->xstep)) / 2;
-            right_overhang = fmax(0, half - (p->ax1 - px_x(p, p->xt[p->nxt - 1])) - m->outer / 2);
+            double last_x = figure_px_x(p, p->xt[p->nxt - 1]);
+            right_overhang = fmax(0, half - (p->ax1 - last_x) - m->outer / 2);
         }
     }
 }
 
-/* ------------------------------------------------------------------------ */
-/* Legend                                                                   */
-/* ------------------------------------------------------------------------ */
-
-static size_t legend_entries(const plot_panel *p)
-{
-    size_t n = 0;
-    for (size_t i = 0; i < p->n_series; i++)
-        n += p->series[i].label != NULL;
-    return n;
-}
-
-static void legend_size(const plot_panel *p, font *f, const metrics *m, double *w, double *h)
-{
-    double em = PLOT_PT(10), label_w = 0;
-    font_size(f, 10);
-    for (size_t i = 0; i < p->n_series; i++)
-        if (p->series[i].label)
-            label_w = fmax(label_w, font_width(f, p->series[i].label));
-    size_t n = legend_entries(p);
-    /* borderpad 0.4 em, handle 2 em, handletextpad 0.8 em, labelspacing 0.5 em */
-    *w = 0.8 * em + 2.0 * em + 0.8 * em + label_w;
-    *h = 0.8 * em + (double)n * m->line10 + (double)(n - 1) * 0.5 * em;
-}
-
-/* Does segment (x0,y0)-(x1,y1) meet the rectangle? (Liang–Barsky) */
-static int segment_hits(double x0, double y0, double x1, double y1, double rx0, double ry0,
-                        double rx1, double ry1)
-{
-    double t0 = 0, t1 = 1, dx = x1 - x0, dy = y1 - y0;
-    double pq[4][2] = {{-dx, x0 - rx0}, {dx, rx1 - x0}, {-dy, y0 - ry0}, {dy, ry1 - y0}};
-    for (int i = 0; i < 4; i++) {
-        double pp = pq[i][0], q = pq[i][1];
-        if (pp == 0) {
-            if (q < 0)
-                return 0;
-            continue;
-        }
-        double t = q / pp;
-        if (pp < 0 && t > t0)
-            t0 = t;
-        if (pp > 0 && t < t1)
-            t1 = t;
-        if (t0 > t1)
-            return 0;
-    }
-    return 1;
-}
-
-/* How much data a legend box at this place would hide. */
-static size_t legend_badness(const plot_panel *p, double bx0, double by0, double bx1, double by1)
-{
-    size_t bad = 0;
-    for (size_t i = 0; i < p->n_series; i++) {
-        const series *s = &p->series[i];
-        double r = s->style.marker != PLOT_MARKER_NONE ? marker_size(&s->style) / 2 : 0;
-        double px = NAN, py = NAN;
-        for (size_t k = 0; k < s->n; k++) {
-            double qx = px_x(p, s->x[k]), qy = px_y(p, s->y[k]);
-            if (!isfinite(qx) || !isfinite(qy)) {
-                px = py = NAN;
-                continue;
-            }
-            if (s->style.marker != PLOT_MARKER_NONE && qx >= bx0 - r && qx <= bx1 + r &&
-                qy >= by0 - r && qy <= by1 + r)
-                bad++;
-            if (s->style.line != PLOT_LINE_NONE && isfinite(px) &&
-                segment_hits(px, py, qx, qy, bx0, by0, bx1, by1))
-                bad++;
-            px = qx;
-            py = qy;
-        }
-    }
-    return bad;
-}
-
-/* Puts the legend at the requested place, or at the least covered of
- * matplotlib's candidate places; returns how much data it covers. */
-static size_t place_legend(plot_panel *p, font *f, const metrics *m)
-{
-    p->has_legend = p->legend != PLOT_LEGEND_NONE && legend_entries(p) > 0;
-    if (!p->has_legend)
-        return 0;
-    double w, h, gap = PLOT_PT(5.0); /* borderaxespad 0.5 em */
-    legend_size(p, f, m, &w, &h);
-    double left = p->ax0 + gap, right = p->ax1 - gap - w, top = p->ay0 + gap,
-           bottom = p->ay1 - gap - h;
-    double midx = (p->ax0 + p->ax1 - w) / 2, midy = (p->ay0 + p->ay1 - h) / 2;
-    /* upper right, upper left, lower left, lower right, center right, center left,
-       upper center, lower center */
-    double cand[8][2] = {{right, top},   {left, top},    {left, bottom}, {right, bottom},
-                         {right, midy},  {left, midy},   {midx, top},    {midx, bottom}};
-    int fixed = p->legend == PLOT_LEGEND_UPPER_RIGHT  ? 0
-                : p->legend == PLOT_LEGEND_UPPER_LEFT ? 1
-                : p->legend == PLOT_LEGEND_LOWER_LEFT ? 2
-                : p->legend == PLOT_LEGEND_LOWER_RIGHT ? 3
-                                                      : -1;
-    int best = fixed >= 0 ? fixed : 0;
-    size_t best_bad = (size_t)-1;
-    for (int i = 0; i < 8; i++) {
-        if (fixed >= 0 && i != fixed)
-            continue;
-        size_t bad = legend_badness(p, cand[i][0], cand[i][1], cand[i][0] + w, cand[i][1] + h);
-        if (bad < best_bad) {
-            best_bad = bad;
-            best = i;
-        }
-    }
-    p->lg0 = cand[best][0];
-    p->lgy0 = cand[best][1];
-    p->lg1 = p->lg0 + w;
-    p->lgy1 = p->lgy0 + h;
-    return best_bad;
-}
-
-static void layout_panel(plot_panel *p, font *f, const metrics *m, double cx0, double cy0,
+static void layout_panel(plot_panel *p, font *f, const figure_metrics *m, double cx0, double cy0,
                          double cx1, double cy1)
 {
     /* When every place would hide data, make head room (automatic y only),
@@ -512,7 +346,7 @@ static void layout_panel(plot_panel *p, font *f, const metrics *m, double cx0, d
     static const double grow[] = {0, 0.15, 0.35, 0.6, 0.9, 1.3};
     for (size_t i = 0; i < sizeof grow / sizeof grow[0]; i++) {
         layout_axes(p, f, m, cx0, cy0, cx1, cy1, grow[i]);
-        if (place_legend(p, f, m) == 0 || p->fixed_y)
+        if (figure_legend_place(p, f, m) == 0 || p->fixed_y)
             return;
     }
 }
@@ -521,7 +355,7 @@ static void layout_panel(plot_panel *p, font *f, const metrics *m, double cx0, d
 /* Drawing                                                                  */
 /* ------------------------------------------------------------------------ */
 
-static void draw_series(canvas *c, const plot_panel *p, const series *s)
+static void draw_series(canvas *c, const plot_panel *p, const figure_series *s)
 {
     plot_rgb color = plot_palette(s->style.color);
     canvas_color(c, color, 1.0);
@@ -530,54 +364,34 @@ static void draw_series(canvas *c, const plot_panel *p, const series *s)
         if (!xy)
             return;
         for (size_t k = 0; k < s->n; k++) {
-            xy[2 * k] = px_x(p, s->x[k]);
-            xy[2 * k + 1] = px_y(p, s->y[k]);
+            xy[2 * k] = figure_px_x(p, s->x[k]);
+            xy[2 * k + 1] = figure_px_y(p, s->y[k]);
         }
-        canvas_polyline(c, s->n, xy, line_width(&s->style), s->style.line);
+        canvas_polyline(c, s->n, xy, figure_line_width(&s->style), s->style.line);
         free(xy);
     }
     if (s->style.marker != PLOT_MARKER_NONE) {
         for (size_t k = 0; k < s->n; k++) {
-            double x = px_x(p, s->x[k]), y = px_y(p, s->y[k]);
+            double x = figure_px_x(p, s->x[k]), y = figure_px_y(p, s->y[k]);
             if (isfinite(x) && isfinite(y))
-                canvas_marker(c, x, y, s->style.marker, marker_size(&s->style), PLOT_PT(1.0));
+                canvas_marker(c, x, y, s->style.marker, figure_marker_size(&s->style),
+                              PLOT_PT(1.0));
         }
     }
 }
 
-static void draw_legend_geometry(canvas *c, const plot_panel *p, const metrics *m)
-{
-    double em = PLOT_PT(10);
-    canvas_color(c, white, 0.8);
-    canvas_fill_rect(c, p->lg0, p->lgy0, p->lg1, p->lgy1);
-    canvas_color(c, legend_edge, 1.0);
-    canvas_stroke_rect(c, p->lg0, p->lgy0, p->lg1, p->lgy1, PLOT_PT(0.8));
-    double y = p->lgy0 + 0.4 * em + m->line10 / 2;
-    for (size_t i = 0; i < p->n_series; i++) {
-        const series *s = &p->series[i];
-        if (!s->label)
-            continue;
-        double hx0 = p->lg0 + 0.4 * em, hx1 = hx0 + 2.0 * em;
-        canvas_color(c, plot_palette(s->style.color), 1.0);
-        if (s->style.line != PLOT_LINE_NONE) {
-            double xy[4] = {hx0, y, hx1, y};
-            canvas_polyline(c, 2, xy, line_width(&s->style), s->style.line);
-        }
-        if (s->style.marker != PLOT_MARKER_NONE)
-            canvas_marker(c, (hx0 + hx1) / 2, y, s->style.marker, marker_size(&s->style),
-                          PLOT_PT(1.0));
-        y += m->line10 + 0.5 * em;
-    }
-}
-
-static void draw_panel_geometry(canvas *c, const plot_panel *p, const metrics *m)
+static void draw_panel_geometry(canvas *c, const plot_panel *p, const figure_metrics *m)
 {
     if (p->grid) {
         canvas_color(c, grid_gray, 1.0);
-        for (int i = 0; i < p->nxt; i++)
-            canvas_segment(c, px_x(p, p->xt[i]), p->ay0, px_x(p, p->xt[i]), p->ay1, PLOT_PT(0.8));
-        for (int i = 0; i < p->nyt; i++)
-            canvas_segment(c, p->ax0, px_y(p, p->yt[i]), p->ax1, px_y(p, p->yt[i]), PLOT_PT(0.8));
+        for (int i = 0; i < p->nxt; i++) {
+            double x = figure_px_x(p, p->xt[i]);
+            canvas_segment(c, x, p->ay0, x, p->ay1, PLOT_PT(0.8));
+        }
+        for (int i = 0; i < p->nyt; i++) {
+            double y = figure_px_y(p, p->yt[i]);
+            canvas_segment(c, p->ax0, y, p->ax1, y, PLOT_PT(0.8));
+        }
     }
     canvas_clip(c, p->ax0, p->ay0, p->ax1, p->ay1);
     for (size_t i = 0; i < p->n_series; i++)
@@ -586,18 +400,18 @@ static void draw_panel_geometry(canvas *c, const plot_panel *p, const metrics *m
     canvas_color(c, black, 1.0);
     canvas_stroke_rect(c, p->ax0, p->ay0, p->ax1, p->ay1, PLOT_PT(0.8));
     for (int i = 0; i < p->nxt; i++) {
-        double x = px_x(p, p->xt[i]);
+        double x = figure_px_x(p, p->xt[i]);
         canvas_segment(c, x, p->ay1, x, p->ay1 + m->tick_len, PLOT_PT(0.8));
     }
     for (int i = 0; i < p->nyt; i++) {
-        double y = px_y(p, p->yt[i]);
+        double y = figure_px_y(p, p->yt[i]);
         canvas_segment(c, p->ax0 - m->tick_len, y, p->ax0, y, PLOT_PT(0.8));
     }
     if (p->has_legend)
-        draw_legend_geometry(c, p, m);
+        figure_legend_draw(c, p, m);
 }
 
-static void draw_panel_text(plot_figure *fig, const plot_panel *p, font *f, const metrics *m)
+static void draw_panel_text(plot_figure *fig, const plot_panel *p, font *f, const figure_metrics *m)
 {
     char buf[48];
     unsigned char *rgb = fig->rgb;
@@ -607,12 +421,13 @@ static void draw_panel_text(plot_figure *fig, const plot_panel *p, font *f, cons
     for (int i = 0; i < p->nxt; i++) {
         plot_format_tick(buf, p->xt[i], p->xstep);
         double w = font_width(f, buf);
-        font_draw(f, rgb, W, H, buf, px_x(p, p->xt[i]) - w / 2, xlab_top + m->asc10, black, 0);
+        double x = figure_px_x(p, p->xt[i]) - w / 2;
+        font_draw(f, rgb, W, H, buf, x, xlab_top + m->asc10, black, 0);
     }
     for (int i = 0; i < p->nyt; i++) {
         plot_format_tick(buf, p->yt[i], p->ystep);
         double w = font_width(f, buf);
-        double y = px_y(p, p->yt[i]) + (m->asc10 - m->desc10) / 2;
+        double y = figure_px_y(p, p->yt[i]) + (m->asc10 - m->desc10) / 2;
         font_draw(f, rgb, W, H, buf, p->ax0 - m->tick_len - m->pad - w, y, black, 0);
     }
     if (p->xlabel) {
@@ -625,17 +440,8 @@ static void draw_panel_text(plot_figure *fig, const plot_panel *p, font *f, cons
         double base = p->ax0 - m->tick_len - m->pad - p->ytick_w - m->label_pad - m->desc10;
         font_draw(f, rgb, W, H, p->ylabel, base, (p->ay0 + p->ay1 + w) / 2, black, 1);
     }
-    if (p->has_legend) {
-        double em = PLOT_PT(10);
-        double y = p->lgy0 + 0.4 * em;
-        for (size_t i = 0; i < p->n_series; i++) {
-            if (!p->series[i].label)
-                continue;
-            font_draw(f, rgb, W, H, p->series[i].label, p->lg0 + 3.2 * em, y + m->asc10, black,
-                      0);
-            y += m->line10 + 0.5 * em;
-        }
-    }
+    if (p->has_legend)
+        figure_legend_draw_labels(p, f, m, rgb, W, H);
     if (p->title) {
         font_size(f, 12);
         double w = font_width(f, p->title);
@@ -661,7 +467,7 @@ int plot_figure_render(plot_figure *fig, core_error *err)
         font_close(&f);
         return core_error_set(err, CORE_EXIT_FAILURE, "plot: out of memory");
     }
-    metrics m = measure(&f);
+    figure_metrics m = measure(&f);
     double top = fig->title ? m.outer + m.line12 : 0;
     double cw = (double)fig->width / fig->cols, ch = (fig->height - top) / fig->rows;
     for (int r = 0; r < fig->rows; r++)

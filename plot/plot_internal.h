@@ -68,4 +68,74 @@ double font_width(font *f, const char *text);
 void font_draw(font *f, unsigned char *rgb, int width, int height, const char *text, double x,
                double y, plot_rgb color, int rotate90);
 
+/* ---- figures' internals (figure.c, figure_legend.c) --------------------- */
+
+#define FIGURE_MAX_TICKS 24
+
+/* One series, its points copied. */
+typedef struct figure_series {
+    size_t n;
+    double *x, *y;
+    char *label;
+    plot_style style;
+} figure_series;
+
+struct plot_panel {
+    char *title, *xlabel, *ylabel;
+    int fixed_x, fixed_y;
+    double xlim[2], ylim[2];
+    int equal, grid;
+    plot_legend_loc legend;
+    size_t n_series, cap_series;
+    figure_series *series;
+
+    /* layout, output px and data units */
+    double ax0, ay0, ax1, ay1;    /* axes rectangle */
+    double x0, x1, y0, y1;        /* view limits */
+    int nxt, nyt;
+    double xt[FIGURE_MAX_TICKS], yt[FIGURE_MAX_TICKS];
+    double xstep, ystep;
+    double ytick_w;               /* widest y tick label */
+    int has_legend;
+    double lg0, lgy0, lg1, lgy1;  /* legend box */
+};
+
+/* Text and tick sizes at the figure's fonts, px. */
+typedef struct figure_metrics {
+    double tick_len, pad, label_pad, title_pad, outer;
+    double asc10, desc10, line10, asc12, desc12, line12;
+} figure_metrics;
+
+/* Data -> output px in a laid-out panel. */
+static inline double figure_px_x(const plot_panel *p, double x)
+{
+    return p->ax0 + (x - p->x0) / (p->x1 - p->x0) * (p->ax1 - p->ax0);
+}
+
+static inline double figure_px_y(const plot_panel *p, double y)
+{
+    return p->ay1 - (y - p->y0) / (p->y1 - p->y0) * (p->ay1 - p->ay0);
+}
+
+/* A style's line width and marker size, px (its own, or matplotlib's default). */
+static inline double figure_line_width(const plot_style *s)
+{
+    return s->line_width_px > 0 ? s->line_width_px : PLOT_PT(1.5);
+}
+
+static inline double figure_marker_size(const plot_style *s)
+{
+    return s->marker_size_px > 0 ? s->marker_size_px : PLOT_PT(6.0);
+}
+
+/* Puts the panel's legend (has_legend, lg0..lgy1) at its requested place,
+ * or at the least covered of matplotlib's candidate places; returns how
+ * much data it covers (points and segments under the box). */
+size_t figure_legend_place(plot_panel *p, font *f, const figure_metrics *m);
+/* The legend's box, edge and handles on the canvas; its labels onto the
+ * final RGB image (width x height), as text goes after the downscale. */
+void figure_legend_draw(canvas *c, const plot_panel *p, const figure_metrics *m);
+void figure_legend_draw_labels(const plot_panel *p, font *f, const figure_metrics *m,
+                               unsigned char *rgb, int width, int height);
+
 #endif

@@ -26,10 +26,12 @@
  *               centroid of every component) on every full frame, through
  *               tracking's OpenCV shim (one OpenCV thread, as in tracking).
  *   tracker     (only when asked for by name) the tracker alone: the first
- *               TRACKER_FRAMES frames decoded to full-range gray in memory
- *               once, then TRACKER_REPEATS sessions of tracking_feed over
- *               them, timed on their own — the tracker's CPU per frame
- *               without the decoder beside it.
+ *               TRACKER_FRAMES frames' limited-range luma held in memory,
+ *               then TRACKER_REPEATS sessions of tracking_feed_pixels over
+ *               them (the tiles stretched on demand, as `track`), timed on
+ *               their own — the tracker's CPU per frame without the decoder
+ *               beside it (its frames come from memory, not from a
+ *               decoder's cache: their first reads cost more).
  * Each pass runs ROUNDS times (3), in turn with the others; its best round
  * is kept (highest frame rate, least CPU per frame). Goals (issue 17):
  * track >= 0.95 x luma, track >= 2.5 x baseline. Each pass also reports its
@@ -253,18 +255,24 @@ static int tracker_pass(const char *path, pass_result *res)
 {
     core_error err;
     core_error_clear(&err);
-    capture_reader *r = capture_open(path, &err);
+    capture_read_options ro;
+    capture_read_options_defaults(&ro);
+    ro.gray_on_demand = 1;
+    capture_reader *r = capture_open_with(path, &ro, &err);
     if (!r) {
         fprintf(stderr, "bench_track: %s\n", err.message);
         return -1;
     }
+    /* The limited-range luma, as the decoder gives it: the tracker
+     * stretches the tiles it reads, as in `smalab track`. */
     uint8_t *frames = malloc((size_t)TRACKER_FRAMES * W * H);
-    capture_frame f;
+    capture_frame f, held = {0};
     long n = 0;
     int rc = 0;
     while (frames && n < TRACKER_FRAMES && (rc = capture_read(r, &f, &err)) == 1) {
         for (int y = 0; y < H; y++)
-            memcpy(frames + ((size_t)n * H + y) * W, f.gray + (size_t)y * f.stride, W);
+            memcpy(frames + ((size_t)n * H + y) * W, f.luma + (size_t)y * f.luma_stride, W);
+        held = f;
         n++;
     }
     capture_close(r);
@@ -283,8 +291,12 @@ static int tracker_pass(const char *path, pass_result *res)
         }
         tracking_set_rest_window(s, 0, 2, -1); /* the bending starts at once */
         double cpu0 = cpu_s(), t0 = now_s();
-        for (long i = 0; i < n && rc >= 0; i++)
-            rc = tracking_feed(s, frames + (size_t)i * W * H, W, H, W, i, &err);
+        for (long i = 0; i < n && rc >= 0; i++) {
+            held.luma = frames + (size_t)i * W * H;
+            held.luma_stride = W;
+            held.index = i;
+            rc = tracking_feed_pixels(s, W, H, capture_frame_pixels, &held, i, &err);
+        }
         tracking_calibration cal;
         if (rc >= 0 && tracking_finish(s, &t, &cal, &err))
             rc = -1;

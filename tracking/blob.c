@@ -205,8 +205,8 @@ typedef struct soft_sums {
  * counts).
  *
  * Speed: the row's sums of v, v dx, m² and m² dx² are formed in single
- * precision (a row has at most ~40 terms: their relative error ~1e-7
- * moves a centroid by ~1e-6 px) and added to the window's double sums;
+ * precision (a row has tens of terms: their relative error ~1e-7 moves a
+ * centroid by ~1e-6 px) and added to the window's double sums;
  * dy, constant along the row, multiplies in there. With SSE2 four pixels
  * at a time and no branch on the distance: a refinement (both centroids
  * and the ring, clean 6 px markers) takes 2.7 us against 4.7 with the

@@ -274,21 +274,25 @@ static int plot_peaks(const campaign *c, const char *path, core_error *err)
 {
     size_t per = 3 * (c->n ? c->n : 1) * MAX_GROUPS;
     double *buf = malloc(2 * per * sizeof *buf);
-    static peak_panel beams, linear;
-    if (!buf)
+    peak_panel *pp = calloc(2, sizeof *pp); /* the beams', then the linear actuators' */
+    if (!buf || !pp) {
+        free(buf), free(pp);
         return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
-    fill_peaks(c, CAMPAIGN_ANGLE_TRACKED_DEG, CAMPAIGN_ANGLE_MODEL_DEG, &beams, buf);
-    fill_peaks(c, CAMPAIGN_STROKE_TRACKED_MM, CAMPAIGN_STROKE_MODEL_MM, &linear, buf + per);
+    }
+    peak_panel *beams = &pp[0], *linear = &pp[1];
+    fill_peaks(c, CAMPAIGN_ANGLE_TRACKED_DEG, CAMPAIGN_ANGLE_MODEL_DEG, beams, buf);
+    fill_peaks(c, CAMPAIGN_STROKE_TRACKED_MM, CAMPAIGN_STROKE_MODEL_MM, linear, buf + per);
     plot_campaign_panel panels[2];
     size_t np = 0;
-    if (beams.ng)
-        panels[np++] = (plot_campaign_panel){"Beams", "max. tip angle (deg)", beams.g, beams.ng};
-    if (linear.ng)
-        panels[np++] = (plot_campaign_panel){"Linear actuators", "max. stroke (mm)", linear.g,
-                                             linear.ng};
+    if (beams->ng)
+        panels[np++] = (plot_campaign_panel){"Beams", "max. tip angle (deg)", beams->g, beams->ng};
+    if (linear->ng)
+        panels[np++] = (plot_campaign_panel){"Linear actuators", "max. stroke (mm)", linear->g,
+                                             linear->ng};
     int rc = np ? plot_fig_campaign_peaks(path, "Peak response against peak current", panels,
                                           np, err)
                 : 0;
+    free(pp);
     free(buf);
     return rc;
 }

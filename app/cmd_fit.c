@@ -48,6 +48,12 @@ typedef struct inputs {
     size_t np;
 } inputs;
 
+static int out_of_memory(void)
+{
+    fprintf(stderr, "smalab %s: out of memory\n", CMD);
+    return CORE_EXIT_FAILURE;
+}
+
 static int parse_int(const char *flag, const char *v, int lo, int hi, int *out)
 {
     char *end;
@@ -243,32 +249,34 @@ static int fit_main(const inputs *in, const core_recording *recs, const fit_reco
     const fit_recording *fitted[APP_MAX_INPUTS];
     for (int i = 0; i < in->n_fit; i++)
         fitted[i] = &fr[i];
-    static fit_result res;
-    if (fit_run(fitted, (size_t)in->n_fit, p, np, &in->opt, &res, &err))
-        return app_fail(CMD, &err);
-    fit_print_result(stdout, &res);
     size_t n_all = (size_t)(in->n_fit + in->n_holdout), n_rows = 0;
+    fit_result *res = calloc(1, sizeof *res); /* large (its correlation matrix): not on the stack */
     fit_score_row *rows = calloc(2 * n_all + 1, sizeof *rows);
-    if (!rows)
-        return CORE_EXIT_FAILURE;
-    for (int i = 0; i < in->n_fit; i++)
-        score_row(&fr[i], "fitted", p, np, res.value, &rows[n_rows++]);
-    for (int i = 0; i < in->n_holdout; i++)
-        score_row(&fr[in->n_fit + i], "holdout", p, np, res.value, &rows[n_rows++]);
-    if (in->n_holdout == 0 && in->n_fit >= 3)
-        leave_one_out(fitted, in->n_fit, p, np, &in->opt, rows, &n_rows);
-    fit_print_scores(stdout, rows, n_rows);
-    int rc = write_outputs(in, recs, fr, &res, rows, n_rows);
-    free(rows);
-    if (rc)
-        return rc;
-    if (!res.converged) {
-        fprintf(stderr, "smalab fit: %s; the best point is in %s/fit.json (\"converged\": false)\n",
-                res.reason, in->out);
-        return CORE_EXIT_FAILURE;
+    int rc = !res || !rows ? out_of_memory() : 0;
+    if (!rc && fit_run(fitted, (size_t)in->n_fit, p, np, &in->opt, res, &err))
+        rc = app_fail(CMD, &err);
+    if (!rc) {
+        fit_print_result(stdout, res);
+        for (int i = 0; i < in->n_fit; i++)
+            score_row(&fr[i], "fitted", p, np, res->value, &rows[n_rows++]);
+        for (int i = 0; i < in->n_holdout; i++)
+            score_row(&fr[in->n_fit + i], "holdout", p, np, res->value, &rows[n_rows++]);
+        if (in->n_holdout == 0 && in->n_fit >= 3)
+            leave_one_out(fitted, in->n_fit, p, np, &in->opt, rows, &n_rows);
+        fit_print_scores(stdout, rows, n_rows);
+        rc = write_outputs(in, recs, fr, res, rows, n_rows);
     }
-    fprintf(stderr, "smalab fit: wrote %s/actuator.yaml, fit.json, fit_cv.csv, plots/\n", in->out);
-    return CORE_EXIT_OK;
+    if (!rc && !res->converged) {
+        fprintf(stderr, "smalab fit: %s; the best point is in %s/fit.json (\"converged\": false)\n",
+                res->reason, in->out);
+        rc = CORE_EXIT_FAILURE;
+    } else if (!rc) {
+        fprintf(stderr, "smalab fit: wrote %s/actuator.yaml, fit.json, fit_cv.csv, plots/\n",
+                in->out);
+    }
+    free(rows);
+    free(res);
+    return rc;
 }
 
 int app_cmd_fit(int argc, char **argv)
@@ -277,30 +285,31 @@ int app_cmd_fit(int argc, char **argv)
         print_help();
         return CORE_EXIT_OK;
     }
-    static inputs in;
-    int rc = parse_inputs(argc, argv, &in);
-    if (rc)
+    inputs *in = calloc(1, sizeof *in);
+    if (!in)
+        return out_of_memory();
+    int rc = parse_inputs(argc, argv, in);
+    if (rc) {
+        free(in);
         return rc;
-    int n = in.n_fit + in.n_holdout, loaded = 0;
+    }
+    int n = in->n_fit + in->n_holdout, loaded = 0;
     core_recording *recs = calloc((size_t)n, sizeof *recs);
     fit_recording *fr = calloc((size_t)n, sizeof *fr);
     char default_out[4200];
-    if (!recs || !fr) {
-        free(recs), free(fr);
-        return CORE_EXIT_FAILURE;
-    }
-    rc = load_all(&in, recs, fr, &loaded);
-    if (!rc && !in.out) {
+    rc = !recs || !fr ? out_of_memory() : load_all(in, recs, fr, &loaded);
+    if (!rc && !in->out) {
         snprintf(default_out, sizeof default_out, "%s/out/fit", recs[0].dir);
-        in.out = default_out;
+        in->out = default_out;
     }
     if (!rc)
-        rc = fit_main(&in, recs, fr);
+        rc = fit_main(in, recs, fr);
     for (int i = 0; i < loaded; i++) {
         fit_recording_free(&fr[i]);
         core_recording_free(&recs[i]);
     }
     free(recs);
     free(fr);
+    free(in);
     return rc;
 }

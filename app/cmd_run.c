@@ -96,8 +96,6 @@ static int replace_actuator(core_recording *rec, const char *path, core_error *e
     return 0;
 }
 
-static const char *actuator_override; /* --actuator FILE, or NULL */
-
 /* The first failed stage of `sum` as "stage: message" into `why`. */
 static void first_failure(const app_run_summary *sum, char *why, size_t cap)
 {
@@ -108,9 +106,11 @@ static void first_failure(const app_run_summary *sum, char *why, size_t cap)
         }
 }
 
-/* Recording `i` of `a`, start to end; returns its exit status and, when it
+/* Recording `i` of `a`, start to end, with the actuator of `actuator_override`
+ * (--actuator FILE) when not NULL; returns its exit status and, when it
  * failed, the reason in `why` (capacity `cap`). */
-static int run_one(const app_args *a, const app_run_options *opt, int i, char *why, size_t cap)
+static int run_one(const app_args *a, const app_run_options *opt, const char *actuator_override,
+                   int i, char *why, size_t cap)
 {
     const char *dir = a->positional[i];
     core_recording rec;
@@ -132,18 +132,24 @@ static int run_one(const app_args *a, const app_run_options *opt, int i, char *w
         core_recording_free(&rec);
         return app_fail("run", &err);
     }
-    static app_run_summary sum; /* large: not on the stack */
-    memset(&sum, 0, sizeof sum);
-    snprintf(sum.recording, sizeof sum.recording, "%s", dir);
+    app_run_summary *sum = calloc(1, sizeof *sum); /* large (its warnings): not on the stack */
+    if (!sum) {
+        snprintf(why, cap, "out of memory");
+        fprintf(stderr, "smalab run: %s: out of memory\n", dir);
+        core_recording_free(&rec);
+        return CORE_EXIT_FAILURE;
+    }
+    snprintf(sum->recording, sizeof sum->recording, "%s", dir);
     char out[4096], sub[2100];
     if (a->out && a->n_positional > 1)
         batch_subdir(a, i, sub, sizeof sub);
     status = app_output_dir("run", rec.dir, a->out && a->n_positional > 1 ? sub : a->out, out,
                             sizeof out);
     if (status == 0)
-        status = app_pipeline_run_with(&rec, out, opt, &sum);
+        status = app_pipeline_run_with(&rec, out, opt, sum);
     if (status)
-        first_failure(&sum, why, cap);
+        first_failure(sum, why, cap);
+    free(sum);
     core_recording_free(&rec);
     return status;
 }
@@ -177,6 +183,7 @@ int app_cmd_run(int argc, char **argv)
     }
     /* --actuator FILE is taken out before the shared parser sees the rest. */
     char *kept[APP_MAX_INPUTS + 16];
+    const char *actuator_override = NULL; /* --actuator FILE */
     int n_kept = 0;
     for (int i = 0; i < argc; i++) {
         if (!strcmp(argv[i], "--actuator")) {
@@ -202,8 +209,12 @@ int app_cmd_run(int argc, char **argv)
     opt.video.decoder_threads = app_decoder_threads(args.jobs < n ? args.jobs : n);
     char why[1200];
     if (!several)
-        return run_one(&args, &opt, 0, why, sizeof why);
-    static app_campaign_entry entries[APP_MAX_INPUTS];
+        return run_one(&args, &opt, actuator_override, 0, why, sizeof why);
+    app_campaign_entry *entries = calloc((size_t)n, sizeof *entries); /* large: not on the stack */
+    if (!entries) {
+        fprintf(stderr, "smalab run: out of memory for %d recordings\n", n);
+        return CORE_EXIT_FAILURE;
+    }
     int fds[APP_MAX_INPUTS];
 
     pid_t pids[APP_MAX_INPUTS];
@@ -217,7 +228,7 @@ int app_cmd_run(int argc, char **argv)
                 fd[0] = fd[1] = -1;
             pid_t pid = fork();
             if (pid == 0) { /* the child's failure reaches the campaign through the pipe */
-                int st = run_one(&args, &opt, next, why, sizeof why);
+                int st = run_one(&args, &opt, actuator_override, next, why, sizeof why);
                 if (fd[1] >= 0 && write(fd[1], why, strlen(why)) < 0)
                     st = st ? st : CORE_EXIT_FAILURE;
                 exit(st);
@@ -266,6 +277,7 @@ int app_cmd_run(int argc, char **argv)
     clock_gettime(CLOCK_MONOTONIC, &t0);
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
     int campaign_failed = args.out && app_campaign_write(args.out, entries, (size_t)n, &err);
+    free(entries);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
     double took = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);

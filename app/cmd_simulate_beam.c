@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *CMD = "simulate";
+static const char *const CMD = "simulate";
 
 static void usage(FILE *out)
 {

@@ -13,6 +13,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -265,13 +266,16 @@ int app_pipeline_run_with(const core_recording *rec, const char *out_dir,
                           const app_run_options *opt, app_run_summary *sum)
 {
     snprintf(sum->out_dir, sizeof sum->out_dir, "%s", out_dir);
-    static pipeline p; /* large; one recording per process */
-    memset(&p, 0, sizeof p);
-    p.rec = rec;
-    p.out_dir = out_dir;
-    p.overlay = opt && opt->overlay;
+    pipeline *p = calloc(1, sizeof *p); /* large (the measured and modelled headers) */
+    if (!p) {
+        fprintf(stderr, "smalab run: %s: out of memory\n", sum->recording);
+        return CORE_EXIT_FAILURE;
+    }
+    p->rec = rec;
+    p->out_dir = out_dir;
+    p->overlay = opt && opt->overlay;
     if (opt)
-        p.video = opt->video;
+        p->video = opt->video;
     core_error err;
     core_error_clear(&err);
     /* A run owns its output folder: what an earlier run wrote there goes
@@ -280,23 +284,25 @@ int app_pipeline_run_with(const core_recording *rec, const char *out_dir,
      * reads sync.json, scores.json and plots/, shows this run only). */
     if (app_remove_outputs(out_dir, APP_STAGES_ALL, NULL, 0, &err)) {
         fprintf(stderr, "smalab run: %s\n", err.message);
+        free(p);
         return CORE_EXIT_FAILURE;
     }
-    run_stage(APP_STAGE_TRACK, stage_track, &p, sum);
-    maybe_run(APP_STAGE_SYNC, p.tracked, "track", stage_sync, &p, sum);
-    maybe_run(APP_STAGE_MODEL, p.synced, "sync", stage_model, &p, sum);
+    run_stage(APP_STAGE_TRACK, stage_track, p, sum);
+    maybe_run(APP_STAGE_SYNC, p->tracked, "track", stage_sync, p, sum);
+    maybe_run(APP_STAGE_MODEL, p->synced, "sync", stage_model, p, sum);
     if (rec->sensing_model_path[0])
-        maybe_run(APP_STAGE_SENSING, p.synced, "sync", stage_sensing, &p, sum);
+        maybe_run(APP_STAGE_SENSING, p->synced, "sync", stage_sensing, p, sum);
     else
         set_state(sum, APP_STAGE_SENSING, APP_STATE_SKIPPED, "no sensing_model in the manifest");
-    maybe_run(APP_STAGE_SCORE, p.modelled, "model", stage_score, &p, sum);
-    maybe_run(APP_STAGE_PLOT, p.tracked, "track", stage_plot, &p, sum);
-    int failed = run_stage(APP_STAGE_REPORT, stage_report, &p, sum) != 0;
+    maybe_run(APP_STAGE_SCORE, p->modelled, "model", stage_score, p, sum);
+    maybe_run(APP_STAGE_PLOT, p->tracked, "track", stage_plot, p, sum);
+    int failed = run_stage(APP_STAGE_REPORT, stage_report, p, sum) != 0;
     for (int s = 0; s < APP_STAGE_COUNT; s++)
         failed |= sum->stages[s].state == APP_STATE_FAILED ||
                   sum->stages[s].state == APP_STATE_PENDING;
-    app_modelled_free(&p.md);
-    app_measured_free(&p.m);
+    app_modelled_free(&p->md);
+    app_measured_free(&p->m);
+    free(p);
     if (!failed)
         return CORE_EXIT_OK;
     return sum->status ? sum->status : CORE_EXIT_FAILURE;

@@ -251,19 +251,21 @@ int app_measure_sync(const core_recording *rec, const char *out_dir, app_measure
     sync_led_onset led;
     if (led_onset(m, rec->video_path, &led, err))
         return -1;
-    static sync_outputs o; /* large (the log header); one recording per process */
-    memset(&o, 0, sizeof o);
+    sync_outputs *o = calloc(1, sizeof *o); /* large (the log header): not on the stack */
+    if (!o)
+        return core_error_set(err, CORE_EXIT_FAILURE, "out of memory");
     char path[4200];
     int rc = sync_align(rec, &led, clock_time, m->clock,
                         capture_clock_fps(m->clock, led.led_on_frame), m->clock->shutter_s,
-                        m->n_frames, &o, err) ||
-                     sync_write_outputs(out_dir, rec, &o, &led, err) ||
-                     keep_signals(m, &o, err) ||
+                        m->n_frames, o, err) ||
+                     sync_write_outputs(out_dir, rec, o, &led, err) ||
+                     keep_signals(m, o, err) ||
                      app_path(path, sizeof path, out_dir, "markers.csv", err) ||
                      tracking_write_markers_csv(path, m->markers, err)
                  ? -1
                  : 0;
-    sync_outputs_free(&o);
+    sync_outputs_free(o);
+    free(o);
     return rc;
 }
 

@@ -125,6 +125,15 @@ static inline long check_dead_pid(void)
     return (long)pid;
 }
 
+/* Removes a test's scratch folder `dir` and all in it; says so when it cannot. */
+static inline void check_remove_tree(const char *dir)
+{
+    char cmd[4200 + 16];
+    snprintf(cmd, sizeof cmd, "rm -rf '%.4190s'", dir);
+    if (system(cmd) != 0)
+        printf("could not remove %s\n", dir);
+}
+
 static inline int check_exit_status(void)
 {
     printf("%d check(s) failed\n", check_failures);

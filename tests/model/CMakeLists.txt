@@ -13,7 +13,7 @@ endforeach()
 
 # ---- beams: static and dynamic Cosserat unimorph (issues 6, 7) --------------
 foreach(t test_beam_static test_cosserat_rod test_unimorph_dynamic test_beam_series
-          test_beam_holders test_unimorph_from_rest test_beam_design)
+          test_beam_holders test_beam_holders_dynamic test_unimorph_from_rest test_beam_design)
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${t} PRIVATE smalab_model)

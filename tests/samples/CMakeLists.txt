@@ -1,4 +1,4 @@
-add_executable(test_samples test_samples.c)
+add_executable(test_samples test_samples.c test_samples_truth.c)
 target_include_directories(test_samples PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_samples PRIVATE smalab_samples smalab_capture smalab_sync
                       PkgConfig::CJSON ${MATH_LIBRARY})

@@ -14,6 +14,7 @@
 #include "samples.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -75,24 +76,27 @@ int main(int argc, char **argv)
     snprintf(out, sizeof out, "%s/out", dir);
     if (core_mkdir_p(out, &err))
         return fprintf(stderr, "%s\n", err.message), 1;
-    static app_run_summary sum;
-    snprintf(sum.recording, sizeof sum.recording, "%s", dir);
+    app_run_summary *sum = calloc(1, sizeof *sum); /* 25 KB: not on the stack */
+    if (!sum)
+        return fprintf(stderr, "bench_run: out of memory\n"), 1;
+    snprintf(sum->recording, sizeof sum->recording, "%s", dir);
     double t0 = now_s();
-    int status = app_pipeline_run(&rec, out, &sum);
+    int status = app_pipeline_run(&rec, out, sum);
     double total_s = now_s() - t0;
     double recording_s = (double)frames / 100.0;
     printf("bench_run: %ld frames of 640x512 at 100 fps (%.1f s of recording), status %d\n",
            frames, recording_s, status);
     for (int s = 0; s < APP_STAGE_COUNT; s++)
         printf("  %-8s %-10s %8.3f s\n", app_stage_name((app_stage)s),
-               app_stage_state_name(sum.stages[s].state), sum.stages[s].seconds);
+               app_stage_state_name(sum->stages[s].state), sum->stages[s].seconds);
     printf("  total             %8.3f s = %.3f x the recording's duration (goal <= 0.5)\n",
            total_s, total_s / recording_s);
     printf("  baseline: one bare decoding pass %.3f s; track stage / decode = %.2f\n", decode_s,
-           sum.stages[APP_STAGE_TRACK].seconds / decode_s);
+           sum->stages[APP_STAGE_TRACK].seconds / decode_s);
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     printf("  peak memory %.1f MB\n", (double)ru.ru_maxrss / 1024.0);
     core_recording_free(&rec);
+    free(sum);
     return status;
 }

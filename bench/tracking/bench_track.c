@@ -32,8 +32,10 @@
  *               their own — the tracker's CPU per frame without the decoder
  *               beside it (its frames come from memory, not from a
  *               decoder's cache: their first reads cost more).
- * Each pass runs ROUNDS times (3), in turn with the others; its best round
- * is kept (highest frame rate, least CPU per frame). Goals (issue 17):
+ * Each pass runs ROUNDS times (3), in turn with the others (tracking right
+ * after decoding to the luma); its best round is kept (highest frame rate,
+ * least CPU per frame), and tracking / luma is also given paired within
+ * each round (median over the rounds). Goals (issue 17):
  * track >= 0.95 x luma, track >= 2.5 x baseline. Each pass also reports its
  * CPU time per frame (all threads), which a shared machine disturbs far
  * less than the wall clock: on 2 cores that decoding alone keeps busy,
@@ -385,6 +387,18 @@ static int run_pass(const char *path, int pass, pass_result *res, core_marker_ta
     return rc < 0 ? -1 : 0;
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The median of n sorted values. */
+static double median_sorted(const double *v, int n)
+{
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 /* 1 when the two tables hold the same numbers, bit for bit. */
 static int same_tracks(const core_marker_table *a, const core_marker_table *b)
 {
@@ -423,15 +437,26 @@ int main(int argc, char **argv)
     }
     /* Rounds of the passes in turn; each pass's best round is kept (its
      * least CPU per frame, its highest frame rate): on a shared machine
-     * the slow rounds measure the neighbours. */
-    pass_result best[N_PASSES], r;
+     * the slow rounds measure the neighbours. The shared machine also
+     * drifts (the same pass's CPU per frame has been seen to vary by 40 %
+     * from one minute to the next, with no steal time): tracking runs
+     * right after decoding in each round, and their ratio within a round,
+     * its median over the rounds, is the figure least touched by it. */
+    static const int ORDER[N_PASSES] = {PASS_LUMA,      PASS_TRACK,    PASS_FFMPEG, PASS_GRAY,
+                                        PASS_TRACK_GRAY, PASS_BASELINE, PASS_TRACKER};
+    pass_result best[N_PASSES], r, luma_round = {0};
     for (int p = 0; p < N_PASSES; p++)
         best[p] = (pass_result){0, INFINITY, INFINITY, 0, NAN};
+    double *paired_fps = calloc((size_t)rounds, sizeof(double));
+    double *paired_cpu = calloc((size_t)rounds, sizeof(double));
+    if (!paired_fps || !paired_cpu)
+        return fprintf(stderr, "bench_track: out of memory\n"), 1;
     core_marker_table *tables[2] = {NULL, NULL};
     core_marker_table *t = NULL;
     run_pass(path, PASS_LUMA, &r, &t); /* warm the file cache */
     for (int round = 0; round < rounds; round++)
-        for (int p = 0; p < N_PASSES; p++) {
+        for (int k = 0; k < N_PASSES; k++) {
+            int p = ORDER[k];
             if (only >= 0 ? p != only : p == PASS_TRACKER)
                 continue;
             if (run_pass(path, p, &r, &t))
@@ -442,6 +467,12 @@ int main(int argc, char **argv)
                 tables[k] = t;
             }
             t = NULL;
+            if (p == PASS_LUMA)
+                luma_round = r;
+            if (p == PASS_TRACK && only < 0) {
+                paired_fps[round] = r.fps / luma_round.fps;
+                paired_cpu[round] = luma_round.cpu_ms / r.cpu_ms;
+            }
             best[p].fps = fmax(best[p].fps, r.fps);
             best[p].cpu_ms = fmin(best[p].cpu_ms, r.cpu_ms);
             best[p].work_ms = fmin(best[p].work_ms, r.work_ms);
@@ -492,6 +523,12 @@ int main(int argc, char **argv)
                same_tracks(tables[0], tables[1]) ? "yes" : "NO");
         printf("ratio tracking / decode to luma:   %.3f wall, %.3f by CPU (goal >= 0.95)\n",
                tr->fps / d->fps, d->cpu_ms / tr->cpu_ms);
+        qsort(paired_fps, (size_t)rounds, sizeof(double), cmp_double);
+        qsort(paired_cpu, (size_t)rounds, sizeof(double), cmp_double);
+        printf("  the same, paired within each round (median [least, greatest] of %d): %.3f wall "
+               "[%.3f, %.3f], %.3f by CPU [%.3f, %.3f]\n",
+               rounds, median_sorted(paired_fps, rounds), paired_fps[0], paired_fps[rounds - 1],
+               median_sorted(paired_cpu, rounds), paired_cpu[0], paired_cpu[rounds - 1]);
         printf("ratio tracking / FFmpeg alone:     %.3f wall, %.3f by CPU\n", tr->fps / f->fps,
                f->cpu_ms / tr->cpu_ms);
         printf("ratio tracking / decode to gray:   %.3f wall, %.3f by CPU\n", tr->fps / g->fps,
@@ -505,5 +542,7 @@ int main(int argc, char **argv)
     printf("peak memory (ru_maxrss): %ld KiB\n", ru.ru_maxrss);
     core_marker_table_destroy(tables[0]);
     core_marker_table_destroy(tables[1]);
+    free(paired_fps);
+    free(paired_cpu);
     return 0;
 }

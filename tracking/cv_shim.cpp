@@ -141,12 +141,12 @@ static void label_box(trk_cv *c, const cv::Mat &tz, int ox, int oy, int threshol
         cv::Rect r(st[cv::CC_STAT_LEFT], st[cv::CC_STAT_TOP], st[cv::CC_STAT_WIDTH],
                    st[cv::CC_STAT_HEIGHT]);
         cv::Mat box = tz(r);
-        if (n == 2 && st[cv::CC_STAT_AREA] < shape_min_area) {
-            describe_plain(c, box, st[cv::CC_STAT_AREA], c->centroids.ptr<double>(i), r.x, r.y,
-                           ox + r.x, oy + r.y, threshold);
-            continue;
-        }
         if (n == 2) { // one region: the box's non-zero pixels
+            if (st[cv::CC_STAT_AREA] < shape_min_area) {
+                describe_plain(c, box, st[cv::CC_STAT_AREA], c->centroids.ptr<double>(i), r.x,
+                               r.y, ox + r.x, oy + r.y, threshold);
+                continue;
+            }
             cv::threshold(box, c->mask, 0, 255, cv::THRESH_BINARY);
             describe(c, box, c->mask, ox + r.x, oy + r.y, threshold);
             continue;

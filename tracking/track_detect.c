@@ -31,6 +31,12 @@ double trk_max_area(const tracking_session *s)
     return 1.5 * M_PI * s->cfg.max_radius_px * s->cfg.max_radius_px;
 }
 
+double trk_merged_area(const tracking_session *s, size_t j)
+{
+    double r = s->radius[j] - 1;
+    return 2.2 * M_PI * r * r;
+}
+
 int trk_detect_full(tracking_session *s, const trk_image *im, core_error *err)
 {
     int n = trk_detect_blobs(im, 0, 0, im->width - 1, im->height - 1, s->threshold,
@@ -97,7 +103,7 @@ trk_centroid trk_refine_marker(tracking_session *s, const trk_image *im, size_t 
         const trk_blob *b = &s->blobs[i];
         double d2 = trk_dist2(b->x, b->y, x, y);
         if (d2 <= own * own || fabs(b->x - x) > reach || fabs(b->y - y) > reach ||
-            b->area > 2.2 * M_PI * (s->radius[j] - 1) * (s->radius[j] - 1) ||
+            b->area > trk_merged_area(s, j) ||
             near_other_marker(s, j, b->x, b->y, pts))
             continue;
         s->others[2 * n_others] = b->x;

@@ -69,14 +69,6 @@ int trk_split_region(tracking_session *s, const trk_image *im, const trk_blob *b
     return 2;
 }
 
-/* The area from which a region in marker j's window is the marker merged
- * with something bright beside it, px. */
-static double merged_area(const tracking_session *s, size_t j)
-{
-    double r = s->radius[j] - 1;
-    return 2.2 * M_PI * r * r;
-}
-
 /* A region much larger than marker j is the marker merged with something
  * bright beside it (a glint, a lit edge): it is cut apart (trk_split_region,
  * which needs the region's peak: its window's labelling makes it for such
@@ -88,7 +80,7 @@ static int split_merged(tracking_session *s, const trk_image *im, size_t j, trk_
     int n = got;
     for (int i = 0; i < got; i++) {
         const trk_blob b = dst[i];
-        if (b.area < merged_area(s, j))
+        if (b.area < trk_merged_area(s, j))
             continue;
         trk_blob parts[8];
         int k = trk_split_region(s, im, &b, parts);
@@ -125,13 +117,13 @@ static int detect_windows(tracking_session *s, const trk_image *im, double *pred
         int wx1 = (int)ceil(px + h), wy1 = (int)ceil(py + h);
         /* A followed marker needs no shape; a merged region its peak. */
         int got = trk_detect_blobs(im, wx0, wy0, wx1, wy1, s->threshold, trk_min_area(s),
-                                   trk_max_area(s), merged_area(s, j), dst, room, &s->work);
+                                   trk_max_area(s), trk_merged_area(s, j), dst, room, &s->work);
         if (got == 0 && s->cfg.threshold_dn <= 0) {
             /* Nothing at the chain's threshold: a marker dimmed by motion
              * blur may still stand out at half of it. */
             int low = (int)(s->bg + 0.5 * (s->threshold - s->bg));
             got = trk_detect_blobs(im, wx0, wy0, wx1, wy1, low, trk_min_area(s), trk_max_area(s),
-                                   merged_area(s, j), dst, room, &s->work);
+                                   trk_merged_area(s, j), dst, room, &s->work);
         }
         if (got < 0)
             return core_error_set(err, CORE_EXIT_FAILURE, "tracking: out of memory");
@@ -386,9 +378,8 @@ static int plausible_step(const tracking_session *s, size_t j, const trk_centroi
  * out of the marker's centroid). 1 when it was. */
 static int unmerge_blob(tracking_session *s, const trk_image *im, size_t j, int i)
 {
-    double r = s->radius[j] - 1;
     trk_blob parts[8];
-    if (s->blobs[i].area < 2.2 * M_PI * r * r)
+    if (s->blobs[i].area < trk_merged_area(s, j))
         return 0;
     int k = trk_split_region(s, im, &s->blobs[i], parts);
     if (k < 2)

@@ -78,6 +78,9 @@ int trk_inside_tag(const tracking_session *s, double x, double y);
 void trk_set_threshold(tracking_session *s, double level);
 double trk_min_area(const tracking_session *s);
 double trk_max_area(const tracking_session *s);
+/* The area from which a region at marker j is the marker merged with
+ * something bright beside it (a glint, a lit edge), px². */
+double trk_merged_area(const tracking_session *s, size_t j);
 /* Full-frame detection at the current threshold into s->blobs (the tag's
  * cells and streaks dropped). */
 int trk_detect_full(tracking_session *s, const trk_image *im, core_error *err);
